@@ -1,0 +1,113 @@
+//! The command line: `veer plan FILE|-` and `veer reproduce --out DIR`.
+
+use std::io::Read;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::engine;
+use crate::model::PlanRequest;
+use crate::validate::Limits;
+
+/// veer: UAV local obstacle-avoidance planning.
+#[derive(Debug, Parser)]
+#[command(name = "veer", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Plan one request (a PlanRequest, or a scenario file with a `request` field) and print
+    /// the PlanResponse JSON.
+    Plan {
+        /// Request file, or `-` for standard input.
+        file: String,
+        /// Pretty-print the JSON.
+        #[arg(long)]
+        pretty: bool,
+    },
+    /// Regenerate the article's figures as SVG and a summary table.
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        /// Directory holding the scenario files.
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
+    },
+}
+
+/// Reads a request from a file or stdin. Accepts a bare PlanRequest or a scenario wrapper
+/// `{"request": {...}, ...}` as stored in `scenarios/`.
+pub fn read_request(file: &str) -> Result<PlanRequest, String> {
+    let text = if file == "-" {
+        let mut s = String::new();
+        std::io::stdin()
+            .read_to_string(&mut s)
+            .map_err(|e| format!("reading stdin: {e}"))?;
+        s
+    } else {
+        std::fs::read_to_string(file).map_err(|e| format!("reading {file}: {e}"))?
+    };
+    parse_request(&text)
+}
+
+/// Parses a PlanRequest or a scenario wrapper.
+pub fn parse_request(text: &str) -> Result<PlanRequest, String> {
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("malformed JSON: {e}"))?;
+    let body = match value.get("request") {
+        Some(r) if value.get("global_path").is_none() => r.clone(),
+        _ => value,
+    };
+    serde_json::from_value(body).map_err(|e| format!("not a PlanRequest: {e}"))
+}
+
+/// Runs the command line; returns the process exit code.
+pub fn run(cli: Cli) -> i32 {
+    match cli.command {
+        Command::Plan { file, pretty } => {
+            let req = match read_request(&file) {
+                Ok(r) => r,
+                Err(e) => {
+                    eprintln!("veer: {e}");
+                    return 2;
+                }
+            };
+            match engine::plan(&req, &Limits::default(), &engine::no_interrupt) {
+                Ok(resp) => {
+                    let json = if pretty {
+                        serde_json::to_string_pretty(&resp)
+                    } else {
+                        serde_json::to_string(&resp)
+                    };
+                    match json {
+                        Ok(s) => {
+                            println!("{s}");
+                            0
+                        }
+                        Err(e) => {
+                            eprintln!("veer: encoding the response: {e}");
+                            1
+                        }
+                    }
+                }
+                Err(e) => {
+                    eprintln!("veer: {e}");
+                    2
+                }
+            }
+        }
+        Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("veer: {e}");
+                1
+            }
+        },
+    }
+}

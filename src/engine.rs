@@ -1,0 +1,191 @@
+//! The one entry point of the core: validate a request, run it, build the response.
+//! Both the CLI and the network transports call these functions and nothing deeper.
+
+use std::time::Instant;
+
+use rand::RngExt;
+
+use crate::error::Error;
+use crate::model::{
+    ConvergencePoint, EstimateMsg, MotionClassMsg, ObstaclePrediction, ObstacleResult, PathPoint,
+    PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint, SourceMsg,
+    StatusMsg, StopReasonMsg, WindowResult,
+};
+use crate::planning::ga::StopReason;
+use crate::planning::planner::{self, Interrupt, PlanOutput, Status};
+use crate::planning::splice::Source;
+use crate::prediction::{MotionClass, PredictedPosition, Prediction};
+use crate::validate::{self, Limits};
+
+/// Never interrupts; for offline use.
+pub fn no_interrupt() -> Option<Interrupt> {
+    None
+}
+
+/// Validates and plans a request (SPEC §1). `interrupt` is polled once per GA generation.
+pub fn plan(
+    req: &PlanRequest,
+    limits: &Limits,
+    interrupt: &dyn Fn() -> Option<Interrupt>,
+) -> Result<PlanResponse, Error> {
+    let started = Instant::now();
+    let (mut input, seeded) = validate::plan_input(req, limits)?;
+    if !seeded {
+        input.planner.seed = rand::rng().random();
+    }
+    let out = planner::plan(&input, interrupt)?;
+    Ok(plan_response(out, started.elapsed().as_secs_f64() * 1e3))
+}
+
+fn point(v: crate::math::Vec2) -> Point {
+    Point { x: v.x, y: v.y }
+}
+
+fn class(c: MotionClass) -> MotionClassMsg {
+    match c {
+        MotionClass::Static => MotionClassMsg::Static,
+        MotionClass::Linear => MotionClassMsg::Linear,
+        MotionClass::Maneuvering => MotionClassMsg::Maneuvering,
+    }
+}
+
+fn predicted(p: &PredictedPosition) -> PredictedPoint {
+    PredictedPoint {
+        t: p.t,
+        x: p.position.x,
+        y: p.position.y,
+        sigma: p.sigma,
+    }
+}
+
+/// A finite number, or `None` (JSON null) — the wire never carries NaN or ±∞.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
+    let PlanOutput {
+        status,
+        path,
+        obstacles,
+        windows,
+        length,
+        global_length,
+        flight_time,
+        min_clearance,
+        seed,
+        reason,
+        conflicting_obstacles,
+        warnings,
+    } = out;
+    PlanResponse {
+        status: match status {
+            Status::Clear => StatusMsg::Clear,
+            Status::Replanned => StatusMsg::Replanned,
+            Status::Infeasible => StatusMsg::Infeasible,
+        },
+        path: path
+            .iter()
+            .map(|w| PathPoint {
+                x: w.position.x,
+                y: w.position.y,
+                t: w.t,
+                source: match w.source {
+                    Source::Global => SourceMsg::Global,
+                    Source::Local => SourceMsg::Local,
+                },
+            })
+            .collect(),
+        obstacles: obstacles
+            .into_iter()
+            .map(|o| ObstacleResult {
+                id: o.id,
+                motion: class(o.class),
+                reason: o.reason,
+                threat: o.threat,
+                min_clearance_global: finite(o.min_clearance_global),
+                min_clearance: o.min_clearance.and_then(finite),
+                predicted: o.predicted.iter().map(predicted).collect(),
+            })
+            .collect(),
+        windows: windows
+            .into_iter()
+            .map(|w| WindowResult {
+                obstacle_ids: w.obstacle_ids,
+                entry: point(w.entry),
+                exit: point(w.exit),
+                initial_detour: w.initial_detour.into_iter().map(point).collect(),
+                generations: w.generations,
+                converged_at: w.converged_at,
+                stop_reason: match w.stop_reason {
+                    StopReason::Generations => StopReasonMsg::Generations,
+                    StopReason::Stall => StopReasonMsg::Stall,
+                    StopReason::TimeBudget => StopReasonMsg::TimeBudget,
+                    StopReason::Deadline => StopReasonMsg::Deadline,
+                },
+                evaluations: w.evaluations,
+                convergence: w
+                    .convergence
+                    .iter()
+                    .map(|s| ConvergencePoint {
+                        generation: s.generation,
+                        best: s.best,
+                        mean: s.mean,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        length,
+        global_length,
+        flight_time,
+        min_clearance: min_clearance.and_then(finite),
+        seed,
+        elapsed_ms,
+        reason,
+        conflicting_obstacles,
+        warnings,
+    }
+}
+
+/// Validates a predict request and predicts every obstacle at the requested times (SPEC §6.1).
+pub fn predict(req: &PredictRequest, limits: &Limits) -> Result<PredictResponse, Error> {
+    let input = validate::predict_input(req, limits)?;
+    let mut warnings = Vec::new();
+    let obstacles = input
+        .obstacles
+        .iter()
+        .map(|o| {
+            let pred = if o.track.is_empty() {
+                Prediction::fixed(o.polygon.centroid(), "no track")
+            } else {
+                Prediction::from_track(&o.track, o.motion, &input.tracking)
+            };
+            warnings.extend(
+                pred.warnings
+                    .iter()
+                    .map(|w| format!("obstacle {}: {w}", o.id)),
+            );
+            let e = pred.estimate();
+            ObstaclePrediction {
+                id: o.id.clone(),
+                motion: class(pred.class),
+                reason: pred.reason.clone(),
+                estimate: EstimateMsg {
+                    t: e.t,
+                    labels: e.labels.iter().map(|s| (*s).to_string()).collect(),
+                    state: e.state,
+                    covariance: e.covariance,
+                },
+                predicted: input
+                    .times
+                    .iter()
+                    .map(|t| predicted(&pred.at(*t)))
+                    .collect(),
+            }
+        })
+        .collect();
+    Ok(PredictResponse {
+        obstacles,
+        warnings,
+    })
+}

@@ -1,0 +1,478 @@
+//! Planar geometry: simple polygons (convex or concave) and their distances to points and
+//! segments, exact for concave shapes because every polygon is split into triangles
+//! (the article's §5 "segmented by triangles") and queried triangle by triangle with parry.
+
+use parry2d_f64::math::Pose;
+use parry2d_f64::query::PointQuery;
+use parry2d_f64::query::details::distance_support_map_support_map;
+use parry2d_f64::shape::{Segment, TriMesh, Triangle};
+
+use crate::math::{LENGTH_EPS, Metres, Real, Vec2, cross, from_parry, to_parry};
+
+/// An axis-aligned bounding box, used to reject far-away pairs before exact queries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    /// Lower-left corner.
+    pub min: Vec2,
+    /// Upper-right corner.
+    pub max: Vec2,
+}
+
+impl Aabb {
+    /// The smallest box containing every point (an inverted box for no points).
+    #[must_use]
+    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vec2>) -> Self {
+        let mut b = Aabb {
+            min: Vec2::new(Real::INFINITY, Real::INFINITY),
+            max: Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
+        };
+        for p in points {
+            b.min = b.min.inf(p);
+            b.max = b.max.sup(p);
+        }
+        b
+    }
+
+    /// The box of a segment.
+    #[inline]
+    #[must_use]
+    pub fn of_segment(a: Vec2, b: Vec2) -> Self {
+        Aabb {
+            min: a.inf(&b),
+            max: a.sup(&b),
+        }
+    }
+
+    /// The box grown by `r` on every side.
+    #[must_use]
+    pub fn expanded(&self, r: Metres) -> Self {
+        let d = Vec2::new(r, r);
+        Aabb {
+            min: self.min - d,
+            max: self.max + d,
+        }
+    }
+
+    /// The union of two boxes.
+    #[must_use]
+    pub fn union(&self, other: &Aabb) -> Self {
+        Aabb {
+            min: self.min.inf(&other.min),
+            max: self.max.sup(&other.max),
+        }
+    }
+
+    /// A lower bound of the distance between anything inside the two boxes (0 if they overlap).
+    #[inline]
+    #[must_use]
+    pub fn distance_to(&self, other: &Aabb) -> Metres {
+        let dx = (other.min.x - self.max.x)
+            .max(self.min.x - other.max.x)
+            .max(0.0);
+        let dy = (other.min.y - self.max.y)
+            .max(self.min.y - other.max.y)
+            .max(0.0);
+        (dx * dx + dy * dy).sqrt()
+    }
+}
+
+/// Why a vertex list is not a usable polygon.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PolygonError {
+    /// Fewer than three distinct, non-collinear vertices.
+    #[error("a polygon needs at least 3 distinct vertices, got {0}")]
+    TooFewVertices(usize),
+    /// All vertices on one line, or an area too small to matter.
+    #[error("polygon has zero area")]
+    ZeroArea,
+    /// Two non-adjacent edges touch or cross.
+    #[error("polygon is not simple: edge {0} intersects edge {1}")]
+    SelfIntersecting(usize, usize),
+    /// Ear clipping failed (only for pathological near-degenerate input).
+    #[error("polygon could not be triangulated")]
+    Triangulation,
+}
+
+/// A simple polygon (either orientation on input, stored counter-clockwise), with its
+/// triangulation and bounding boxes precomputed so that queries do no allocation.
+#[derive(Debug, Clone)]
+pub struct Polygon {
+    vertices: Vec<Vec2>,
+    triangles: Vec<Triangle>,
+    triangle_boxes: Vec<Aabb>,
+    aabb: Aabb,
+    area: Real,
+}
+
+impl Polygon {
+    /// Validates and prepares a polygon: duplicate and collinear vertices are dropped, then
+    /// it must keep ≥ 3 vertices, a non-zero area and no crossing edges (SPEC §2, §6.3).
+    pub fn new(raw: &[Vec2]) -> Result<Self, PolygonError> {
+        let vertices = clean_ring(raw);
+        if vertices.len() < 3 {
+            return Err(PolygonError::TooFewVertices(vertices.len()));
+        }
+        let signed = signed_area(&vertices);
+        let aabb = Aabb::from_points(&vertices);
+        let extent = (aabb.max - aabb.min).norm();
+        // Relative test: a sliver whose area is round-off of its extent is no polygon.
+        if signed.abs() <= 1e-12 * extent * extent {
+            return Err(PolygonError::ZeroArea);
+        }
+        let mut vertices = vertices;
+        if signed < 0.0 {
+            vertices.reverse();
+        }
+        if let Some((i, j)) = first_self_intersection(&vertices) {
+            return Err(PolygonError::SelfIntersecting(i, j));
+        }
+        let mesh = TriMesh::from_polygon(vertices.iter().map(|p| to_parry(*p)).collect())
+            .ok_or(PolygonError::Triangulation)?;
+        let triangles: Vec<Triangle> = mesh.triangles().collect();
+        if triangles.is_empty() {
+            return Err(PolygonError::Triangulation);
+        }
+        let triangle_boxes = triangles
+            .iter()
+            .map(|t| Aabb::from_points(&[from_parry(t.a), from_parry(t.b), from_parry(t.c)]))
+            .collect();
+        Ok(Polygon {
+            vertices,
+            triangles,
+            triangle_boxes,
+            aabb,
+            area: signed.abs(),
+        })
+    }
+
+    /// The vertices, counter-clockwise.
+    #[must_use]
+    pub fn vertices(&self) -> &[Vec2] {
+        &self.vertices
+    }
+
+    /// The bounding box.
+    #[must_use]
+    pub fn aabb(&self) -> &Aabb {
+        &self.aabb
+    }
+
+    /// The (positive) area.
+    #[must_use]
+    pub fn area(&self) -> Real {
+        self.area
+    }
+
+    /// The area centroid.
+    #[must_use]
+    pub fn centroid(&self) -> Vec2 {
+        let n = self.vertices.len();
+        let mut c = Vec2::zeros();
+        let mut a2 = 0.0;
+        for i in 0..n {
+            let p = self.vertices[i];
+            let q = self.vertices[(i + 1) % n];
+            let w = cross(p, q);
+            a2 += w;
+            c += (p + q) * w;
+        }
+        c / (3.0 * a2)
+    }
+
+    /// The same polygon moved by `offset`.
+    #[must_use]
+    pub fn translated(&self, offset: Vec2) -> Polygon {
+        let off = to_parry(offset);
+        let shift = |t: &Triangle| Triangle::new(t.a + off, t.b + off, t.c + off);
+        let shift_box = |b: &Aabb| Aabb {
+            min: b.min + offset,
+            max: b.max + offset,
+        };
+        Polygon {
+            vertices: self.vertices.iter().map(|v| v + offset).collect(),
+            triangles: self.triangles.iter().map(shift).collect(),
+            triangle_boxes: self.triangle_boxes.iter().map(shift_box).collect(),
+            aabb: shift_box(&self.aabb),
+            area: self.area,
+        }
+    }
+
+    /// Distance from a point to the polygon: 0 inside or on the boundary (SPEC §2).
+    #[must_use]
+    pub fn distance_to_point(&self, p: Vec2) -> Metres {
+        let pp = to_parry(p);
+        self.triangles
+            .iter()
+            .map(|t| t.distance_to_local_point(pp, true))
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    /// Whether the point is inside or on the polygon.
+    #[must_use]
+    pub fn contains(&self, p: Vec2) -> bool {
+        self.distance_to_point(p) <= 0.0
+    }
+
+    /// Signed distance: positive outside, minus the depth (distance to the boundary) inside.
+    #[must_use]
+    pub fn signed_distance(&self, p: Vec2) -> Metres {
+        let d = self.distance_to_point(p);
+        if d > 0.0 {
+            return d;
+        }
+        let n = self.vertices.len();
+        let depth = (0..n)
+            .map(|i| point_segment_distance(p, self.vertices[i], self.vertices[(i + 1) % n]))
+            .fold(Real::INFINITY, Real::min);
+        -depth
+    }
+
+    /// Distance from the segment `a–b` to the polygon, 0 when they touch or overlap.
+    #[must_use]
+    pub fn distance_to_segment(&self, a: Vec2, b: Vec2) -> Metres {
+        self.distance_to_segment_within(a, b, Real::INFINITY)
+    }
+
+    /// Like [`Polygon::distance_to_segment`] but any result above `limit` may be reported as
+    /// `limit`: triangles whose box is farther than `limit` are skipped, which is what makes
+    /// the planner's collision tests cheap (most candidate segments are far from most obstacles).
+    #[must_use]
+    pub fn distance_to_segment_within(&self, a: Vec2, b: Vec2, limit: Metres) -> Metres {
+        let sbox = Aabb::of_segment(a, b);
+        if sbox.distance_to(&self.aabb) > limit {
+            return limit;
+        }
+        let degenerate = (b - a).norm_squared() <= LENGTH_EPS * LENGTH_EPS;
+        let seg = Segment::new(to_parry(a), to_parry(b));
+        let mut best = limit;
+        for (t, tbox) in self.triangles.iter().zip(&self.triangle_boxes) {
+            if sbox.distance_to(tbox) >= best {
+                continue;
+            }
+            let d = if degenerate {
+                t.distance_to_local_point(seg.a, true)
+            } else {
+                distance_support_map_support_map(&Pose::IDENTITY, &seg, t)
+            };
+            if d < best {
+                best = d;
+                if best <= 0.0 {
+                    return 0.0;
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Drops repeated points (including a closing copy of the first) and vertices that lie on
+/// the line through their neighbours, so that "square with a midpoint on one side" is valid.
+fn clean_ring(raw: &[Vec2]) -> Vec<Vec2> {
+    let mut pts: Vec<Vec2> = Vec::with_capacity(raw.len());
+    for p in raw {
+        if pts
+            .last()
+            .is_none_or(|q: &Vec2| (p - q).norm() > LENGTH_EPS)
+        {
+            pts.push(*p);
+        }
+    }
+    while pts.len() > 1 && (pts[0] - pts[pts.len() - 1]).norm() <= LENGTH_EPS {
+        pts.pop();
+    }
+    // Remove collinear vertices until none is left (each pass may expose new ones).
+    loop {
+        let n = pts.len();
+        if n < 3 {
+            return pts;
+        }
+        let keep: Vec<bool> = (0..n)
+            .map(|i| {
+                let prev = pts[(i + n - 1) % n];
+                let next = pts[(i + 1) % n];
+                let u = pts[i] - prev;
+                let v = next - pts[i];
+                let scale = u.norm() * v.norm();
+                // A vertex is kept unless it is collinear and the ring goes straight through it.
+                !(cross(u, v).abs() <= 1e-12 * scale && u.dot(&v) > 0.0)
+            })
+            .collect();
+        if keep.iter().all(|k| *k) {
+            return pts;
+        }
+        pts = pts
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(p, _)| *p)
+            .collect();
+    }
+}
+
+/// Twice-signed area / 2 (positive counter-clockwise), by the shoelace formula.
+fn signed_area(v: &[Vec2]) -> Real {
+    let n = v.len();
+    (0..n).map(|i| cross(v[i], v[(i + 1) % n])).sum::<Real>() / 2.0
+}
+
+/// The first pair of edges (i, j) that intersect although they are not neighbours, or
+/// neighbours that fold back onto each other. O(n²): vertex counts are bounded by validation.
+fn first_self_intersection(v: &[Vec2]) -> Option<(usize, usize)> {
+    let n = v.len();
+    for i in 0..n {
+        let (a, b) = (v[i], v[(i + 1) % n]);
+        for j in (i + 1)..n {
+            let (c, d) = (v[j], v[(j + 1) % n]);
+            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+            if adjacent {
+                // Neighbours share one vertex; they are bad only if they overlap along a line.
+                let (shared, other_a, other_b) = if j == i + 1 { (b, a, d) } else { (a, b, c) };
+                let u = other_a - shared;
+                let w = other_b - shared;
+                if cross(u, w).abs() <= 1e-12 * u.norm() * w.norm() && u.dot(&w) > 0.0 {
+                    return Some((i, j));
+                }
+            } else if segments_intersect(a, b, c, d) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+fn orient(a: Vec2, b: Vec2, c: Vec2) -> Real {
+    cross(b - a, c - a)
+}
+
+fn on_segment(a: Vec2, b: Vec2, p: Vec2) -> bool {
+    p.x >= a.x.min(b.x) && p.x <= a.x.max(b.x) && p.y >= a.y.min(b.y) && p.y <= a.y.max(b.y)
+}
+
+/// Whether closed segments a–b and c–d share a point (touching counts).
+#[must_use]
+pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let d1 = orient(c, d, a);
+    let d2 = orient(c, d, b);
+    let d3 = orient(a, b, c);
+    let d4 = orient(a, b, d);
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    (d1 == 0.0 && on_segment(c, d, a))
+        || (d2 == 0.0 && on_segment(c, d, b))
+        || (d3 == 0.0 && on_segment(a, b, c))
+        || (d4 == 0.0 && on_segment(a, b, d))
+}
+
+/// Distance from point `p` to segment `a–b`.
+#[must_use]
+pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Metres {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let f = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * f)).norm()
+}
+
+/// Total length of a polyline.
+#[must_use]
+pub fn polyline_length(points: &[Vec2]) -> Metres {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+/// The point at arc length `s` along a polyline (clamped to its ends) and the index of the
+/// segment it lies on.
+#[must_use]
+pub fn point_at_arc_length(points: &[Vec2], s: Metres) -> (Vec2, usize) {
+    let mut acc = 0.0;
+    for (i, w) in points.windows(2).enumerate() {
+        let len = (w[1] - w[0]).norm();
+        if s <= acc + len {
+            let f = if len > 0.0 {
+                ((s - acc) / len).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            return (w[0] + (w[1] - w[0]) * f, i);
+        }
+        acc += len;
+    }
+    let last = points.len().saturating_sub(1);
+    (points[last], last.saturating_sub(1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64) -> Vec2 {
+        Vec2::new(x, y)
+    }
+
+    #[test]
+    fn square_distances() {
+        let sq = Polygon::new(&[v(0., 0.), v(1., 0.), v(1., 1.), v(0., 1.)]).unwrap();
+        assert_eq!(sq.distance_to_point(v(0.5, 0.5)), 0.0);
+        assert!((sq.distance_to_point(v(2., 0.5)) - 1.0).abs() < 1e-12);
+        assert!((sq.distance_to_point(v(2., 2.)) - 2f64.sqrt()).abs() < 1e-12);
+        assert!((sq.distance_to_segment(v(-1., 3.), v(2., 3.)) - 2.0).abs() < 1e-9);
+        assert_eq!(sq.distance_to_segment(v(-1., 0.5), v(2., 0.5)), 0.0);
+        assert!((sq.area() - 1.0).abs() < 1e-12);
+        assert!((sq.centroid() - v(0.5, 0.5)).norm() < 1e-12);
+        assert!((sq.signed_distance(v(0.5, 0.25)) + 0.25).abs() < 1e-12);
+        assert!((sq.signed_distance(v(1.5, 0.5)) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn concave_polygon_is_exact_not_hull() {
+        // A "U": the notch between x = 1 and x = 2 is outside the polygon.
+        let u = Polygon::new(&[
+            v(0., 0.),
+            v(3., 0.),
+            v(3., 3.),
+            v(2., 3.),
+            v(2., 1.),
+            v(1., 1.),
+            v(1., 3.),
+            v(0., 3.),
+        ])
+        .unwrap();
+        assert!((u.distance_to_point(v(1.5, 2.5)) - 0.5).abs() < 1e-9);
+        // A vertical segment down the notch stops 1.5 m above... it reaches y = 1.5.
+        assert!((u.distance_to_segment(v(1.5, 4.), v(1.5, 1.5)) - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rejects_bad_polygons() {
+        assert_eq!(
+            Polygon::new(&[v(0., 0.), v(1., 0.)]).unwrap_err(),
+            PolygonError::TooFewVertices(2)
+        );
+        assert_eq!(
+            Polygon::new(&[v(0., 0.), v(1., 0.), v(2., 0.)]).unwrap_err(),
+            PolygonError::TooFewVertices(2)
+        );
+        let bow = Polygon::new(&[v(0., 0.), v(3., 1.), v(3., 0.), v(0., 2.)]);
+        assert!(matches!(bow, Err(PolygonError::SelfIntersecting(_, _))));
+    }
+
+    #[test]
+    fn clockwise_input_is_accepted() {
+        let cw = Polygon::new(&[v(0., 0.), v(0., 1.), v(1., 1.), v(1., 0.)]).unwrap();
+        assert!((cw.area() - 1.0).abs() < 1e-12);
+        assert_eq!(cw.distance_to_point(v(0.2, 0.2)), 0.0);
+    }
+
+    #[test]
+    fn arc_length_points() {
+        let path = [v(0., 0.), v(2., 0.), v(2., 2.)];
+        assert_eq!(polyline_length(&path), 4.0);
+        assert_eq!(point_at_arc_length(&path, 3.0), (v(2., 1.), 1));
+        assert_eq!(point_at_arc_length(&path, 9.0).0, v(2., 2.));
+    }
+}

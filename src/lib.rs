@@ -1,0 +1,21 @@
+//! veer plans how a UAV gets around new obstacles (SPEC.md): it predicts each obstacle's
+//! motion, decides which ones threaten the global path, builds a detour with the avoidance
+//! operator and the minimum search, refines it with an improved genetic algorithm, and
+//! splices it back into the path.
+//!
+//! Layout: [`geometry`] and [`math`] are the primitives; [`prediction`] and [`planning`] are
+//! the domain; [`model`] and [`validate`] are the request/response messages and their
+//! checks; [`engine`] is the one entry point every front end calls.
+
+pub mod cli;
+pub mod engine;
+pub mod error;
+pub mod geometry;
+pub mod math;
+pub mod model;
+pub mod planning;
+pub mod prediction;
+pub mod reproduce;
+pub mod validate;
+
+pub use error::Error;

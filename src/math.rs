@@ -1,0 +1,96 @@
+//! Scalar and vector aliases, tolerances, and the one bridge to parry's glam types.
+//!
+//! The domain works in nalgebra's `Vector2<f64>` (metres, east/north); parry 0.31 speaks
+//! glam (`DVec2`). Every conversion goes through [`to_parry`] so the two never mix elsewhere.
+
+use nalgebra::Vector2;
+
+/// Metres, seconds and every other physical scalar are `f64` (SPEC §2).
+pub type Real = f64;
+/// A time on the caller's clock, in seconds.
+pub type Seconds = f64;
+/// A length in metres.
+pub type Metres = f64;
+/// A point or a displacement in the local frame: x east, y north, metres.
+pub type Vec2 = Vector2<Real>;
+
+/// Coordinates must stay within this distance of the origin so that squared distances
+/// (≈ 4·10¹⁴) keep far more precision than any safety distance needs (SPEC §6.3).
+pub const COORD_LIMIT: Metres = 1.0e7;
+
+/// Extra clearance the planner demands beyond the required margin, so that an independent
+/// check with different round-off still finds a planned path safe.
+pub const SAFETY_SLACK: Metres = 1.0e-6;
+
+/// Lengths below this are treated as zero (duplicate points, degenerate segments).
+pub const LENGTH_EPS: Metres = 1.0e-9;
+
+/// The χ² 95 % quantile with two degrees of freedom, used for 2-D consistency tests.
+pub const CHI2_2DOF_95: Real = 5.991_464_547_107_979;
+
+/// Converts a domain vector into parry's vector type.
+#[inline]
+#[must_use]
+pub fn to_parry(p: Vec2) -> parry2d_f64::math::Vector {
+    parry2d_f64::math::Vector::new(p.x, p.y)
+}
+
+/// Converts parry's vector type into a domain vector.
+#[inline]
+#[must_use]
+pub fn from_parry(p: parry2d_f64::math::Vector) -> Vec2 {
+    Vec2::new(p.x, p.y)
+}
+
+/// The z component of the 2-D cross product `a × b`.
+#[inline]
+#[must_use]
+pub fn cross(a: Vec2, b: Vec2) -> Real {
+    a.x * b.y - a.y * b.x
+}
+
+/// Wraps an angle to (−π, π].
+#[inline]
+#[must_use]
+pub fn wrap_angle(a: Real) -> Real {
+    let two_pi = std::f64::consts::TAU;
+    let mut w = a % two_pi;
+    if w > std::f64::consts::PI {
+        w -= two_pi;
+    } else if w <= -std::f64::consts::PI {
+        w += two_pi;
+    }
+    w
+}
+
+/// The upper `p` quantile of χ² with `dof` degrees of freedom (Wilson–Hilferty; within
+/// 1 % of the exact value for dof ≥ 2 at p = 0.95, which is all classification needs).
+#[must_use]
+pub fn chi2_quantile_95(dof: usize) -> Real {
+    if dof == 2 {
+        return CHI2_2DOF_95;
+    }
+    let k = dof.max(1) as Real;
+    let z = 1.644_853_626_951_472_2; // standard normal 95 % quantile
+    let h = 2.0 / (9.0 * k);
+    k * (1.0 - h + z * h.sqrt()).powi(3)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_stays_in_range() {
+        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-15);
+        assert!((wrap_angle(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn chi2_quantile_matches_tables() {
+        // Tabulated χ²₀.₉₅: dof 10 → 18.307, dof 20 → 31.410.
+        assert!((chi2_quantile_95(10) - 18.307).abs() < 0.1);
+        assert!((chi2_quantile_95(20) - 31.410).abs() < 0.1);
+    }
+}

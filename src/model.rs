@@ -1,0 +1,384 @@
+//! The request and response messages (SPEC §6.1), as serde types. Field names are the wire
+//! names; optional fields fall back to the documented defaults during validation.
+
+use serde::{Deserialize, Serialize};
+
+/// A point in the local frame, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Point {
+    /// East.
+    pub x: f64,
+    /// North.
+    pub y: f64,
+}
+
+/// One observation of an obstacle's reference point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObservationMsg {
+    /// Time, seconds.
+    pub t: f64,
+    /// East.
+    pub x: f64,
+    /// North.
+    pub y: f64,
+}
+
+/// Requested motion model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionMsg {
+    /// Classify from the track.
+    #[default]
+    Auto,
+    /// Not moving.
+    Static,
+    /// Constant velocity.
+    Linear,
+    /// CTRA.
+    Maneuvering,
+}
+
+/// An obstacle: polygon and observation history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleMsg {
+    /// Caller's id (default `obstacle-<index>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    /// World coordinates without a track, else relative to the tracked reference point.
+    pub polygon: Vec<Point>,
+    /// Observation history, oldest first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub track: Vec<ObservationMsg>,
+    /// Motion model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionMsg>,
+}
+
+/// The UAV.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavMsg {
+    /// Airspeed, m/s.
+    pub speed: f64,
+    /// Required clearance, metres.
+    pub safety_distance: f64,
+    /// Time at `global_path[0]` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<f64>,
+    /// Heading change per waypoint allowed without penalty, degrees (default 120).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_turn_deg: Option<f64>,
+}
+
+/// Filter tuning (SPEC §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingMsg {
+    /// q.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process_noise: Option<f64>,
+    /// r.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurement_noise: Option<f64>,
+    /// p_v.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_velocity_variance: Option<f64>,
+    /// k.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confidence: Option<f64>,
+}
+
+/// Planner preset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PresetMsg {
+    /// Tuned by measurement (BENCHMARKS.md).
+    #[default]
+    Default,
+    /// The article's settings (SPEC §5.2).
+    Paper,
+}
+
+/// Chromosome coding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EncodingMsg {
+    /// Fixed-point bits.
+    Binary,
+    /// Floating point.
+    Real,
+}
+
+/// Planner options; every value overrides the preset's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerMsg {
+    /// Preset (default `default`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<PresetMsg>,
+    /// RNG seed; drawn at random and returned when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Population size.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<u32>,
+    /// Generation limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generations: Option<u32>,
+    /// Initial crossover rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crossover_rate: Option<f64>,
+    /// Initial mutation rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mutation_rate: Option<f64>,
+    /// Simulated-annealing iterations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sa_iterations: Option<u32>,
+    /// Initial annealing temperature.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sa_temperature: Option<f64>,
+    /// Interior waypoints per local path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<u32>,
+    /// Chromosome coding.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoding: Option<EncodingMsg>,
+    /// Generations without improvement before stopping; 0 never stops early.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall_generations: Option<u32>,
+    /// Wall-clock budget for the whole plan, ms.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_budget_ms: Option<u64>,
+}
+
+/// `POST /v1/plan` body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanRequest {
+    /// The global path, ≥ 2 waypoints.
+    pub global_path: Vec<Point>,
+    /// Obstacles (may be empty).
+    pub obstacles: Vec<ObstacleMsg>,
+    /// Wind, m/s (default calm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<Point>,
+    /// The UAV.
+    pub uav: UavMsg,
+    /// Filter tuning.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingMsg>,
+    /// Planner options.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planner: Option<PlannerMsg>,
+}
+
+/// Plan outcome.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StatusMsg {
+    /// The global path is safe.
+    Clear,
+    /// A detour was spliced in.
+    Replanned,
+    /// No safe path exists or was found.
+    Infeasible,
+}
+
+/// Where a waypoint comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceMsg {
+    /// On the global path.
+    Global,
+    /// Part of a detour.
+    Local,
+}
+
+/// A waypoint of the answer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PathPoint {
+    /// East.
+    pub x: f64,
+    /// North.
+    pub y: f64,
+    /// Arrival time.
+    pub t: f64,
+    /// Origin.
+    pub source: SourceMsg,
+}
+
+/// A predicted reference-point position.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PredictedPoint {
+    /// Time.
+    pub t: f64,
+    /// East.
+    pub x: f64,
+    /// North.
+    pub y: f64,
+    /// √(largest eigenvalue of the position covariance).
+    pub sigma: f64,
+}
+
+/// Motion class used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionClassMsg {
+    /// Not moving.
+    Static,
+    /// Constant velocity.
+    Linear,
+    /// CTRA.
+    Maneuvering,
+}
+
+/// What was decided for one obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleResult {
+    /// Caller's id.
+    pub id: String,
+    /// Class used.
+    pub motion: MotionClassMsg,
+    /// Why.
+    pub reason: String,
+    /// Whether it threatened the global path.
+    pub threat: bool,
+    /// Smallest distance from the global path (negative: penetration depth).
+    pub min_clearance_global: Option<f64>,
+    /// Smallest distance from the returned path.
+    pub min_clearance: Option<f64>,
+    /// Predicted positions.
+    pub predicted: Vec<PredictedPoint>,
+}
+
+/// Why a GA stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReasonMsg {
+    /// Generation limit.
+    Generations,
+    /// Stalled.
+    Stall,
+    /// Time budget.
+    TimeBudget,
+    /// Deadline.
+    Deadline,
+}
+
+/// Best and mean cost of one generation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConvergencePoint {
+    /// Generation.
+    pub generation: u32,
+    /// Best cost.
+    pub best: f64,
+    /// Mean cost.
+    pub mean: f64,
+}
+
+/// One planned conflict window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowResult {
+    /// Obstacles in it.
+    pub obstacle_ids: Vec<String>,
+    /// P.
+    pub entry: Point,
+    /// Q.
+    pub exit: Point,
+    /// The operator's initial detour.
+    pub initial_detour: Vec<Point>,
+    /// Generations run.
+    pub generations: u32,
+    /// First generation within 0.1 % of the final best.
+    pub converged_at: u32,
+    /// Why the GA stopped.
+    pub stop_reason: StopReasonMsg,
+    /// Cost evaluations.
+    pub evaluations: u64,
+    /// The GA's convergence curve.
+    pub convergence: Vec<ConvergencePoint>,
+}
+
+/// `POST /v1/plan` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanResponse {
+    /// Outcome.
+    pub status: StatusMsg,
+    /// The path (empty when infeasible).
+    pub path: Vec<PathPoint>,
+    /// Per-obstacle decisions.
+    pub obstacles: Vec<ObstacleResult>,
+    /// Planned windows.
+    pub windows: Vec<WindowResult>,
+    /// Path length.
+    pub length: f64,
+    /// Global path length.
+    pub global_length: f64,
+    /// Flight time of the path.
+    pub flight_time: f64,
+    /// Smallest obstacle distance along the path.
+    pub min_clearance: Option<f64>,
+    /// Seed used.
+    pub seed: u64,
+    /// Planning time, ms.
+    pub elapsed_ms: f64,
+    /// Why infeasible.
+    pub reason: Option<String>,
+    /// Obstacles that made it infeasible.
+    pub conflicting_obstacles: Vec<String>,
+    /// Numerical trouble worked around.
+    pub warnings: Vec<String>,
+}
+
+/// `POST /v1/predict` body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PredictRequest {
+    /// Obstacles with tracks.
+    pub obstacles: Vec<ObstacleMsg>,
+    /// Filter tuning.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingMsg>,
+    /// Times to predict at.
+    pub times: Vec<f64>,
+}
+
+/// A filter estimate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EstimateMsg {
+    /// Time of the estimate.
+    pub t: Option<f64>,
+    /// Names of the state components.
+    pub labels: Vec<String>,
+    /// State.
+    pub state: Vec<f64>,
+    /// Covariance, row-major rows.
+    pub covariance: Vec<Vec<f64>>,
+}
+
+/// Prediction for one obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObstaclePrediction {
+    /// Caller's id.
+    pub id: String,
+    /// Class used.
+    pub motion: MotionClassMsg,
+    /// Why.
+    pub reason: String,
+    /// Current estimate.
+    pub estimate: EstimateMsg,
+    /// Predicted positions at the requested times.
+    pub predicted: Vec<PredictedPoint>,
+}
+
+/// `POST /v1/predict` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PredictResponse {
+    /// One entry per obstacle.
+    pub obstacles: Vec<ObstaclePrediction>,
+    /// Numerical trouble worked around.
+    pub warnings: Vec<String>,
+}

@@ -1,0 +1,127 @@
+//! The cost of a local path P → w₁ … wₙ → Q (SPEC §5.2): flight time under the wind, a
+//! smoothness penalty for turns sharper than the UAV allows, and a collision penalty that
+//! grows with penetration depth on top of an offset that makes any safe path cheaper than
+//! every unsafe one.
+
+use super::field::ObstacleField;
+use super::timing::Flight;
+use crate::geometry::Aabb;
+use crate::math::{LENGTH_EPS, Metres, Real, Seconds, Vec2};
+
+/// Added to the cost of any unsafe or unflyable path; larger than any safe path's cost.
+pub const UNSAFE_OFFSET: Real = 1.0e9;
+/// Seconds of penalty per metre of penetration, so the GA is led out of obstacles.
+const PENETRATION_WEIGHT: Real = 1.0e4;
+/// Penalty for a segment that cannot be flown against the wind.
+const UNFLYABLE_PENALTY: Real = 1.0e6;
+
+/// One local planning problem: a conflict window's entry P, exit Q and everything needed
+/// to score a candidate between them.
+#[derive(Debug, Clone)]
+pub struct LocalProblem<'a> {
+    /// Entry point, on the global path.
+    pub p: Vec2,
+    /// Exit point, on the global path.
+    pub q: Vec2,
+    /// Time at P.
+    pub t_p: Seconds,
+    /// Direction of the path arriving at P (for the turn at P), if any.
+    pub dir_in: Option<Vec2>,
+    /// Direction of the path leaving Q (for the turn at Q), if any.
+    pub dir_out: Option<Vec2>,
+    /// Airspeed and wind.
+    pub flight: Flight,
+    /// Largest heading change without penalty, radians.
+    pub max_turn: Real,
+    /// The obstacles.
+    pub field: &'a ObstacleField,
+    /// Where waypoints may go.
+    pub bounds: Aabb,
+    /// Seconds of penalty per radian of excess turn.
+    pub turn_weight: Real,
+}
+
+/// A scored candidate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// The cost to minimise.
+    pub cost: Real,
+    /// Flight time P → Q (infinite when a segment cannot be flown).
+    pub time: Seconds,
+    /// Total clearance shortfall (0 when safe).
+    pub penetration: Metres,
+}
+
+impl Evaluation {
+    /// Safe and flyable.
+    #[must_use]
+    pub fn is_safe(&self) -> bool {
+        self.cost < UNSAFE_OFFSET
+    }
+}
+
+impl LocalProblem<'_> {
+    /// Scores the path P → `interior` → Q without allocating.
+    #[must_use]
+    pub fn evaluate(&self, interior: &[Vec2]) -> Evaluation {
+        let n = interior.len();
+        let point = |i: usize| -> Vec2 {
+            if i == 0 {
+                self.p
+            } else if i <= n {
+                interior[i - 1]
+            } else {
+                self.q
+            }
+        };
+        let mut t = self.t_p;
+        let mut penetration = 0.0;
+        let mut unflyable = 0u32;
+        let mut turn_excess = 0.0;
+        let mut prev_dir = self.dir_in;
+        for i in 0..=n {
+            let (a, b) = (point(i), point(i + 1));
+            let d = b - a;
+            let len = d.norm();
+            let dt = match self.flight.segment_time(a, b) {
+                Some(dt) => dt,
+                None => {
+                    unflyable += 1;
+                    len / self.flight.speed
+                }
+            };
+            penetration += self.field.penetration(a, t, b, t + dt);
+            t += dt;
+            if len > LENGTH_EPS {
+                let dir = d / len;
+                if let Some(p) = prev_dir {
+                    turn_excess += (turn_angle(p, dir) - self.max_turn).max(0.0);
+                }
+                prev_dir = Some(dir);
+            }
+        }
+        if let (Some(p), Some(out)) = (prev_dir, self.dir_out) {
+            turn_excess += (turn_angle(p, out) - self.max_turn).max(0.0);
+        }
+        let time = t - self.t_p;
+        let mut cost = time + self.turn_weight * turn_excess;
+        if penetration > 0.0 || unflyable > 0 {
+            cost += UNSAFE_OFFSET
+                + PENETRATION_WEIGHT * penetration
+                + UNFLYABLE_PENALTY * Real::from(unflyable);
+        }
+        let time = if unflyable > 0 { Real::INFINITY } else { time };
+        Evaluation {
+            cost,
+            time,
+            penetration,
+        }
+    }
+}
+
+/// The heading change between two unit directions, radians in [0, π].
+#[inline]
+#[must_use]
+pub fn turn_angle(u: Vec2, v: Vec2) -> Real {
+    crate::math::cross(u, v).atan2(u.dot(&v)).abs()
+}

@@ -1,0 +1,154 @@
+//! Which obstacles threaten the path, and where (SPEC §4, article Figure 1).
+
+use super::field::ObstacleField;
+use crate::math::{Metres, Real, Seconds, Vec2};
+
+/// What the decision found for one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleDecision {
+    /// Smallest UAV–obstacle distance along the path (negative: the depth it enters).
+    pub min_clearance: Metres,
+    /// Whether the required margin is violated anywhere.
+    pub threat: bool,
+}
+
+/// A stretch of path, in arc length, that must be replanned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConflictWindow {
+    /// Arc length of the entry point P.
+    pub s_entry: Metres,
+    /// Arc length of the exit point Q.
+    pub s_exit: Metres,
+    /// Indices of the obstacles that cause it.
+    pub obstacles: Vec<usize>,
+}
+
+/// The decision over a whole path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    /// One entry per obstacle of the field.
+    pub obstacles: Vec<ObstacleDecision>,
+    /// Merged conflict windows in path order; empty means `clear`.
+    pub windows: Vec<ConflictWindow>,
+}
+
+/// Sub-segments are at most this fraction of the safety distance long, so that a window's
+/// edge is located to within a fraction of the margin.
+const SUBSEGMENTS_PER_SEGMENT_MAX: usize = 2048;
+
+/// Walks the timed path and finds threats and conflict windows, each widened by `widen`
+/// on both sides (SPEC §4 uses the safety distance).
+#[must_use]
+pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Metres) -> Decision {
+    let total: Metres = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let step = (widen.max(total * 1e-4)).max(1e-6);
+    let mut obstacles = Vec::with_capacity(field.obstacles.len());
+    let mut raw: Vec<ConflictWindow> = Vec::new();
+    for (i, obstacle) in field.obstacles.iter().enumerate() {
+        let mut min_clearance = Real::INFINITY;
+        let mut threat = false;
+        let mut current: Option<(Metres, Metres)> = None;
+        let mut s = 0.0;
+        for (j, w) in path.windows(2).enumerate() {
+            let (a, b) = (w[0], w[1]);
+            let (ta, tb) = (times[j], times[j + 1]);
+            let len = (b - a).norm();
+            min_clearance = min_clearance.min(obstacle.clearance(a, ta, b, tb));
+            if field.check(i, a, ta, b, tb).penetration > 0.0 {
+                threat = true;
+                let m = ((len / step).ceil() as usize).clamp(1, SUBSEGMENTS_PER_SEGMENT_MAX);
+                for k in 0..m {
+                    let (f0, f1) = (k as Real / m as Real, (k + 1) as Real / m as Real);
+                    let (p0, p1) = (a + (b - a) * f0, a + (b - a) * f1);
+                    let (t0, t1) = (ta + (tb - ta) * f0, ta + (tb - ta) * f1);
+                    if field.check(i, p0, t0, p1, t1).penetration > 0.0 {
+                        let (lo, hi) = (s + len * f0, s + len * f1);
+                        current = Some(match current {
+                            Some((start, _)) => (start, hi),
+                            None => (lo, hi),
+                        });
+                    } else if let Some((lo, hi)) = current.take() {
+                        raw.push(ConflictWindow {
+                            s_entry: lo,
+                            s_exit: hi,
+                            obstacles: vec![i],
+                        });
+                    }
+                }
+            } else if let Some((lo, hi)) = current.take() {
+                raw.push(ConflictWindow {
+                    s_entry: lo,
+                    s_exit: hi,
+                    obstacles: vec![i],
+                });
+            }
+            s += len;
+        }
+        if let Some((lo, hi)) = current.take() {
+            raw.push(ConflictWindow {
+                s_entry: lo,
+                s_exit: hi,
+                obstacles: vec![i],
+            });
+        }
+        obstacles.push(ObstacleDecision {
+            min_clearance,
+            threat,
+        });
+    }
+    for w in &mut raw {
+        w.s_entry = (w.s_entry - widen).max(0.0);
+        w.s_exit = (w.s_exit + widen).min(total);
+    }
+    Decision {
+        obstacles,
+        windows: merge(raw),
+    }
+}
+
+/// Merges overlapping (or touching) windows, uniting their obstacle lists.
+#[must_use]
+pub fn merge(mut windows: Vec<ConflictWindow>) -> Vec<ConflictWindow> {
+    windows.sort_by(|a, b| a.s_entry.total_cmp(&b.s_entry));
+    let mut out: Vec<ConflictWindow> = Vec::with_capacity(windows.len());
+    for w in windows {
+        match out.last_mut() {
+            Some(last) if w.s_entry <= last.s_exit => {
+                last.s_exit = last.s_exit.max(w.s_exit);
+                for o in w.obstacles {
+                    if !last.obstacles.contains(&o) {
+                        last.obstacles.push(o);
+                    }
+                }
+                last.obstacles.sort_unstable();
+            }
+            _ => out.push(w),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merges_overlapping_windows() {
+        let w = |a, b, o| ConflictWindow {
+            s_entry: a,
+            s_exit: b,
+            obstacles: vec![o],
+        };
+        let merged = merge(vec![w(5.0, 7.0, 1), w(1.0, 3.0, 0), w(2.5, 4.0, 2)]);
+        assert_eq!(merged.len(), 2);
+        assert_eq!(
+            merged[0],
+            ConflictWindow {
+                s_entry: 1.0,
+                s_exit: 4.0,
+                obstacles: vec![0, 2]
+            }
+        );
+        assert_eq!(merged[1].obstacles, vec![1]);
+    }
+}

@@ -1,0 +1,333 @@
+//! The obstacle set prepared once per request: every obstacle's polygon with its predicted
+//! trajectory sampled into knots and the required clearance (safety distance + k·σ(t),
+//! SPEC §3.5) per stretch, so that a candidate segment is checked without any filtering.
+//!
+//! Moving obstacles are checked in the obstacle's own frame: between two knots both the UAV
+//! and the obstacle's reference point move linearly, so the UAV's path relative to the
+//! obstacle is a straight segment and its distance to the polygon is exact. For the linear
+//! model the trajectory is exactly linear and σ(t)² is convex in t (so the larger end value
+//! bounds the stretch); for the CTRA model the chord error between knots is added to the
+//! margin. Polygons translate with the reference point; they do not rotate with heading.
+
+use crate::geometry::{Aabb, Polygon};
+use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2};
+use crate::prediction::{MotionClass, Prediction};
+
+/// One obstacle ready for collision queries.
+#[derive(Debug, Clone)]
+pub struct FieldObstacle {
+    /// Index of the obstacle in the request.
+    pub index: usize,
+    /// Static obstacles: the world polygon. Moving ones: the polygon relative to the
+    /// reference point.
+    pub polygon: Polygon,
+    motion: FieldMotion,
+    /// Everything the inflated obstacle can cover over the horizon.
+    reach: Aabb,
+}
+
+#[derive(Debug, Clone)]
+enum FieldMotion {
+    Static {
+        margin: Metres,
+    },
+    Moving {
+        t0: Seconds,
+        step: Seconds,
+        centers: Vec<Vec2>,
+        /// Required clearance on the stretch from knot i to knot i + 1.
+        margins: Vec<Metres>,
+    },
+}
+
+/// The result of checking one segment against one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentCheck {
+    /// Largest shortfall of clearance below the required margin (0 when safe).
+    pub penetration: Metres,
+}
+
+/// All obstacles of a request, prepared for the planner.
+#[derive(Debug, Clone)]
+pub struct ObstacleField {
+    /// The obstacles, in request order.
+    pub obstacles: Vec<FieldObstacle>,
+    /// The horizon: no prediction is trusted after this time.
+    pub t_end: Seconds,
+}
+
+/// How an obstacle enters the field.
+pub struct FieldInput<'a> {
+    /// Polygon in world coordinates (static, no track) or relative to the reference point.
+    pub polygon: &'a Polygon,
+    /// The fitted motion model.
+    pub prediction: &'a Prediction,
+    /// Whether `polygon` is relative to the track's reference point.
+    pub relative: bool,
+}
+
+impl ObstacleField {
+    /// Samples each prediction from `t_start` to `t_end` (SPEC §3.4–3.5).
+    #[must_use]
+    pub fn new(
+        inputs: &[FieldInput<'_>],
+        safety_distance: Metres,
+        confidence: Real,
+        t_start: Seconds,
+        t_end: Seconds,
+    ) -> Self {
+        let obstacles = inputs
+            .iter()
+            .enumerate()
+            .map(|(index, input)| {
+                prepare(index, input, safety_distance, confidence, t_start, t_end)
+            })
+            .collect();
+        ObstacleField { obstacles, t_end }
+    }
+
+    /// Checks the segment flown from `a` at time `ta` to `b` at `tb` against obstacle `i`.
+    #[inline]
+    #[must_use]
+    pub fn check(&self, i: usize, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> SegmentCheck {
+        self.obstacles[i].check(a, ta, b, tb, self.t_end)
+    }
+
+    /// Sum over obstacles of the clearance shortfall of one segment (0 when it is safe).
+    #[inline]
+    #[must_use]
+    pub fn penetration(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
+        self.obstacles
+            .iter()
+            .map(|o| o.check(a, ta, b, tb, self.t_end).penetration)
+            .sum()
+    }
+}
+
+impl FieldObstacle {
+    /// The world polygon at time `t` and the clearance required from it then.
+    #[must_use]
+    pub fn at(&self, t: Seconds) -> (Polygon, Metres) {
+        match &self.motion {
+            FieldMotion::Static { margin } => (self.polygon.clone(), *margin),
+            FieldMotion::Moving { .. } => {
+                let (c, m) = self.center_and_margin(t);
+                (self.polygon.translated(c), m)
+            }
+        }
+    }
+
+    /// The reference point (world origin for static obstacles) and required margin at `t`.
+    #[must_use]
+    pub fn center_and_margin(&self, t: Seconds) -> (Vec2, Metres) {
+        match &self.motion {
+            FieldMotion::Static { margin } => (Vec2::zeros(), *margin),
+            FieldMotion::Moving {
+                t0,
+                step,
+                centers,
+                margins,
+            } => {
+                let last = centers.len() - 1;
+                let u = ((t - t0) / step).clamp(0.0, last as Real);
+                let i = (u.floor() as usize).min(last.saturating_sub(1));
+                let f = u - i as Real;
+                let c = centers[i] + (centers[(i + 1).min(last)] - centers[i]) * f;
+                (c, margins[i.min(margins.len() - 1)])
+            }
+        }
+    }
+
+    /// Whether the obstacle moves.
+    #[must_use]
+    pub fn is_moving(&self) -> bool {
+        matches!(self.motion, FieldMotion::Moving { .. })
+    }
+
+    /// The largest margin this obstacle ever requires.
+    #[must_use]
+    pub fn max_margin(&self) -> Metres {
+        match &self.motion {
+            FieldMotion::Static { margin } => *margin,
+            FieldMotion::Moving { margins, .. } => margins.iter().copied().fold(0.0, Real::max),
+        }
+    }
+
+    fn check(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds, t_end: Seconds) -> SegmentCheck {
+        if Aabb::of_segment(a, b).distance_to(&self.reach) > 0.0 {
+            return SegmentCheck { penetration: 0.0 };
+        }
+        // Beyond the horizon nothing is known: treat it as a collision so that no plan
+        // relies on it (a GA candidate that slow is never the answer).
+        if self.is_moving() && tb > t_end + 1e-9 {
+            return SegmentCheck {
+                penetration: self.max_margin().min(1e12) + (tb - t_end),
+            };
+        }
+        let mut worst: Metres = 0.0;
+        self.for_each_piece(a, ta, b, tb, |r0, r1, margin| {
+            let need = margin + SAFETY_SLACK;
+            let d = self.polygon.distance_to_segment_within(r0, r1, need);
+            worst = worst.max(need - d);
+        });
+        SegmentCheck {
+            penetration: worst.max(0.0),
+        }
+    }
+
+    /// The smallest distance between the UAV on this segment and the (uninflated) obstacle,
+    /// negative (minus the depth at the sampled deepest point) when the segment enters it.
+    #[must_use]
+    pub fn clearance(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
+        let mut best = Real::INFINITY;
+        self.for_each_piece(a, ta, b, tb, |r0, r1, _| {
+            let d = self.polygon.distance_to_segment(r0, r1);
+            if d > 0.0 {
+                best = best.min(d);
+            } else {
+                // Inside: report how deep the piece goes, sampled finely along it.
+                let depth = (0..=64)
+                    .map(|i| {
+                        self.polygon
+                            .signed_distance(r0 + (r1 - r0) * (i as Real / 64.0))
+                    })
+                    .fold(Real::INFINITY, Real::min);
+                best = best.min(depth.min(0.0));
+            }
+        });
+        best
+    }
+
+    /// Calls `f(r0, r1, margin)` for each stretch of the segment between prediction knots,
+    /// with the UAV's positions relative to the obstacle's reference point (world positions
+    /// for static obstacles) and the clearance required on that stretch.
+    fn for_each_piece(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+        mut f: impl FnMut(Vec2, Vec2, Metres),
+    ) {
+        match &self.motion {
+            FieldMotion::Static { margin } => f(a, b, *margin),
+            FieldMotion::Moving {
+                t0,
+                step,
+                centers,
+                margins,
+            } => {
+                let duration = tb - ta;
+                let last = centers.len() - 1;
+                let uav_at = |t: Seconds| {
+                    if duration > 0.0 {
+                        a + (b - a) * ((t - ta) / duration)
+                    } else {
+                        a
+                    }
+                };
+                let center_at = |t: Seconds| {
+                    let u = ((t - t0) / step).clamp(0.0, last as Real);
+                    let i = (u.floor() as usize).min(last - 1);
+                    centers[i] + (centers[i + 1] - centers[i]) * (u - i as Real)
+                };
+                let mut s0 = ta;
+                let mut k = (((ta - t0) / step).floor().max(0.0) as usize).min(last - 1);
+                loop {
+                    let knot_end = t0 + (k + 1) as Real * step;
+                    let s1 = if k + 1 >= last { tb } else { knot_end.min(tb) };
+                    f(
+                        uav_at(s0) - center_at(s0),
+                        uav_at(s1) - center_at(s1),
+                        margins[k],
+                    );
+                    if s1 >= tb {
+                        break;
+                    }
+                    s0 = s1;
+                    k += 1;
+                }
+            }
+        }
+    }
+}
+
+/// Knot spacing: fine enough for the CTRA chord error to stay small (the linear model is
+/// exact between knots, so only σ's growth matters there), coarse enough to keep the knot
+/// count bounded over long horizons.
+fn knot_step(horizon: Seconds, nonlinear: bool) -> Seconds {
+    let finest = if nonlinear { 0.1 } else { 0.5 };
+    (horizon / 2000.0).max(finest)
+}
+
+fn prepare(
+    index: usize,
+    input: &FieldInput<'_>,
+    safety: Metres,
+    k: Real,
+    t_start: Seconds,
+    t_end: Seconds,
+) -> FieldObstacle {
+    let prediction = input.prediction;
+    if prediction.class == MotionClass::Static || !input.relative {
+        let offset = if input.relative {
+            prediction.at(t_start).position
+        } else {
+            Vec2::zeros()
+        };
+        let polygon = input.polygon.translated(offset);
+        let reach = polygon.aabb().expanded(safety + SAFETY_SLACK);
+        return FieldObstacle {
+            index,
+            polygon,
+            motion: FieldMotion::Static { margin: safety },
+            reach,
+        };
+    }
+    let horizon = (t_end - t_start).max(1e-3);
+    let nonlinear = prediction.class == MotionClass::Maneuvering;
+    let step = knot_step(horizon, nonlinear);
+    let n = (horizon / step).ceil() as usize + 1;
+    let sample = |t: Seconds| {
+        let p = prediction.at(t);
+        (p.position, safety + k * p.sigma)
+    };
+    let knots: Vec<(Vec2, Metres)> = (0..n).map(|i| sample(t_start + i as Real * step)).collect();
+    let margins: Vec<Metres> = knots
+        .windows(2)
+        .enumerate()
+        .map(|(i, w)| {
+            let base = w[0].1.max(w[1].1);
+            if nonlinear {
+                // The midpoint's deviation from the chord bounds a near-quadratic arc's
+                // deviation anywhere on the stretch; σ is not convex here, so include it.
+                let (mid, mid_margin) = sample(t_start + (i as Real + 0.5) * step);
+                let chord = (mid - (w[0].0 + w[1].0) * 0.5).norm();
+                base.max(mid_margin) + 2.0 * chord
+            } else {
+                base
+            }
+        })
+        .map(|m| if m.is_finite() { m } else { Real::MAX / 4.0 })
+        .collect();
+    let centers: Vec<Vec2> = knots.iter().map(|k| k.0).collect();
+    let max_margin = margins.iter().copied().fold(0.0, Real::max);
+    let swept = Aabb::from_points(&centers);
+    let poly_box = input.polygon.aabb();
+    let reach = Aabb {
+        min: swept.min + poly_box.min,
+        max: swept.max + poly_box.max,
+    }
+    .expanded(max_margin.min(1e12) + SAFETY_SLACK);
+    FieldObstacle {
+        index,
+        polygon: input.polygon.clone(),
+        motion: FieldMotion::Moving {
+            t0: t_start,
+            step,
+            centers,
+            margins,
+        },
+        reach,
+    }
+}

@@ -1,0 +1,442 @@
+//! The improved genetic algorithm with simulated annealing (SPEC §5.2, article §5).
+//!
+//! The exact scheme, per generation g of G:
+//! 1. Score: best, mean → convergence curve. Stop on the generation limit, a stall (best not
+//!    improved for `stall_generations`), the time budget or the deadline.
+//! 2. Temperature T_g = T₀ · 10^(−4g/G): cools by four decades over the run.
+//! 3. Elitism: the best E = max(1, N/20) individuals pass unchanged.
+//! 4. The rest come in pairs from binary tournaments. Adaptive rates (Srinivas–Patnaik):
+//!    with f′ the better parent's cost, p_c = p_c⁰·(½ + ½·(f′ − f_best)/(f_avg − f_best))
+//!    when f′ < f_avg, else p_c⁰; p_m likewise between p_m⁰/10 and p_m⁰ — the closer a parent
+//!    is to the best, the less it is disturbed.
+//!    Binary coding: single-point crossover on the concatenated 16-bit codes, mutation flips
+//!    one random bit of one random gene (and of each other gene with probability 1/L).
+//!    Real coding: blend crossover (BLX-0.25), Gaussian mutation whose width shrinks over the run.
+//! 5. Metropolis acceptance: a child worse than the parent it replaces is kept with
+//!    probability exp(−Δ/T_g), Δ the cost increase in basis points (0.01 %) of the best cost
+//!    (so at T₀ = 1000 a child 10 % worse survives with probability 1/e); otherwise
+//!    the parent survives.
+//! 6. SA refinement of the elite: max(1, sa_iterations/10) Metropolis steps at T_g that
+//!    perturb one gene of the best individual by a Gaussian step scaled by √(T_g/T₀); the
+//!    best point visited replaces the elite if it is better.
+//!
+//! All randomness comes from the caller's seeded generator; buffers are allocated once.
+
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
+
+use super::cost::{Evaluation, LocalProblem};
+use crate::math::{Real, Vec2};
+
+/// How a chromosome encodes coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Encoding {
+    /// Fixed-point bits per coordinate, as the article's Sheffield toolbox.
+    Binary,
+    /// Floating-point genes.
+    Real,
+}
+
+/// GA settings (SPEC §5.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaParams {
+    /// Individuals per generation.
+    pub population: usize,
+    /// Generation limit.
+    pub generations: u32,
+    /// Initial crossover rate p_c.
+    pub crossover_rate: Real,
+    /// Initial mutation rate p_m.
+    pub mutation_rate: Real,
+    /// Simulated-annealing budget (see the module docs for how it is spent).
+    pub sa_iterations: u32,
+    /// Initial annealing temperature T₀.
+    pub sa_temperature: Real,
+    /// Chromosome coding.
+    pub encoding: Encoding,
+    /// Stop after this many generations without improvement (`None`: never).
+    pub stall_generations: Option<u32>,
+}
+
+/// Why the GA stopped (SPEC §5.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The generation limit was reached.
+    Generations,
+    /// The best cost stalled.
+    Stall,
+    /// The request's time budget ran out.
+    TimeBudget,
+    /// The request's deadline passed or it was cancelled.
+    Deadline,
+}
+
+/// Best and mean cost of one generation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GenerationStat {
+    /// Generation number, from 0 (the initial population).
+    pub generation: u32,
+    /// Best cost.
+    pub best: Real,
+    /// Mean cost.
+    pub mean: Real,
+}
+
+/// The GA's answer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaOutcome {
+    /// The best individual's waypoints.
+    pub waypoints: Vec<Vec2>,
+    /// Its score.
+    pub evaluation: Evaluation,
+    /// One entry per generation run.
+    pub curve: Vec<GenerationStat>,
+    /// First generation within 0.1 % of the final best.
+    pub converged_at: u32,
+    /// Why it stopped.
+    pub stop_reason: StopReason,
+    /// Cost evaluations made.
+    pub evaluations: u64,
+}
+
+const BITS: u32 = 16;
+const CODE_MAX: Real = ((1u32 << BITS) - 1) as Real;
+
+/// Decodes normalised genes into waypoints inside the problem's bounds.
+fn decode(problem: &LocalProblem<'_>, genes: &[Real], out: &mut [Vec2]) {
+    let b = &problem.bounds;
+    let size = b.max - b.min;
+    for (w, g) in out.iter_mut().zip(genes.chunks_exact(2)) {
+        *w = Vec2::new(b.min.x + g[0] * size.x, b.min.y + g[1] * size.y);
+    }
+}
+
+/// Encodes waypoints as normalised genes (quantised for binary coding).
+fn encode(problem: &LocalProblem<'_>, points: &[Vec2], encoding: Encoding, out: &mut [Real]) {
+    let b = &problem.bounds;
+    let size = b.max - b.min;
+    for (g, p) in out.chunks_exact_mut(2).zip(points) {
+        g[0] = ((p.x - b.min.x) / size.x).clamp(0.0, 1.0);
+        g[1] = ((p.y - b.min.y) / size.y).clamp(0.0, 1.0);
+    }
+    if encoding == Encoding::Binary {
+        for g in out.iter_mut() {
+            *g = quantise(*g);
+        }
+    }
+}
+
+#[inline]
+fn quantise(g: Real) -> Real {
+    (g.clamp(0.0, 1.0) * CODE_MAX).round() / CODE_MAX
+}
+
+#[inline]
+fn code(g: Real) -> u32 {
+    (g.clamp(0.0, 1.0) * CODE_MAX).round() as u32
+}
+
+#[inline]
+fn from_code(c: u32) -> Real {
+    Real::from(c) / CODE_MAX
+}
+
+fn normal(rng: &mut impl Rng) -> Real {
+    rng.sample::<Real, _>(StandardNormal)
+}
+
+/// Runs the GA from `seeds` (each exactly `n` waypoints). `stop` is polled once per
+/// generation and returns why to stop early, if it should.
+pub fn run(
+    problem: &LocalProblem<'_>,
+    seeds: &[Vec<Vec2>],
+    n: usize,
+    params: &GaParams,
+    rng: &mut impl Rng,
+    mut stop: impl FnMut() -> Option<StopReason>,
+) -> GaOutcome {
+    let len = 2 * n;
+    let pop = params.population.max(2);
+    let mut genes = vec![0.0; pop * len];
+    let mut costs = vec![0.0; pop];
+    let mut next_genes = vec![0.0; pop * len];
+    let mut next_costs = vec![0.0; pop];
+    let mut points = vec![Vec2::zeros(); n];
+    let mut scratch = vec![0.0; len];
+    let mut evaluations: u64 = 0;
+
+    let score = |g: &[Real], points: &mut [Vec2], evaluations: &mut u64| {
+        decode(problem, g, points);
+        *evaluations += 1;
+        problem.evaluate(points).cost
+    };
+
+    // Initial population: the operator's seeds, individuals scattered around them, around
+    // the straight line P → Q, and uniformly at random (SPEC §5.2, article §4's last paragraph).
+    let straight: Vec<Vec2> = (1..=n)
+        .map(|i| problem.p + (problem.q - problem.p) * (i as Real / (n + 1) as Real))
+        .collect();
+    let mut base = vec![0.0; len];
+    for i in 0..pop {
+        let ind = &mut genes[i * len..(i + 1) * len];
+        if i < seeds.len() {
+            encode(problem, &seeds[i], params.encoding, ind);
+        } else {
+            let kind = rng.random::<Real>();
+            if kind < 0.2 {
+                for g in ind.iter_mut() {
+                    *g = rng.random::<Real>();
+                }
+            } else {
+                let source = if kind < 0.4 || seeds.is_empty() {
+                    &straight
+                } else {
+                    &seeds[i % seeds.len()]
+                };
+                encode(problem, source, Encoding::Real, &mut base);
+                let spread = 0.02 + 0.08 * rng.random::<Real>();
+                for (g, b0) in ind.iter_mut().zip(&base) {
+                    *g = (b0 + spread * normal(rng)).clamp(0.0, 1.0);
+                }
+            }
+            if params.encoding == Encoding::Binary {
+                for g in ind.iter_mut() {
+                    *g = quantise(*g);
+                }
+            }
+        }
+        costs[i] = score(ind, &mut points, &mut evaluations);
+    }
+
+    let elites = (pop / 20).max(1);
+    let sa_steps = (params.sa_iterations / 10).max(1);
+    let generations = params.generations.max(1);
+    let mut curve: Vec<GenerationStat> = Vec::with_capacity(generations as usize);
+    let mut stop_reason = StopReason::Generations;
+    let mut best_so_far = Real::INFINITY;
+    let mut last_improvement = 0u32;
+    let mut order: Vec<usize> = (0..pop).collect();
+
+    for g in 0..generations {
+        let (_, best) = costs
+            .iter()
+            .copied()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, Real::INFINITY));
+        let mean = costs.iter().sum::<Real>() / pop as Real;
+        curve.push(GenerationStat {
+            generation: g,
+            best,
+            mean,
+        });
+        if g == 0 || best < best_so_far - 1e-12 * best_so_far.abs().max(1.0) {
+            best_so_far = best;
+            last_improvement = g;
+        }
+        if g + 1 == generations {
+            break;
+        }
+        if let Some(stall) = params.stall_generations
+            && g - last_improvement >= stall
+        {
+            stop_reason = StopReason::Stall;
+            break;
+        }
+        if let Some(reason) = stop() {
+            stop_reason = reason;
+            break;
+        }
+
+        let progress = Real::from(g) / Real::from(generations);
+        let temperature = params.sa_temperature * (10.0 as Real).powf(-4.0 * progress);
+        let scale = best.abs().max(1e-9);
+        let accept_worse = |rng: &mut dyn FnMut() -> Real, child: Real, parent: Real| {
+            if child <= parent {
+                return true;
+            }
+            let delta = 1.0e4 * (child - parent) / scale;
+            temperature > 0.0 && rng() < (-delta / temperature).exp()
+        };
+
+        // Elitism.
+        order.sort_unstable_by(|a, b| costs[*a].total_cmp(&costs[*b]));
+        for (slot, idx) in order.iter().take(elites).enumerate() {
+            next_genes[slot * len..(slot + 1) * len]
+                .copy_from_slice(&genes[idx * len..(idx + 1) * len]);
+            next_costs[slot] = costs[*idx];
+        }
+
+        let f_avg = mean;
+        let adaptive = |f_parent: Real, max_rate: Real, min_rate: Real| {
+            if f_parent < f_avg && f_avg > best {
+                min_rate + (max_rate - min_rate) * (f_parent - best) / (f_avg - best)
+            } else {
+                max_rate
+            }
+        };
+
+        let mut slot = elites;
+        while slot < pop {
+            let pick = |rng: &mut dyn FnMut() -> usize| {
+                let (a, b) = (rng(), rng());
+                if costs[a] <= costs[b] { a } else { b }
+            };
+            let mut ridx = || rng.random_range(0..pop);
+            let p1 = pick(&mut ridx);
+            let p2 = pick(&mut ridx);
+            let f_better = costs[p1].min(costs[p2]);
+            let pc = adaptive(f_better, params.crossover_rate, 0.5 * params.crossover_rate);
+            let (c1, rest) = next_genes[slot * len..].split_at_mut(len);
+            let has_second = slot + 1 < pop;
+            let c2: &mut [Real] = if has_second {
+                &mut rest[..len]
+            } else {
+                &mut scratch
+            };
+            c1.copy_from_slice(&genes[p1 * len..(p1 + 1) * len]);
+            c2.copy_from_slice(&genes[p2 * len..(p2 + 1) * len]);
+            if rng.random::<Real>() < pc {
+                crossover(c1, c2, params.encoding, rng);
+            }
+            for (child, parent) in [(&mut *c1, p1), (&mut *c2, p2)] {
+                let pm = adaptive(
+                    costs[parent],
+                    params.mutation_rate,
+                    0.1 * params.mutation_rate,
+                );
+                if rng.random::<Real>() < pm {
+                    mutate(child, params.encoding, progress, rng);
+                }
+            }
+            let f1 = score(c1, &mut points, &mut evaluations);
+            let keep1 = accept_worse(&mut || rng.random::<Real>(), f1, costs[p1]);
+            if keep1 {
+                next_costs[slot] = f1;
+            } else {
+                c1.copy_from_slice(&genes[p1 * len..(p1 + 1) * len]);
+                next_costs[slot] = costs[p1];
+            }
+            if has_second {
+                let f2 = score(c2, &mut points, &mut evaluations);
+                let keep2 = accept_worse(&mut || rng.random::<Real>(), f2, costs[p2]);
+                if keep2 {
+                    next_costs[slot + 1] = f2;
+                } else {
+                    c2.copy_from_slice(&genes[p2 * len..(p2 + 1) * len]);
+                    next_costs[slot + 1] = costs[p2];
+                }
+            }
+            slot += 2;
+        }
+
+        // SA refinement of the elite (slot 0 holds the best).
+        let sigma = 0.02 * (temperature / params.sa_temperature).sqrt() + 2e-5;
+        let mut current = next_costs[0];
+        let mut best_visit = current;
+        base.copy_from_slice(&next_genes[..len]);
+        scratch.copy_from_slice(&next_genes[..len]);
+        for _ in 0..sa_steps {
+            let gi = rng.random_range(0..len);
+            let old = scratch[gi];
+            let mut proposal = (old + sigma * normal(rng)).clamp(0.0, 1.0);
+            if params.encoding == Encoding::Binary {
+                proposal = quantise(proposal);
+            }
+            scratch[gi] = proposal;
+            let f = score(&scratch, &mut points, &mut evaluations);
+            if accept_worse(&mut || rng.random::<Real>(), f, current) {
+                current = f;
+                if f < best_visit {
+                    best_visit = f;
+                    base.copy_from_slice(&scratch);
+                }
+            } else {
+                scratch[gi] = old;
+            }
+        }
+        if best_visit < next_costs[0] {
+            next_genes[..len].copy_from_slice(&base);
+            next_costs[0] = best_visit;
+        }
+
+        std::mem::swap(&mut genes, &mut next_genes);
+        std::mem::swap(&mut costs, &mut next_costs);
+    }
+
+    let (best_idx, _) = costs
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0, Real::INFINITY));
+    decode(
+        problem,
+        &genes[best_idx * len..(best_idx + 1) * len],
+        &mut points,
+    );
+    let evaluation = problem.evaluate(&points);
+    let final_best = curve.last().map_or(evaluation.cost, |s| s.best);
+    let converged_at = curve
+        .iter()
+        .find(|s| s.best <= final_best + 1e-3 * final_best.abs())
+        .map_or(0, |s| s.generation);
+    GaOutcome {
+        waypoints: points,
+        evaluation,
+        curve,
+        converged_at,
+        stop_reason,
+        evaluations,
+    }
+}
+
+fn crossover(a: &mut [Real], b: &mut [Real], encoding: Encoding, rng: &mut impl Rng) {
+    match encoding {
+        Encoding::Binary => {
+            let total = a.len() as u32 * BITS;
+            let cut = rng.random_range(1..total);
+            let (gene, bit) = ((cut / BITS) as usize, cut % BITS);
+            for i in gene + 1..a.len() {
+                std::mem::swap(&mut a[i], &mut b[i]);
+            }
+            if bit > 0 {
+                // Swap the low (BITS − bit) bits of the gene that holds the cut.
+                let low_mask = (1u32 << (BITS - bit)) - 1;
+                let (ca, cb) = (code(a[gene]), code(b[gene]));
+                a[gene] = from_code((ca & !low_mask) | (cb & low_mask));
+                b[gene] = from_code((cb & !low_mask) | (ca & low_mask));
+            } else {
+                std::mem::swap(&mut a[gene], &mut b[gene]);
+            }
+        }
+        Encoding::Real => {
+            for i in 0..a.len() {
+                let lambda = -0.25 + 1.5 * rng.random::<Real>();
+                let (x, y) = (a[i], b[i]);
+                a[i] = (lambda * x + (1.0 - lambda) * y).clamp(0.0, 1.0);
+                b[i] = ((1.0 - lambda) * x + lambda * y).clamp(0.0, 1.0);
+            }
+        }
+    }
+}
+
+fn mutate(genes: &mut [Real], encoding: Encoding, progress: Real, rng: &mut impl Rng) {
+    let len = genes.len();
+    let forced = rng.random_range(0..len);
+    for (i, g) in genes.iter_mut().enumerate() {
+        if i != forced && rng.random::<Real>() >= 1.0 / len as Real {
+            continue;
+        }
+        match encoding {
+            Encoding::Binary => {
+                let bit = rng.random_range(0..BITS);
+                *g = from_code(code(*g) ^ (1 << bit));
+            }
+            Encoding::Real => {
+                let width = 0.1 * (1.0 - progress).powi(2) + 0.002;
+                *g = (*g + width * normal(rng)).clamp(0.0, 1.0);
+            }
+        }
+    }
+}

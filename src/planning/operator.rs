@@ -1,0 +1,316 @@
+//! The obstacle-avoidance operator and the minimum search method (SPEC §5.1, article §4).
+//!
+//! For the stretch P → Q, classify the blocking obstacle's vertices by the sign of the PQ
+//! line equation, take the extreme vertex a on one side and propose R at
+//! (x_a ± Δx, y_a ± Δy). When P→R or R→Q is still blocked (several obstacles, a concave
+//! polygon), the operator is applied again to that leg, so it may insert more than one R.
+//! Every R is then refined by the parabolic minimum search (eq. 34) on the path cost.
+
+use super::cost::{Evaluation, LocalProblem};
+use crate::math::{Metres, Real, Seconds, Vec2, cross};
+
+/// Which side of the directed line P → Q a detour passes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Left of P → Q (positive cross product).
+    Left,
+    /// Right of P → Q.
+    Right,
+}
+
+impl Side {
+    fn sign(self) -> Real {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+}
+
+/// An initial local path from the operator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detour {
+    /// The side of PQ it passes.
+    pub side: Side,
+    /// Its interior waypoints (the R points), P and Q excluded.
+    pub waypoints: Vec<Vec2>,
+    /// Its score.
+    pub evaluation: Evaluation,
+}
+
+/// The axis of the parabola through (x−Δ, f₋), (x, f₀), (x+Δ, f₊) — eq. 34 (with eq. 33's
+/// first line read as f(x − Δ)). `None` when the second difference is not positive, i.e. the
+/// parabola has no minimum.
+#[must_use]
+pub fn parabola_vertex(
+    x: Real,
+    delta: Real,
+    f_minus: Real,
+    f0: Real,
+    f_plus: Real,
+) -> Option<Real> {
+    let second = f_minus - 2.0 * f0 + f_plus;
+    if second.is_nan() || second <= 0.0 || second.is_infinite() {
+        return None;
+    }
+    Some(x + delta * (f_minus - f_plus) / (2.0 * second))
+}
+
+/// The outcome of a minimum search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchResult {
+    /// The minimiser found.
+    pub x: Real,
+    /// f there.
+    pub fx: Real,
+    /// How many times f was called.
+    pub evaluations: u32,
+}
+
+/// The minimum search method on one variable: fit the parabola through f(x−Δ), f(x), f(x+Δ)
+/// and move to its axis when that improves f; when the parabola opens downwards step towards
+/// the smaller side; shrink Δ when nothing improves, until Δ < `tol`. Only improvements are
+/// accepted, so a discontinuous cost (the collision penalty) cannot pull x into an obstacle.
+pub fn minimize_1d(
+    mut f: impl FnMut(Real) -> Real,
+    x0: Real,
+    delta0: Real,
+    tol: Real,
+    max_iterations: u32,
+) -> SearchResult {
+    let mut x = x0;
+    let mut fx = f(x);
+    let mut evaluations = 1;
+    let mut delta = delta0.abs().max(tol);
+    for _ in 0..max_iterations {
+        if delta < tol {
+            break;
+        }
+        let fm = f(x - delta);
+        let fp = f(x + delta);
+        evaluations += 2;
+        let mut best = (x, fx);
+        if fm < best.1 {
+            best = (x - delta, fm);
+        }
+        if fp < best.1 {
+            best = (x + delta, fp);
+        }
+        let mut took_vertex = false;
+        if let Some(v) = parabola_vertex(x, delta, fm, fx, fp) {
+            // Trust region: the parabola is only a local model.
+            let v = v.clamp(x - 4.0 * delta, x + 4.0 * delta);
+            let fv = f(v);
+            evaluations += 1;
+            if fv < best.1 {
+                best = (v, fv);
+                took_vertex = true;
+            }
+        }
+        if best.1 < fx {
+            let stepped_to_edge = !took_vertex;
+            x = best.0;
+            fx = best.1;
+            delta = if stepped_to_edge {
+                delta * 2.0
+            } else {
+                delta * 0.5
+            };
+        } else {
+            delta *= 0.5;
+        }
+    }
+    SearchResult { x, fx, evaluations }
+}
+
+/// The minimum search in the plane: alternate one-variable searches along x and y (the
+/// article's n-dimensional reduction) until a sweep no longer improves f.
+pub fn minimize_point(
+    mut f: impl FnMut(Vec2) -> Real,
+    start: Vec2,
+    delta0: Real,
+    tol: Real,
+) -> (Vec2, Real, u32) {
+    let mut p = start;
+    let mut fp = f(p);
+    let mut evaluations = 1;
+    for _ in 0..20 {
+        let before = fp;
+        let rx = minimize_1d(|x| f(Vec2::new(x, p.y)), p.x, delta0, tol, 60);
+        evaluations += rx.evaluations;
+        if rx.fx < fp {
+            p.x = rx.x;
+            fp = rx.fx;
+        }
+        let ry = minimize_1d(|y| f(Vec2::new(p.x, y)), p.y, delta0, tol, 60);
+        evaluations += ry.evaluations;
+        if ry.fx < fp {
+            p.y = ry.x;
+            fp = ry.fx;
+        }
+        if fp.is_nan() || fp >= before - tol * tol {
+            break;
+        }
+    }
+    (p, fp, evaluations)
+}
+
+/// How deep the operator may recurse into blocked legs (at most 2⁴ − 1 waypoints).
+const MAX_DEPTH: u32 = 4;
+
+/// Builds the operator's detour on each side of PQ and refines it with the minimum search.
+#[must_use]
+pub fn avoidance_detours(problem: &LocalProblem<'_>) -> (Vec<Detour>, u64) {
+    let mut evaluations = 0u64;
+    let mut out = Vec::with_capacity(2);
+    let scale = (problem.q - problem.p).norm().max(1e-3);
+    for side in [Side::Left, Side::Right] {
+        let mut waypoints = Vec::new();
+        detour_between(
+            problem,
+            problem.p,
+            problem.t_p,
+            problem.q,
+            side,
+            MAX_DEPTH,
+            &mut waypoints,
+        );
+        if waypoints.is_empty() {
+            continue;
+        }
+        // Refine each R in turn, the others held fixed (eq. 34 along x, then y).
+        let delta0 = (scale * 0.05).max(1e-3);
+        for _ in 0..2 {
+            for j in 0..waypoints.len() {
+                let mut buf = waypoints.clone();
+                let (best, _, evals) = minimize_point(
+                    |r| {
+                        buf[j] = r;
+                        problem.evaluate(&buf).cost
+                    },
+                    waypoints[j],
+                    delta0,
+                    scale * 1e-7,
+                );
+                evaluations += u64::from(evals);
+                waypoints[j] = best;
+            }
+        }
+        let evaluation = problem.evaluate(&waypoints);
+        evaluations += 1;
+        out.push(Detour {
+            side,
+            waypoints,
+            evaluation,
+        });
+    }
+    (out, evaluations)
+}
+
+/// Appends to `out` the R points that lead from `a` (reached at `ta`) to `b` safely on
+/// `side`, recursing into legs that are still blocked.
+fn detour_between(
+    problem: &LocalProblem<'_>,
+    a: Vec2,
+    ta: Seconds,
+    b: Vec2,
+    side: Side,
+    depth: u32,
+    out: &mut Vec<Vec2>,
+) {
+    let field = problem.field;
+    let leg_time = |from: Vec2, to: Vec2| {
+        problem
+            .flight
+            .segment_time(from, to)
+            .unwrap_or((to - from).norm() / problem.flight.speed)
+    };
+    let tb = ta + leg_time(a, b);
+    let worst = (0..field.obstacles.len())
+        .map(|i| (i, field.check(i, a, ta, b, tb).penetration))
+        .filter(|(_, pen)| *pen > 0.0)
+        .max_by(|x, y| x.1.total_cmp(&y.1));
+    let Some((blocking, _)) = worst else { return };
+    if depth == 0 {
+        return;
+    }
+    let obstacle = &field.obstacles[blocking];
+    // The obstacle where the leg comes closest to it (its position then, if it moves).
+    let (polygon, margin) = (0..=16)
+        .map(|k| {
+            let f = k as Real / 16.0;
+            let t = ta + (tb - ta) * f;
+            let (poly, m) = obstacle.at(t);
+            let excess = poly.distance_to_point(a + (b - a) * f) - m;
+            (excess, poly, m)
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0))
+        .map(|(_, p, m)| (p, m))
+        .unwrap_or_else(|| obstacle.at(ta));
+    let ab = b - a;
+    let len = ab.norm().max(1e-12);
+    let s = side.sign();
+    let offset_of = |v: &Vec2| s * cross(ab, v - a) / len;
+    let Some(apex) = polygon
+        .vertices()
+        .iter()
+        .copied()
+        .max_by(|x, y| offset_of(x).total_cmp(&offset_of(y)))
+    else {
+        return;
+    };
+    let mut delta: Metres = (margin * 1.5).max(len * 0.02).max(1e-3);
+    let mut chosen = None;
+    for _ in 0..6 {
+        let candidates = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
+            .map(|(sx, sy)| apex + Vec2::new(sx * delta, sy * delta));
+        chosen = candidates
+            .into_iter()
+            .filter(|r| offset_of(r) >= offset_of(&apex))
+            .filter(|r| {
+                let b = &problem.bounds;
+                r.x >= b.min.x && r.x <= b.max.x && r.y >= b.min.y && r.y <= b.max.y
+            })
+            .filter(|r| {
+                let tr = ta + leg_time(a, *r);
+                field.penetration(*r, tr, *r, tr) == 0.0
+            })
+            .map(|r| (problem_leg_cost(problem, a, ta, r, b), r))
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|(_, r)| r);
+        if chosen.is_some() {
+            break;
+        }
+        delta *= 2.0;
+    }
+    let Some(r) = chosen else { return };
+    let start = out.len();
+    detour_between(problem, a, ta, r, side, depth - 1, out);
+    // Time at R along what was actually inserted before it.
+    let mut t = ta;
+    let mut prev = a;
+    for p in out[start..].iter().chain(std::iter::once(&r)) {
+        t += leg_time(prev, *p);
+        prev = *p;
+    }
+    out.push(r);
+    detour_between(problem, r, t, b, side, depth - 1, out);
+}
+
+/// Time plus collision shortfall of a → r → b, used to choose among the four R candidates.
+fn problem_leg_cost(problem: &LocalProblem<'_>, a: Vec2, ta: Seconds, r: Vec2, b: Vec2) -> Real {
+    let leg = |from: Vec2, to: Vec2| {
+        problem
+            .flight
+            .segment_time(from, to)
+            .unwrap_or(Real::INFINITY)
+    };
+    let t1 = leg(a, r);
+    let t2 = leg(r, b);
+    if !(t1.is_finite() && t2.is_finite()) {
+        return Real::INFINITY;
+    }
+    let pen = problem.field.penetration(a, ta, r, ta + t1)
+        + problem.field.penetration(r, ta + t1, b, ta + t1 + t2);
+    t1 + t2 + 1.0e4 * pen
+}

@@ -1,0 +1,143 @@
+//! Splicing a local path into the global one (SPEC §5.3).
+
+use crate::geometry::point_at_arc_length;
+use crate::math::{Metres, SAFETY_SLACK, Vec2, cross};
+
+/// Where a waypoint comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// On the global path (its vertices, and the entry and exit points P and Q).
+    Global,
+    /// A waypoint of a local detour.
+    Local,
+}
+
+/// A waypoint with its origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LabeledPoint {
+    /// Position.
+    pub position: Vec2,
+    /// Origin.
+    pub source: Source,
+}
+
+/// Replaces the stretch between arc lengths `s_entry` and `s_exit` of `path` by
+/// P → `interior` → Q, where P and Q are the path's points at those arc lengths.
+#[must_use]
+pub fn splice(
+    path: &[LabeledPoint],
+    s_entry: Metres,
+    s_exit: Metres,
+    interior: &[Vec2],
+) -> Vec<LabeledPoint> {
+    let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
+    let (p, _) = point_at_arc_length(&positions, s_entry);
+    let (q, _) = point_at_arc_length(&positions, s_exit);
+    let mut out = Vec::with_capacity(path.len() + interior.len() + 2);
+    let mut s = 0.0;
+    let mut arc = Vec::with_capacity(path.len());
+    for (i, pt) in path.iter().enumerate() {
+        if i > 0 {
+            s += (pt.position - path[i - 1].position).norm();
+        }
+        arc.push(s);
+    }
+    for (pt, s) in path.iter().zip(&arc) {
+        if *s < s_entry {
+            out.push(*pt);
+        }
+    }
+    out.push(LabeledPoint {
+        position: p,
+        source: Source::Global,
+    });
+    out.extend(interior.iter().map(|w| LabeledPoint {
+        position: *w,
+        source: Source::Local,
+    }));
+    out.push(LabeledPoint {
+        position: q,
+        source: Source::Global,
+    });
+    for (pt, s) in path.iter().zip(&arc) {
+        if *s > s_exit {
+            out.push(*pt);
+        }
+    }
+    simplify(out)
+}
+
+/// Removes duplicate consecutive points and points where the path goes straight on; neither
+/// changes the path flown nor its timing. A global label wins over a local one on a duplicate.
+#[must_use]
+pub fn simplify(points: Vec<LabeledPoint>) -> Vec<LabeledPoint> {
+    let mut dedup: Vec<LabeledPoint> = Vec::with_capacity(points.len());
+    for p in points {
+        match dedup.last_mut() {
+            // Closer than a tenth of the planner's slack: merging cannot make the path unsafe.
+            Some(last) if (last.position - p.position).norm() <= 0.1 * SAFETY_SLACK => {
+                if p.source == Source::Global {
+                    last.source = Source::Global;
+                }
+            }
+            _ => dedup.push(p),
+        }
+    }
+    if dedup.len() < 3 {
+        return dedup;
+    }
+    let mut out: Vec<LabeledPoint> = Vec::with_capacity(dedup.len());
+    out.push(dedup[0]);
+    for i in 1..dedup.len() - 1 {
+        let prev = out[out.len() - 1].position;
+        let u = dedup[i].position - prev;
+        let v = dedup[i + 1].position - dedup[i].position;
+        let straight = cross(u, v).abs() <= 1e-9 * u.norm() * v.norm() && u.dot(&v) > 0.0;
+        if !straight {
+            out.push(dedup[i]);
+        }
+    }
+    out.push(dedup[dedup.len() - 1]);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn g(x: f64, y: f64) -> LabeledPoint {
+        LabeledPoint {
+            position: Vec2::new(x, y),
+            source: Source::Global,
+        }
+    }
+
+    #[test]
+    fn splices_between_entry_and_exit() {
+        let path = [g(0., 0.), g(10., 0.), g(20., 0.)];
+        let out = splice(&path, 4.0, 16.0, &[Vec2::new(10., 3.)]);
+        let pos: Vec<Vec2> = out.iter().map(|p| p.position).collect();
+        assert_eq!(
+            pos,
+            vec![
+                Vec2::new(0., 0.),
+                Vec2::new(4., 0.),
+                Vec2::new(10., 3.),
+                Vec2::new(16., 0.),
+                Vec2::new(20., 0.)
+            ]
+        );
+        assert_eq!(out[2].source, Source::Local);
+        assert_eq!(out[1].source, Source::Global);
+    }
+
+    #[test]
+    fn simplify_drops_collinear_and_duplicates() {
+        let out = simplify(vec![g(0., 0.), g(1., 0.), g(1., 0.), g(2., 0.), g(2., 1.)]);
+        let pos: Vec<Vec2> = out.iter().map(|p| p.position).collect();
+        assert_eq!(
+            pos,
+            vec![Vec2::new(0., 0.), Vec2::new(2., 0.), Vec2::new(2., 1.)]
+        );
+    }
+}

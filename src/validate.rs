@@ -1,0 +1,470 @@
+//! Request validation (SPEC §6.3): every field checked, every violation named by its path
+//! (`obstacles[2].track[5].t`), then converted into domain types. Nothing here panics on
+//! any input.
+
+use std::time::Duration;
+
+use crate::geometry::Polygon;
+use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, Vec2};
+use crate::model::{
+    EncodingMsg, MotionMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PredictRequest, PresetMsg,
+    TrackingMsg,
+};
+use crate::planning::ga::{Encoding, GaParams};
+use crate::planning::planner::{ObstacleInput, PlanInput, PlannerParams};
+use crate::planning::timing::Flight;
+use crate::prediction::{Motion, Observation, Track, TrackingParams};
+
+/// Bounds on request sizes; the service may configure them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Obstacles per request.
+    pub max_obstacles: usize,
+    /// Vertices per polygon.
+    pub max_vertices: usize,
+    /// Observations per track.
+    pub max_track: usize,
+    /// Global path waypoints.
+    pub max_path: usize,
+    /// GA generations.
+    pub max_generations: u32,
+    /// GA population.
+    pub max_population: u32,
+    /// Interior waypoints per local path.
+    pub max_waypoints: u32,
+    /// Simulated-annealing iterations.
+    pub max_sa_iterations: u32,
+    /// Time budget, ms.
+    pub max_time_budget_ms: u64,
+    /// Prediction times per predict request.
+    pub max_times: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_obstacles: 256,
+            max_vertices: 1024,
+            max_track: 10_000,
+            max_path: 10_000,
+            max_generations: 100_000,
+            max_population: 2_000,
+            max_waypoints: 16,
+            max_sa_iterations: 100_000,
+            max_time_budget_ms: 600_000,
+            max_times: 10_000,
+        }
+    }
+}
+
+/// Times must stay within this many seconds of 0 (about 30 years).
+pub const TIME_LIMIT: Real = 1.0e9;
+
+/// One invalid field.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FieldViolation {
+    /// Path of the field, e.g. `obstacles[2].polygon`.
+    pub field: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+/// A request that failed validation, with every violation found (at most [`MAX_VIOLATIONS`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("invalid request: {}", summary(.violations))]
+pub struct ValidationError {
+    /// The violations.
+    pub violations: Vec<FieldViolation>,
+}
+
+fn summary(v: &[FieldViolation]) -> String {
+    v.iter()
+        .map(|f| format!("{}: {}", f.field, f.message))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Reporting stops after this many violations so a huge bad array cannot make a huge answer.
+pub const MAX_VIOLATIONS: usize = 50;
+
+#[derive(Default)]
+struct Checker {
+    violations: Vec<FieldViolation>,
+}
+
+impl Checker {
+    fn fail(&mut self, field: impl Into<String>, message: impl Into<String>) {
+        if self.violations.len() < MAX_VIOLATIONS {
+            self.violations.push(FieldViolation {
+                field: field.into(),
+                message: message.into(),
+            });
+        }
+    }
+
+    /// A finite number within [lo, hi]; returns it for convenience.
+    fn number(&mut self, field: &str, v: Real, lo: Real, hi: Real) -> Real {
+        if !v.is_finite() {
+            self.fail(field, "must be a finite number");
+        } else if v < lo || v > hi {
+            self.fail(field, format!("must be within [{lo}, {hi}], got {v}"));
+        }
+        v
+    }
+
+    fn positive(&mut self, field: &str, v: Real, hi: Real) -> Real {
+        if !v.is_finite() {
+            self.fail(field, "must be a finite number");
+        } else if v <= 0.0 || v > hi {
+            self.fail(field, format!("must be > 0 and ≤ {hi}, got {v}"));
+        }
+        v
+    }
+
+    fn point(&mut self, field: &str, p: &Point) -> Vec2 {
+        self.number(&format!("{field}.x"), p.x, -COORD_LIMIT, COORD_LIMIT);
+        self.number(&format!("{field}.y"), p.y, -COORD_LIMIT, COORD_LIMIT);
+        Vec2::new(p.x, p.y)
+    }
+
+    fn count(&mut self, field: &str, n: usize, lo: usize, hi: usize) -> bool {
+        if n < lo || n > hi {
+            self.fail(
+                field,
+                format!("must have between {lo} and {hi} elements, got {n}"),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn integer(&mut self, field: &str, v: u64, lo: u64, hi: u64) {
+        if v < lo || v > hi {
+            self.fail(field, format!("must be within [{lo}, {hi}], got {v}"));
+        }
+    }
+
+    fn finish<T>(self, value: T) -> Result<T, ValidationError> {
+        if self.violations.is_empty() {
+            Ok(value)
+        } else {
+            Err(ValidationError {
+                violations: self.violations,
+            })
+        }
+    }
+}
+
+/// The `paper` preset, exactly as SPEC §5.2 gives it.
+#[must_use]
+pub fn paper_preset() -> GaParams {
+    GaParams {
+        population: 40,
+        generations: 1000,
+        crossover_rate: 0.9,
+        mutation_rate: 0.2,
+        sa_iterations: 100,
+        sa_temperature: 1000.0,
+        encoding: Encoding::Binary,
+        stall_generations: None,
+    }
+}
+
+/// The default preset, chosen by measurement (see BENCHMARKS.md / README): real coding and an
+/// early stop reach the same cost as `paper` in a fraction of the evaluations.
+#[must_use]
+pub fn default_preset() -> GaParams {
+    GaParams {
+        population: 30,
+        generations: 400,
+        crossover_rate: 0.9,
+        mutation_rate: 0.2,
+        sa_iterations: 100,
+        sa_temperature: 1000.0,
+        encoding: Encoding::Real,
+        stall_generations: Some(60),
+    }
+}
+
+/// Default interior waypoints per local path.
+pub const DEFAULT_WAYPOINTS: u32 = 3;
+/// Default time budget per plan, ms: far above what either preset needs on the article's
+/// scenarios, so that it only bounds pathological requests.
+pub const DEFAULT_TIME_BUDGET_MS: u64 = 10_000;
+/// Default heading change per waypoint without penalty, degrees.
+pub const DEFAULT_MAX_TURN_DEG: Real = 120.0;
+
+fn tracking(c: &mut Checker, t: Option<&TrackingMsg>) -> TrackingParams {
+    let d = TrackingParams::default();
+    let t = t.copied().unwrap_or_default();
+    TrackingParams {
+        process_noise: t.process_noise.map_or(d.process_noise, |v| {
+            c.number("tracking.process_noise", v, 0.0, 1e6)
+        }),
+        measurement_noise: t.measurement_noise.map_or(d.measurement_noise, |v| {
+            c.positive("tracking.measurement_noise", v, 1e6)
+        }),
+        initial_velocity_variance: t
+            .initial_velocity_variance
+            .map_or(d.initial_velocity_variance, |v| {
+                c.positive("tracking.initial_velocity_variance", v, 1e6)
+            }),
+        confidence: t.confidence.map_or(d.confidence, |v| {
+            c.number("tracking.confidence", v, 0.0, 10.0)
+        }),
+    }
+}
+
+fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<ObstacleInput> {
+    let mut out = Vec::with_capacity(list.len());
+    if !c.count("obstacles", list.len(), 0, limits.max_obstacles) {
+        return out;
+    }
+    for (i, o) in list.iter().enumerate() {
+        let field = format!("obstacles[{i}]");
+        let id = o.id.clone().unwrap_or_else(|| format!("obstacle-{i}"));
+        if id.is_empty() || id.len() > 128 {
+            c.fail(format!("{field}.id"), "must be 1 to 128 bytes");
+        } else if out.iter().any(|p: &ObstacleInput| p.id == id) {
+            c.fail(format!("{field}.id"), format!("duplicate id {id:?}"));
+        }
+        let mut polygon = None;
+        if c.count(
+            &format!("{field}.polygon"),
+            o.polygon.len(),
+            3,
+            limits.max_vertices,
+        ) {
+            let before = c.violations.len();
+            let pts: Vec<Vec2> = o
+                .polygon
+                .iter()
+                .enumerate()
+                .map(|(j, p)| c.point(&format!("{field}.polygon[{j}]"), p))
+                .collect();
+            if c.violations.len() == before {
+                match Polygon::new(&pts) {
+                    Ok(p) => polygon = Some(p),
+                    Err(e) => c.fail(format!("{field}.polygon"), e.to_string()),
+                }
+            }
+        }
+        let mut track = Track::default();
+        if c.count(
+            &format!("{field}.track"),
+            o.track.len(),
+            0,
+            limits.max_track,
+        ) {
+            let before = c.violations.len();
+            let mut obs = Vec::with_capacity(o.track.len());
+            for (j, ob) in o.track.iter().enumerate() {
+                let f = format!("{field}.track[{j}]");
+                c.number(&format!("{f}.t"), ob.t, -TIME_LIMIT, TIME_LIMIT);
+                c.point(&f, &Point { x: ob.x, y: ob.y });
+                if j > 0
+                    && ob.t.is_finite()
+                    && o.track[j - 1].t.is_finite()
+                    && ob.t <= o.track[j - 1].t
+                {
+                    c.fail(format!("{f}.t"), "observation times must strictly increase");
+                }
+                obs.push(Observation {
+                    t: ob.t,
+                    position: Vec2::new(ob.x, ob.y),
+                });
+            }
+            if c.violations.len() == before {
+                match Track::new(obs) {
+                    Ok(t) => track = t,
+                    Err(e) => c.fail(format!("{field}.track"), e.to_string()),
+                }
+            }
+        }
+        let motion = match o.motion.unwrap_or_default() {
+            MotionMsg::Auto => Motion::Auto,
+            MotionMsg::Static => Motion::Static,
+            MotionMsg::Linear => Motion::Linear,
+            MotionMsg::Maneuvering => Motion::Maneuvering,
+        };
+        if matches!(motion, Motion::Linear | Motion::Maneuvering) && o.track.len() < 2 {
+            c.fail(
+                format!("{field}.motion"),
+                "a moving model needs a track of at least 2 observations",
+            );
+        }
+        if let Some(polygon) = polygon {
+            out.push(ObstacleInput {
+                id,
+                polygon,
+                track,
+                motion,
+            });
+        }
+    }
+    out
+}
+
+fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerParams {
+    let p = p.copied().unwrap_or_default();
+    let mut ga = match p.preset.unwrap_or_default() {
+        PresetMsg::Default => default_preset(),
+        PresetMsg::Paper => paper_preset(),
+    };
+    if let Some(v) = p.population {
+        c.integer(
+            "planner.population",
+            v.into(),
+            2,
+            limits.max_population.into(),
+        );
+        ga.population = v as usize;
+    }
+    if let Some(v) = p.generations {
+        c.integer(
+            "planner.generations",
+            v.into(),
+            1,
+            limits.max_generations.into(),
+        );
+        ga.generations = v;
+    }
+    if let Some(v) = p.crossover_rate {
+        ga.crossover_rate = c.number("planner.crossover_rate", v, 0.0, 1.0);
+    }
+    if let Some(v) = p.mutation_rate {
+        ga.mutation_rate = c.number("planner.mutation_rate", v, 0.0, 1.0);
+    }
+    if let Some(v) = p.sa_iterations {
+        c.integer(
+            "planner.sa_iterations",
+            v.into(),
+            0,
+            limits.max_sa_iterations.into(),
+        );
+        ga.sa_iterations = v;
+    }
+    if let Some(v) = p.sa_temperature {
+        ga.sa_temperature = c.positive("planner.sa_temperature", v, 1e9);
+    }
+    if let Some(e) = p.encoding {
+        ga.encoding = match e {
+            EncodingMsg::Binary => Encoding::Binary,
+            EncodingMsg::Real => Encoding::Real,
+        };
+    }
+    if let Some(v) = p.stall_generations {
+        c.integer(
+            "planner.stall_generations",
+            v.into(),
+            0,
+            limits.max_generations.into(),
+        );
+        ga.stall_generations = (v > 0).then_some(v);
+    }
+    let waypoints = p.waypoints.unwrap_or(DEFAULT_WAYPOINTS);
+    c.integer(
+        "planner.waypoints",
+        waypoints.into(),
+        1,
+        limits.max_waypoints.into(),
+    );
+    let budget = p.time_budget_ms.unwrap_or(DEFAULT_TIME_BUDGET_MS);
+    c.integer(
+        "planner.time_budget_ms",
+        budget,
+        1,
+        limits.max_time_budget_ms,
+    );
+    PlannerParams {
+        ga,
+        waypoints: waypoints as usize,
+        time_budget: Some(Duration::from_millis(budget)),
+        seed: p.seed.unwrap_or(0),
+    }
+}
+
+/// Validates a plan request and converts it into the planner's input. A missing seed is
+/// reported as `None` in the second value so that the caller can draw one.
+pub fn plan_input(
+    req: &PlanRequest,
+    limits: &Limits,
+) -> Result<(PlanInput, bool), ValidationError> {
+    let mut c = Checker::default();
+    let mut global_path = Vec::new();
+    if c.count("global_path", req.global_path.len(), 2, limits.max_path) {
+        for (i, p) in req.global_path.iter().enumerate() {
+            let v = c.point(&format!("global_path[{i}]"), p);
+            if let Some(prev) = global_path.last() {
+                let prev: &Vec2 = prev;
+                if (v - prev).norm() <= LENGTH_EPS {
+                    c.fail(
+                        format!("global_path[{i}]"),
+                        "duplicates the previous waypoint",
+                    );
+                }
+            }
+            global_path.push(v);
+        }
+    }
+    let obstacles = obstacles(&mut c, &req.obstacles, limits);
+    let wind = req.wind.map_or(Vec2::zeros(), |w| c.point("wind", &w));
+    let speed = c.positive("uav.speed", req.uav.speed, 1e4);
+    let safety_distance = c.number("uav.safety_distance", req.uav.safety_distance, 0.0, 1e6);
+    let start_time = req.uav.start_time.map_or(0.0, |v| {
+        c.number("uav.start_time", v, -TIME_LIMIT, TIME_LIMIT)
+    });
+    let max_turn_deg = req.uav.max_turn_deg.map_or(DEFAULT_MAX_TURN_DEG, |v| {
+        c.number("uav.max_turn_deg", v, 1.0, 180.0)
+    });
+    if speed.is_finite() && wind.norm() >= 1e4 {
+        c.fail("wind", "must be slower than 10 km/s");
+    }
+    let tracking = tracking(&mut c, req.tracking.as_ref());
+    let planner = planner(&mut c, req.planner.as_ref(), limits);
+    let seeded = req.planner.as_ref().is_some_and(|p| p.seed.is_some());
+    c.finish((
+        PlanInput {
+            global_path,
+            obstacles,
+            flight: Flight { speed, wind },
+            safety_distance,
+            start_time,
+            max_turn_deg,
+            tracking,
+            planner,
+        },
+        seeded,
+    ))
+}
+
+/// A validated predict request.
+#[derive(Debug, Clone)]
+pub struct PredictInput {
+    /// Obstacles.
+    pub obstacles: Vec<ObstacleInput>,
+    /// Filter tuning.
+    pub tracking: TrackingParams,
+    /// Times to predict at.
+    pub times: Vec<Real>,
+}
+
+/// Validates a predict request.
+pub fn predict_input(
+    req: &PredictRequest,
+    limits: &Limits,
+) -> Result<PredictInput, ValidationError> {
+    let mut c = Checker::default();
+    let obstacles = obstacles(&mut c, &req.obstacles, limits);
+    let tracking = tracking(&mut c, req.tracking.as_ref());
+    if c.count("times", req.times.len(), 0, limits.max_times) {
+        for (i, t) in req.times.iter().enumerate() {
+            c.number(&format!("times[{i}]"), *t, -TIME_LIMIT, TIME_LIMIT);
+        }
+    }
+    c.finish(PredictInput {
+        obstacles,
+        tracking,
+        times: req.times.clone(),
+    })
+}
