@@ -27,11 +27,22 @@ impl Side {
     }
 }
 
+/// Which vertex counts as "extreme" on a side of the line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extreme {
+    /// Farthest from the line (the article's reading of the sign classification).
+    Farthest,
+    /// Largest angle off the line seen from the leg's start (the tangent vertex).
+    Tangent,
+}
+
 /// An initial local path from the operator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Detour {
     /// The side of PQ it passes.
     pub side: Side,
+    /// The R points as the operator placed them, before the minimum search.
+    pub raw: Vec<Vec2>,
     /// Its interior waypoints (the R points), P and Q excluded.
     pub waypoints: Vec<Vec2>,
     /// Its score.
@@ -158,48 +169,31 @@ pub fn minimize_point(
 /// How deep the operator may recurse into blocked legs (at most 2⁴ − 1 waypoints).
 const MAX_DEPTH: u32 = 4;
 
-/// Builds the operator's detour on each side of PQ and refines it with the minimum search.
+/// Builds the operator's detours (each side of PQ, each reading of "extreme") and refines
+/// them with the minimum search. Returns them with the evaluations spent.
 #[must_use]
 pub fn avoidance_detours(problem: &LocalProblem<'_>) -> (Vec<Detour>, u64) {
     let mut evaluations = 0u64;
-    let mut out = Vec::with_capacity(2);
-    let scale = (problem.q - problem.p).norm().max(1e-3);
-    for side in [Side::Left, Side::Right] {
+    let mut out: Vec<Detour> = Vec::with_capacity(4);
+    for (side, rule) in [
+        (Side::Left, Extreme::Farthest),
+        (Side::Right, Extreme::Farthest),
+        (Side::Left, Extreme::Tangent),
+        (Side::Right, Extreme::Tangent),
+    ] {
         let mut waypoints = Vec::new();
-        detour_between(
-            problem,
-            problem.p,
-            problem.t_p,
-            problem.q,
-            side,
-            MAX_DEPTH,
-            &mut waypoints,
-        );
-        if waypoints.is_empty() {
+        let (p, t_p, q) = (problem.p, problem.t_p, problem.q);
+        detour_between(problem, p, t_p, q, side, rule, MAX_DEPTH, &mut waypoints);
+        if waypoints.is_empty() || out.iter().any(|d| d.raw == waypoints) {
             continue;
         }
-        // Refine each R in turn, the others held fixed (eq. 34 along x, then y).
-        let delta0 = (scale * 0.05).max(1e-3);
-        for _ in 0..2 {
-            for j in 0..waypoints.len() {
-                let mut buf = waypoints.clone();
-                let (best, _, evals) = minimize_point(
-                    |r| {
-                        buf[j] = r;
-                        problem.evaluate(&buf).cost
-                    },
-                    waypoints[j],
-                    delta0,
-                    scale * 1e-7,
-                );
-                evaluations += u64::from(evals);
-                waypoints[j] = best;
-            }
-        }
+        let raw = waypoints.clone();
+        evaluations += refine(problem, &mut waypoints);
         let evaluation = problem.evaluate(&waypoints);
         evaluations += 1;
         out.push(Detour {
             side,
+            raw,
             waypoints,
             evaluation,
         });
@@ -207,14 +201,65 @@ pub fn avoidance_detours(problem: &LocalProblem<'_>) -> (Vec<Detour>, u64) {
     (out, evaluations)
 }
 
+/// The minimum search applied to a whole local path: drop redundant waypoints, refine each
+/// waypoint in turn with the others held fixed (eq. 34 along x, then y), drop again.
+/// Returns the evaluations spent.
+pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
+    let scale = (problem.q - problem.p).norm().max(1e-3);
+    let mut evaluations = shortcut(problem, waypoints);
+    let delta0 = (scale * 0.05).max(1e-3);
+    for _ in 0..2 {
+        for j in 0..waypoints.len() {
+            let mut buf = waypoints.clone();
+            let (best, _, evals) = minimize_point(
+                |r| {
+                    buf[j] = r;
+                    problem.evaluate(&buf).cost
+                },
+                waypoints[j],
+                delta0,
+                scale * 1e-7,
+            );
+            evaluations += u64::from(evals);
+            waypoints[j] = best;
+        }
+    }
+    evaluations + shortcut(problem, waypoints)
+}
+
+/// Drops waypoints whose removal lowers the cost (a recursion often inserts a detour
+/// around a corner that a later R already clears). Returns the evaluations made.
+fn shortcut(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
+    let mut evaluations = 1;
+    let mut cost = problem.evaluate(waypoints).cost;
+    let mut j = 0;
+    while j < waypoints.len() && waypoints.len() > 1 {
+        let removed = waypoints.remove(j);
+        let c = problem.evaluate(waypoints).cost;
+        evaluations += 1;
+        if c < cost {
+            cost = c;
+        } else {
+            waypoints.insert(j, removed);
+            j += 1;
+        }
+    }
+    evaluations
+}
+
 /// Appends to `out` the R points that lead from `a` (reached at `ta`) to `b` safely on
 /// `side`, recursing into legs that are still blocked.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "recursive helper; the arguments are its state"
+)]
 fn detour_between(
     problem: &LocalProblem<'_>,
     a: Vec2,
     ta: Seconds,
     b: Vec2,
     side: Side,
+    rule: Extreme,
     depth: u32,
     out: &mut Vec<Vec2>,
 ) {
@@ -250,7 +295,14 @@ fn detour_between(
     let ab = b - a;
     let len = ab.norm().max(1e-12);
     let s = side.sign();
-    let offset_of = |v: &Vec2| s * cross(ab, v - a) / len;
+    // The vertices are classified by the sign of the line equation of a → b (eq. 33's
+    // setting); "extreme" is either the farthest from the line (the article's reading) or the
+    // one seen from `a` at the largest angle off the line (the tangent vertex, whose leg
+    // a → R clears the obstacle's hull — better inside concave shapes).
+    let offset_of = |v: &Vec2| match rule {
+        Extreme::Farthest => s * cross(ab, v - a) / len,
+        Extreme::Tangent => s * cross(ab, v - a).atan2(ab.dot(&(v - a))),
+    };
     let Some(apex) = polygon
         .vertices()
         .iter()
@@ -285,7 +337,7 @@ fn detour_between(
     }
     let Some(r) = chosen else { return };
     let start = out.len();
-    detour_between(problem, a, ta, r, side, depth - 1, out);
+    detour_between(problem, a, ta, r, side, rule, depth - 1, out);
     // Time at R along what was actually inserted before it.
     let mut t = ta;
     let mut prev = a;
@@ -294,7 +346,7 @@ fn detour_between(
         prev = *p;
     }
     out.push(r);
-    detour_between(problem, r, t, b, side, depth - 1, out);
+    detour_between(problem, r, t, b, side, rule, depth - 1, out);
 }
 
 /// Time plus collision shortfall of a → r → b, used to choose among the four R candidates.

@@ -11,7 +11,7 @@ use super::cost::LocalProblem;
 use super::decision::{ConflictWindow, decide};
 use super::field::{FieldInput, ObstacleField};
 use super::ga::{self, GaParams, GenerationStat, StopReason};
-use super::operator::avoidance_detours;
+use super::operator::{avoidance_detours, refine};
 use super::splice::{LabeledPoint, Source, simplify, splice};
 use super::timing::Flight;
 use crate::geometry::{Aabb, Polygon, point_at_arc_length, polyline_length};
@@ -481,6 +481,11 @@ fn plan_window(
         if let Some(i) = interrupted {
             return Err(i);
         }
+        // Polish the GA's best with the minimum search: the GA finds the basin, the
+        // parabolic search finds its bottom (and drops waypoints the GA left redundant).
+        let mut outcome = outcome;
+        let polish_evals = refine(&problem, &mut outcome.waypoints);
+        outcome.evaluation = problem.evaluate(&outcome.waypoints);
         let report = WindowReport {
             obstacle_ids: Vec::new(),
             entry: p,
@@ -489,7 +494,7 @@ fn plan_window(
             generations: outcome.curve.len() as u32,
             converged_at: outcome.converged_at,
             stop_reason: outcome.stop_reason,
-            evaluations: outcome.evaluations + operator_evals,
+            evaluations: outcome.evaluations + operator_evals + polish_evals,
             convergence: outcome.curve.clone(),
         };
         if outcome.evaluation.is_safe() {

@@ -1,0 +1,119 @@
+//! Path quality (issue 2): for static obstacles without wind the detour is within 3 % of
+//! the exact shortest safe path between the same entry and exit points.
+mod support;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use support::*;
+use veer::engine;
+use veer::model::{PlanRequest, PlannerMsg, Point, StatusMsg, UavMsg};
+use veer::validate::Limits;
+
+/// Length of the response's path between the window's entry and exit, and the baseline.
+fn detour_ratio(req: &PlanRequest) -> Option<(f64, f64)> {
+    let resp = engine::plan(req, &Limits::default(), &engine::no_interrupt).expect("plan");
+    if resp.status != StatusMsg::Replanned {
+        return None;
+    }
+    assert!(worst_excess(req, &resp) >= -1e-7, "unsafe detour");
+    let polygons: Vec<Vec<P>> = req
+        .obstacles
+        .iter()
+        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
+        .collect();
+    let path: Vec<P> = resp.path.iter().map(|p| (p.x, p.y)).collect();
+    let mut worst: Option<(f64, f64)> = None;
+    for w in &resp.windows {
+        let (e, x) = ((w.entry.x, w.entry.y), (w.exit.x, w.exit.y));
+        let i = path.iter().position(|p| norm(sub(*p, e)) < 1e-9)?;
+        let j = path.iter().position(|p| norm(sub(*p, x)) < 1e-9)?;
+        let ours: f64 = path[i..=j].windows(2).map(|s| norm(sub(s[1], s[0]))).sum();
+        let best = shortest_safe_path(e, x, &polygons, req.uav.safety_distance)?;
+        let r = ours / best;
+        if worst.is_none_or(|(wr, _)| r > wr) {
+            worst = Some((r, best));
+        }
+    }
+    worst
+}
+
+fn calm(mut req: PlanRequest) -> PlanRequest {
+    req.wind = None;
+    req
+}
+
+#[test]
+fn article_static_scenarios_without_wind_are_near_optimal() {
+    for name in ["paper-5.1-small-static.json", "paper-5.1-large-static.json"] {
+        let (req, _) = load_scenario(name);
+        let (ratio, best) = detour_ratio(&calm(req)).expect("replanned");
+        eprintln!("{name}: detour / shortest = {ratio:.5} (shortest {best:.4})");
+        assert!(ratio <= 1.03, "{name}: ratio {ratio}");
+    }
+}
+
+#[test]
+fn random_static_obstacles_are_near_optimal() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let mut ratios = Vec::new();
+    for case in 0..24 {
+        let n_obs = rng.random_range(1..=3);
+        let mut obstacles = Vec::new();
+        for k in 0..n_obs {
+            let c = (
+                4.0 + 12.0 * rng.random::<f64>(),
+                -1.5 + 3.0 * rng.random::<f64>(),
+            );
+            let poly = if rng.random_bool(0.5) {
+                convex_polygon(
+                    c,
+                    0.6 + rng.random::<f64>(),
+                    0.6 + rng.random::<f64>(),
+                    rng.random_range(3..=7),
+                    rng.random::<f64>() * 6.0,
+                )
+            } else {
+                star_polygon(
+                    c,
+                    1.2 + rng.random::<f64>(),
+                    0.5,
+                    rng.random_range(3..=5),
+                    rng.random::<f64>() * 6.0,
+                )
+            };
+            obstacles.push(static_obstacle(&format!("o{k}"), &poly));
+        }
+        let req = PlanRequest {
+            global_path: vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }],
+            obstacles,
+            wind: None,
+            uav: UavMsg {
+                speed: 1.0,
+                safety_distance: 0.1,
+                start_time: None,
+                max_turn_deg: None,
+            },
+            tracking: None,
+            planner: Some(PlannerMsg {
+                seed: Some(case),
+                ..Default::default()
+            }),
+        };
+        if let Some((ratio, _)) = detour_ratio(&req) {
+            ratios.push(ratio);
+            assert!(
+                ratio <= 1.03,
+                "case {case}: ratio {ratio}: {}",
+                serde_json::to_string(&req).unwrap()
+            );
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    eprintln!(
+        "{} replanned cases, median ratio {:.5}, max {:.5}",
+        ratios.len(),
+        ratios[ratios.len() / 2],
+        ratios[ratios.len() - 1]
+    );
+    assert!(ratios.len() >= 12, "too few cases needed a detour");
+}

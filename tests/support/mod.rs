@@ -1,0 +1,349 @@
+//! Test support written independently of the planner: a safety checker with its own
+//! point–polygon distance, a visibility-graph shortest path, and request generators.
+#![allow(dead_code)]
+
+use veer::model::{ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point};
+use veer::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
+
+/// Plain (x, y) pairs: nothing here uses the library's geometry.
+pub type P = (f64, f64);
+
+pub fn sub(a: P, b: P) -> P {
+    (a.0 - b.0, a.1 - b.1)
+}
+pub fn dot(a: P, b: P) -> f64 {
+    a.0 * b.0 + a.1 * b.1
+}
+pub fn cross(a: P, b: P) -> f64 {
+    a.0 * b.1 - a.1 * b.0
+}
+pub fn norm(a: P) -> f64 {
+    dot(a, a).sqrt()
+}
+
+pub fn point_segment(p: P, a: P, b: P) -> f64 {
+    let ab = sub(b, a);
+    let l2 = dot(ab, ab);
+    let t = if l2 > 0.0 {
+        (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    norm(sub(p, (a.0 + ab.0 * t, a.1 + ab.1 * t)))
+}
+
+/// Even–odd ray casting.
+pub fn inside(p: P, poly: &[P]) -> bool {
+    let mut c = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.1 > p.1) != (b.1 > p.1) {
+            let x = a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0);
+            if p.0 < x {
+                c = !c;
+            }
+        }
+    }
+    c
+}
+
+/// Distance from a point to a polygon, 0 inside.
+pub fn point_polygon(p: P, poly: &[P]) -> f64 {
+    if inside(p, poly) {
+        return 0.0;
+    }
+    let n = poly.len();
+    (0..n)
+        .map(|i| point_segment(p, poly[i], poly[(i + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn proper_cross(a: P, b: P, c: P, d: P) -> bool {
+    let d1 = cross(sub(d, c), sub(a, c));
+    let d2 = cross(sub(d, c), sub(b, c));
+    let d3 = cross(sub(b, a), sub(c, a));
+    let d4 = cross(sub(b, a), sub(d, a));
+    (d1 > 0.0) != (d2 > 0.0)
+        && (d3 > 0.0) != (d4 > 0.0)
+        && d1 != 0.0
+        && d2 != 0.0
+        && d3 != 0.0
+        && d4 != 0.0
+}
+
+/// Distance from a segment to a polygon, 0 if they intersect.
+pub fn segment_polygon(a: P, b: P, poly: &[P]) -> f64 {
+    let n = poly.len();
+    if inside(a, poly) || inside(b, poly) {
+        return 0.0;
+    }
+    let mut best = f64::INFINITY;
+    for i in 0..n {
+        let (c, d) = (poly[i], poly[(i + 1) % n]);
+        if proper_cross(a, b, c, d) {
+            return 0.0;
+        }
+        best = best
+            .min(point_segment(a, c, d))
+            .min(point_segment(b, c, d))
+            .min(point_segment(c, a, b))
+            .min(point_segment(d, a, b));
+    }
+    best
+}
+
+/// One obstacle as the checker sees it.
+pub struct CheckObstacle {
+    pub polygon: Vec<P>,
+    pub prediction: Option<Prediction>,
+}
+
+/// Builds the checker's view of a request's obstacles, fitting the same motion models the
+/// service documents (the prediction is the contract; the geometry is checked here).
+pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
+    let tracking = TrackingParams {
+        process_noise: req
+            .tracking
+            .and_then(|t| t.process_noise)
+            .unwrap_or(veer::prediction::DEFAULT_PROCESS_NOISE),
+        measurement_noise: req
+            .tracking
+            .and_then(|t| t.measurement_noise)
+            .unwrap_or(veer::prediction::DEFAULT_MEASUREMENT_NOISE),
+        initial_velocity_variance: req
+            .tracking
+            .and_then(|t| t.initial_velocity_variance)
+            .unwrap_or(veer::prediction::DEFAULT_INITIAL_VELOCITY_VARIANCE),
+        confidence: req
+            .tracking
+            .and_then(|t| t.confidence)
+            .unwrap_or(veer::prediction::DEFAULT_CONFIDENCE),
+    };
+    req.obstacles
+        .iter()
+        .map(|o| {
+            let polygon = o.polygon.iter().map(|p| (p.x, p.y)).collect();
+            let prediction = (!o.track.is_empty()).then(|| {
+                let track = Track::new(
+                    o.track
+                        .iter()
+                        .map(|t| Observation {
+                            t: t.t,
+                            position: veer::math::Vec2::new(t.x, t.y),
+                        })
+                        .collect(),
+                )
+                .expect("test tracks are valid");
+                let motion = match o.motion {
+                    Some(veer::model::MotionMsg::Static) => Motion::Static,
+                    Some(veer::model::MotionMsg::Linear) => Motion::Linear,
+                    Some(veer::model::MotionMsg::Maneuvering) => Motion::Maneuvering,
+                    _ => Motion::Auto,
+                };
+                Prediction::from_track(&track, motion, &tracking)
+            });
+            CheckObstacle {
+                polygon,
+                prediction,
+            }
+        })
+        .collect()
+}
+
+/// The smallest (clearance − required margin) over the path, sampled densely in time.
+/// Negative means unsafe.
+pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
+    let obstacles = check_obstacles(req);
+    let safety = req.uav.safety_distance;
+    let k = req
+        .tracking
+        .and_then(|t| t.confidence)
+        .unwrap_or(veer::prediction::DEFAULT_CONFIDENCE);
+    let mut worst = f64::INFINITY;
+    for w in resp.path.windows(2) {
+        let (a, b) = ((w[0].x, w[0].y), (w[1].x, w[1].y));
+        let len = norm(sub(b, a));
+        let n = ((len / (safety.max(1e-3) / 20.0)).ceil() as usize).clamp(200, 20_000);
+        for i in 0..=n {
+            let f = i as f64 / n as f64;
+            let p = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
+            let t = w[0].t + (w[1].t - w[0].t) * f;
+            for o in &obstacles {
+                let (poly, need) = match &o.prediction {
+                    None => (o.polygon.clone(), safety),
+                    Some(pred) => {
+                        let at = pred.at(t);
+                        let c = (at.position.x, at.position.y);
+                        let poly = o.polygon.iter().map(|v| (v.0 + c.0, v.1 + c.1)).collect();
+                        (poly, safety + k * at.sigma)
+                    }
+                };
+                worst = worst.min(point_polygon(p, &poly) - need);
+            }
+        }
+    }
+    worst
+}
+
+/// Shortest path from `s` to `g` keeping distance ≥ `m` from every polygon: a visibility
+/// graph whose nodes are P, Q and points on arcs of radius m/cos(π/K) around convex
+/// vertices (so chords between neighbours stay outside the inflated region).
+pub fn shortest_safe_path(s: P, g: P, polygons: &[Vec<P>], m: f64) -> Option<f64> {
+    const K: usize = 96;
+    let tol = 1e-9;
+    let mut nodes = vec![s, g];
+    for poly in polygons {
+        let n = poly.len();
+        let area: f64 = (0..n).map(|i| cross(poly[i], poly[(i + 1) % n])).sum();
+        let ccw = area > 0.0;
+        for i in 0..n {
+            let (prev, v, next) = (poly[(i + n - 1) % n], poly[i], poly[(i + 1) % n]);
+            let turn = cross(sub(v, prev), sub(next, v));
+            let convex = if ccw { turn > 0.0 } else { turn < 0.0 };
+            if !convex {
+                continue;
+            }
+            // Outward normals of the two edges.
+            let outward = |e: P| {
+                let l = norm(e);
+                if ccw {
+                    (e.1 / l, -e.0 / l)
+                } else {
+                    (-e.1 / l, e.0 / l)
+                }
+            };
+            let n1 = outward(sub(v, prev));
+            let n2 = outward(sub(next, v));
+            let a1 = n1.1.atan2(n1.0);
+            let mut sweep = n2.1.atan2(n2.0) - a1;
+            if ccw {
+                while sweep < 0.0 {
+                    sweep += std::f64::consts::TAU;
+                }
+            } else {
+                while sweep > 0.0 {
+                    sweep -= std::f64::consts::TAU;
+                }
+            }
+            let steps = ((sweep.abs() / (std::f64::consts::TAU / K as f64)).ceil() as usize).max(1);
+            let dth = sweep / steps as f64;
+            let r = m / (dth.abs() / 2.0).cos() * (1.0 + 1e-9) + 1e-9;
+            for k in 0..=steps {
+                let th = a1 + dth * k as f64;
+                nodes.push((v.0 + r * th.cos(), v.1 + r * th.sin()));
+            }
+        }
+    }
+    let free = |p: P| {
+        polygons
+            .iter()
+            .all(|poly| point_polygon(p, poly) >= m - tol)
+    };
+    let keep: Vec<bool> = nodes
+        .iter()
+        .enumerate()
+        .map(|(i, p)| i < 2 || free(*p))
+        .collect();
+    let n = nodes.len();
+    let mut dist = vec![f64::INFINITY; n];
+    let mut done = vec![false; n];
+    dist[0] = 0.0;
+    for _ in 0..n {
+        let u = (0..n)
+            .filter(|i| !done[*i] && keep[*i])
+            .min_by(|a, b| dist[*a].total_cmp(&dist[*b]))?;
+        if !dist[u].is_finite() {
+            return None;
+        }
+        if u == 1 {
+            return Some(dist[1]);
+        }
+        done[u] = true;
+        for v in 0..n {
+            if done[v] || !keep[v] {
+                continue;
+            }
+            let d = dist[u] + norm(sub(nodes[v], nodes[u]));
+            if d < dist[v]
+                && polygons
+                    .iter()
+                    .all(|poly| segment_polygon(nodes[u], nodes[v], poly) >= m - tol)
+            {
+                dist[v] = d;
+            }
+        }
+    }
+    None
+}
+
+/// A convex polygon: `n` points on an ellipse around `c`, counter-clockwise.
+pub fn convex_polygon(c: P, rx: f64, ry: f64, n: usize, phase: f64) -> Vec<P> {
+    (0..n)
+        .map(|i| {
+            let th = phase + std::f64::consts::TAU * i as f64 / n as f64;
+            (c.0 + rx * th.cos(), c.1 + ry * th.sin())
+        })
+        .collect()
+}
+
+/// A concave star: alternating outer and inner radii around `c`.
+pub fn star_polygon(c: P, r_out: f64, r_in: f64, points: usize, phase: f64) -> Vec<P> {
+    (0..2 * points)
+        .map(|i| {
+            let th = phase + std::f64::consts::PI * i as f64 / points as f64;
+            let r = if i % 2 == 0 { r_out } else { r_in };
+            (c.0 + r * th.cos(), c.1 + r * th.sin())
+        })
+        .collect()
+}
+
+pub fn pts(v: &[P]) -> Vec<Point> {
+    v.iter().map(|p| Point { x: p.0, y: p.1 }).collect()
+}
+
+/// A static obstacle in world coordinates.
+pub fn static_obstacle(id: &str, poly: &[P]) -> ObstacleMsg {
+    ObstacleMsg {
+        id: Some(id.into()),
+        polygon: pts(poly),
+        track: Vec::new(),
+        motion: Some(veer::model::MotionMsg::Static),
+    }
+}
+
+/// A constant-velocity obstacle: `shape` relative to its reference point, observed once a
+/// second for 5 s up to t = 0, at `at_zero` when t = 0.
+pub fn moving_obstacle(id: &str, shape: &[P], at_zero: P, v: P) -> ObstacleMsg {
+    let track = (-5..=0)
+        .map(|k| {
+            let t = k as f64;
+            ObservationMsg {
+                t,
+                x: at_zero.0 + v.0 * t,
+                y: at_zero.1 + v.1 * t,
+            }
+        })
+        .collect();
+    ObstacleMsg {
+        id: Some(id.into()),
+        polygon: pts(shape),
+        track,
+        motion: None,
+    }
+}
+
+pub fn load_scenario(name: &str) -> (PlanRequest, serde_json::Value) {
+    let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("scenario file");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("scenario JSON");
+    let req = serde_json::from_value(v["request"].clone()).expect("scenario request");
+    (req, v)
+}
+
+pub const SCENARIOS: [&str; 4] = [
+    "paper-5.1-small-static.json",
+    "paper-5.1-large-static.json",
+    "paper-5.2-uniform-moving.json",
+    "paper-5.2-accelerating.json",
+];
