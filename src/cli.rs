@@ -1,7 +1,6 @@
-//! The command line: `veer plan FILE|-` and `veer reproduce --out DIR`.
+//! The command line: `veer plan FILE|-`.
 
 use std::io::Read;
-use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
@@ -29,15 +28,6 @@ pub enum Command {
         /// Pretty-print the JSON.
         #[arg(long)]
         pretty: bool,
-    },
-    /// Regenerate the article's figures as SVG and a summary table.
-    Reproduce {
-        /// Output directory.
-        #[arg(long, default_value = "figures")]
-        out: PathBuf,
-        /// Directory holding the scenario files.
-        #[arg(long, default_value = "scenarios")]
-        scenarios: PathBuf,
     },
 }
 
@@ -102,12 +92,5 @@ pub fn run(cli: Cli) -> i32 {
                 }
             }
         }
-        Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
-            Ok(()) => 0,
-            Err(e) => {
-                eprintln!("veer: {e}");
-                1
-            }
-        },
     }
 }

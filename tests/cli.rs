@@ -1,0 +1,71 @@
+//! `veer plan` end to end: the binary prints the same response as the library.
+mod support;
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+use veer::model::{PlanResponse, StatusMsg};
+
+#[test]
+fn plan_file_and_stdin_match_the_library() {
+    let path = format!(
+        "{}/scenarios/paper-5.1-small-static.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_veer"))
+        .args(["plan", &path])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let from_file: PlanResponse = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(from_file.status, StatusMsg::Replanned);
+
+    let (req, _) = support::load_scenario("paper-5.1-small-static.json");
+    let lib = veer::engine::plan(
+        &req,
+        &veer::validate::Limits::default(),
+        &veer::engine::no_interrupt,
+    )
+    .unwrap();
+    assert_eq!(from_file.path, lib.path);
+    assert_eq!(from_file.windows, lib.windows);
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
+        .args(["plan", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(serde_json::to_string(&req).unwrap().as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let from_stdin: PlanResponse = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(from_stdin.path, lib.path);
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
+        .args(["plan", "-"])
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"{\"global_path\": [")
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("malformed JSON"));
+}
