@@ -6,6 +6,19 @@ use std::process::{Command, Stdio};
 
 use veer::model::{PlanResponse, StatusMsg};
 
+/// Runs `veer plan -` with `input` on standard input.
+fn plan_stdin(input: &[u8]) -> std::process::Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
+        .args(["plan", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 #[test]
 fn plan_file_and_stdin_match_the_library() {
     let path = format!(
@@ -34,38 +47,14 @@ fn plan_file_and_stdin_match_the_library() {
     assert_eq!(from_file.path, lib.path);
     assert_eq!(from_file.windows, lib.windows);
 
-    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
-        .args(["plan", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(serde_json::to_string(&req).unwrap().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = plan_stdin(serde_json::to_string(&req).unwrap().as_bytes());
     let from_stdin: PlanResponse = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(from_stdin.path, lib.path);
 }
 
 #[test]
 fn bad_input_exits_2_with_a_message() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
-        .args(["plan", "-"])
-        .stdin(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"{\"global_path\": [")
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = plan_stdin(b"{\"global_path\": [");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("malformed JSON"));
 }

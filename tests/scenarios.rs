@@ -3,7 +3,7 @@ mod support;
 
 use support::{SCENARIOS, load_scenario, worst_excess};
 use veer::engine;
-use veer::model::{PresetMsg, StatusMsg};
+use veer::model::{MotionClassMsg, PresetMsg, StatusMsg};
 use veer::validate::Limits;
 
 fn run(name: &str, preset: PresetMsg) {
@@ -76,22 +76,15 @@ fn article_scenarios_paper_preset() {
 
 #[test]
 fn moving_scenarios_are_classified_from_their_tracks() {
-    let (req, _) = load_scenario("paper-5.2-uniform-moving.json");
-    let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
-    assert_eq!(
-        resp.obstacles[0].motion,
-        veer::model::MotionClassMsg::Linear,
-        "{}",
-        resp.obstacles[0].reason
-    );
-    let (req, _) = load_scenario("paper-5.2-accelerating.json");
-    let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
-    assert_eq!(
-        resp.obstacles[0].motion,
-        veer::model::MotionClassMsg::Maneuvering,
-        "{}",
-        resp.obstacles[0].reason
-    );
+    for (name, class) in [
+        ("paper-5.2-uniform-moving.json", MotionClassMsg::Linear),
+        ("paper-5.2-accelerating.json", MotionClassMsg::Maneuvering),
+    ] {
+        let (req, _) = load_scenario(name);
+        let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
+        let o = &resp.obstacles[0];
+        assert_eq!(o.motion, class, "{name}: {}", o.reason);
+    }
 }
 
 #[test]

@@ -128,12 +128,8 @@ impl FieldObstacle {
                 centers,
                 margins,
             } => {
-                let last = centers.len() - 1;
-                let u = ((t - t0) / step).clamp(0.0, last as Real);
-                let i = (u.floor() as usize).min(last.saturating_sub(1));
-                let f = u - i as Real;
-                let c = centers[i] + (centers[(i + 1).min(last)] - centers[i]) * f;
-                (c, margins[i.min(margins.len() - 1)])
+                let (c, i) = interpolate(*t0, *step, centers, t);
+                (c, margins[i])
             }
         }
     }
@@ -226,11 +222,7 @@ impl FieldObstacle {
                         a
                     }
                 };
-                let center_at = |t: Seconds| {
-                    let u = ((t - t0) / step).clamp(0.0, last as Real);
-                    let i = (u.floor() as usize).min(last - 1);
-                    centers[i] + (centers[i + 1] - centers[i]) * (u - i as Real)
-                };
+                let center_at = |t: Seconds| interpolate(*t0, *step, centers, t).0;
                 let mut s0 = ta;
                 let mut k = (((ta - t0) / step).floor().max(0.0) as usize).min(last - 1);
                 loop {
@@ -250,6 +242,18 @@ impl FieldObstacle {
             }
         }
     }
+}
+
+/// The reference point at `t`, linear between knots spaced `step` from `t0` (clamped to the
+/// first and last knot), and the index of the stretch it lies on. Needs ≥ 2 knots.
+fn interpolate(t0: Seconds, step: Seconds, centers: &[Vec2], t: Seconds) -> (Vec2, usize) {
+    let last = centers.len() - 1;
+    let u = ((t - t0) / step).clamp(0.0, last as Real);
+    let i = (u.floor() as usize).min(last - 1);
+    (
+        centers[i] + (centers[i + 1] - centers[i]) * (u - i as Real),
+        i,
+    )
 }
 
 /// Knot spacing: fine enough for the CTRA chord error to stay small (the linear model is

@@ -99,27 +99,24 @@ pub struct CheckObstacle {
     pub prediction: Option<Prediction>,
 }
 
+/// The request's tracking options with the documented defaults filled in.
+pub fn tracking_of(req: &PlanRequest) -> TrackingParams {
+    let d = TrackingParams::default();
+    let t = req.tracking.unwrap_or_default();
+    TrackingParams {
+        process_noise: t.process_noise.unwrap_or(d.process_noise),
+        measurement_noise: t.measurement_noise.unwrap_or(d.measurement_noise),
+        initial_velocity_variance: t
+            .initial_velocity_variance
+            .unwrap_or(d.initial_velocity_variance),
+        confidence: t.confidence.unwrap_or(d.confidence),
+    }
+}
+
 /// Builds the checker's view of a request's obstacles, fitting the same motion models the
 /// service documents (the prediction is the contract; the geometry is checked here).
 pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
-    let tracking = TrackingParams {
-        process_noise: req
-            .tracking
-            .and_then(|t| t.process_noise)
-            .unwrap_or(veer::prediction::DEFAULT_PROCESS_NOISE),
-        measurement_noise: req
-            .tracking
-            .and_then(|t| t.measurement_noise)
-            .unwrap_or(veer::prediction::DEFAULT_MEASUREMENT_NOISE),
-        initial_velocity_variance: req
-            .tracking
-            .and_then(|t| t.initial_velocity_variance)
-            .unwrap_or(veer::prediction::DEFAULT_INITIAL_VELOCITY_VARIANCE),
-        confidence: req
-            .tracking
-            .and_then(|t| t.confidence)
-            .unwrap_or(veer::prediction::DEFAULT_CONFIDENCE),
-    };
+    let tracking = tracking_of(req);
     req.obstacles
         .iter()
         .map(|o| {
@@ -156,10 +153,7 @@ pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
 pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
     let obstacles = check_obstacles(req);
     let safety = req.uav.safety_distance;
-    let k = req
-        .tracking
-        .and_then(|t| t.confidence)
-        .unwrap_or(veer::prediction::DEFAULT_CONFIDENCE);
+    let k = tracking_of(req).confidence;
     let mut worst = f64::INFINITY;
     for w in resp.path.windows(2) {
         let (a, b) = ((w[0].x, w[0].y), (w[1].x, w[1].y));
