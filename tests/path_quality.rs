@@ -56,7 +56,7 @@ fn article_static_scenarios_without_wind_are_near_optimal() {
 fn random_static_obstacles_are_near_optimal() {
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
     let mut ratios = Vec::new();
-    for case in 0..24 {
+    for case in 0..40 {
         let n_obs = rng.random_range(1..=3);
         let mut obstacles = Vec::new();
         for k in 0..n_obs {
@@ -100,7 +100,11 @@ fn random_static_obstacles_are_near_optimal() {
             }),
         };
         if let Some((ratio, _)) = detour_ratio(&req) {
-            eprintln!("case {case}: ratio {ratio:.5}");
+            assert!(
+                ratio <= 1.03,
+                "case {case}: detour {ratio} × the shortest safe path: {}",
+                serde_json::to_string(&req).unwrap()
+            );
             ratios.push(ratio);
         }
     }
@@ -111,12 +115,9 @@ fn random_static_obstacles_are_near_optimal() {
         ratios[ratios.len() / 2],
         ratios[ratios.len() - 1]
     );
-    assert!(ratios.len() >= 12, "too few cases needed a detour");
-    // Issue 2 asks for every case within 3 %. Measured today (seed 2026, 24 cases): median
-    // 1.018, 21 of 24 within 3 %, one outlier far off (case 14). These bounds pin what is
-    // achieved so that a regression fails; the 3 % goal stays open in the issue.
+    assert!(ratios.len() >= 20, "too few cases needed a detour");
+    // Every case is within 3 % (asserted above); the median says how close typical
+    // detours get (measured 1.005 with seed 2026).
     let median = ratios[ratios.len() / 2];
-    let p80 = ratios[ratios.len() * 4 / 5];
-    assert!(median <= 1.02, "median ratio {median}");
-    assert!(p80 <= 1.03, "80th percentile ratio {p80}");
+    assert!(median <= 1.01, "median ratio {median}");
 }

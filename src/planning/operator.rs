@@ -137,27 +137,38 @@ pub fn minimize_1d(
 /// The minimum search in the plane: alternate one-variable searches along x and y (the
 /// article's n-dimensional reduction) until a sweep no longer improves f.
 pub fn minimize_point(
-    mut f: impl FnMut(Vec2) -> Real,
+    f: impl FnMut(Vec2) -> Real,
     start: Vec2,
     delta0: Real,
     tol: Real,
 ) -> (Vec2, Real, u32) {
+    let axes = [Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)];
+    minimize_along(f, start, &axes, delta0, tol, 20)
+}
+
+/// The minimum search along the given unit directions in turn, repeated until a sweep no
+/// longer improves f or `max_sweeps` sweeps are done.
+pub fn minimize_along(
+    mut f: impl FnMut(Vec2) -> Real,
+    start: Vec2,
+    directions: &[Vec2],
+    delta0: Real,
+    tol: Real,
+    max_sweeps: u32,
+) -> (Vec2, Real, u32) {
     let mut p = start;
     let mut fp = f(p);
     let mut evaluations = 1;
-    for _ in 0..20 {
+    for _ in 0..max_sweeps {
         let before = fp;
-        let rx = minimize_1d(|x| f(Vec2::new(x, p.y)), p.x, delta0, tol, 60);
-        evaluations += rx.evaluations;
-        if rx.fx < fp {
-            p.x = rx.x;
-            fp = rx.fx;
-        }
-        let ry = minimize_1d(|y| f(Vec2::new(p.x, y)), p.y, delta0, tol, 60);
-        evaluations += ry.evaluations;
-        if ry.fx < fp {
-            p.y = ry.x;
-            fp = ry.fx;
+        for d in directions {
+            let origin = p;
+            let r = minimize_1d(|u| f(origin + d * u), 0.0, delta0, tol, 60);
+            evaluations += r.evaluations;
+            if r.fx < fp {
+                p = origin + d * r.x;
+                fp = r.fx;
+            }
         }
         if fp.is_nan() || fp >= before - tol * tol {
             break;
@@ -207,25 +218,52 @@ pub fn avoidance_detours(problem: &LocalProblem<'_>) -> (Vec<Detour>, u64) {
 pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
     let scale = (problem.q - problem.p).norm().max(1e-3);
     let mut evaluations = shortcut(problem, waypoints);
-    let delta0 = (scale * 0.05).max(1e-3);
-    for _ in 0..2 {
+    let mut delta0 = (scale * 0.05).max(1e-3);
+    let mut cost = problem.evaluate(waypoints).cost;
+    for _ in 0..MAX_REFINE_PASSES {
+        let before = cost;
         for j in 0..waypoints.len() {
+            // Besides x and y, search along the chord between the neighbours (a waypoint
+            // pressed against an obstacle can slide along it) and across it (pull taut).
+            let prev = if j == 0 { problem.p } else { waypoints[j - 1] };
+            let next = waypoints.get(j + 1).copied().unwrap_or(problem.q);
+            let chord = next - prev;
+            let mut directions = vec![Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)];
+            if chord.norm() > 1e-12 {
+                let u = chord / chord.norm();
+                directions.extend([u, Vec2::new(-u.y, u.x)]);
+            }
             let mut buf = waypoints.clone();
-            let (best, _, evals) = minimize_point(
+            let (best, c, evals) = minimize_along(
                 |r| {
                     buf[j] = r;
                     problem.evaluate(&buf).cost
                 },
                 waypoints[j],
+                &directions,
                 delta0,
                 scale * 1e-7,
+                REFINE_SWEEPS,
             );
             evaluations += u64::from(evals);
-            waypoints[j] = best;
+            if c < cost {
+                waypoints[j] = best;
+                cost = c;
+            }
         }
+        if cost >= before - scale * 1e-9 {
+            break;
+        }
+        // Later passes only adjust: start their searches with smaller steps.
+        delta0 = (delta0 * 0.25).max(scale * 1e-5);
     }
     evaluations + shortcut(problem, waypoints)
 }
+
+/// Passes over all waypoints in [`refine`] before it settles for what it has.
+const MAX_REFINE_PASSES: usize = 6;
+/// Direction sweeps per waypoint and pass in [`refine`]; the passes revisit it anyway.
+const REFINE_SWEEPS: u32 = 3;
 
 /// Drops waypoints whose removal lowers the cost (a recursion often inserts a detour
 /// around a corner that a later R already clears). Returns the evaluations made.
@@ -311,58 +349,125 @@ fn detour_between(
     else {
         return;
     };
-    let mut delta: Metres = (margin * 1.5).max(len * 0.02).max(1e-3);
+    let first_delta: Metres = (margin * 1.5).max(len * 0.02).max(1e-3);
+    let mut delta = first_delta;
     let mut chosen = None;
     for _ in 0..6 {
-        let candidates = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
-            .map(|(sx, sy)| apex + Vec2::new(sx * delta, sy * delta));
-        chosen = candidates
+        // The article's four candidates around a, plus points on the circumscribed arc
+        // between the tangents from a and from b to the inflated vertex: the polyline that
+        // hugs the margin around it (with one point, the corner where the tangents meet).
+        let diagonal = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
+            .map(|(sx, sy)| apex + Vec2::new(sx * delta, sy * delta))
             .into_iter()
             .filter(|r| offset_of(r) >= offset_of(&apex))
-            .filter(|r| {
+            .map(|r| vec![r]);
+        let radius = margin * (1.0 + 1e-3) + 1e-6 + (delta - first_delta);
+        let arc = tangent_arc(a, b, apex, radius, side);
+        chosen = diagonal
+            .chain(arc)
+            .filter(|pts| {
                 let b = &problem.bounds;
-                r.x >= b.min.x && r.x <= b.max.x && r.y >= b.min.y && r.y <= b.max.y
+                pts.iter()
+                    .all(|r| r.x >= b.min.x && r.x <= b.max.x && r.y >= b.min.y && r.y <= b.max.y)
             })
-            .filter(|r| {
-                let tr = ta + leg_time(a, *r);
-                field.penetration(*r, tr, *r, tr) == 0.0
+            .filter(|pts| {
+                let mut t = ta;
+                let mut prev = a;
+                pts.iter().all(|r| {
+                    t += leg_time(prev, *r);
+                    prev = *r;
+                    field.penetration(*r, t, *r, t) == 0.0
+                })
             })
-            .map(|r| (problem_leg_cost(problem, a, ta, r, b), r))
+            .map(|pts| (polyline_cost(problem, a, ta, &pts, b), pts))
             .min_by(|x, y| x.0.total_cmp(&y.0))
-            .map(|(_, r)| r);
+            .map(|(_, pts)| pts);
         if chosen.is_some() {
             break;
         }
         delta *= 2.0;
     }
-    let Some(r) = chosen else { return };
+    let Some(pts) = chosen else { return };
+    let (first, last) = (pts[0], pts[pts.len() - 1]);
     let start = out.len();
-    detour_between(problem, a, ta, r, side, rule, depth - 1, out);
-    // Time at R along what was actually inserted before it.
+    detour_between(problem, a, ta, first, side, rule, depth - 1, out);
+    out.extend_from_slice(&pts);
+    // Time at the last inserted point along what was actually inserted.
     let mut t = ta;
     let mut prev = a;
-    for p in out[start..].iter().chain(std::iter::once(&r)) {
+    for p in &out[start..] {
         t += leg_time(prev, *p);
         prev = *p;
     }
-    out.push(r);
-    detour_between(problem, r, t, b, side, rule, depth - 1, out);
+    detour_between(problem, last, t, b, side, rule, depth - 1, out);
 }
 
-/// Time plus collision shortfall of a → r → b, used to choose among the four R candidates.
-fn problem_leg_cost(problem: &LocalProblem<'_>, a: Vec2, ta: Seconds, r: Vec2, b: Vec2) -> Real {
-    let leg = |from: Vec2, to: Vec2| {
-        problem
-            .flight
-            .segment_time(from, to)
-            .unwrap_or(Real::INFINITY)
+/// Points on the polygon circumscribed about the circle of radius `r` around `c`, between
+/// the tangent from `a` and the tangent from `b`, passing the circle on `side` of a → b:
+/// a → points → b never comes closer than `r` to `c`. One point (the corner where the two
+/// tangents meet) for a slight bend, up to three for a sharp one. `None` when a or b is
+/// inside the circle or the path would wind half-way round it.
+#[must_use]
+pub fn tangent_arc(a: Vec2, b: Vec2, c: Vec2, r: Metres, side: Side) -> Option<Vec<Vec2>> {
+    let s = side.sign();
+    // Angle (around c) of the point where the tangent from `from` touches the circle; the
+    // circle is on the right of the path for Left (s = +1), on its left for Right.
+    let touch = |from: Vec2, leaving: bool| -> Option<Real> {
+        let d = from - c;
+        let dist = d.norm();
+        if dist <= r {
+            return None;
+        }
+        let base = d.y.atan2(d.x);
+        let offset = (r / dist).acos();
+        // Leaving a with the circle on the right touches it clockwise of a's bearing from
+        // c; arriving at b, anticlockwise — and the other way round for Right.
+        let turn = if leaving { -s } else { s };
+        Some(base + turn * offset)
     };
-    let t1 = leg(a, r);
-    let t2 = leg(r, b);
-    if !(t1.is_finite() && t2.is_finite()) {
-        return Real::INFINITY;
+    let phi1 = touch(a, true)?;
+    let phi2 = touch(b, false)?;
+    // Travel with the circle on the right goes clockwise around it (negative sweep).
+    let mut sweep = crate::math::wrap_angle(phi2 - phi1);
+    if s > 0.0 && sweep > 0.0 {
+        sweep -= std::f64::consts::TAU;
+    } else if s < 0.0 && sweep < 0.0 {
+        sweep += std::f64::consts::TAU;
     }
-    let pen = problem.field.penetration(a, ta, r, ta + t1)
-        + problem.field.penetration(r, ta + t1, b, ta + t1 + t2);
-    t1 + t2 + 1.0e4 * pen
+    if sweep.abs() >= std::f64::consts::PI - 1e-6 {
+        return None;
+    }
+    let k = if sweep.abs() > 30f64.to_radians() {
+        3
+    } else if sweep.abs() > 10f64.to_radians() {
+        2
+    } else {
+        1
+    };
+    let step = sweep / Real::from(k);
+    let radius = r / (step / 2.0).cos();
+    Some(
+        (0..k)
+            .map(|i| {
+                let phi = phi1 + (Real::from(i) + 0.5) * step;
+                c + Vec2::new(phi.cos(), phi.sin()) * radius
+            })
+            .collect(),
+    )
+}
+
+/// Time plus collision shortfall of a → `pts` → b, used to choose among candidates.
+fn polyline_cost(problem: &LocalProblem<'_>, a: Vec2, ta: Seconds, pts: &[Vec2], b: Vec2) -> Real {
+    let mut t = ta;
+    let mut pen = 0.0;
+    let mut prev = a;
+    for p in pts.iter().chain(std::iter::once(&b)) {
+        let Some(dt) = problem.flight.segment_time(prev, *p) else {
+            return Real::INFINITY;
+        };
+        pen += problem.field.penetration(prev, t, *p, t + dt);
+        t += dt;
+        prev = *p;
+    }
+    t - ta + 1.0e4 * pen
 }

@@ -486,6 +486,16 @@ fn plan_window(
         let mut outcome = outcome;
         let polish_evals = refine(&problem, &mut outcome.waypoints);
         outcome.evaluation = problem.evaluate(&outcome.waypoints);
+        // The answer is never worse than the operator's own detour: the binary coding can
+        // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
+        if let Some(d) = detours
+            .iter()
+            .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
+            && d.evaluation.cost < outcome.evaluation.cost
+        {
+            outcome.waypoints = d.waypoints.clone();
+            outcome.evaluation = d.evaluation;
+        }
         let report = WindowReport {
             obstacle_ids: Vec::new(),
             entry: p,

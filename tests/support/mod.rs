@@ -184,6 +184,11 @@ pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
 /// graph whose nodes are P, Q and points on arcs of radius m/cos(π/K) around convex
 /// vertices (so chords between neighbours stay outside the inflated region).
 pub fn shortest_safe_path(s: P, g: P, polygons: &[Vec<P>], m: f64) -> Option<f64> {
+    shortest_safe_route(s, g, polygons, m).map(|(d, _)| d)
+}
+
+/// [`shortest_safe_path`] with the route's points.
+pub fn shortest_safe_route(s: P, g: P, polygons: &[Vec<P>], m: f64) -> Option<(f64, Vec<P>)> {
     const K: usize = 96;
     let tol = 1e-9;
     let mut nodes = vec![s, g];
@@ -242,6 +247,7 @@ pub fn shortest_safe_path(s: P, g: P, polygons: &[Vec<P>], m: f64) -> Option<f64
     let n = nodes.len();
     let mut dist = vec![f64::INFINITY; n];
     let mut done = vec![false; n];
+    let mut from = vec![usize::MAX; n];
     dist[0] = 0.0;
     for _ in 0..n {
         let u = (0..n)
@@ -251,7 +257,14 @@ pub fn shortest_safe_path(s: P, g: P, polygons: &[Vec<P>], m: f64) -> Option<f64
             return None;
         }
         if u == 1 {
-            return Some(dist[1]);
+            let mut route = vec![nodes[1]];
+            let mut k = 1;
+            while from[k] != usize::MAX {
+                k = from[k];
+                route.push(nodes[k]);
+            }
+            route.reverse();
+            return Some((dist[1], route));
         }
         done[u] = true;
         for v in 0..n {
@@ -265,6 +278,7 @@ pub fn shortest_safe_path(s: P, g: P, polygons: &[Vec<P>], m: f64) -> Option<f64
                     .all(|poly| segment_polygon(nodes[u], nodes[v], poly) >= m - tol)
             {
                 dist[v] = d;
+                from[v] = u;
             }
         }
     }
