@@ -1,6 +1,7 @@
-//! The command line: `veer plan FILE|-`.
+//! The command line: `veer plan FILE|-` and `veer reproduce --out DIR`.
 
 use std::io::Read;
+use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
@@ -28,6 +29,15 @@ pub enum Command {
         /// Pretty-print the JSON.
         #[arg(long)]
         pretty: bool,
+    },
+    /// Regenerate the article's figures (SVG) and a summary table of the scenarios.
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        /// Directory holding the scenario files.
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
     },
 }
 
@@ -92,5 +102,15 @@ pub fn run(cli: Cli) -> i32 {
                 }
             }
         }
+        Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
+            Ok(()) => {
+                println!("wrote figures and summary.md to {}", out.display());
+                0
+            }
+            Err(e) => {
+                eprintln!("veer: {e}");
+                1
+            }
+        },
     }
 }

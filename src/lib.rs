@@ -15,6 +15,7 @@ pub mod math;
 pub mod model;
 pub mod planning;
 pub mod prediction;
+pub mod reproduce;
 pub mod validate;
 
 pub use error::Error;

@@ -1,0 +1,42 @@
+//! `veer reproduce` writes every figure the issue lists and a summary of the scenarios.
+use std::process::Command;
+
+#[test]
+fn reproduce_writes_figures_and_summary() {
+    let out = std::env::temp_dir().join(format!("veer-reproduce-{}", std::process::id()));
+    let scenarios = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let status = Command::new(env!("CARGO_BIN_EXE_veer"))
+        .args(["reproduce", "--out"])
+        .arg(&out)
+        .args(["--scenarios", &scenarios])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for fig in [
+        "fig03-kalman-positions",
+        "fig04-kalman-error",
+        "fig05-ukf-estimate",
+        "fig06-ukf-error",
+        "fig08-small-static",
+        "fig09-small-static-convergence",
+        "fig10-large-static",
+        "fig10b-large-static-convergence",
+        "fig11-uniform-moving",
+        "fig11b-uniform-moving-convergence",
+        "fig12-accelerating",
+        "fig12b-accelerating-convergence",
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("{fig}.svg"))).unwrap();
+        // Every figure's main series (prediction, estimate, error, planned path, best
+        // cost) is drawn in red.
+        assert!(
+            svg.starts_with("<svg") && svg.contains("stroke=\"#FF0000\""),
+            "{fig} has no data series"
+        );
+    }
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    // Two presets per scenario, every one replanned.
+    assert_eq!(summary.matches("| Replanned |").count(), 8, "{summary}");
+    assert!(summary.contains("~200") && summary.contains("~600"));
+    std::fs::remove_dir_all(&out).ok();
+}
