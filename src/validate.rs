@@ -170,18 +170,22 @@ pub fn paper_preset() -> GaParams {
     }
 }
 
-/// The default preset, chosen by measurement (see BENCHMARKS.md / README): real coding and an
-/// early stop reach the same cost as `paper` in a fraction of the evaluations.
+/// The default preset, chosen by measurement on the moving-obstacle scenarios (seeds 1–8,
+/// release build): binary coding escapes the operator's basin more often than real coding
+/// (accelerating scenario: mean length 24.75 vs 25.10–25.46 for real coding with populations
+/// 20–30), and population 20 with a stall stop after 60 generations costs about 90 ms
+/// against `paper`'s 250 ms, for a mean length within 1.6 % of `paper`'s. On static
+/// obstacles all settings tried give the same path.
 #[must_use]
 pub fn default_preset() -> GaParams {
     GaParams {
-        population: 30,
+        population: 20,
         generations: 400,
         crossover_rate: 0.9,
         mutation_rate: 0.2,
         sa_iterations: 100,
         sa_temperature: 1000.0,
-        encoding: Encoding::Real,
+        encoding: Encoding::Binary,
         stall_generations: Some(60),
     }
 }

@@ -79,6 +79,16 @@ impl LocalProblem<'_> {
         let mut unflyable = 0u32;
         let mut turn_excess = 0.0;
         let mut prev_dir = self.dir_in;
+        // Turns within the limit (cosine test) need no angle, which saves an atan2 per
+        // waypoint in the GA's inner loop.
+        let cos_limit = self.max_turn.cos();
+        let excess = |u: Vec2, v: Vec2| {
+            if u.dot(&v) >= cos_limit {
+                0.0
+            } else {
+                (turn_angle(u, v) - self.max_turn).max(0.0)
+            }
+        };
         for i in 0..=n {
             let (a, b) = (point(i), point(i + 1));
             let d = b - a;
@@ -95,13 +105,13 @@ impl LocalProblem<'_> {
             if len > LENGTH_EPS {
                 let dir = d / len;
                 if let Some(p) = prev_dir {
-                    turn_excess += (turn_angle(p, dir) - self.max_turn).max(0.0);
+                    turn_excess += excess(p, dir);
                 }
                 prev_dir = Some(dir);
             }
         }
         if let (Some(p), Some(out)) = (prev_dir, self.dir_out) {
-            turn_excess += (turn_angle(p, out) - self.max_turn).max(0.0);
+            turn_excess += excess(p, out);
         }
         let time = t - self.t_p;
         let mut cost = time + self.turn_weight * turn_excess;

@@ -2,7 +2,8 @@
 //!
 //! The exact scheme, per generation g of G:
 //! 1. Score: best, mean → convergence curve. Stop on the generation limit, a stall (best not
-//!    improved for `stall_generations`), the time budget or the deadline.
+//!    improved by more than 0.01 % of itself for `stall_generations`), the time budget or the
+//!    deadline.
 //! 2. Temperature T_g = T₀ · 10^(−4g/G): cools by four decades over the run.
 //! 3. Elitism: the best E = max(1, N/20) individuals pass unchanged.
 //! 4. The rest come in pairs from binary tournaments. Adaptive rates (Srinivas–Patnaik):
@@ -11,7 +12,8 @@
 //!    is to the best, the less it is disturbed.
 //!    Binary coding: single-point crossover on the concatenated 16-bit codes, mutation flips
 //!    one random bit of one random gene (and of each other gene with probability 1/L).
-//!    Real coding: blend crossover (BLX-0.25), Gaussian mutation whose width shrinks over the run.
+//!    Real coding: blend crossover (BLX-0.25), Gaussian mutation of log-uniform width
+//!    (0.3 … 3·10⁻⁵ of the box), the real-valued analogue of a random bit flip.
 //! 5. Metropolis acceptance: a child worse than the parent it replaces is kept with
 //!    probability exp(−Δ/T_g), Δ the cost increase in basis points (0.01 %) of the best cost
 //!    (so at T₀ = 1000 a child 10 % worse survives with probability 1/e); otherwise
@@ -98,6 +100,11 @@ pub struct GaOutcome {
     /// Cost evaluations made.
     pub evaluations: u64,
 }
+
+/// An improvement of the best cost smaller than this fraction does not reset the stall
+/// count: the binary coding keeps finding tiny gains long after the path has settled
+/// (`converged_at` uses 0.1 %).
+const STALL_TOLERANCE: Real = 1e-4;
 
 const BITS: u32 = 16;
 const CODE_MAX: Real = ((1u32 << BITS) - 1) as Real;
@@ -230,7 +237,7 @@ pub fn run(
             best,
             mean,
         });
-        if g == 0 || best < best_so_far - 1e-12 * best_so_far.abs().max(1.0) {
+        if g == 0 || best < best_so_far - STALL_TOLERANCE * best_so_far.abs().max(1e-9) {
             best_so_far = best;
             last_improvement = g;
         }
@@ -306,7 +313,7 @@ pub fn run(
                     0.1 * params.mutation_rate,
                 );
                 if rng.random::<Real>() < pm {
-                    mutate(child, params.encoding, progress, rng);
+                    mutate(child, params.encoding, rng);
                 }
             }
             let f1 = score(c1, &mut points, &mut evaluations);
@@ -421,7 +428,7 @@ fn crossover(a: &mut [Real], b: &mut [Real], encoding: Encoding, rng: &mut impl 
     }
 }
 
-fn mutate(genes: &mut [Real], encoding: Encoding, progress: Real, rng: &mut impl Rng) {
+fn mutate(genes: &mut [Real], encoding: Encoding, rng: &mut impl Rng) {
     let len = genes.len();
     let forced = rng.random_range(0..len);
     for (i, g) in genes.iter_mut().enumerate() {
@@ -434,7 +441,10 @@ fn mutate(genes: &mut [Real], encoding: Encoding, progress: Real, rng: &mut impl
                 *g = from_code(code(*g) ^ (1 << bit));
             }
             Encoding::Real => {
-                let width = 0.1 * (1.0 - progress).powi(2) + 0.002;
+                // Log-uniform step widths from 0.3 down to 3·10⁻⁵ of the box, like a random
+                // bit flip of the binary coding: mostly small adjustments, sometimes a jump
+                // to another basin.
+                let width = 10f64.powf(-0.5 - 4.0 * rng.random::<Real>());
                 *g = (*g + width * normal(rng)).clamp(0.0, 1.0);
             }
         }
