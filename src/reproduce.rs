@@ -18,6 +18,7 @@ use rand_distr::{Distribution, Normal};
 use crate::engine;
 use crate::model::{PlanRequest, PlanResponse, PredictRequest, PresetMsg};
 use crate::planning::cost::UNSAFE_OFFSET;
+use crate::prediction::eq32;
 use crate::prediction::kalman::ConstantVelocityKf;
 use crate::prediction::ukf::{SigmaParams, Ukf};
 use crate::validate::Limits;
@@ -196,30 +197,28 @@ fn kalman_figures(out: &Path) -> Fallible<()> {
 /// §3.4, eq. 32: x₀ = 1, x̂₀ = 0.5, P₀ = 1000, Q = 10, R = 0.01, 100 steps.
 fn ukf_figures(out: &Path) -> Fallible<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(32);
-    let w = Normal::new(0.0, 10f64.sqrt()).map_err(draw_err)?;
-    let v = Normal::new(0.0, 0.1).map_err(draw_err)?;
-    let f = |k: usize| {
-        move |x: &Vector1<f64>| {
-            Vector1::new(0.2 * x[0] + 0.01 * x[0] * x[0] + 8.0 * (1.2 * (k as f64 + 1.0)).cos())
-        }
-    };
+    let w = Normal::new(0.0, eq32::Q.sqrt()).map_err(draw_err)?;
+    let v = Normal::new(0.0, eq32::R.sqrt()).map_err(draw_err)?;
     let params = SigmaParams {
         alpha: 1.0,
         beta: 2.0,
         kappa: 0.0,
     };
-    let mut ukf = Ukf::<1, 1>::new(Vector1::new(0.5), Matrix1::new(1000.0), params);
-    let mut x = 1.0;
+    let mut ukf = Ukf::<1, 1>::new(Vector1::new(eq32::X_HAT0), Matrix1::new(eq32::P0), params);
+    let mut x = eq32::X0;
     let (mut truth, mut estimate, mut error) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..100 {
-        x = f(k)(&Vector1::new(x))[0] + w.sample(&mut rng);
-        let y = x * x + v.sample(&mut rng);
-        ukf.predict(f(k), &Matrix1::new(10.0))
-            .map_err(|e| e.to_string())?;
+        x = eq32::transition(k, x) + w.sample(&mut rng);
+        let y = eq32::measure(x) + v.sample(&mut rng);
+        ukf.predict(
+            |s| Vector1::new(eq32::transition(k, s[0])),
+            &Matrix1::new(eq32::Q),
+        )
+        .map_err(|e| e.to_string())?;
         ukf.update(
             &Vector1::new(y),
-            |s| Vector1::new(s[0] * s[0]),
-            &Matrix1::new(0.01),
+            |s| Vector1::new(eq32::measure(s[0])),
+            &Matrix1::new(eq32::R),
         )
         .map_err(|e| e.to_string())?;
         let kk = (k + 1) as f64;

@@ -3,6 +3,7 @@ use nalgebra::{Matrix1, Matrix2, Matrix4, SMatrix, SVector, Vector1, Vector2, Ve
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use veer::prediction::eq32;
 use veer::prediction::kalman::{ConstantVelocityKf, transition};
 use veer::prediction::ukf::{SigmaParams, SqrtRepair, Ukf, UkfError, robust_sqrt};
 
@@ -139,11 +140,6 @@ fn ukf_on_a_linear_model_equals_the_kalman_filter() {
     }
 }
 
-/// Eq. 32's process model at index k.
-fn eq32(k: usize) -> impl Fn(&SVector<f64, 1>) -> SVector<f64, 1> {
-    move |x| Vector1::new(0.2 * x[0] + 0.01 * x[0] * x[0] + 8.0 * (1.2 * (k as f64 + 1.0)).cos())
-}
-
 #[test]
 fn ukf_on_eq32_beats_the_prior_by_far() {
     // Article §3.4: x0 = 1, x̂0 = 0.5, P0 = 1000 (prior σ ≈ 31.6), Q = 10, R = 0.01, 100 steps.
@@ -151,24 +147,28 @@ fn ukf_on_eq32_beats_the_prior_by_far() {
     let mut worst_unsigned: f64 = 0.0;
     for seed in 0..20 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let w = Normal::new(0.0, 10f64.sqrt()).unwrap();
-        let v = Normal::new(0.0, 0.1).unwrap();
-        let mut x = 1.0;
+        let w = Normal::new(0.0, eq32::Q.sqrt()).unwrap();
+        let v = Normal::new(0.0, eq32::R.sqrt()).unwrap();
+        let mut x = eq32::X0;
         let params = SigmaParams {
             alpha: 1.0,
             beta: 2.0,
             kappa: 0.0,
         };
-        let mut ukf = Ukf::<1, 1>::new(Vector1::new(0.5), Matrix1::new(1000.0), params);
+        let mut ukf = Ukf::<1, 1>::new(Vector1::new(eq32::X_HAT0), Matrix1::new(eq32::P0), params);
         let (mut se, mut se_unsigned) = (0.0, 0.0);
         for k in 0..100 {
-            x = eq32(k)(&Vector1::new(x))[0] + w.sample(&mut rng);
-            let y = x * x + v.sample(&mut rng);
-            ukf.predict(eq32(k), &Matrix1::new(10.0)).unwrap();
+            x = eq32::transition(k, x) + w.sample(&mut rng);
+            let y = eq32::measure(x) + v.sample(&mut rng);
+            ukf.predict(
+                |s| Vector1::new(eq32::transition(k, s[0])),
+                &Matrix1::new(eq32::Q),
+            )
+            .unwrap();
             ukf.update(
                 &Vector1::new(y),
-                |s| Vector1::new(s[0] * s[0]),
-                &Matrix1::new(0.01),
+                |s| Vector1::new(eq32::measure(s[0])),
+                &Matrix1::new(eq32::R),
             )
             .unwrap();
             se += (ukf.x[0] - x).powi(2);
@@ -181,7 +181,7 @@ fn ukf_on_eq32_beats_the_prior_by_far() {
     // σ₀/4 = 7.9 leaves room for other seeds' sign lock-ins). y = x² hides the sign and carries
     // little information near x = 0, so even |x̂| is off by up to 4.4 RMSE (SPEC §3.2).
     eprintln!("eq. 32: worst RMSE {worst_rmse:.3}, worst RMSE of |x| {worst_unsigned:.3}");
-    assert!(worst_rmse < 1000f64.sqrt() / 4.0, "RMSE {worst_rmse}");
+    assert!(worst_rmse < eq32::P0.sqrt() / 4.0, "RMSE {worst_rmse}");
 }
 
 #[test]

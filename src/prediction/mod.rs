@@ -3,6 +3,7 @@
 
 pub mod classify;
 pub mod ctra;
+pub mod eq32;
 pub mod kalman;
 pub mod track;
 pub mod ukf;
