@@ -1,10 +1,13 @@
-//! The command line: `veer plan FILE|-` and `veer reproduce --out DIR`.
+//! The command line: `veer serve` (the default), `veer plan FILE|-`, `veer reproduce --out
+//! DIR` and `veer healthcheck`.
 
 use std::io::Read;
+use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
+use crate::config::ServeConfig;
 use crate::engine;
 use crate::model::PlanRequest;
 use crate::validate::Limits;
@@ -13,14 +16,16 @@ use crate::validate::Limits;
 #[derive(Debug, Parser)]
 #[command(name = "veer", version, about)]
 pub struct Cli {
-    /// What to do.
+    /// What to do (default: `serve`).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Serve REST on :8080 and gRPC on :50051 until SIGTERM or ctrl-c.
+    Serve(Box<ServeConfig>),
     /// Plan one request (a PlanRequest, or a scenario file with a `request` field) and print
     /// the PlanResponse JSON.
     Plan {
@@ -38,6 +43,15 @@ pub enum Command {
         /// Directory holding the scenario files.
         #[arg(long, default_value = "scenarios")]
         scenarios: PathBuf,
+    },
+    /// Exit 0 if the local service answers `GET PATH` with 200 (for container health checks).
+    Healthcheck {
+        /// The service's REST listen address (an unspecified IP probes loopback).
+        #[arg(long, env = "VEER_HTTP_ADDR", default_value = "0.0.0.0:8080")]
+        http_addr: SocketAddr,
+        /// Path to probe.
+        #[arg(long, default_value = "/healthz")]
+        path: String,
     },
 }
 
@@ -69,7 +83,12 @@ pub fn parse_request(text: &str) -> Result<PlanRequest, String> {
 
 /// Runs the command line; returns the process exit code.
 pub fn run(cli: Cli) -> i32 {
-    match cli.command {
+    let command = cli
+        .command
+        .unwrap_or_else(|| Command::Serve(Box::new(ServeConfig::defaults())));
+    match command {
+        Command::Serve(config) => crate::serve::run_blocking(&config),
+        Command::Healthcheck { http_addr, path } => crate::healthcheck::run(http_addr, &path),
         Command::Plan { file, pretty } => {
             let req = match read_request(&file) {
                 Ok(r) => r,
@@ -78,7 +97,7 @@ pub fn run(cli: Cli) -> i32 {
                     return 2;
                 }
             };
-            match engine::plan(&req, &Limits::default(), &engine::no_interrupt) {
+            match engine::plan(&req, &Limits::default(), engine::Control::none()) {
                 Ok(resp) => {
                     let json = if pretty {
                         serde_json::to_string_pretty(&resp)

@@ -1,15 +1,16 @@
 //! The one entry point of the core: validate a request, run it, build the response.
 //! Both the CLI and the network transports call these functions and nothing deeper.
 
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ConvergencePoint, EstimateMsg, MotionClassMsg, ObstaclePrediction, ObstacleResult, PathPoint,
-    PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint, SourceMsg,
-    StatusMsg, StopReasonMsg, WindowResult,
+    ConvergencePoint, EstimateMsg, MotionClassMsg, ObstaclePrediction, ObstacleResult,
+    OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse,
+    PredictedPoint, SourceMsg, StatusMsg, StopReasonMsg, WindowResult,
 };
 use crate::planning::ga::StopReason;
 use crate::planning::planner::{self, Interrupt, PlanOutput, Status};
@@ -17,23 +18,61 @@ use crate::planning::splice::Source;
 use crate::prediction::{MotionClass, PredictedPosition, Prediction};
 use crate::validate::{self, Limits};
 
-/// Never interrupts; for offline use.
-pub fn no_interrupt() -> Option<Interrupt> {
-    None
+/// How the caller bounds one plan: when it must be answered, and whether anyone still waits.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Control<'a> {
+    /// The request's deadline.
+    pub deadline: Option<Instant>,
+    /// Set when the caller went away.
+    pub cancelled: Option<&'a AtomicBool>,
 }
 
-/// Validates and plans a request (SPEC §1). `interrupt` is polled once per GA generation.
+/// Share of the time left before the deadline that a `best_effort` plan may search; the rest
+/// is kept for the splice and for sending the answer.
+const BEST_EFFORT_SHARE: f64 = 0.8;
+
+impl Control<'_> {
+    /// No deadline, never cancelled: offline use.
+    #[must_use]
+    pub fn none() -> Self {
+        Control::default()
+    }
+
+    /// Polled once per GA generation.
+    fn interrupt(&self) -> Option<Interrupt> {
+        if self.cancelled.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Some(Interrupt::Cancelled);
+        }
+        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Some(Interrupt::DeadlineExceeded);
+        }
+        None
+    }
+}
+
+/// Validates and plans a request (SPEC §1).
+///
+/// With `planner.on_deadline = best_effort` and a deadline, the search stops after
+/// [`BEST_EFFORT_SHARE`] of the time left (as a time budget would stop it) and the answer is
+/// the best safe path found by then; otherwise a passed deadline is
+/// [`Error::DeadlineExceeded`]. Either way a deadline that passes is never answered late.
 pub fn plan(
     req: &PlanRequest,
     limits: &Limits,
-    interrupt: &dyn Fn() -> Option<Interrupt>,
+    control: Control<'_>,
 ) -> Result<PlanResponse, Error> {
     let started = Instant::now();
     let (mut input, seeded) = validate::plan_input(req, limits)?;
     if !seeded {
         input.planner.seed = rand::rng().random();
     }
-    let out = planner::plan(&input, interrupt)?;
+    let best_effort = req.planner.and_then(|p| p.on_deadline) == Some(OnDeadlineMsg::BestEffort);
+    if best_effort && let Some(deadline) = control.deadline {
+        let left = deadline.saturating_duration_since(started);
+        let share = Duration::from_secs_f64(left.as_secs_f64() * BEST_EFFORT_SHARE);
+        input.planner.time_budget = Some(input.planner.time_budget.map_or(share, |b| b.min(share)));
+    }
+    let out = planner::plan(&input, &|| control.interrupt())?;
     Ok(plan_response(out, started.elapsed().as_secs_f64() * 1e3))
 }
 
@@ -148,7 +187,14 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
 }
 
 /// Validates a predict request and predicts every obstacle at the requested times (SPEC §6.1).
-pub fn predict(req: &PredictRequest, limits: &Limits) -> Result<PredictResponse, Error> {
+pub fn predict(
+    req: &PredictRequest,
+    limits: &Limits,
+    control: Control<'_>,
+) -> Result<PredictResponse, Error> {
+    if let Some(i) = control.interrupt() {
+        return Err(i.into());
+    }
     let input = validate::predict_input(req, limits)?;
     let mut warnings = Vec::new();
     let obstacles = input

@@ -1,4 +1,5 @@
-//! The core's error type. Transports map it once to HTTP status codes and gRPC codes.
+//! The one error type of veer. Every transport maps it exactly once: `rest::problem` to an
+//! HTTP status, `grpc::status` to a gRPC code, each with an exhaustive `match`.
 
 use crate::planning::planner::Interrupt;
 use crate::validate::ValidationError;
@@ -6,15 +7,36 @@ use crate::validate::ValidationError;
 /// Why a request produced no answer. (An infeasible plan is an answer, not an error.)
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum Error {
+    /// The body is not a well-formed message (bad JSON syntax, truncated protobuf).
+    #[error("malformed request: {0}")]
+    Malformed(String),
+    /// The body is not in a format this endpoint reads.
+    #[error("unsupported media type: {0}")]
+    UnsupportedMediaType(String),
+    /// The body is larger than the configured limit.
+    #[error("request body larger than {limit} bytes")]
+    PayloadTooLarge {
+        /// The limit, bytes.
+        limit: usize,
+    },
     /// The request is well-formed but a field is invalid.
     #[error(transparent)]
     Invalid(#[from] ValidationError),
-    /// The request's deadline passed while planning.
+    /// Every worker is busy and the queue is full.
+    #[error("overloaded: every planner worker is busy and the queue is full")]
+    Overloaded,
+    /// The service is draining before shutdown.
+    #[error("shutting down: not accepting new work")]
+    ShuttingDown,
+    /// The request's deadline passed before planning finished.
     #[error("deadline exceeded while planning")]
     DeadlineExceeded,
     /// The caller went away.
     #[error("request cancelled")]
     Cancelled,
+    /// A bug: a worker panicked. The detail is logged, never sent to the client.
+    #[error("internal error")]
+    Internal(String),
 }
 
 impl From<Interrupt> for Error {

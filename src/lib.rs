@@ -6,16 +6,28 @@
 //! Layout: [`geometry`] and [`math`] are the primitives; [`prediction`] and [`planning`] are
 //! the domain; [`model`] and [`validate`] are the request/response messages and their
 //! checks; [`engine`] is the one entry point every front end calls.
+//!
+//! The service: [`executor`] is the bounded planner pool, [`service`] the endpoint functions
+//! both transports share, [`rest`] and [`grpc`] the thin transports, [`serve`] the wiring
+//! and shutdown, [`config`] the settings, [`metrics`] the Prometheus registry.
 
 pub mod cli;
+pub mod config;
 pub mod engine;
 pub mod error;
+pub mod executor;
 pub mod geometry;
+pub mod grpc;
+pub mod healthcheck;
 pub mod math;
+pub mod metrics;
 pub mod model;
 pub mod planning;
 pub mod prediction;
 pub mod reproduce;
+pub mod rest;
+pub mod serve;
+pub mod service;
 pub mod validate;
 
 pub use error::Error;

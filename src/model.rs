@@ -112,6 +112,17 @@ pub enum EncodingMsg {
     Real,
 }
 
+/// What to answer when the request's deadline comes before the plan is finished.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum OnDeadlineMsg {
+    /// Answer 504 / DEADLINE_EXCEEDED.
+    #[default]
+    Fail,
+    /// Stop searching before the deadline and answer the best safe path found by then.
+    BestEffort,
+}
+
 /// Planner options; every value overrides the preset's.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -152,6 +163,9 @@ pub struct PlannerMsg {
     /// Wall-clock budget for the whole plan, ms.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_budget_ms: Option<u64>,
+    /// What to answer when the request's deadline passes first (default `fail`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_deadline: Option<OnDeadlineMsg>,
 }
 
 /// `POST /v1/plan` body.

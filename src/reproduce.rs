@@ -80,7 +80,7 @@ pub fn run(out: &Path, scenarios: &Path) -> Fallible<()> {
             let mut req = request.clone();
             req.planner.get_or_insert_with(Default::default).preset = Some(preset);
             let started = Instant::now();
-            let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt)
+            let resp = engine::plan(&req, &Limits::default(), engine::Control::none())
                 .map_err(|e| format!("{file}: {e}"))?;
             let ms = started.elapsed().as_secs_f64() * 1e3;
             let gens: Vec<String> = resp
@@ -340,7 +340,8 @@ fn map_figure(
             tracking: req.tracking,
             times: times.clone(),
         };
-        let predicted = engine::predict(&request, &Limits::default()).map_err(|e| e.to_string())?;
+        let predicted = engine::predict(&request, &Limits::default(), engine::Control::none())
+            .map_err(|e| e.to_string())?;
         let n = times.len().max(1);
         for (k, p) in predicted
             .obstacles

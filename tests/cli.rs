@@ -41,7 +41,7 @@ fn plan_file_and_stdin_match_the_library() {
     let lib = veer::engine::plan(
         &req,
         &veer::validate::Limits::default(),
-        &veer::engine::no_interrupt,
+        veer::engine::Control::none(),
     )
     .unwrap();
     assert_eq!(from_file.path, lib.path);

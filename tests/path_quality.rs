@@ -11,7 +11,7 @@ use veer::validate::Limits;
 
 /// Length of the response's path between the window's entry and exit, and the baseline.
 fn detour_ratio(req: &PlanRequest) -> Option<(f64, f64)> {
-    let resp = engine::plan(req, &Limits::default(), &engine::no_interrupt).expect("plan");
+    let resp = engine::plan(req, &Limits::default(), engine::Control::none()).expect("plan");
     if resp.status != StatusMsg::Replanned {
         return None;
     }

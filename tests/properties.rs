@@ -87,7 +87,7 @@ proptest! {
 
     #[test]
     fn plans_are_safe_and_keep_the_global_path(req in request()) {
-        let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt).expect("valid request");
+        let resp = engine::plan(&req, &Limits::default(), engine::Control::none()).expect("valid request");
         let g = &req.global_path;
         match resp.status {
             StatusMsg::Clear => {
@@ -124,8 +124,8 @@ proptest! {
 
     #[test]
     fn same_seed_same_answer(req in request()) {
-        let a = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
-        let b = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
+        let a = engine::plan(&req, &Limits::default(), engine::Control::none()).unwrap();
+        let b = engine::plan(&req, &Limits::default(), engine::Control::none()).unwrap();
         prop_assert_eq!(a.path, b.path);
         prop_assert_eq!(a.windows, b.windows);
         prop_assert_eq!(a.obstacles, b.obstacles);

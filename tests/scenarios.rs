@@ -10,7 +10,7 @@ fn run(name: &str, preset: PresetMsg) {
     let (mut req, meta) = load_scenario(name);
     let planner = req.planner.get_or_insert_with(Default::default);
     planner.preset = Some(preset);
-    let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt).expect("plan");
+    let resp = engine::plan(&req, &Limits::default(), engine::Control::none()).expect("plan");
     assert_eq!(
         resp.status,
         StatusMsg::Replanned,
@@ -81,7 +81,7 @@ fn moving_scenarios_are_classified_from_their_tracks() {
         ("paper-5.2-accelerating.json", MotionClassMsg::Maneuvering),
     ] {
         let (req, _) = load_scenario(name);
-        let resp = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
+        let resp = engine::plan(&req, &Limits::default(), engine::Control::none()).unwrap();
         let o = &resp.obstacles[0];
         assert_eq!(o.motion, class, "{name}: {}", o.reason);
     }
@@ -91,8 +91,8 @@ fn moving_scenarios_are_classified_from_their_tracks() {
 fn same_seed_same_response() {
     for s in SCENARIOS {
         let (req, _) = load_scenario(s);
-        let a = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
-        let b = engine::plan(&req, &Limits::default(), &engine::no_interrupt).unwrap();
+        let a = engine::plan(&req, &Limits::default(), engine::Control::none()).unwrap();
+        let b = engine::plan(&req, &Limits::default(), engine::Control::none()).unwrap();
         assert_eq!(a.path, b.path);
         assert_eq!(a.windows, b.windows);
     }

@@ -9,7 +9,7 @@ use veer::model::{ObservationMsg, PlanRequest};
 use veer::validate::Limits;
 
 fn fields(req: &PlanRequest) -> Vec<String> {
-    match engine::plan(req, &Limits::default(), &engine::no_interrupt) {
+    match engine::plan(req, &Limits::default(), engine::Control::none()) {
         Err(Error::Invalid(e)) => e.violations.into_iter().map(|v| v.field).collect(),
         other => panic!("expected a validation error, got {other:?}"),
     }
@@ -112,7 +112,7 @@ proptest! {
         let p = r.planner.get_or_insert_with(Default::default);
         p.generations = Some(20);
         p.crossover_rate = Some(xs[9]);
-        match engine::plan(&r, &Limits::default(), &engine::no_interrupt) {
+        match engine::plan(&r, &Limits::default(), engine::Control::none()) {
             Ok(resp) => prop_assert!(resp.path.iter().all(|p| p.x.is_finite() && p.y.is_finite() && p.t.is_finite())),
             Err(Error::Invalid(e)) => prop_assert!(!e.violations.is_empty() && e.violations.iter().all(|v| !v.field.is_empty())),
             Err(other) => prop_assert!(false, "unexpected error {other:?}"),

@@ -1,0 +1,657 @@
+openapi: 3.1.0
+info:
+  title: veer
+  version: 0.1.0
+  summary: UAV local obstacle-avoidance planning
+  description: |
+    veer predicts each obstacle's motion (Kalman filter for steady targets, unscented
+    Kalman filter for maneuvering ones), decides which obstacles threaten the global path,
+    builds a detour with the avoidance operator and refines it with an improved genetic
+    algorithm, and splices it back into the path. The same messages are served over gRPC
+    (`proto/veer/v1/planner.proto`, service `veer.v1.Planner`).
+
+    Errors are RFC 9457 problem documents (`application/problem+json`). Units: metres,
+    seconds, m/s; x east, y north.
+  license:
+    name: MIT OR Apache-2.0
+servers:
+  - url: http://localhost:8080
+paths:
+  /v1/plan:
+    post:
+      operationId: plan
+      summary: Plan a detour around new obstacles
+      description: |
+        Predicts every obstacle, decides which threaten the global path within the safety
+        distance, and splices a detour into the path where needed. An infeasible plan is a
+        200 answer with `status: infeasible` and a `reason`, never an unsafe path.
+
+        The request's deadline is the server's request timeout. With
+        `planner.on_deadline: best_effort` the search stops early enough to answer the best
+        safe path found before the deadline; otherwise a passed deadline is a 504.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/PlanRequest'
+      responses:
+        '200':
+          description: The plan (also when infeasible)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PlanResponse'
+        '400':
+          $ref: '#/components/responses/Malformed'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Invalid'
+        '429':
+          $ref: '#/components/responses/Overloaded'
+        '503':
+          $ref: '#/components/responses/ShuttingDown'
+        '504':
+          $ref: '#/components/responses/DeadlineExceeded'
+        '500':
+          $ref: '#/components/responses/Internal'
+  /v1/predict:
+    post:
+      operationId: predict
+      summary: Classify and predict obstacle motion
+      description: |
+        For each obstacle: the motion class used (with the reason), the filter's current
+        estimate (state and covariance), and the predicted reference-point position with its
+        σ at each requested time.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/PredictRequest'
+      responses:
+        '200':
+          description: Predictions, one per obstacle, in request order
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PredictResponse'
+        '400':
+          $ref: '#/components/responses/Malformed'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Invalid'
+        '429':
+          $ref: '#/components/responses/Overloaded'
+        '503':
+          $ref: '#/components/responses/ShuttingDown'
+        '504':
+          $ref: '#/components/responses/DeadlineExceeded'
+        '500':
+          $ref: '#/components/responses/Internal'
+  /healthz:
+    get:
+      operationId: healthz
+      summary: Liveness
+      responses:
+        '200':
+          description: The process is up
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+  /readyz:
+    get:
+      operationId: readyz
+      summary: Readiness
+      description: 200 while taking work; 503 once shutdown has begun (draining).
+      responses:
+        '200':
+          description: Ready
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+        '503':
+          description: Draining before shutdown
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+  /metrics:
+    get:
+      operationId: metrics
+      summary: Prometheus metrics (OpenMetrics text format)
+      responses:
+        '200':
+          description: Metrics
+          content:
+            application/openmetrics-text:
+              schema:
+                type: string
+  /openapi.yaml:
+    get:
+      operationId: openapi
+      summary: This document
+      responses:
+        '200':
+          description: The OpenAPI document
+          content:
+            application/yaml:
+              schema:
+                type: string
+components:
+  responses:
+    Malformed:
+      description: The body is not well-formed JSON
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    TooLarge:
+      description: The body is larger than the configured limit
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    UnsupportedMediaType:
+      description: The body is not application/json
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    Invalid:
+      description: Well-formed but invalid; `errors` names every offending field
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    Overloaded:
+      description: Every planner worker is busy and the queue is full; retry later
+      headers:
+        Retry-After:
+          schema:
+            type: integer
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    ShuttingDown:
+      description: The service is draining before shutdown; retry on another replica
+      headers:
+        Retry-After:
+          schema:
+            type: integer
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    DeadlineExceeded:
+      description: The request's deadline passed before planning finished
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+    Internal:
+      description: A bug in veer (never caused by the request's content)
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+  schemas:
+    Problem:
+      type: object
+      description: RFC 9457 problem details
+      additionalProperties: false
+      required: [type, title, status, detail, errors]
+      properties:
+        type:
+          type: string
+          format: uri
+        title:
+          type: string
+        status:
+          type: integer
+          minimum: 400
+          maximum: 599
+        detail:
+          type: string
+        errors:
+          type: array
+          items:
+            $ref: '#/components/schemas/FieldError'
+    FieldError:
+      type: object
+      additionalProperties: false
+      required: [field, message]
+      properties:
+        field:
+          type: string
+          description: Path of the offending field, e.g. `obstacles[2].polygon`
+        message:
+          type: string
+    Health:
+      type: object
+      additionalProperties: false
+      required: [status]
+      properties:
+        status:
+          type: string
+          enum: [ok, ready, draining]
+    Coordinate:
+      type: number
+      minimum: -10000000
+      maximum: 10000000
+    Point:
+      type: object
+      description: A point in the local frame, metres
+      additionalProperties: false
+      required: [x, y]
+      properties:
+        x:
+          $ref: '#/components/schemas/Coordinate'
+        y:
+          $ref: '#/components/schemas/Coordinate'
+    Observation:
+      type: object
+      description: One observation of an obstacle's reference point
+      additionalProperties: false
+      required: [t, x, y]
+      properties:
+        t:
+          type: number
+          minimum: -1000000000
+          maximum: 1000000000
+        x:
+          $ref: '#/components/schemas/Coordinate'
+        y:
+          $ref: '#/components/schemas/Coordinate'
+    Motion:
+      type: string
+      enum: [auto, static, linear, maneuvering]
+    Obstacle:
+      type: object
+      additionalProperties: false
+      required: [polygon]
+      properties:
+        id:
+          type: string
+          description: Caller's id (default `obstacle-<index>`)
+        polygon:
+          type: array
+          description: >
+            A simple polygon, at least 3 vertices; world coordinates when `track` is absent
+            or empty, otherwise relative to the tracked reference point
+          minItems: 3
+          items:
+            $ref: '#/components/schemas/Point'
+        track:
+          type: array
+          description: Observation history, times strictly increasing
+          items:
+            $ref: '#/components/schemas/Observation'
+        motion:
+          $ref: '#/components/schemas/Motion'
+    Uav:
+      type: object
+      additionalProperties: false
+      required: [speed, safety_distance]
+      properties:
+        speed:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 10000
+          description: Airspeed, m/s
+        safety_distance:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: Required clearance, metres
+        start_time:
+          type: number
+          minimum: -1000000000
+          maximum: 1000000000
+          description: Time at `global_path[0]` (default 0)
+        max_turn_deg:
+          type: number
+          minimum: 1
+          maximum: 180
+          description: Heading change per waypoint allowed without penalty (default 120)
+    Tracking:
+      type: object
+      additionalProperties: false
+      properties:
+        process_noise:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: q, the process noise spectral density (default 1e-4)
+        measurement_noise:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+          description: r, the measurement noise variance (default 1e-4)
+        initial_velocity_variance:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000
+          description: p_v, the initial velocity variance (default 4)
+        confidence:
+          type: number
+          minimum: 0
+          maximum: 10
+          description: k, the number of σ added to the safety margin (default 2)
+    Planner:
+      type: object
+      additionalProperties: false
+      properties:
+        preset:
+          type: string
+          enum: [default, paper]
+        seed:
+          type: integer
+          minimum: 0
+          maximum: 18446744073709551615
+        population:
+          type: integer
+          minimum: 2
+        generations:
+          type: integer
+          minimum: 1
+        crossover_rate:
+          type: number
+          minimum: 0
+          maximum: 1
+        mutation_rate:
+          type: number
+          minimum: 0
+          maximum: 1
+        sa_iterations:
+          type: integer
+          minimum: 0
+        sa_temperature:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000000000
+        waypoints:
+          type: integer
+          minimum: 1
+        encoding:
+          type: string
+          enum: [binary, real]
+        stall_generations:
+          type: integer
+          minimum: 0
+          description: Generations without a 0.01 % gain before stopping; 0 never stops early
+        time_budget_ms:
+          type: integer
+          minimum: 1
+          description: Wall-clock budget for the whole plan (default 10000)
+        on_deadline:
+          type: string
+          enum: [fail, best_effort]
+          description: >
+            What to answer when the request's deadline comes first: `fail` (504, the
+            default) or `best_effort` (stop searching early, answer the best safe path)
+    PlanRequest:
+      type: object
+      additionalProperties: false
+      required: [global_path, obstacles, uav]
+      properties:
+        global_path:
+          type: array
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/Point'
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/Obstacle'
+        wind:
+          $ref: '#/components/schemas/Point'
+        uav:
+          $ref: '#/components/schemas/Uav'
+        tracking:
+          $ref: '#/components/schemas/Tracking'
+        planner:
+          $ref: '#/components/schemas/Planner'
+    PathPoint:
+      type: object
+      additionalProperties: false
+      required: [x, y, t, source]
+      properties:
+        x:
+          type: number
+        y:
+          type: number
+        t:
+          type: number
+          description: Arrival time
+        source:
+          type: string
+          enum: [global, local]
+    PredictedPoint:
+      type: object
+      additionalProperties: false
+      required: [t, x, y, sigma]
+      properties:
+        t:
+          type: number
+        x:
+          type: number
+        y:
+          type: number
+        sigma:
+          type: number
+          minimum: 0
+          description: √(largest eigenvalue of the position covariance)
+    MotionClass:
+      type: string
+      enum: [static, linear, maneuvering]
+    ObstacleResult:
+      type: object
+      additionalProperties: false
+      required: [id, motion, reason, threat, min_clearance_global, min_clearance, predicted]
+      properties:
+        id:
+          type: string
+        motion:
+          $ref: '#/components/schemas/MotionClass'
+        reason:
+          type: string
+        threat:
+          type: boolean
+        min_clearance_global:
+          type: [number, 'null']
+          description: Smallest distance from the global path (negative = penetration depth)
+        min_clearance:
+          type: [number, 'null']
+          description: Smallest distance from the returned path
+        predicted:
+          type: array
+          items:
+            $ref: '#/components/schemas/PredictedPoint'
+    ConvergencePoint:
+      type: object
+      additionalProperties: false
+      required: [generation, best, mean]
+      properties:
+        generation:
+          type: integer
+          minimum: 0
+        best:
+          type: number
+        mean:
+          type: number
+    Window:
+      type: object
+      additionalProperties: false
+      required: [obstacle_ids, entry, exit, initial_detour, generations, converged_at,
+                 stop_reason, evaluations, convergence]
+      properties:
+        obstacle_ids:
+          type: array
+          items:
+            type: string
+        entry:
+          $ref: '#/components/schemas/PathPointXY'
+        exit:
+          $ref: '#/components/schemas/PathPointXY'
+        initial_detour:
+          type: array
+          items:
+            $ref: '#/components/schemas/PathPointXY'
+        generations:
+          type: integer
+          minimum: 0
+        converged_at:
+          type: integer
+          minimum: 0
+        stop_reason:
+          type: string
+          enum: [generations, stall, time_budget, deadline]
+        evaluations:
+          type: integer
+          minimum: 0
+        convergence:
+          type: array
+          items:
+            $ref: '#/components/schemas/ConvergencePoint'
+    PathPointXY:
+      type: object
+      description: A point of an answer (not bounded like request coordinates)
+      additionalProperties: false
+      required: [x, y]
+      properties:
+        x:
+          type: number
+        y:
+          type: number
+    PlanResponse:
+      type: object
+      additionalProperties: false
+      required: [status, path, obstacles, windows, length, global_length, flight_time,
+                 min_clearance, seed, elapsed_ms, reason, conflicting_obstacles, warnings]
+      properties:
+        status:
+          type: string
+          enum: [clear, replanned, infeasible]
+        path:
+          type: array
+          description: The path to fly (empty when infeasible)
+          items:
+            $ref: '#/components/schemas/PathPoint'
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/ObstacleResult'
+        windows:
+          type: array
+          items:
+            $ref: '#/components/schemas/Window'
+        length:
+          type: number
+          minimum: 0
+        global_length:
+          type: number
+          minimum: 0
+        flight_time:
+          type: number
+        min_clearance:
+          type: [number, 'null']
+        seed:
+          type: integer
+          minimum: 0
+          description: The seed used (drawn at random when the request gave none)
+        elapsed_ms:
+          type: number
+          minimum: 0
+        reason:
+          type: [string, 'null']
+          description: Why the plan is infeasible
+        conflicting_obstacles:
+          type: array
+          items:
+            type: string
+        warnings:
+          type: array
+          description: Numerical trouble that was worked around
+          items:
+            type: string
+    PredictRequest:
+      type: object
+      additionalProperties: false
+      required: [obstacles, times]
+      properties:
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/Obstacle'
+        tracking:
+          $ref: '#/components/schemas/Tracking'
+        times:
+          type: array
+          description: Times to predict at, seconds
+          items:
+            type: number
+            minimum: -1000000000
+            maximum: 1000000000
+    Estimate:
+      type: object
+      additionalProperties: false
+      required: [t, labels, state, covariance]
+      properties:
+        t:
+          type: [number, 'null']
+          description: Time of the estimate (null for an obstacle without a track)
+        labels:
+          type: array
+          items:
+            type: string
+        state:
+          type: array
+          items:
+            type: number
+        covariance:
+          type: array
+          description: Row-major rows
+          items:
+            type: array
+            items:
+              type: number
+    ObstaclePrediction:
+      type: object
+      additionalProperties: false
+      required: [id, motion, reason, estimate, predicted]
+      properties:
+        id:
+          type: string
+        motion:
+          $ref: '#/components/schemas/MotionClass'
+        reason:
+          type: string
+        estimate:
+          $ref: '#/components/schemas/Estimate'
+        predicted:
+          type: array
+          items:
+            $ref: '#/components/schemas/PredictedPoint'
+    PredictResponse:
+      type: object
+      additionalProperties: false
+      required: [obstacles, warnings]
+      properties:
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/ObstaclePrediction'
+        warnings:
+          type: array
+          items:
+            type: string

@@ -1,0 +1,151 @@
+//! `veer serve`'s configuration: every setting is a flag and a `VEER_*` environment variable
+//! (SPEC §7), validated once here and printed once at start.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use clap::{Args, ValueEnum};
+
+use crate::executor::PoolSize;
+use crate::validate::Limits;
+
+/// Log line format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    #[default]
+    Text,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Settings of `veer serve`.
+#[derive(Debug, Clone, Args)]
+pub struct ServeConfig {
+    /// REST listen address.
+    #[arg(long, env = "VEER_HTTP_ADDR", default_value = "0.0.0.0:8080")]
+    pub http_addr: SocketAddr,
+    /// gRPC listen address.
+    #[arg(long, env = "VEER_GRPC_ADDR", default_value = "0.0.0.0:50051")]
+    pub grpc_addr: SocketAddr,
+    /// Planner worker threads (default: one per core).
+    #[arg(long, env = "VEER_WORKERS")]
+    pub workers: Option<usize>,
+    /// Requests that may wait for a worker before refusals start (default: 4 per worker).
+    #[arg(long, env = "VEER_QUEUE")]
+    pub queue: Option<usize>,
+    /// REST body and gRPC message size limit, bytes.
+    #[arg(long, env = "VEER_MAX_BODY_BYTES", default_value_t = 4 * 1024 * 1024)]
+    pub max_body_bytes: usize,
+    /// Upper bound on any request, ms (a gRPC client's `grpc-timeout` may shorten it).
+    #[arg(long, env = "VEER_REQUEST_TIMEOUT_MS", default_value_t = 30_000)]
+    pub request_timeout_ms: u64,
+    /// How long a shutdown waits for in-flight requests before closing anyway, ms.
+    #[arg(long, env = "VEER_DRAIN_TIMEOUT_MS", default_value_t = 25_000)]
+    pub drain_timeout_ms: u64,
+    /// Log format.
+    #[arg(long, env = "VEER_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+    /// Origins allowed by CORS, comma-separated, or `*`; unset = CORS off.
+    #[arg(long, env = "VEER_CORS_ORIGINS", value_delimiter = ',')]
+    pub cors_origins: Vec<String>,
+    /// Obstacles per request.
+    #[arg(long, env = "VEER_MAX_OBSTACLES", default_value_t = Limits::default().max_obstacles)]
+    pub max_obstacles: usize,
+    /// Vertices per polygon.
+    #[arg(long, env = "VEER_MAX_VERTICES", default_value_t = Limits::default().max_vertices)]
+    pub max_vertices: usize,
+    /// Observations per track.
+    #[arg(long, env = "VEER_MAX_TRACK", default_value_t = Limits::default().max_track)]
+    pub max_track: usize,
+    /// Global path waypoints.
+    #[arg(long, env = "VEER_MAX_PATH", default_value_t = Limits::default().max_path)]
+    pub max_path: usize,
+    /// GA generations per window.
+    #[arg(long, env = "VEER_MAX_GENERATIONS", default_value_t = Limits::default().max_generations)]
+    pub max_generations: u32,
+    /// GA population.
+    #[arg(long, env = "VEER_MAX_POPULATION", default_value_t = Limits::default().max_population)]
+    pub max_population: u32,
+    /// Largest `planner.time_budget_ms` accepted.
+    #[arg(long, env = "VEER_MAX_TIME_BUDGET_MS", default_value_t = Limits::default().max_time_budget_ms)]
+    pub max_time_budget_ms: u64,
+}
+
+/// A setting that cannot work.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("invalid configuration: {0}")]
+pub struct ConfigError(String);
+
+impl ServeConfig {
+    /// The defaults of every setting, as `veer serve` with no flags and no environment.
+    #[must_use]
+    pub fn defaults() -> Self {
+        #[derive(clap::Parser)]
+        struct Wrapper {
+            #[command(flatten)]
+            config: ServeConfig,
+        }
+        // Parsing an empty command line with clap's own defaults cannot fail.
+        <Wrapper as clap::Parser>::try_parse_from(["veer"])
+            .map(|w| w.config)
+            .unwrap_or_else(|e| unreachable!("default configuration does not parse: {e}"))
+    }
+
+    /// Checks values clap cannot.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.workers == Some(0) {
+            return Err(ConfigError("--workers must be at least 1".into()));
+        }
+        if self.max_body_bytes < 1024 {
+            return Err(ConfigError("--max-body-bytes must be at least 1024".into()));
+        }
+        if self.request_timeout_ms == 0 {
+            return Err(ConfigError("--request-timeout-ms must be positive".into()));
+        }
+        if self.http_addr == self.grpc_addr && self.http_addr.port() != 0 {
+            return Err(ConfigError(
+                "--http-addr and --grpc-addr must differ".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Worker and queue sizes, with the per-core defaults filled in.
+    #[must_use]
+    pub fn pool_size(&self) -> PoolSize {
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let workers = self.workers.unwrap_or(cores).max(1);
+        PoolSize {
+            workers,
+            queue: self.queue.unwrap_or(4 * workers),
+        }
+    }
+
+    /// Request limits.
+    #[must_use]
+    pub fn limits(&self) -> Limits {
+        Limits {
+            max_obstacles: self.max_obstacles,
+            max_vertices: self.max_vertices,
+            max_track: self.max_track,
+            max_path: self.max_path,
+            max_generations: self.max_generations,
+            max_population: self.max_population,
+            max_time_budget_ms: self.max_time_budget_ms,
+            ..Limits::default()
+        }
+    }
+
+    /// Request timeout.
+    #[must_use]
+    pub fn request_timeout(&self) -> Duration {
+        Duration::from_millis(self.request_timeout_ms)
+    }
+
+    /// Drain timeout.
+    #[must_use]
+    pub fn drain_timeout(&self) -> Duration {
+        Duration::from_millis(self.drain_timeout_ms)
+    }
+}

@@ -1,0 +1,773 @@
+//! Conversions between the protobuf messages and the core's messages, in both directions.
+//! Messages are destructured without `..`, so a new proto field does not compile until it
+//! is handled here.
+//!
+//! Requests from the wire are checked for what protobuf can carry but JSON cannot (unknown
+//! enum numbers, a missing `uav`); every other check is the core's validator's.
+
+use super::pb;
+use crate::model::{
+    ConvergencePoint, EncodingMsg, EstimateMsg, MotionClassMsg, MotionMsg, ObservationMsg,
+    ObstacleMsg, ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest,
+    PlanResponse, PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg,
+    SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
+};
+use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
+
+#[derive(Default)]
+struct Violations(Vec<FieldViolation>);
+
+impl Violations {
+    fn add(&mut self, field: String, message: impl Into<String>) {
+        if self.0.len() < MAX_VIOLATIONS {
+            self.0.push(FieldViolation {
+                field,
+                message: message.into(),
+            });
+        }
+    }
+
+    fn finish<T>(self, value: T) -> Result<T, ValidationError> {
+        if self.0.is_empty() {
+            Ok(value)
+        } else {
+            Err(ValidationError { violations: self.0 })
+        }
+    }
+}
+
+/// Reads an enum field; 0 (`*_UNSPECIFIED`) is `None`, an unknown number a violation.
+fn enum_field<E: TryFrom<i32>, T>(
+    v: &mut Violations,
+    field: impl FnOnce() -> String,
+    raw: i32,
+    map: impl FnOnce(E) -> Option<T>,
+) -> Option<T> {
+    if raw == 0 {
+        return None;
+    }
+    match E::try_from(raw) {
+        Ok(e) => map(e),
+        Err(_) => {
+            v.add(field(), format!("unknown enum value {raw}"));
+            None
+        }
+    }
+}
+
+fn point_in(p: pb::Point) -> Point {
+    let pb::Point { x, y } = p;
+    Point { x, y }
+}
+
+fn point_out(p: Point) -> pb::Point {
+    let Point { x, y } = p;
+    pb::Point { x, y }
+}
+
+fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> ObstacleMsg {
+    let pb::Obstacle {
+        id,
+        polygon,
+        track,
+        motion,
+    } = o;
+    let motion = enum_field(
+        v,
+        || format!("obstacles[{i}].motion"),
+        motion,
+        |m: pb::Motion| match m {
+            pb::Motion::Unspecified => None,
+            pb::Motion::Auto => Some(MotionMsg::Auto),
+            pb::Motion::Static => Some(MotionMsg::Static),
+            pb::Motion::Linear => Some(MotionMsg::Linear),
+            pb::Motion::Maneuvering => Some(MotionMsg::Maneuvering),
+        },
+    );
+    ObstacleMsg {
+        id,
+        polygon: polygon.into_iter().map(point_in).collect(),
+        track: track
+            .into_iter()
+            .map(|o| {
+                let pb::Observation { t, x, y } = o;
+                ObservationMsg { t, x, y }
+            })
+            .collect(),
+        motion,
+    }
+}
+
+fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
+    let ObstacleMsg {
+        id,
+        polygon,
+        track,
+        motion,
+    } = o;
+    pb::Obstacle {
+        id,
+        polygon: polygon.into_iter().map(point_out).collect(),
+        track: track
+            .into_iter()
+            .map(|o| {
+                let ObservationMsg { t, x, y } = o;
+                pb::Observation { t, x, y }
+            })
+            .collect(),
+        motion: match motion {
+            None => pb::Motion::Unspecified,
+            Some(MotionMsg::Auto) => pb::Motion::Auto,
+            Some(MotionMsg::Static) => pb::Motion::Static,
+            Some(MotionMsg::Linear) => pb::Motion::Linear,
+            Some(MotionMsg::Maneuvering) => pb::Motion::Maneuvering,
+        } as i32,
+    }
+}
+
+fn tracking_in(t: pb::Tracking) -> TrackingMsg {
+    let pb::Tracking {
+        process_noise,
+        measurement_noise,
+        initial_velocity_variance,
+        confidence,
+    } = t;
+    TrackingMsg {
+        process_noise,
+        measurement_noise,
+        initial_velocity_variance,
+        confidence,
+    }
+}
+
+fn tracking_out(t: TrackingMsg) -> pb::Tracking {
+    let TrackingMsg {
+        process_noise,
+        measurement_noise,
+        initial_velocity_variance,
+        confidence,
+    } = t;
+    pb::Tracking {
+        process_noise,
+        measurement_noise,
+        initial_velocity_variance,
+        confidence,
+    }
+}
+
+fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMsg {
+    let pb::PlannerOptions {
+        preset,
+        seed,
+        population,
+        generations,
+        crossover_rate,
+        mutation_rate,
+        sa_iterations,
+        sa_temperature,
+        waypoints,
+        encoding,
+        stall_generations,
+        time_budget_ms,
+        on_deadline,
+    } = p;
+    PlannerMsg {
+        preset: enum_field(
+            v,
+            || "planner.preset".into(),
+            preset,
+            |e: pb::Preset| match e {
+                pb::Preset::Unspecified => None,
+                pb::Preset::Default => Some(PresetMsg::Default),
+                pb::Preset::Paper => Some(PresetMsg::Paper),
+            },
+        ),
+        seed,
+        population,
+        generations,
+        crossover_rate,
+        mutation_rate,
+        sa_iterations,
+        sa_temperature,
+        waypoints,
+        encoding: enum_field(
+            v,
+            || "planner.encoding".into(),
+            encoding,
+            |e: pb::Encoding| match e {
+                pb::Encoding::Unspecified => None,
+                pb::Encoding::Binary => Some(EncodingMsg::Binary),
+                pb::Encoding::Real => Some(EncodingMsg::Real),
+            },
+        ),
+        stall_generations,
+        time_budget_ms,
+        on_deadline: enum_field(
+            v,
+            || "planner.on_deadline".into(),
+            on_deadline,
+            |e: pb::OnDeadline| match e {
+                pb::OnDeadline::Unspecified => None,
+                pb::OnDeadline::Fail => Some(OnDeadlineMsg::Fail),
+                pb::OnDeadline::BestEffort => Some(OnDeadlineMsg::BestEffort),
+            },
+        ),
+    }
+}
+
+fn planner_out(p: PlannerMsg) -> pb::PlannerOptions {
+    let PlannerMsg {
+        preset,
+        seed,
+        population,
+        generations,
+        crossover_rate,
+        mutation_rate,
+        sa_iterations,
+        sa_temperature,
+        waypoints,
+        encoding,
+        stall_generations,
+        time_budget_ms,
+        on_deadline,
+    } = p;
+    pb::PlannerOptions {
+        preset: match preset {
+            None => pb::Preset::Unspecified,
+            Some(PresetMsg::Default) => pb::Preset::Default,
+            Some(PresetMsg::Paper) => pb::Preset::Paper,
+        } as i32,
+        seed,
+        population,
+        generations,
+        crossover_rate,
+        mutation_rate,
+        sa_iterations,
+        sa_temperature,
+        waypoints,
+        encoding: match encoding {
+            None => pb::Encoding::Unspecified,
+            Some(EncodingMsg::Binary) => pb::Encoding::Binary,
+            Some(EncodingMsg::Real) => pb::Encoding::Real,
+        } as i32,
+        stall_generations,
+        time_budget_ms,
+        on_deadline: match on_deadline {
+            None => pb::OnDeadline::Unspecified,
+            Some(OnDeadlineMsg::Fail) => pb::OnDeadline::Fail,
+            Some(OnDeadlineMsg::BestEffort) => pb::OnDeadline::BestEffort,
+        } as i32,
+    }
+}
+
+/// A wire plan request as the core's message.
+pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationError> {
+    let pb::PlanRequest {
+        global_path,
+        obstacles,
+        wind,
+        uav,
+        tracking,
+        planner,
+    } = r;
+    let mut v = Violations::default();
+    let obstacles = obstacles
+        .into_iter()
+        .enumerate()
+        .map(|(i, o)| obstacle_in(&mut v, i, o))
+        .collect();
+    let planner = planner.map(|p| planner_in(&mut v, p));
+    let uav = match uav {
+        Some(u) => {
+            let pb::Uav {
+                speed,
+                safety_distance,
+                start_time,
+                max_turn_deg,
+            } = u;
+            UavMsg {
+                speed,
+                safety_distance,
+                start_time,
+                max_turn_deg,
+            }
+        }
+        None => {
+            v.add("uav".into(), "required");
+            UavMsg {
+                speed: 0.0,
+                safety_distance: 0.0,
+                start_time: None,
+                max_turn_deg: None,
+            }
+        }
+    };
+    v.finish(PlanRequest {
+        global_path: global_path.into_iter().map(point_in).collect(),
+        obstacles,
+        wind: wind.map(point_in),
+        uav,
+        tracking: tracking.map(tracking_in),
+        planner,
+    })
+}
+
+/// The core's plan request as a wire message (for clients).
+#[must_use]
+pub fn plan_request_out(r: PlanRequest) -> pb::PlanRequest {
+    let PlanRequest {
+        global_path,
+        obstacles,
+        wind,
+        uav,
+        tracking,
+        planner,
+    } = r;
+    let UavMsg {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+    } = uav;
+    pb::PlanRequest {
+        global_path: global_path.into_iter().map(point_out).collect(),
+        obstacles: obstacles.into_iter().map(obstacle_out).collect(),
+        wind: wind.map(point_out),
+        uav: Some(pb::Uav {
+            speed,
+            safety_distance,
+            start_time,
+            max_turn_deg,
+        }),
+        tracking: tracking.map(tracking_out),
+        planner: planner.map(planner_out),
+    }
+}
+
+/// A wire predict request as the core's message.
+pub fn predict_request_in(r: pb::PredictRequest) -> Result<PredictRequest, ValidationError> {
+    let pb::PredictRequest {
+        obstacles,
+        tracking,
+        times,
+    } = r;
+    let mut v = Violations::default();
+    let obstacles = obstacles
+        .into_iter()
+        .enumerate()
+        .map(|(i, o)| obstacle_in(&mut v, i, o))
+        .collect();
+    v.finish(PredictRequest {
+        obstacles,
+        tracking: tracking.map(tracking_in),
+        times,
+    })
+}
+
+/// The core's predict request as a wire message (for clients).
+#[must_use]
+pub fn predict_request_out(r: PredictRequest) -> pb::PredictRequest {
+    let PredictRequest {
+        obstacles,
+        tracking,
+        times,
+    } = r;
+    pb::PredictRequest {
+        obstacles: obstacles.into_iter().map(obstacle_out).collect(),
+        tracking: tracking.map(tracking_out),
+        times,
+    }
+}
+
+fn class_out(c: MotionClassMsg) -> i32 {
+    let class = match c {
+        MotionClassMsg::Static => pb::MotionClass::Static,
+        MotionClassMsg::Linear => pb::MotionClass::Linear,
+        MotionClassMsg::Maneuvering => pb::MotionClass::Maneuvering,
+    };
+    class as i32
+}
+
+fn predicted_out(p: PredictedPoint) -> pb::PredictedPoint {
+    let PredictedPoint { t, x, y, sigma } = p;
+    pb::PredictedPoint { t, x, y, sigma }
+}
+
+/// The core's plan response as a wire message.
+#[must_use]
+pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
+    let PlanResponse {
+        status,
+        path,
+        obstacles,
+        windows,
+        length,
+        global_length,
+        flight_time,
+        min_clearance,
+        seed,
+        elapsed_ms,
+        reason,
+        conflicting_obstacles,
+        warnings,
+    } = r;
+    pb::PlanResponse {
+        status: match status {
+            StatusMsg::Clear => pb::Status::Clear,
+            StatusMsg::Replanned => pb::Status::Replanned,
+            StatusMsg::Infeasible => pb::Status::Infeasible,
+        } as i32,
+        path: path
+            .into_iter()
+            .map(|p| {
+                let PathPoint { x, y, t, source } = p;
+                pb::PathPoint {
+                    x,
+                    y,
+                    t,
+                    source: match source {
+                        SourceMsg::Global => pb::Source::Global,
+                        SourceMsg::Local => pb::Source::Local,
+                    } as i32,
+                }
+            })
+            .collect(),
+        obstacles: obstacles
+            .into_iter()
+            .map(|o| {
+                let ObstacleResult {
+                    id,
+                    motion,
+                    reason,
+                    threat,
+                    min_clearance_global,
+                    min_clearance,
+                    predicted,
+                } = o;
+                pb::ObstacleResult {
+                    id,
+                    motion: class_out(motion),
+                    reason,
+                    threat,
+                    min_clearance_global,
+                    min_clearance,
+                    predicted: predicted.into_iter().map(predicted_out).collect(),
+                }
+            })
+            .collect(),
+        windows: windows
+            .into_iter()
+            .map(|w| {
+                let WindowResult {
+                    obstacle_ids,
+                    entry,
+                    exit,
+                    initial_detour,
+                    generations,
+                    converged_at,
+                    stop_reason,
+                    evaluations,
+                    convergence,
+                } = w;
+                pb::WindowResult {
+                    obstacle_ids,
+                    entry: Some(point_out(entry)),
+                    exit: Some(point_out(exit)),
+                    initial_detour: initial_detour.into_iter().map(point_out).collect(),
+                    generations,
+                    converged_at,
+                    stop_reason: match stop_reason {
+                        StopReasonMsg::Generations => pb::StopReason::Generations,
+                        StopReasonMsg::Stall => pb::StopReason::Stall,
+                        StopReasonMsg::TimeBudget => pb::StopReason::TimeBudget,
+                        StopReasonMsg::Deadline => pb::StopReason::Deadline,
+                    } as i32,
+                    evaluations,
+                    convergence: convergence
+                        .into_iter()
+                        .map(|c| {
+                            let ConvergencePoint {
+                                generation,
+                                best,
+                                mean,
+                            } = c;
+                            pb::ConvergencePoint {
+                                generation,
+                                best,
+                                mean,
+                            }
+                        })
+                        .collect(),
+                }
+            })
+            .collect(),
+        length,
+        global_length,
+        flight_time,
+        min_clearance,
+        seed,
+        elapsed_ms,
+        reason,
+        conflicting_obstacles,
+        warnings,
+    }
+}
+
+/// The core's predict response as a wire message.
+#[must_use]
+pub fn predict_response_out(r: PredictResponse) -> pb::PredictResponse {
+    let PredictResponse {
+        obstacles,
+        warnings,
+    } = r;
+    pb::PredictResponse {
+        obstacles: obstacles
+            .into_iter()
+            .map(|o| {
+                let ObstaclePrediction {
+                    id,
+                    motion,
+                    reason,
+                    estimate,
+                    predicted,
+                } = o;
+                let EstimateMsg {
+                    t,
+                    labels,
+                    state,
+                    covariance,
+                } = estimate;
+                pb::ObstaclePrediction {
+                    id,
+                    motion: class_out(motion),
+                    reason,
+                    estimate: Some(pb::Estimate {
+                        t,
+                        labels,
+                        state,
+                        covariance: covariance
+                            .into_iter()
+                            .map(|values| pb::Row { values })
+                            .collect(),
+                    }),
+                    predicted: predicted.into_iter().map(predicted_out).collect(),
+                }
+            })
+            .collect(),
+        warnings,
+    }
+}
+
+/// A wire message that the core could not have sent.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct ResponseError {
+    /// The field.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn bad(field: impl Into<String>, message: impl Into<String>) -> ResponseError {
+    ResponseError {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+fn class_in(field: &str, raw: i32) -> Result<MotionClassMsg, ResponseError> {
+    match pb::MotionClass::try_from(raw) {
+        Ok(pb::MotionClass::Static) => Ok(MotionClassMsg::Static),
+        Ok(pb::MotionClass::Linear) => Ok(MotionClassMsg::Linear),
+        Ok(pb::MotionClass::Maneuvering) => Ok(MotionClassMsg::Maneuvering),
+        Ok(pb::MotionClass::Unspecified) | Err(_) => Err(bad(field, format!("enum value {raw}"))),
+    }
+}
+
+fn predicted_in(p: pb::PredictedPoint) -> PredictedPoint {
+    let pb::PredictedPoint { t, x, y, sigma } = p;
+    PredictedPoint { t, x, y, sigma }
+}
+
+/// A wire plan response as the core's message (for clients and tests).
+pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseError> {
+    let pb::PlanResponse {
+        status,
+        path,
+        obstacles,
+        windows,
+        length,
+        global_length,
+        flight_time,
+        min_clearance,
+        seed,
+        elapsed_ms,
+        reason,
+        conflicting_obstacles,
+        warnings,
+    } = r;
+    let status = match pb::Status::try_from(status) {
+        Ok(pb::Status::Clear) => StatusMsg::Clear,
+        Ok(pb::Status::Replanned) => StatusMsg::Replanned,
+        Ok(pb::Status::Infeasible) => StatusMsg::Infeasible,
+        Ok(pb::Status::Unspecified) | Err(_) => {
+            return Err(bad("status", format!("enum value {status}")));
+        }
+    };
+    let path = path
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pb::PathPoint { x, y, t, source } = p;
+            let source = match pb::Source::try_from(source) {
+                Ok(pb::Source::Global) => SourceMsg::Global,
+                Ok(pb::Source::Local) => SourceMsg::Local,
+                Ok(pb::Source::Unspecified) | Err(_) => {
+                    return Err(bad(
+                        format!("path[{i}].source"),
+                        format!("enum value {source}"),
+                    ));
+                }
+            };
+            Ok(PathPoint { x, y, t, source })
+        })
+        .collect::<Result<_, _>>()?;
+    let obstacles = obstacles
+        .into_iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let pb::ObstacleResult {
+                id,
+                motion,
+                reason,
+                threat,
+                min_clearance_global,
+                min_clearance,
+                predicted,
+            } = o;
+            Ok(ObstacleResult {
+                id,
+                motion: class_in(&format!("obstacles[{i}].motion"), motion)?,
+                reason,
+                threat,
+                min_clearance_global,
+                min_clearance,
+                predicted: predicted.into_iter().map(predicted_in).collect(),
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let windows = windows
+        .into_iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let pb::WindowResult {
+                obstacle_ids,
+                entry,
+                exit,
+                initial_detour,
+                generations,
+                converged_at,
+                stop_reason,
+                evaluations,
+                convergence,
+            } = w;
+            let stop_reason = match pb::StopReason::try_from(stop_reason) {
+                Ok(pb::StopReason::Generations) => StopReasonMsg::Generations,
+                Ok(pb::StopReason::Stall) => StopReasonMsg::Stall,
+                Ok(pb::StopReason::TimeBudget) => StopReasonMsg::TimeBudget,
+                Ok(pb::StopReason::Deadline) => StopReasonMsg::Deadline,
+                Ok(pb::StopReason::Unspecified) | Err(_) => {
+                    return Err(bad(
+                        format!("windows[{i}].stop_reason"),
+                        format!("enum value {stop_reason}"),
+                    ));
+                }
+            };
+            Ok(WindowResult {
+                obstacle_ids,
+                entry: point_in(
+                    entry.ok_or_else(|| bad(format!("windows[{i}].entry"), "missing"))?,
+                ),
+                exit: point_in(exit.ok_or_else(|| bad(format!("windows[{i}].exit"), "missing"))?),
+                initial_detour: initial_detour.into_iter().map(point_in).collect(),
+                generations,
+                converged_at,
+                stop_reason,
+                evaluations,
+                convergence: convergence
+                    .into_iter()
+                    .map(|c| {
+                        let pb::ConvergencePoint {
+                            generation,
+                            best,
+                            mean,
+                        } = c;
+                        ConvergencePoint {
+                            generation,
+                            best,
+                            mean,
+                        }
+                    })
+                    .collect(),
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(PlanResponse {
+        status,
+        path,
+        obstacles,
+        windows,
+        length,
+        global_length,
+        flight_time,
+        min_clearance,
+        seed,
+        elapsed_ms,
+        reason,
+        conflicting_obstacles,
+        warnings,
+    })
+}
+
+/// A wire predict response as the core's message (for clients and tests).
+pub fn predict_response_in(r: pb::PredictResponse) -> Result<PredictResponse, ResponseError> {
+    let pb::PredictResponse {
+        obstacles,
+        warnings,
+    } = r;
+    let obstacles = obstacles
+        .into_iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let pb::ObstaclePrediction {
+                id,
+                motion,
+                reason,
+                estimate,
+                predicted,
+            } = o;
+            let pb::Estimate {
+                t,
+                labels,
+                state,
+                covariance,
+            } = estimate.ok_or_else(|| bad(format!("obstacles[{i}].estimate"), "missing"))?;
+            Ok(ObstaclePrediction {
+                id,
+                motion: class_in(&format!("obstacles[{i}].motion"), motion)?,
+                reason,
+                estimate: EstimateMsg {
+                    t,
+                    labels,
+                    state,
+                    covariance: covariance.into_iter().map(|r| r.values).collect(),
+                },
+                predicted: predicted.into_iter().map(predicted_in).collect(),
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(PredictResponse {
+        obstacles,
+        warnings,
+    })
+}

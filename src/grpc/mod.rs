@@ -1,0 +1,216 @@
+//! The gRPC transport (tonic): `veer.v1.Planner`, the standard health service and server
+//! reflection. Handlers convert protobuf to the core's messages, call [`Service`], convert
+//! back; errors become status codes here, once.
+//!
+//! The services are served as an axum router by `axum::serve`, not by tonic's own server:
+//! tonic's server answers an expired `grpc-timeout` itself with CANCELLED, while SPEC §6.2
+//! wants DEADLINE_EXCEEDED, which the handler gives by bounding the plan with the
+//! client's deadline.
+
+pub mod convert;
+
+use std::time::{Duration, Instant};
+
+use tonic::metadata::MetadataMap;
+use tonic::{Code, Request, Response, Status};
+use tonic_health::ServingStatus;
+use tonic_health::server::HealthReporter;
+use tonic_types::{ErrorDetails, StatusExt};
+
+use crate::error::Error;
+use crate::metrics::Transport;
+use crate::service::Service;
+
+/// The generated protobuf messages, client and server of `proto/veer/v1/planner.proto`.
+#[allow(missing_docs, clippy::pedantic, reason = "generated code")]
+pub mod pb {
+    tonic::include_proto!("veer.v1");
+
+    /// The encoded file descriptor set, for server reflection.
+    pub const FILE_DESCRIPTOR_SET: &[u8] = tonic::include_file_descriptor_set!("veer_descriptor");
+}
+
+/// Full name of the planner service, as health checks name it.
+pub const SERVICE_NAME: &str = "veer.v1.Planner";
+
+/// The gRPC code of each error (the gRPC half of the error table).
+#[must_use]
+pub fn code(error: &Error) -> Code {
+    match error {
+        Error::Malformed(_) | Error::UnsupportedMediaType(_) | Error::Invalid(_) => {
+            Code::InvalidArgument
+        }
+        // tonic itself answers an oversize message with OUT_OF_RANGE; keep one answer.
+        Error::PayloadTooLarge { .. } => Code::OutOfRange,
+        Error::Overloaded => Code::ResourceExhausted,
+        Error::ShuttingDown => Code::Unavailable,
+        Error::DeadlineExceeded => Code::DeadlineExceeded,
+        Error::Cancelled => Code::Cancelled,
+        Error::Internal(_) => Code::Internal,
+    }
+}
+
+/// The status of an error; an invalid request carries `google.rpc.BadRequest` field
+/// violations.
+#[must_use]
+pub fn status(error: &Error) -> Status {
+    let code = code(error);
+    match error {
+        Error::Invalid(v) => {
+            let violations: Vec<tonic_types::FieldViolation> = v
+                .violations
+                .iter()
+                .map(|f| tonic_types::FieldViolation::new(f.field.clone(), f.message.clone()))
+                .collect();
+            Status::with_error_details(
+                code,
+                error.to_string(),
+                ErrorDetails::with_bad_request(violations),
+            )
+        }
+        Error::Internal(detail) => {
+            tracing::error!(%detail, "internal error");
+            Status::new(code, error.to_string())
+        }
+        _ => Status::new(code, error.to_string()),
+    }
+}
+
+/// Parses a `grpc-timeout` header value (gRPC over HTTP/2: up to 8 digits and a unit).
+#[must_use]
+pub fn parse_grpc_timeout(value: &str) -> Option<Duration> {
+    if value.len() < 2 || value.len() > 9 {
+        return None;
+    }
+    let (digits, unit) = value.split_at(value.len() - 1);
+    if !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let n: u64 = digits.parse().ok()?;
+    Some(match unit {
+        "H" => Duration::from_secs(n.checked_mul(3600)?),
+        "M" => Duration::from_secs(n.checked_mul(60)?),
+        "S" => Duration::from_secs(n),
+        "m" => Duration::from_millis(n),
+        "u" => Duration::from_micros(n),
+        "n" => Duration::from_nanos(n),
+        _ => return None,
+    })
+}
+
+fn client_timeout(metadata: &MetadataMap) -> Option<Duration> {
+    metadata
+        .get("grpc-timeout")
+        .and_then(|v| v.to_str().ok())
+        .and_then(parse_grpc_timeout)
+}
+
+/// `veer.v1.Planner` over the shared [`Service`].
+#[derive(Debug, Clone)]
+pub struct PlannerService {
+    service: Service,
+}
+
+impl PlannerService {
+    /// Wraps the shared service.
+    #[must_use]
+    pub fn new(service: Service) -> Self {
+        PlannerService { service }
+    }
+
+    fn count<T>(&self, method: &str, answer: &Result<T, Status>) {
+        let code = match answer {
+            Ok(_) => Code::Ok,
+            Err(s) => s.code(),
+        };
+        self.service
+            .metrics()
+            .count(Transport::Grpc, method, &format!("{code:?}"));
+    }
+}
+
+#[tonic::async_trait]
+impl pb::planner_server::Planner for PlannerService {
+    async fn plan(
+        &self,
+        request: Request<pb::PlanRequest>,
+    ) -> Result<Response<pb::PlanResponse>, Status> {
+        let arrived = Instant::now();
+        let deadline = self
+            .service
+            .deadline(arrived, client_timeout(request.metadata()));
+        let answer = match convert::plan_request_in(request.into_inner()) {
+            Ok(req) => self
+                .service
+                .plan(Transport::Grpc, req, deadline)
+                .await
+                .map(|r| Response::new(convert::plan_response_out(r)))
+                .map_err(|e| status(&e)),
+            Err(v) => Err(status(&Error::Invalid(v))),
+        };
+        self.count("/veer.v1.Planner/Plan", &answer);
+        answer
+    }
+
+    async fn predict(
+        &self,
+        request: Request<pb::PredictRequest>,
+    ) -> Result<Response<pb::PredictResponse>, Status> {
+        let arrived = Instant::now();
+        let deadline = self
+            .service
+            .deadline(arrived, client_timeout(request.metadata()));
+        let answer = match convert::predict_request_in(request.into_inner()) {
+            Ok(req) => self
+                .service
+                .predict(req, deadline)
+                .await
+                .map(|r| Response::new(convert::predict_response_out(r)))
+                .map_err(|e| status(&e)),
+            Err(v) => Err(status(&Error::Invalid(v))),
+        };
+        self.count("/veer.v1.Planner/Predict", &answer);
+        answer
+    }
+}
+
+/// Sets the health of the planner service: NOT_SERVING once draining, so that clients and
+/// balancers stop sending plans. The server as a whole (`""`, what a liveness probe asks)
+/// stays SERVING while the process runs.
+pub async fn set_health(reporter: &HealthReporter, serving: bool) {
+    let status = if serving {
+        ServingStatus::Serving
+    } else {
+        ServingStatus::NotServing
+    };
+    reporter
+        .set_service_status("", ServingStatus::Serving)
+        .await;
+    reporter.set_service_status(SERVICE_NAME, status).await;
+}
+
+/// The gRPC services as one axum router: planner, health, reflection (v1 and v1alpha).
+pub fn router(
+    service: Service,
+    health: tonic_health::pb::health_server::HealthServer<
+        impl tonic_health::pb::health_server::Health,
+    >,
+    max_message_bytes: usize,
+) -> Result<axum::Router, tonic_reflection::server::Error> {
+    let planner = pb::planner_server::PlannerServer::new(PlannerService::new(service))
+        .max_decoding_message_size(max_message_bytes);
+    let reflection_v1 = tonic_reflection::server::Builder::configure()
+        .register_encoded_file_descriptor_set(pb::FILE_DESCRIPTOR_SET)
+        .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+        .build_v1()?;
+    let reflection_v1alpha = tonic_reflection::server::Builder::configure()
+        .register_encoded_file_descriptor_set(pb::FILE_DESCRIPTOR_SET)
+        .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+        .build_v1alpha()?;
+    let routes = tonic::service::Routes::new(planner)
+        .add_service(health)
+        .add_service(reflection_v1)
+        .add_service(reflection_v1alpha)
+        .prepare();
+    Ok(routes.into_axum_router())
+}

@@ -1,0 +1,265 @@
+//! The REST transport (axum): decodes JSON, calls [`Service`], encodes JSON or problem+json.
+//! Routes are listed in [`ROUTES`] and described in `openapi.yaml`; a test keeps the two
+//! equal.
+
+pub mod problem;
+
+use std::time::Instant;
+
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use serde::de::DeserializeOwned;
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::timeout::RequestBodyTimeoutLayer;
+
+use crate::error::Error;
+use crate::metrics::Transport;
+use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
+use crate::service::Service;
+use crate::validate::{FieldViolation, ValidationError};
+use problem::Problem;
+
+/// The OpenAPI document served at `GET /openapi.yaml`.
+pub const OPENAPI_YAML: &str = include_str!("../../openapi.yaml");
+
+/// Every (method, path) the router serves.
+pub const ROUTES: &[(&str, &str)] = &[
+    ("POST", "/v1/plan"),
+    ("POST", "/v1/predict"),
+    ("GET", "/healthz"),
+    ("GET", "/readyz"),
+    ("GET", "/metrics"),
+    ("GET", "/openapi.yaml"),
+];
+
+/// REST settings.
+#[derive(Debug, Clone, Default)]
+pub struct RestOptions {
+    /// Body size limit, bytes.
+    pub max_body_bytes: usize,
+    /// CORS origins (`*` for any); empty = no CORS headers at all.
+    pub cors_origins: Vec<String>,
+}
+
+#[derive(Clone)]
+struct AppState {
+    service: Service,
+    max_body_bytes: usize,
+}
+
+/// The REST router.
+pub fn router(service: Service, options: &RestOptions) -> Router {
+    let state = AppState {
+        service: service.clone(),
+        max_body_bytes: options.max_body_bytes,
+    };
+    let mut app = Router::new()
+        .route("/v1/plan", post(plan))
+        .route("/v1/predict", post(predict))
+        .route("/healthz", get(healthz))
+        .route("/readyz", get(readyz))
+        .route("/metrics", get(metrics))
+        .route("/openapi.yaml", get(openapi))
+        .route_layer(middleware::from_fn_with_state(state.clone(), count))
+        .method_not_allowed_fallback(method_not_allowed)
+        .fallback(not_found)
+        .layer(DefaultBodyLimit::max(options.max_body_bytes))
+        // A client that sends its body too slowly cannot hold a connection for ever.
+        .layer(RequestBodyTimeoutLayer::new(service.request_timeout()))
+        .with_state(state);
+    if let Some(cors) = cors_layer(&options.cors_origins) {
+        app = app.layer(cors);
+    }
+    app
+}
+
+fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
+    if origins.is_empty() {
+        return None;
+    }
+    let allow = if origins.iter().any(|o| o == "*") {
+        AllowOrigin::any()
+    } else {
+        AllowOrigin::list(
+            origins
+                .iter()
+                .filter_map(|o| HeaderValue::from_str(o.trim()).ok()),
+        )
+    };
+    Some(
+        CorsLayer::new()
+            .allow_origin(allow)
+            .allow_methods([Method::GET, Method::POST])
+            .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION])
+            .expose_headers([header::HeaderName::from_static("x-request-id")]),
+    )
+}
+
+/// Counts every routed request by route and status.
+async fn count(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| req.uri().path().to_string(), |m| m.as_str().to_string());
+    let resp = next.run(req).await;
+    state
+        .service
+        .metrics()
+        .count(Transport::Rest, &route, resp.status().as_str());
+    resp
+}
+
+async fn not_found(State(state): State<AppState>, req: Request) -> Problem {
+    state
+        .service
+        .metrics()
+        .count(Transport::Rest, "unmatched", StatusCode::NOT_FOUND.as_str());
+    Problem::routing(
+        StatusCode::NOT_FOUND,
+        format!("no route for {}", req.uri().path()),
+    )
+}
+
+async fn method_not_allowed(req: Request) -> Problem {
+    Problem::routing(
+        StatusCode::METHOD_NOT_ALLOWED,
+        format!("{} is not allowed on {}", req.method(), req.uri().path()),
+    )
+}
+
+/// Decodes a JSON body: 415 for another media type, 413 over the limit, 400 for bad syntax,
+/// 422 naming the field for well-formed JSON of the wrong shape.
+fn decode<T: DeserializeOwned>(
+    headers: &HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+    limit: usize,
+) -> Result<T, Error> {
+    let content_type = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    let essence = content_type
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    if essence != "application/json" && !essence.ends_with("+json") {
+        return Err(Error::UnsupportedMediaType(format!(
+            "expected application/json, got {}",
+            if content_type.is_empty() {
+                "no content type"
+            } else {
+                content_type
+            }
+        )));
+    }
+    let bytes = match body {
+        Ok(b) => b,
+        Err(r) if r.status() == StatusCode::PAYLOAD_TOO_LARGE => {
+            return Err(Error::PayloadTooLarge { limit });
+        }
+        Err(r) => return Err(Error::Malformed(r.body_text())),
+    };
+    let mut de = serde_json::Deserializer::from_slice(&bytes);
+    let value: T = match serde_path_to_error::deserialize(&mut de) {
+        Ok(v) => v,
+        Err(e) => {
+            let inner = e.inner();
+            // serde stops at the first mismatch; a body that is not even well-formed JSON
+            // further on (truncated, nested past the recursion limit) is still a 400.
+            let well_formed = serde_json::from_slice::<serde::de::IgnoredAny>(&bytes).is_ok();
+            if inner.is_data() && well_formed {
+                return Err(Error::Invalid(ValidationError {
+                    violations: vec![FieldViolation {
+                        field: field_path(&e.path().to_string(), &inner.to_string()),
+                        message: inner.to_string(),
+                    }],
+                }));
+            }
+            return Err(Error::Malformed(
+                match serde_json::from_slice::<serde::de::IgnoredAny>(&bytes) {
+                    Err(syntax) => syntax.to_string(),
+                    Ok(_) => inner.to_string(),
+                },
+            ));
+        }
+    };
+    de.end().map_err(|e| Error::Malformed(e.to_string()))?;
+    Ok(value)
+}
+
+/// The field a serde data error is about. A missing field is reported at its parent
+/// object, so its name (in backticks in the message) is appended.
+fn field_path(path: &str, message: &str) -> String {
+    let named = message
+        .strip_prefix("missing field `")
+        .and_then(|rest| rest.split('`').next());
+    let parent = if path == "." { "" } else { path };
+    match named {
+        Some(name) if parent.is_empty() => name.to_string(),
+        Some(name) => format!("{parent}.{name}"),
+        None if parent.is_empty() => "body".to_string(),
+        None => parent.to_string(),
+    }
+}
+
+async fn plan(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<PlanResponse>, Error> {
+    let arrived = Instant::now();
+    let req: PlanRequest = decode(&headers, body, state.max_body_bytes)?;
+    let deadline = state.service.deadline(arrived, None);
+    let resp = state.service.plan(Transport::Rest, req, deadline).await?;
+    Ok(Json(resp))
+}
+
+async fn predict(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<PredictResponse>, Error> {
+    let arrived = Instant::now();
+    let req: PredictRequest = decode(&headers, body, state.max_body_bytes)?;
+    let deadline = state.service.deadline(arrived, None);
+    Ok(Json(state.service.predict(req, deadline).await?))
+}
+
+async fn healthz() -> Json<serde_json::Value> {
+    Json(serde_json::json!({"status": "ok"}))
+}
+
+async fn readyz(State(state): State<AppState>) -> Response {
+    if state.service.is_ready() {
+        Json(serde_json::json!({"status": "ready"})).into_response()
+    } else {
+        (
+            StatusCode::SERVICE_UNAVAILABLE,
+            Json(serde_json::json!({"status": "draining"})),
+        )
+            .into_response()
+    }
+}
+
+async fn metrics(State(state): State<AppState>) -> Response {
+    (
+        [(
+            header::CONTENT_TYPE,
+            "application/openmetrics-text; version=1.0.0; charset=utf-8",
+        )],
+        state.service.metrics().render(),
+    )
+        .into_response()
+}
+
+async fn openapi() -> Response {
+    ([(header::CONTENT_TYPE, "application/yaml")], OPENAPI_YAML).into_response()
+}

@@ -1,0 +1,113 @@
+//! The service's shared endpoint functions. REST and gRPC handlers decode their wire format
+//! into the core's messages and call these; neither re-implements an endpoint.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use crate::engine;
+use crate::error::Error;
+use crate::executor::Executor;
+use crate::metrics::{Metrics, Transport, TransportLabels};
+use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
+use crate::validate::Limits;
+
+/// State shared by both transports.
+#[derive(Debug, Clone)]
+pub struct Service {
+    executor: Executor,
+    limits: Limits,
+    metrics: Arc<Metrics>,
+    request_timeout: Duration,
+}
+
+impl Service {
+    /// Wires the parts together.
+    #[must_use]
+    pub fn new(
+        executor: Executor,
+        limits: Limits,
+        metrics: Arc<Metrics>,
+        request_timeout: Duration,
+    ) -> Self {
+        Service {
+            executor,
+            limits,
+            metrics,
+            request_timeout,
+        }
+    }
+
+    /// The pool.
+    #[must_use]
+    pub fn executor(&self) -> &Executor {
+        &self.executor
+    }
+
+    /// The metrics registry.
+    #[must_use]
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// The configured upper bound on any request.
+    #[must_use]
+    pub fn request_timeout(&self) -> Duration {
+        self.request_timeout
+    }
+
+    /// Ready to take work: not draining.
+    #[must_use]
+    pub fn is_ready(&self) -> bool {
+        !self.executor.is_closed()
+    }
+
+    /// The deadline of a request that arrived at `arrived`: the client's timeout if it gave
+    /// one, never later than the configured request timeout.
+    #[must_use]
+    pub fn deadline(&self, arrived: Instant, client_timeout: Option<Duration>) -> Instant {
+        let timeout = client_timeout.map_or(self.request_timeout, |t| t.min(self.request_timeout));
+        arrived + timeout
+    }
+
+    /// Plans on the pool (validation included, so that a large request never runs on the
+    /// async runtime).
+    pub async fn plan(
+        &self,
+        transport: Transport,
+        req: PlanRequest,
+        deadline: Instant,
+    ) -> Result<PlanResponse, Error> {
+        let started = Instant::now();
+        let limits = self.limits;
+        let answer = self
+            .executor
+            .run(Some(deadline), move |control| {
+                engine::plan(&req, &limits, control)
+            })
+            .await;
+        if let Ok(resp) = &answer {
+            self.metrics
+                .plan_seconds
+                .get_or_create(&TransportLabels { transport })
+                .observe(started.elapsed().as_secs_f64());
+            self.metrics.plans.inc();
+            let generations: u64 = resp.windows.iter().map(|w| u64::from(w.generations)).sum();
+            self.metrics.generations.inc_by(generations);
+        }
+        answer
+    }
+
+    /// Predicts on the pool.
+    pub async fn predict(
+        &self,
+        req: PredictRequest,
+        deadline: Instant,
+    ) -> Result<PredictResponse, Error> {
+        let limits = self.limits;
+        self.executor
+            .run(Some(deadline), move |control| {
+                engine::predict(&req, &limits, control)
+            })
+            .await
+    }
+}

@@ -1,0 +1,292 @@
+//! The contracts stay true: `openapi.yaml` lists exactly the routes served, real responses
+//! validate against its schemas, the proto mirrors the JSON field for field, conversions
+//! round-trip, and both transports give the CLI's answer.
+
+use std::collections::BTreeSet;
+
+use prost::Message;
+use serde_json::{Value, json};
+use veer::grpc::{convert, pb};
+use veer::model::{PlanResponse, PredictRequest};
+
+use crate::common::{TestServer, config, grpc_plan, http, post_json, scenario};
+use crate::support;
+
+/// The OpenAPI document as JSON.
+pub fn openapi() -> Value {
+    serde_yaml_ng::from_str(veer::rest::OPENAPI_YAML).expect("openapi.yaml parses")
+}
+
+/// The schema of one response of the spec, resolved to a validator.
+pub fn response_validator(path: &str, method: &str, status: u16) -> jsonschema::Validator {
+    let doc = openapi();
+    let mut resp = &doc["paths"][path][method]["responses"][status.to_string()];
+    assert!(
+        !resp.is_null(),
+        "openapi.yaml has no {status} for {method} {path}"
+    );
+    if let Some(r) = resp["$ref"].as_str() {
+        let name = r.trim_start_matches("#/components/responses/");
+        resp = &doc["components"]["responses"][name];
+    }
+    let content = resp["content"].as_object().expect("response content");
+    let (_media, body) = content.iter().next().expect("one media type");
+    // The schema's refs point into `#/components/...`: validate inside the whole document.
+    let schema = json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "components": doc["components"],
+        "allOf": [body["schema"]],
+    });
+    jsonschema::draft202012::new(&schema).expect("schema compiles")
+}
+
+/// Asserts that `body` is what the spec says `method path` answers with `status`.
+pub fn assert_matches_spec(path: &str, method: &str, status: u16, body: &Value) {
+    let v = response_validator(path, method, status);
+    let errors: Vec<String> = v.iter_errors(body).map(|e| e.to_string()).collect();
+    assert!(
+        errors.is_empty(),
+        "{method} {path} {status} does not match openapi.yaml: {errors:?}\n{body}"
+    );
+}
+
+#[test]
+fn openapi_lists_exactly_the_routes_served() {
+    let doc = openapi();
+    let mut in_spec = BTreeSet::new();
+    for (path, item) in doc["paths"].as_object().unwrap() {
+        for method in item.as_object().unwrap().keys() {
+            in_spec.insert((method.to_uppercase(), path.clone()));
+        }
+    }
+    let served: BTreeSet<(String, String)> = veer::rest::ROUTES
+        .iter()
+        .map(|(m, p)| ((*m).to_string(), (*p).to_string()))
+        .collect();
+    assert_eq!(in_spec, served);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_listed_route_is_served_and_nothing_else() {
+    let server = TestServer::start(config()).await;
+    let client = http();
+    for (method, path) in veer::rest::ROUTES {
+        let req = match *method {
+            "GET" => client.get(server.url(path)),
+            "POST" => client
+                .post(server.url(path))
+                .header("content-type", "application/json")
+                .body("{}"),
+            other => panic!("unexpected method {other}"),
+        };
+        let status = req.send().await.unwrap().status().as_u16();
+        assert!(
+            status != 404 && status != 405,
+            "{method} {path} is listed but answered {status}"
+        );
+    }
+    let resp = client.get(server.url("/v1/plans")).send().await.unwrap();
+    assert_eq!(resp.status(), 404);
+    let resp = client.get(server.url("/v1/plan")).send().await.unwrap();
+    assert_eq!(resp.status(), 405);
+    server.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn real_responses_validate_against_the_spec() {
+    let server = TestServer::start(config()).await;
+    for name in support::SCENARIOS {
+        let req = scenario(name);
+        let resp = post_json(&server, "/v1/plan", serde_json::to_vec(&req).unwrap()).await;
+        assert_eq!(resp.status(), 200);
+        let body: Value = resp.json().await.unwrap();
+        assert_matches_spec("/v1/plan", "post", 200, &body);
+    }
+    // An infeasible answer (goal inside the obstacle) has nulls and a reason.
+    let mut req = scenario("paper-5.1-small-static.json");
+    req.global_path.last_mut().unwrap().x = 12.2;
+    req.global_path.last_mut().unwrap().y = -1.3;
+    let body: Value = post_json(&server, "/v1/plan", serde_json::to_vec(&req).unwrap())
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(body["status"], "infeasible", "{body}");
+    assert_matches_spec("/v1/plan", "post", 200, &body);
+
+    let predict = predict_request();
+    let resp = post_json(
+        &server,
+        "/v1/predict",
+        serde_json::to_vec(&predict).unwrap(),
+    )
+    .await;
+    assert_eq!(resp.status(), 200);
+    let body: Value = resp.json().await.unwrap();
+    assert_matches_spec("/v1/predict", "post", 200, &body);
+
+    for (path, status) in [("/healthz", 200), ("/readyz", 200)] {
+        let body: Value = http()
+            .get(server.url(path))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        assert_matches_spec(path, "get", status, &body);
+    }
+    let resp = http()
+        .get(server.url("/openapi.yaml"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.text().await.unwrap(), veer::rest::OPENAPI_YAML);
+    server.shutdown().await;
+}
+
+/// Every scenario obstacle with a track, predicted at a few times.
+fn predict_request() -> PredictRequest {
+    let mut obstacles = Vec::new();
+    for name in support::SCENARIOS {
+        obstacles.extend(scenario(name).obstacles);
+    }
+    PredictRequest {
+        obstacles,
+        tracking: None,
+        times: vec![0.0, 1.0, 5.0],
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn scenarios_give_identical_answers_over_rest_grpc_and_the_cli() {
+    let server = TestServer::start(config()).await;
+    let mut grpc = server.grpc().await;
+    for name in support::SCENARIOS {
+        let req = scenario(name);
+        let mut rest: PlanResponse =
+            post_json(&server, "/v1/plan", serde_json::to_vec(&req).unwrap())
+                .await
+                .json()
+                .await
+                .unwrap();
+        let wire = grpc
+            .plan(grpc_plan(req.clone()))
+            .await
+            .unwrap()
+            .into_inner();
+        let mut over_grpc = convert::plan_response_in(wire).unwrap();
+        let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_veer"))
+            .args(["plan", &path])
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let mut cli: PlanResponse = serde_json::from_slice(&out.stdout).unwrap();
+        // Only the measured time may differ.
+        for r in [&mut rest, &mut over_grpc, &mut cli] {
+            r.elapsed_ms = 0.0;
+        }
+        assert!(!rest.windows.is_empty(), "{name}: no detour planned");
+        assert!(!rest.windows[0].convergence.is_empty());
+        assert_eq!(rest, over_grpc, "{name}: REST and gRPC differ");
+        assert_eq!(rest, cli, "{name}: REST and `veer plan` differ");
+    }
+    server.shutdown().await;
+}
+
+#[test]
+fn json_and_protobuf_conversions_round_trip() {
+    for name in support::SCENARIOS {
+        let req = scenario(name);
+        let wire = convert::plan_request_out(req.clone());
+        let bytes = wire.encode_to_vec();
+        let decoded = pb::PlanRequest::decode(bytes.as_slice()).unwrap();
+        assert_eq!(convert::plan_request_in(decoded).unwrap(), req, "{name}");
+
+        let resp = veer::engine::plan(
+            &req,
+            &veer::validate::Limits::default(),
+            veer::engine::Control::none(),
+        )
+        .unwrap();
+        let bytes = convert::plan_response_out(resp.clone()).encode_to_vec();
+        let decoded = pb::PlanResponse::decode(bytes.as_slice()).unwrap();
+        assert_eq!(convert::plan_response_in(decoded).unwrap(), resp, "{name}");
+    }
+    let req = predict_request();
+    let wire = convert::predict_request_out(req.clone());
+    assert_eq!(convert::predict_request_in(wire).unwrap(), req);
+    let resp = veer::engine::predict(
+        &req,
+        &veer::validate::Limits::default(),
+        veer::engine::Control::none(),
+    )
+    .unwrap();
+    let wire = convert::predict_response_out(resp.clone());
+    assert_eq!(convert::predict_response_in(wire).unwrap(), resp);
+}
+
+/// The proto message that mirrors each JSON schema of openapi.yaml.
+const MIRRORS: &[(&str, &str)] = &[
+    ("Point", "Point"),
+    ("Observation", "Observation"),
+    ("Obstacle", "Obstacle"),
+    ("Uav", "Uav"),
+    ("Tracking", "Tracking"),
+    ("Planner", "PlannerOptions"),
+    ("PlanRequest", "PlanRequest"),
+    ("PathPoint", "PathPoint"),
+    ("PredictedPoint", "PredictedPoint"),
+    ("ObstacleResult", "ObstacleResult"),
+    ("ConvergencePoint", "ConvergencePoint"),
+    ("Window", "WindowResult"),
+    ("PathPointXY", "Point"),
+    ("PlanResponse", "PlanResponse"),
+    ("PredictRequest", "PredictRequest"),
+    ("Estimate", "Estimate"),
+    ("ObstaclePrediction", "ObstaclePrediction"),
+    ("PredictResponse", "PredictResponse"),
+];
+
+#[test]
+fn proto_messages_mirror_the_json_schemas_field_for_field() {
+    let set = prost_types::FileDescriptorSet::decode(pb::FILE_DESCRIPTOR_SET).unwrap();
+    let file = set
+        .file
+        .iter()
+        .find(|f| f.package() == "veer.v1")
+        .expect("veer.v1 in the descriptor set");
+    let doc = openapi();
+    let schemas = doc["components"]["schemas"].as_object().unwrap();
+    for (schema, message) in MIRRORS {
+        let json_fields: BTreeSet<String> = schemas[*schema]["properties"]
+            .as_object()
+            .unwrap_or_else(|| panic!("schema {schema}"))
+            .keys()
+            .cloned()
+            .collect();
+        let proto_fields: BTreeSet<String> = file
+            .message_type
+            .iter()
+            .find(|m| m.name() == *message)
+            .unwrap_or_else(|| panic!("message {message}"))
+            .field
+            .iter()
+            .map(|f| f.name().to_string())
+            .collect();
+        assert_eq!(json_fields, proto_fields, "{schema} vs {message}");
+    }
+    // Every request/response schema with properties has a mirror.
+    let mirrored: BTreeSet<&str> = MIRRORS.iter().map(|(s, _)| *s).collect();
+    for (name, schema) in schemas {
+        if schema.get("properties").is_some()
+            && !["Problem", "FieldError", "Health"].contains(&name.as_str())
+        {
+            assert!(
+                mirrored.contains(name.as_str()),
+                "schema {name} has no proto mirror"
+            );
+        }
+    }
+}

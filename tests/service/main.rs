@@ -1,0 +1,11 @@
+//! The service end to end: real servers on ephemeral loopback ports, real clients (reqwest
+//! for REST, the generated tonic client for gRPC).
+#[path = "../support/mod.rs"]
+mod support;
+
+mod common;
+mod contracts;
+mod deploy;
+mod grpc;
+mod lifecycle;
+mod rest;
