@@ -149,3 +149,54 @@ impl ServeConfig {
         Duration::from_millis(self.drain_timeout_ms)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_load_and_are_valid() {
+        let c = ServeConfig::defaults();
+        assert_eq!(c.validate(), Ok(()));
+        assert_eq!(c.http_addr.port(), 8080);
+        assert_eq!(c.grpc_addr.port(), 50051);
+        assert_eq!(c.limits(), Limits::default());
+        let pool = c.pool_size();
+        assert!(pool.workers >= 1);
+        assert_eq!(pool.queue, 4 * pool.workers);
+        assert!(c.cors_origins.is_empty());
+    }
+
+    #[test]
+    fn flags_override_and_bad_values_are_refused() {
+        #[derive(clap::Parser)]
+        struct W {
+            #[command(flatten)]
+            c: ServeConfig,
+        }
+        let w = <W as clap::Parser>::try_parse_from([
+            "veer",
+            "--workers",
+            "3",
+            "--queue",
+            "0",
+            "--cors-origins",
+            "https://a.example,https://b.example",
+            "--log-format",
+            "json",
+        ])
+        .unwrap();
+        assert_eq!(
+            w.c.pool_size(),
+            PoolSize {
+                workers: 3,
+                queue: 0
+            }
+        );
+        assert_eq!(w.c.cors_origins.len(), 2);
+        assert_eq!(w.c.log_format, LogFormat::Json);
+        let w = <W as clap::Parser>::try_parse_from(["veer", "--workers", "0"]).unwrap();
+        assert!(w.c.validate().is_err());
+        assert!(<W as clap::Parser>::try_parse_from(["veer", "--http-addr", "nowhere"]).is_err());
+    }
+}

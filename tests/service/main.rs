@@ -8,4 +8,5 @@ mod contracts;
 mod deploy;
 mod grpc;
 mod lifecycle;
+mod process;
 mod rest;
