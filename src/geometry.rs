@@ -1,13 +1,20 @@
 //! Planar geometry: simple polygons (convex or concave) and their distances to points and
-//! segments, exact for concave shapes because every polygon is split into triangles
-//! (the article's §5 "segmented by triangles") and queried triangle by triangle with parry.
+//! segments.
+//!
+//! Polygons are checked and split into triangles with parry (the article's §5 "segmented
+//! by triangles"). The planner's hot queries do not go through the triangles: a segment is
+//! at distance 0 from a simple polygon when it crosses the boundary or starts inside, and
+//! otherwise at the smallest edge-to-segment distance, which is closed-form. That is exact
+//! for concave shapes too, allocates nothing, and is several times faster than parry's GJK
+//! per triangle, which is kept as [`Polygon::distance_to_segment_gjk`], the reference the
+//! tests compare against.
 
 use parry2d_f64::math::Pose;
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::query::details::distance_support_map_support_map;
 use parry2d_f64::shape::{Segment, TriMesh, Triangle};
 
-use crate::math::{LENGTH_EPS, Metres, Real, Vec2, cross, from_parry, to_parry};
+use crate::math::{LENGTH_EPS, Metres, Real, Vec2, cross, to_parry};
 
 /// An axis-aligned bounding box, used to reject far-away pairs before exact queries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,12 +101,11 @@ pub enum PolygonError {
 }
 
 /// A simple polygon (either orientation on input, stored counter-clockwise), with its
-/// triangulation and bounding boxes precomputed so that queries do no allocation.
+/// triangulation and bounding box precomputed so that queries do no allocation.
 #[derive(Debug, Clone)]
 pub struct Polygon {
     vertices: Vec<Vec2>,
     triangles: Vec<Triangle>,
-    triangle_boxes: Vec<Aabb>,
     aabb: Aabb,
     area: Real,
 }
@@ -132,14 +138,9 @@ impl Polygon {
         if triangles.is_empty() {
             return Err(PolygonError::Triangulation);
         }
-        let triangle_boxes = triangles
-            .iter()
-            .map(|t| Aabb::from_points(&[from_parry(t.a), from_parry(t.b), from_parry(t.c)]))
-            .collect();
         Ok(Polygon {
             vertices,
             triangles,
-            triangle_boxes,
             aabb,
             area: signed.abs(),
         })
@@ -191,7 +192,6 @@ impl Polygon {
         Polygon {
             vertices: self.vertices.iter().map(|v| v + offset).collect(),
             triangles: self.triangles.iter().map(shift).collect(),
-            triangle_boxes: self.triangle_boxes.iter().map(shift_box).collect(),
             aabb: shift_box(&self.aabb),
             area: self.area,
         }
@@ -200,11 +200,7 @@ impl Polygon {
     /// Distance from a point to the polygon: 0 inside or on the boundary (SPEC §2).
     #[must_use]
     pub fn distance_to_point(&self, p: Vec2) -> Metres {
-        let pp = to_parry(p);
-        self.triangles
-            .iter()
-            .map(|t| t.distance_to_local_point(pp, true))
-            .fold(Real::INFINITY, Real::min)
+        self.distance_to_segment_within(p, p, Real::INFINITY)
     }
 
     /// Whether the point is inside or on the polygon.
@@ -234,35 +230,80 @@ impl Polygon {
     }
 
     /// Like [`Polygon::distance_to_segment`] but any result above `limit` may be reported as
-    /// `limit`: triangles whose box is farther than `limit` are skipped, which is what makes
-    /// the planner's collision tests cheap (most candidate segments are far from most obstacles).
+    /// `limit`: edges whose box is farther than `limit` are skipped, which is what makes the
+    /// planner's collision tests cheap (most candidate segments are far from most obstacles).
     #[must_use]
     pub fn distance_to_segment_within(&self, a: Vec2, b: Vec2, limit: Metres) -> Metres {
         let sbox = Aabb::of_segment(a, b);
         if sbox.distance_to(&self.aabb) > limit {
             return limit;
         }
-        let degenerate = (b - a).norm_squared() <= LENGTH_EPS * LENGTH_EPS;
-        let seg = Segment::new(to_parry(a), to_parry(b));
-        let mut best = limit;
-        for (t, tbox) in self.triangles.iter().zip(&self.triangle_boxes) {
-            if sbox.distance_to(tbox) >= best {
-                continue;
+        let v = &self.vertices;
+        let mut best2 = limit * limit;
+        // Crossing number of `a`: if no edge meets the segment, it is inside exactly when
+        // `a` is.
+        let mut a_inside = false;
+        let mut c = v[v.len() - 1];
+        for &d in v {
+            if (c.y > a.y) != (d.y > a.y) && a.x < c.x + (d.x - c.x) * (a.y - c.y) / (d.y - c.y) {
+                a_inside = !a_inside;
             }
-            let d = if degenerate {
-                t.distance_to_local_point(seg.a, true)
-            } else {
-                distance_support_map_support_map(&Pose::IDENTITY, &seg, t)
-            };
-            if d < best {
-                best = d;
-                if best <= 0.0 {
+            let edge_gap = box_gap2(&sbox, c, d);
+            if edge_gap < best2 {
+                if segments_intersect(a, b, c, d) {
                     return 0.0;
                 }
+                // Two disjoint segments are closest at an endpoint of one of them; `d` is
+                // the next edge's `c`, so each vertex is measured against a–b once.
+                best2 = best2
+                    .min(point_segment_distance2(a, c, d))
+                    .min(point_segment_distance2(b, c, d))
+                    .min(point_segment_distance2(c, a, b));
             }
+            c = d;
         }
-        best
+        if a_inside {
+            return 0.0;
+        }
+        best2.sqrt().min(limit)
     }
+
+    /// The segment distance computed with parry's GJK on each triangle: the slower reference
+    /// that [`Polygon::distance_to_segment`] is tested against.
+    #[must_use]
+    pub fn distance_to_segment_gjk(&self, a: Vec2, b: Vec2) -> Metres {
+        let degenerate = (b - a).norm_squared() <= LENGTH_EPS * LENGTH_EPS;
+        let seg = Segment::new(to_parry(a), to_parry(b));
+        self.triangles
+            .iter()
+            .map(|t| {
+                if degenerate {
+                    t.distance_to_local_point(seg.a, true)
+                } else {
+                    distance_support_map_support_map(&Pose::IDENTITY, &seg, t)
+                }
+            })
+            .fold(Real::INFINITY, Real::min)
+            .max(0.0)
+    }
+
+    /// The triangles of the polygon's ear-clipping triangulation.
+    #[must_use]
+    pub fn triangles(&self) -> &[Triangle] {
+        &self.triangles
+    }
+}
+
+/// Squared distance between a box and the box of segment c–d (0 when they overlap).
+#[inline]
+fn box_gap2(b: &Aabb, c: Vec2, d: Vec2) -> Real {
+    let dx = (c.x.min(d.x) - b.max.x)
+        .max(b.min.x - c.x.max(d.x))
+        .max(0.0);
+    let dy = (c.y.min(d.y) - b.max.y)
+        .max(b.min.y - c.y.max(d.y))
+        .max(0.0);
+    dx * dx + dy * dy
 }
 
 /// Drops repeated points (including a closing copy of the first) and vertices that lie on
@@ -369,6 +410,13 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 /// Distance from point `p` to segment `a–b`.
 #[must_use]
 pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Metres {
+    point_segment_distance2(p, a, b).sqrt()
+}
+
+/// Squared distance from point `p` to segment `a–b`.
+#[inline]
+#[must_use]
+pub fn point_segment_distance2(p: Vec2, a: Vec2, b: Vec2) -> Real {
     let ab = b - a;
     let len2 = ab.norm_squared();
     let f = if len2 > 0.0 {
@@ -376,7 +424,7 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Metres {
     } else {
         0.0
     };
-    (p - (a + ab * f)).norm()
+    (p - (a + ab * f)).norm_squared()
 }
 
 /// Total length of a polyline.
