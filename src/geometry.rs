@@ -250,7 +250,8 @@ impl Polygon {
             }
             let edge_gap = box_gap2(&sbox, c, d);
             if edge_gap < best2 {
-                if segments_intersect(a, b, c, d) {
+                // Segments can only meet when their boxes do.
+                if edge_gap == 0.0 && segments_intersect(a, b, c, d) {
                     return 0.0;
                 }
                 // Two disjoint segments are closest at an endpoint of one of them; `d` is

@@ -5,7 +5,7 @@
 //! The services are served as an axum router by `axum::serve`, not by tonic's own server:
 //! tonic's server answers an expired `grpc-timeout` itself with CANCELLED, while SPEC §6.2
 //! wants DEADLINE_EXCEEDED, which the handler gives by bounding the plan with the
-//! client's deadline.
+//! client's deadline (a little before it, see [`deadline_margin`]).
 
 pub mod convert;
 
@@ -98,11 +98,20 @@ pub fn parse_grpc_timeout(value: &str) -> Option<Duration> {
     })
 }
 
+/// How much earlier than the client's deadline the service gives up: the client's clock
+/// started before the request was sent, and tonic's client, like others, fails the call
+/// itself (as CANCELLED) when its own timer fires first. Answering a little early lets the
+/// client hear DEADLINE_EXCEEDED.
+fn deadline_margin(timeout: Duration) -> Duration {
+    (timeout / 20).min(Duration::from_millis(25))
+}
+
 fn client_timeout(metadata: &MetadataMap) -> Option<Duration> {
     metadata
         .get("grpc-timeout")
         .and_then(|v| v.to_str().ok())
         .and_then(parse_grpc_timeout)
+        .map(|t| t.saturating_sub(deadline_margin(t)))
 }
 
 /// `veer.v1.Planner` over the shared [`Service`].
@@ -213,4 +222,32 @@ pub fn router(
         .add_service(reflection_v1alpha)
         .prepare();
     Ok(routes.into_axum_router())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grpc_timeout_values_parse() {
+        assert_eq!(parse_grpc_timeout("100m"), Some(Duration::from_millis(100)));
+        assert_eq!(parse_grpc_timeout("2S"), Some(Duration::from_secs(2)));
+        assert_eq!(parse_grpc_timeout("1H"), Some(Duration::from_secs(3600)));
+        assert_eq!(parse_grpc_timeout("5u"), Some(Duration::from_micros(5)));
+        assert_eq!(
+            parse_grpc_timeout("99999999n"),
+            Some(Duration::from_nanos(99_999_999))
+        );
+        for bad in ["", "m", "100", "123456789S", "-1S", "1.5S", "10x"] {
+            assert_eq!(parse_grpc_timeout(bad), None, "{bad:?}");
+        }
+        assert_eq!(
+            deadline_margin(Duration::from_millis(100)),
+            Duration::from_millis(5)
+        );
+        assert_eq!(
+            deadline_margin(Duration::from_secs(10)),
+            Duration::from_millis(25)
+        );
+    }
 }

@@ -129,6 +129,134 @@ impl LocalProblem<'_> {
     }
 }
 
+/// Longest path [`LocalProblem::cost_below`] scores on the stack; longer ones fall back to
+/// [`LocalProblem::evaluate`].
+const MAX_PROBE_POINTS: usize = 48;
+
+impl LocalProblem<'_> {
+    /// Each segment's penetration for the path P → `interior` → Q, into `out` (cleared
+    /// first): the cache [`cost_below`](Self::cost_below) reuses.
+    pub fn segment_penetrations(&self, interior: &[Vec2], out: &mut Vec<Metres>) {
+        out.clear();
+        let n = interior.len();
+        let point = |i: usize| match i {
+            0 => self.p,
+            i if i <= n => interior[i - 1],
+            _ => self.q,
+        };
+        let mut t = self.t_p;
+        for i in 0..=n {
+            let (a, b) = (point(i), point(i + 1));
+            let dt = self
+                .flight
+                .segment_time(a, b)
+                .unwrap_or((b - a).norm() / self.flight.speed);
+            out.push(self.field.penetration(a, t, b, t + dt));
+            t += dt;
+        }
+    }
+
+    /// The cost of P → `interior` → Q, exactly, when it is below `bound`; otherwise some value
+    /// ≥ `bound`. Equal to [`evaluate`](Self::evaluate)`.cost` below the bound.
+    ///
+    /// The minimum search only needs to know whether a probe beats the best so far, and
+    /// flight time and turns (no obstacle queries) already rule most probes out. With
+    /// `moved = Some((j, cache))`, `interior` differs from the path `cache` was computed for
+    /// only in waypoint `j`, and segments that did not change are not checked again: those
+    /// before the waypoint always, those after it too when no obstacle moves.
+    #[must_use]
+    pub fn cost_below(
+        &self,
+        interior: &[Vec2],
+        bound: Real,
+        moved: Option<(usize, &[Metres])>,
+    ) -> Real {
+        let n = interior.len();
+        if n + 2 > MAX_PROBE_POINTS {
+            return self.evaluate(interior).cost;
+        }
+        let point = |i: usize| match i {
+            0 => self.p,
+            i if i <= n => interior[i - 1],
+            _ => self.q,
+        };
+        let cos_limit = self.max_turn.cos();
+        let excess = |u: Vec2, v: Vec2| {
+            if u.dot(&v) >= cos_limit {
+                0.0
+            } else {
+                (turn_angle(u, v) - self.max_turn).max(0.0)
+            }
+        };
+        // Pass 1, no obstacle queries: arrival times, flyability and turns.
+        let mut times = [0.0; MAX_PROBE_POINTS];
+        times[0] = self.t_p;
+        let mut unflyable = 0u32;
+        let mut turn_excess = 0.0;
+        let mut prev_dir = self.dir_in;
+        for i in 0..=n {
+            let (a, b) = (point(i), point(i + 1));
+            let d = b - a;
+            let len = d.norm();
+            let dt = match self.flight.segment_time(a, b) {
+                Some(dt) => dt,
+                None => {
+                    unflyable += 1;
+                    len / self.flight.speed
+                }
+            };
+            times[i + 1] = times[i] + dt;
+            if len > LENGTH_EPS {
+                let dir = d / len;
+                if let Some(p) = prev_dir {
+                    turn_excess += excess(p, dir);
+                }
+                prev_dir = Some(dir);
+            }
+        }
+        if let (Some(p), Some(out)) = (prev_dir, self.dir_out) {
+            turn_excess += excess(p, out);
+        }
+        let base = times[n + 1] - self.t_p + self.turn_weight * turn_excess;
+        // A lower bound: penetration only adds.
+        let floor = if unflyable > 0 {
+            base + (UNSAFE_OFFSET + UNFLYABLE_PENALTY * Real::from(unflyable))
+        } else {
+            base
+        };
+        if floor >= bound {
+            return floor;
+        }
+        // Pass 2: penetration, reusing what did not change.
+        let reuse_after = self.field.is_static();
+        let mut penetration = 0.0;
+        for i in 0..=n {
+            let cached = moved.and_then(|(j, cache)| {
+                let unchanged = i < j || (reuse_after && i > j + 1);
+                if unchanged {
+                    cache.get(i).copied()
+                } else {
+                    None
+                }
+            });
+            penetration += match cached {
+                Some(pen) => pen,
+                None => self
+                    .field
+                    .penetration(point(i), times[i], point(i + 1), times[i + 1]),
+            };
+        }
+        // The same expression as `evaluate`, so that both give the same bits.
+        let mut cost = base;
+        if penetration > 0.0 || unflyable > 0 {
+            cost += UNSAFE_OFFSET
+                + PENETRATION_WEIGHT * penetration
+                + UNFLYABLE_PENALTY * Real::from(unflyable);
+        }
+        cost
+    }
+}
+
 /// The heading change between two unit directions, radians in [0, π].
 #[inline]
 #[must_use]

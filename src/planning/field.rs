@@ -93,6 +93,13 @@ impl ObstacleField {
         self.obstacles[i].check(a, ta, b, tb, self.t_end)
     }
 
+    /// Whether no obstacle moves: then a segment's penetration does not depend on when it is
+    /// flown.
+    #[must_use]
+    pub fn is_static(&self) -> bool {
+        self.obstacles.iter().all(|o| !o.is_moving())
+    }
+
     /// Sum over obstacles of the clearance shortfall of one segment (0 when it is safe).
     #[inline]
     #[must_use]

@@ -316,7 +316,14 @@ pub fn run(
                     mutate(child, params.encoding, rng);
                 }
             }
-            let f1 = score(c1, &mut points, &mut evaluations);
+            // A child equal to its parent (no crossover or mutation took) has its parent's
+            // cost; it is accepted without a random draw, so skipping the score changes
+            // nothing but the work done.
+            let f1 = if *c1 == genes[p1 * len..(p1 + 1) * len] {
+                costs[p1]
+            } else {
+                score(c1, &mut points, &mut evaluations)
+            };
             let keep1 = accept_worse(&mut || rng.random::<Real>(), f1, costs[p1]);
             if keep1 {
                 next_costs[slot] = f1;
@@ -325,7 +332,11 @@ pub fn run(
                 next_costs[slot] = costs[p1];
             }
             if has_second {
-                let f2 = score(c2, &mut points, &mut evaluations);
+                let f2 = if *c2 == genes[p2 * len..(p2 + 1) * len] {
+                    costs[p2]
+                } else {
+                    score(c2, &mut points, &mut evaluations)
+                };
                 let keep2 = accept_worse(&mut || rng.random::<Real>(), f2, costs[p2]);
                 if keep2 {
                     next_costs[slot + 1] = f2;
@@ -351,7 +362,11 @@ pub fn run(
                 proposal = quantise(proposal);
             }
             scratch[gi] = proposal;
-            let f = score(&scratch, &mut points, &mut evaluations);
+            let f = if proposal == old {
+                current
+            } else {
+                score(&scratch, &mut points, &mut evaluations)
+            };
             if accept_worse(&mut || rng.random::<Real>(), f, current) {
                 current = f;
                 if f < best_visit {

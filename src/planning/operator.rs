@@ -220,6 +220,7 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
     let mut evaluations = shortcut(problem, waypoints);
     let mut delta0 = (scale * 0.05).max(1e-3);
     let mut cost = problem.evaluate(waypoints).cost;
+    let mut cache = Vec::with_capacity(waypoints.len() + 1);
     for _ in 0..MAX_REFINE_PASSES {
         let before = cost;
         for j in 0..waypoints.len() {
@@ -234,10 +235,15 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
                 directions.extend([u, Vec2::new(-u.y, u.x)]);
             }
             let mut buf = waypoints.clone();
+            problem.segment_penetrations(waypoints, &mut cache);
+            // Probes only need exact costs when they beat the best so far (`cost_below`).
+            let mut best_so_far = cost;
             let (best, c, evals) = minimize_along(
                 |r| {
                     buf[j] = r;
-                    problem.evaluate(&buf).cost
+                    let c = problem.cost_below(&buf, best_so_far, Some((j, &cache)));
+                    best_so_far = best_so_far.min(c);
+                    c
                 },
                 waypoints[j],
                 &directions,

@@ -80,7 +80,7 @@ async fn grpc_timeout_is_deadline_exceeded_not_cancelled() {
     let server = TestServer::start(config()).await;
     let mut client = server.grpc().await;
     let mut req = tonic::Request::new(grpc_plan(crate::common::slow_plan(5_000)));
-    req.set_timeout(Duration::from_millis(150));
+    req.set_timeout(Duration::from_millis(400));
     let status = client.plan(req).await.unwrap_err();
     assert_eq!(status.code(), Code::DeadlineExceeded, "{status:?}");
     // The worker was freed: the plan stopped at its next generation.
