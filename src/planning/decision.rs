@@ -96,6 +96,11 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Me
             threat,
         });
     }
+    // One span per obstacle, from where the path first enters its margin to where it last
+    // leaves it: a path that crosses a concave obstacle's arms twice gets one detour around
+    // (or through) it, not two tiny windows whose detours double back.
+    let raw = coalesce_per_obstacle(raw);
+    let mut raw = raw;
     for w in &mut raw {
         w.s_entry = (w.s_entry - widen).max(0.0);
         w.s_exit = (w.s_exit + widen).min(total);
@@ -104,6 +109,20 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Me
         obstacles,
         windows: merge(raw),
     }
+}
+
+fn coalesce_per_obstacle(raw: Vec<ConflictWindow>) -> Vec<ConflictWindow> {
+    let mut out: Vec<ConflictWindow> = Vec::with_capacity(raw.len());
+    for w in raw {
+        match out.iter_mut().find(|o| o.obstacles == w.obstacles) {
+            Some(o) => {
+                o.s_entry = o.s_entry.min(w.s_entry);
+                o.s_exit = o.s_exit.max(w.s_exit);
+            }
+            None => out.push(w),
+        }
+    }
+    out
 }
 
 /// Merges overlapping (or touching) windows, uniting their obstacle lists.
@@ -131,6 +150,17 @@ pub fn merge(mut windows: Vec<ConflictWindow>) -> Vec<ConflictWindow> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_obstacle_crossed_twice_gives_one_window() {
+        let w = |a, b, o| ConflictWindow {
+            s_entry: a,
+            s_exit: b,
+            obstacles: vec![o],
+        };
+        let spans = coalesce_per_obstacle(vec![w(1.0, 2.0, 0), w(6.0, 7.0, 1), w(3.0, 4.0, 0)]);
+        assert_eq!(spans, vec![w(1.0, 4.0, 0), w(6.0, 7.0, 1)]);
+    }
 
     #[test]
     fn merges_overlapping_windows() {

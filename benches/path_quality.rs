@@ -1,0 +1,211 @@
+//! Path quality against the exact shortest safe path (issue 4 §3): the article's static
+//! scenarios without wind and a seeded set of random static cases (convex and concave
+//! polygons, 1–5 obstacles), planned with the `paper` and the `default` preset.
+//!
+//! Reports, per preset: success rate (a safe `clear` or `replanned` answer wherever the
+//! visibility graph finds a safe path), the median and 95th percentile of detour length /
+//! shortest safe path between the same entry and exit, `converged_at`, and plan time.
+//!
+//! `cargo bench --bench path_quality` (add `-- --cases N` for another case count).
+
+#[path = "../tests/support/mod.rs"]
+mod support;
+
+use std::time::Instant;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use support::*;
+use veer::engine::{self, Control};
+use veer::model::{PlanRequest, PlannerMsg, Point, PresetMsg, StatusMsg, UavMsg};
+use veer::validate::Limits;
+
+struct Outcome {
+    success: bool,
+    ratio: Option<f64>,
+    converged_at: Vec<u32>,
+    generations: Vec<u32>,
+    ms: f64,
+}
+
+/// Plans `req` and compares each window's detour with the shortest safe path.
+fn run(req: &PlanRequest) -> Outcome {
+    let polygons: Vec<Vec<P>> = req
+        .obstacles
+        .iter()
+        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
+        .collect();
+    let margin = req.uav.safety_distance;
+    let start = (req.global_path[0].x, req.global_path[0].y);
+    let goal = req.global_path.last().map(|p| (p.x, p.y)).unwrap_or(start);
+    let exists = shortest_safe_path(start, goal, &polygons, margin).is_some();
+    let t0 = Instant::now();
+    let resp = engine::plan(req, &Limits::default(), Control::none()).expect("valid request");
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    let safe = worst_excess(req, &resp) >= -1e-7;
+    let answered = matches!(resp.status, StatusMsg::Clear | StatusMsg::Replanned) && safe;
+    let path: Vec<P> = resp.path.iter().map(|p| (p.x, p.y)).collect();
+    let mut ratio: Option<f64> = None;
+    if resp.status == StatusMsg::Replanned {
+        for w in &resp.windows {
+            let (e, x) = ((w.entry.x, w.entry.y), (w.exit.x, w.exit.y));
+            let (Some(i), Some(j)) = (
+                path.iter().position(|p| norm(sub(*p, e)) < 1e-9),
+                path.iter().position(|p| norm(sub(*p, x)) < 1e-9),
+            ) else {
+                continue;
+            };
+            let ours: f64 = path[i..=j].windows(2).map(|s| norm(sub(s[1], s[0]))).sum();
+            if let Some(best) = shortest_safe_path(e, x, &polygons, margin) {
+                let r = ours / best;
+                ratio = Some(ratio.map_or(r, |w: f64| w.max(r)));
+            }
+        }
+    }
+    Outcome {
+        success: if exists {
+            answered
+        } else {
+            resp.status == StatusMsg::Infeasible || answered
+        },
+        ratio,
+        converged_at: resp.windows.iter().map(|w| w.converged_at).collect(),
+        generations: resp.windows.iter().map(|w| w.generations).collect(),
+        ms,
+    }
+}
+
+fn random_case(rng: &mut ChaCha8Rng, seed: u64) -> PlanRequest {
+    let n_obs = rng.random_range(1..=5);
+    let mut obstacles = Vec::new();
+    for k in 0..n_obs {
+        let c = (
+            4.0 + 12.0 * rng.random::<f64>(),
+            -2.0 + 4.0 * rng.random::<f64>(),
+        );
+        let poly = if rng.random_bool(0.5) {
+            convex_polygon(
+                c,
+                0.5 + rng.random::<f64>(),
+                0.5 + rng.random::<f64>(),
+                rng.random_range(3..=7),
+                rng.random::<f64>() * 6.0,
+            )
+        } else {
+            star_polygon(
+                c,
+                1.0 + rng.random::<f64>(),
+                0.45,
+                rng.random_range(3..=6),
+                rng.random::<f64>() * 6.0,
+            )
+        };
+        obstacles.push(static_obstacle(&format!("o{k}"), &poly));
+    }
+    PlanRequest {
+        global_path: vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }],
+        obstacles,
+        wind: None,
+        uav: UavMsg {
+            speed: 1.0,
+            safety_distance: 0.1,
+            start_time: None,
+            max_turn_deg: None,
+        },
+        tracking: None,
+        planner: Some(PlannerMsg {
+            seed: Some(seed),
+            ..Default::default()
+        }),
+    }
+}
+
+fn with_preset(mut req: PlanRequest, preset: PresetMsg) -> PlanRequest {
+    req.planner.get_or_insert_with(Default::default).preset = Some(preset);
+    req
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let cases: u64 = args
+        .iter()
+        .position(|a| a == "--cases")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(240);
+
+    println!("## Article static scenarios, no wind\n");
+    println!("| scenario | preset | status ok | detour / shortest | converged_at | ms |");
+    println!("|---|---|---|---|---|---|");
+    for name in ["paper-5.1-small-static.json", "paper-5.1-large-static.json"] {
+        let (mut req, _) = load_scenario(name);
+        req.wind = None;
+        for (label, preset) in [("paper", PresetMsg::Paper), ("default", PresetMsg::Default)] {
+            let o = run(&with_preset(req.clone(), preset));
+            println!(
+                "| {name} | {label} | {} | {:.4} | {:?} | {:.1} |",
+                o.success,
+                o.ratio.unwrap_or(f64::NAN),
+                o.converged_at,
+                o.ms
+            );
+        }
+    }
+
+    println!("\n## {cases} random static cases (seed 4242, 1–5 convex or concave obstacles)\n");
+    println!(
+        "| preset | success | replanned | median ratio | p95 ratio | worst | median converged_at | median generations | median ms | p95 ms |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (label, preset) in [("paper", PresetMsg::Paper), ("default", PresetMsg::Default)] {
+        let mut rng = ChaCha8Rng::seed_from_u64(4242);
+        let (mut ok, mut ratios, mut conv, mut gens, mut ms) =
+            (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut failures = Vec::new();
+        for case in 0..cases {
+            let req = with_preset(random_case(&mut rng, case), preset);
+            let o = run(&req);
+            if o.success {
+                ok += 1;
+            } else {
+                failures.push(case);
+            }
+            if std::env::var("VEER_SHOW_BAD").is_ok() && o.ratio.is_some_and(|r| r > 1.03) {
+                println!(
+                    "case {case}: ratio {:.4} {}",
+                    o.ratio.unwrap_or(0.0),
+                    serde_json::to_string(&req).unwrap_or_default()
+                );
+            }
+            ratios.extend(o.ratio);
+            conv.extend(o.converged_at.iter().map(|c| f64::from(*c)));
+            gens.extend(o.generations.iter().map(|g| f64::from(*g)));
+            ms.push(o.ms);
+        }
+        for v in [&mut ratios, &mut conv, &mut gens, &mut ms] {
+            v.sort_by(f64::total_cmp);
+        }
+        println!(
+            "| {label} | {ok}/{cases} ({:.1} %) | {} | {:.4} | {:.4} | {:.4} | {} | {} | {:.2} | {:.2} |",
+            100.0 * ok as f64 / cases as f64,
+            ratios.len(),
+            percentile(&ratios, 0.5),
+            percentile(&ratios, 0.95),
+            ratios.last().copied().unwrap_or(f64::NAN),
+            percentile(&conv, 0.5),
+            percentile(&gens, 0.5),
+            percentile(&ms, 0.5),
+            percentile(&ms, 0.95),
+        );
+        if !failures.is_empty() {
+            println!("\n{label}: failed cases {failures:?}\n");
+        }
+    }
+}
