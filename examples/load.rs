@@ -27,6 +27,10 @@ enum Transport {
     Grpc,
     /// No network: the same executor the service uses, in this process.
     InProcess,
+    /// `GET /readyz` (to measure health latency while the planners are busy).
+    Readyz,
+    /// `grpc.health.v1.Health/Check` for `veer.v1.Planner`.
+    GrpcHealth,
 }
 
 #[derive(Debug, Parser)]
@@ -93,6 +97,15 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
         None
     };
     let url = format!("http://{}/v1/plan", args.http_addr);
+    let readyz = format!("http://{}/readyz", args.http_addr);
+    let health = if args.transport == Transport::GrpcHealth {
+        let channel = tonic::transport::Endpoint::from_shared(format!("http://{}", args.grpc_addr))?
+            .connect()
+            .await?;
+        Some(tonic_health::pb::health_client::HealthClient::new(channel))
+    } else {
+        None
+    };
 
     let sent = Arc::new(AtomicU64::new(0));
     let tally = Arc::new(Mutex::new(Tally::default()));
@@ -101,6 +114,7 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut tasks = Vec::new();
     for _ in 0..args.concurrency.max(1) {
         let (sent, tally) = (sent.clone(), tally.clone());
+        let (readyz, mut health) = (readyz.clone(), health.clone());
         let (http, mut grpc, url, body, wire, req, executor) = (
             http.clone(),
             grpc.clone(),
@@ -137,6 +151,21 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
                     Transport::Grpc => match grpc.as_mut() {
                         Some(g) => g
                             .plan(wire.clone())
+                            .await
+                            .map(|_| ())
+                            .map_err(|s| format!("{:?}", s.code())),
+                        None => Err("no client".into()),
+                    },
+                    Transport::Readyz => match http.get(&readyz).send().await {
+                        Ok(r) if r.status() == 200 => Ok(()),
+                        Ok(r) => Err(r.status().as_u16().to_string()),
+                        Err(e) => Err(format!("transport: {e}")),
+                    },
+                    Transport::GrpcHealth => match health.as_mut() {
+                        Some(h) => h
+                            .check(tonic_health::pb::HealthCheckRequest {
+                                service: veer::grpc::SERVICE_NAME.into(),
+                            })
                             .await
                             .map(|_| ())
                             .map_err(|s| format!("{:?}", s.code())),
