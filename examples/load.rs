@@ -99,9 +99,10 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let url = format!("http://{}/v1/plan", args.http_addr);
     let readyz = format!("http://{}/readyz", args.http_addr);
     let health = if args.transport == Transport::GrpcHealth {
-        let channel = tonic::transport::Endpoint::from_shared(format!("http://{}", args.grpc_addr))?
-            .connect()
-            .await?;
+        let channel =
+            tonic::transport::Endpoint::from_shared(format!("http://{}", args.grpc_addr))?
+                .connect()
+                .await?;
         Some(tonic_health::pb::health_client::HealthClient::new(channel))
     } else {
         None

@@ -221,6 +221,7 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
     let mut delta0 = (scale * 0.05).max(1e-3);
     let mut cost = problem.evaluate(waypoints).cost;
     let mut cache = Vec::with_capacity(waypoints.len() + 1);
+    let mut buf = Vec::with_capacity(waypoints.len());
     for _ in 0..MAX_REFINE_PASSES {
         let before = cost;
         for j in 0..waypoints.len() {
@@ -229,12 +230,21 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
             let prev = if j == 0 { problem.p } else { waypoints[j - 1] };
             let next = waypoints.get(j + 1).copied().unwrap_or(problem.q);
             let chord = next - prev;
-            let mut directions = vec![Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)];
+            let mut directions = [
+                Vec2::new(1.0, 0.0),
+                Vec2::new(0.0, 1.0),
+                Vec2::zeros(),
+                Vec2::zeros(),
+            ];
+            let mut n_directions = 2;
             if chord.norm() > 1e-12 {
                 let u = chord / chord.norm();
-                directions.extend([u, Vec2::new(-u.y, u.x)]);
+                directions[2] = u;
+                directions[3] = Vec2::new(-u.y, u.x);
+                n_directions = 4;
             }
-            let mut buf = waypoints.clone();
+            buf.clear();
+            buf.extend_from_slice(waypoints);
             problem.segment_penetrations(waypoints, &mut cache);
             // Probes only need exact costs when they beat the best so far (`cost_below`).
             let mut best_so_far = cost;
@@ -246,7 +256,7 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
                     c
                 },
                 waypoints[j],
-                &directions,
+                &directions[..n_directions],
                 delta0,
                 scale * 1e-7,
                 REFINE_SWEEPS,
