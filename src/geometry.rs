@@ -447,7 +447,15 @@ pub fn point_at_arc_length(points: &[Vec2], s: Metres) -> (Vec2, usize) {
             } else {
                 0.0
             };
-            return (w[0] + (w[1] - w[0]) * f, i);
+            // At an end, the vertex itself: w₀ + (w₁ − w₀)·f need not round to it.
+            let point = if f >= 1.0 || s >= acc + len {
+                w[1]
+            } else if f <= 0.0 || s <= acc {
+                w[0]
+            } else {
+                w[0] + (w[1] - w[0]) * f
+            };
+            return (point, i);
         }
         acc += len;
     }
@@ -461,6 +469,21 @@ mod tests {
 
     fn v(x: f64, y: f64) -> Vec2 {
         Vec2::new(x, y)
+    }
+
+    #[test]
+    fn arc_length_ends_are_the_vertices_exactly() {
+        let path = [
+            v(0.0, 0.0),
+            v(4.0, -1.8),
+            v(10.2, -1.4),
+            v(16.1, -1.0),
+            v(20.0, 0.0),
+        ];
+        let total = polyline_length(&path);
+        assert_eq!(point_at_arc_length(&path, total).0, v(20.0, 0.0));
+        assert_eq!(point_at_arc_length(&path, 0.0).0, v(0.0, 0.0));
+        assert_eq!(point_at_arc_length(&path, 1e9).0, v(20.0, 0.0));
     }
 
     #[test]

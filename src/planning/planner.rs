@@ -395,6 +395,9 @@ fn plan_window(
     let span = window.s_exit - window.s_entry;
     let mut last_report = None;
     let mut last_reason = String::from("no safe detour found");
+    // A safe detour that doubles back behind P or beyond Q, kept while a wider window is
+    // tried: its window began too close to the obstacles.
+    let mut narrow: Option<(Vec2, Vec2, WindowResult)> = None;
     for attempt in 0..WIDENINGS {
         let widen = attempt as Real * (0.5 * span + 4.0 * margin + 0.02 * total);
         let s_entry = (window.s_entry - widen).max(0.0);
@@ -508,12 +511,60 @@ fn plan_window(
             convergence: outcome.curve.clone(),
         };
         if outcome.evaluation.is_safe() {
+            let whole = s_entry <= 0.0 && s_exit >= total;
+            if narrow.is_none()
+                && attempt + 1 < WIDENINGS
+                && !whole
+                && outcome.stop_reason != StopReason::TimeBudget
+                && doubles_back(p, q, &outcome.waypoints)
+            {
+                narrow = Some((
+                    p,
+                    q,
+                    WindowResult::Planned {
+                        s_entry,
+                        s_exit,
+                        interior: outcome.waypoints,
+                        report,
+                    },
+                ));
+                continue;
+            }
+            // Keep the narrow window's answer if it is no worse over this wider window.
+            if let Some((
+                np,
+                nq,
+                WindowResult::Planned {
+                    s_entry: ns_entry,
+                    s_exit: ns_exit,
+                    interior: ninterior,
+                    report: nreport,
+                },
+            )) = narrow.take()
+            {
+                let mut as_wide = vertices_between(path, s_entry, ns_entry);
+                as_wide.push(np);
+                as_wide.extend_from_slice(&ninterior);
+                as_wide.push(nq);
+                as_wide.extend(vertices_between(path, ns_exit, s_exit));
+                if problem.evaluate(&as_wide).cost <= outcome.evaluation.cost {
+                    return Ok(WindowResult::Planned {
+                        s_entry: ns_entry,
+                        s_exit: ns_exit,
+                        interior: ninterior,
+                        report: nreport,
+                    });
+                }
+            }
             return Ok(WindowResult::Planned {
                 s_entry,
                 s_exit,
                 interior: outcome.waypoints,
                 report,
             });
+        }
+        if let Some((_, _, planned)) = narrow.take() {
+            return Ok(planned);
         }
         if outcome.stop_reason == StopReason::TimeBudget {
             last_reason = "the time budget ran out before a safe detour was found".into();
@@ -525,10 +576,42 @@ fn plan_window(
             break;
         }
     }
+    if let Some((_, _, planned)) = narrow {
+        return Ok(planned);
+    }
     Ok(WindowResult::Failed {
         reason: last_reason,
         report: last_report,
     })
+}
+
+/// Whether a local path goes back behind P or on beyond Q along the direction P → Q.
+fn doubles_back(p: Vec2, q: Vec2, interior: &[Vec2]) -> bool {
+    let d = q - p;
+    let len = d.norm();
+    if len <= 1e-9 {
+        return false;
+    }
+    let u = d / len;
+    interior.iter().any(|w| {
+        let s = (w - p).dot(&u);
+        s < 0.0 || s > len
+    })
+}
+
+/// The path's vertices strictly between arc lengths `a` and `b`.
+fn vertices_between(path: &[Vec2], a: Metres, b: Metres) -> Vec<Vec2> {
+    let mut out = Vec::new();
+    let mut s = 0.0;
+    for (i, v) in path.iter().enumerate() {
+        if i > 0 {
+            s += (path[i] - path[i - 1]).norm();
+        }
+        if s > a && s < b {
+            out.push(*v);
+        }
+    }
+    out
 }
 
 /// The box waypoints may use: P, Q and the window's inflated obstacles while the UAV could
