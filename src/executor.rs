@@ -283,3 +283,61 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         "non-string panic payload".to_string()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pool(workers: usize, queue: usize) -> Executor {
+        Executor::start(PoolSize { workers, queue }, ExecutorMetrics::default()).unwrap()
+    }
+
+    #[tokio::test]
+    async fn a_panicking_job_fails_alone_and_the_pool_keeps_its_workers() {
+        let ex = pool(1, 0);
+        let err = ex
+            .run(None, |_| -> Result<(), Error> { panic!("boom") })
+            .await
+            .unwrap_err();
+        assert_eq!(err, Error::Internal("boom".into()));
+        // The only worker survived: the next job runs on it.
+        assert_eq!(ex.run(None, |_| Ok(7)).await, Ok(7));
+        assert_eq!(ex.admitted(), 0);
+        assert_eq!(ex.shared.metrics.panics.get(), 1);
+    }
+
+    #[tokio::test]
+    async fn admission_is_bounded_and_closing_refuses() {
+        let ex = pool(1, 1);
+        let (release, wait) = std::sync::mpsc::channel::<()>();
+        let wait = std::sync::Mutex::new(wait);
+        let running = {
+            let ex = ex.clone();
+            tokio::spawn(async move {
+                ex.run(None, move |_| {
+                    let _ = wait.lock().map(|w| w.recv());
+                    Ok(1)
+                })
+                .await
+            })
+        };
+        while ex.busy() == 0 {
+            tokio::task::yield_now().await;
+        }
+        let queued = {
+            let ex = ex.clone();
+            tokio::spawn(async move { ex.run(None, |_| Ok(2)).await })
+        };
+        while ex.admitted() < 2 {
+            tokio::task::yield_now().await;
+        }
+        assert_eq!(ex.run(None, |_| Ok(3)).await, Err(Error::Overloaded));
+        ex.close();
+        assert_eq!(ex.run(None, |_| Ok(4)).await, Err(Error::ShuttingDown));
+        release.send(()).unwrap();
+        assert_eq!(running.await.unwrap(), Ok(1));
+        assert_eq!(queued.await.unwrap(), Ok(2));
+        ex.drained().await;
+        assert_eq!(ex.admitted(), 0);
+    }
+}
