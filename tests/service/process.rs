@@ -80,11 +80,9 @@ fn sigterm_drains_the_plan_in_flight_and_exits_zero() {
             tokio::time::sleep(Duration::from_millis(5)).await;
         }
     });
-    let status = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) with a pid we spawned and still own (not yet waited for).
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
     next("shutdown requested: draining");
     let resp = rt.block_on(plan).unwrap();
     assert_eq!(resp.status(), 200);
