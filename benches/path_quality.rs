@@ -23,6 +23,9 @@ use veer::validate::Limits;
 struct Outcome {
     success: bool,
     ratio: Option<f64>,
+    /// The whole path's length over the shortest safe path from start to goal: unlike the
+    /// window ratio, it does not depend on where the windows were put.
+    whole: Option<f64>,
     converged_at: Vec<u32>,
     generations: Vec<u32>,
     ms: f64,
@@ -38,7 +41,8 @@ fn run(req: &PlanRequest) -> Outcome {
     let margin = req.uav.safety_distance;
     let start = (req.global_path[0].x, req.global_path[0].y);
     let goal = req.global_path.last().map(|p| (p.x, p.y)).unwrap_or(start);
-    let exists = shortest_safe_path(start, goal, &polygons, margin).is_some();
+    let shortest = shortest_safe_path(start, goal, &polygons, margin);
+    let exists = shortest.is_some();
     let t0 = Instant::now();
     let resp = engine::plan(req, &Limits::default(), Control::none()).expect("valid request");
     let ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -62,7 +66,11 @@ fn run(req: &PlanRequest) -> Outcome {
             }
         }
     }
+    let whole = (resp.status == StatusMsg::Replanned)
+        .then(|| shortest.map(|best| resp.length / best))
+        .flatten();
     Outcome {
+        whole,
         success: if exists {
             answered
         } else {
@@ -169,6 +177,7 @@ fn main() {
         let (mut ok, mut ratios, mut conv, mut gens, mut ms) =
             (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut failures = Vec::new();
+        let mut wholes = Vec::new();
         for case in 0..cases {
             let req = with_preset(random_case(&mut rng, case), preset);
             let o = run(&req);
@@ -185,20 +194,24 @@ fn main() {
                 );
             }
             ratios.extend(o.ratio);
+            wholes.extend(o.whole);
             conv.extend(o.converged_at.iter().map(|c| f64::from(*c)));
             gens.extend(o.generations.iter().map(|g| f64::from(*g)));
             ms.push(o.ms);
         }
-        for v in [&mut ratios, &mut conv, &mut gens, &mut ms] {
+        for v in [&mut ratios, &mut wholes, &mut conv, &mut gens, &mut ms] {
             v.sort_by(f64::total_cmp);
         }
         println!(
-            "| {label} | {ok}/{cases} ({:.1} %) | {} | {:.4} | {:.4} | {:.4} | {} | {} | {:.2} | {:.2} |",
+            "| {label} | {ok}/{cases} ({:.1} %) | {} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} / {:.4} | {} | {} | {:.2} | {:.2} |",
             100.0 * ok as f64 / cases as f64,
             ratios.len(),
             percentile(&ratios, 0.5),
             percentile(&ratios, 0.95),
             ratios.last().copied().unwrap_or(f64::NAN),
+            percentile(&wholes, 0.5),
+            percentile(&wholes, 0.95),
+            wholes.last().copied().unwrap_or(f64::NAN),
             percentile(&conv, 0.5),
             percentile(&gens, 0.5),
             percentile(&ms, 0.5),

@@ -585,7 +585,8 @@ fn plan_window(
     })
 }
 
-/// Whether a local path goes back behind P or on beyond Q along the direction P → Q.
+/// Whether a local path looks like its window began too close to the obstacles: it goes
+/// back behind P or on beyond Q along P → Q, or it is more than 1.5 times as long as PQ.
 fn doubles_back(p: Vec2, q: Vec2, interior: &[Vec2]) -> bool {
     let d = q - p;
     let len = d.norm();
@@ -593,10 +594,17 @@ fn doubles_back(p: Vec2, q: Vec2, interior: &[Vec2]) -> bool {
         return false;
     }
     let u = d / len;
-    interior.iter().any(|w| {
-        let s = (w - p).dot(&u);
-        s < 0.0 || s > len
-    })
+    let mut detour = 0.0;
+    let mut prev = p;
+    for w in interior.iter().chain(std::iter::once(&q)) {
+        detour += (w - prev).norm();
+        prev = *w;
+    }
+    detour > 1.5 * len
+        || interior.iter().any(|w| {
+            let s = (w - p).dot(&u);
+            s < 0.0 || s > len
+        })
 }
 
 /// The path's vertices strictly between arc lengths `a` and `b`.
