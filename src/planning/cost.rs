@@ -60,25 +60,33 @@ impl Evaluation {
     }
 }
 
+/// What the path costs before obstacles are looked at.
+struct Flown {
+    /// Arrival time at Q.
+    t_end: Seconds,
+    /// Radians of turn beyond the limit, summed.
+    turn_excess: Real,
+    /// Segments that cannot be flown against the wind.
+    unflyable: u32,
+}
+
 impl LocalProblem<'_> {
-    /// Scores the path P → `interior` → Q without allocating.
-    #[must_use]
-    pub fn evaluate(&self, interior: &[Vec2]) -> Evaluation {
-        let n = interior.len();
-        let point = |i: usize| -> Vec2 {
-            if i == 0 {
-                self.p
-            } else if i <= n {
-                interior[i - 1]
-            } else {
-                self.q
-            }
-        };
-        let mut t = self.t_p;
-        let mut penetration = 0.0;
-        let mut unflyable = 0u32;
-        let mut turn_excess = 0.0;
-        let mut prev_dir = self.dir_in;
+    /// Waypoint `i` of P → `interior` → Q (0 is P, `interior.len() + 1` is Q).
+    fn point(&self, interior: &[Vec2], i: usize) -> Vec2 {
+        match i {
+            0 => self.p,
+            i if i <= interior.len() => interior[i - 1],
+            _ => self.q,
+        }
+    }
+
+    /// Flies P → `interior` → Q once: arrival times, flyability and turns, calling
+    /// `segment(i, a, t_a, b, t_b)` for each segment. Every scorer walks the path here.
+    fn fly(
+        &self,
+        interior: &[Vec2],
+        mut segment: impl FnMut(usize, Vec2, Seconds, Vec2, Seconds),
+    ) -> Flown {
         // Turns within the limit (cosine test) need no angle, which saves an atan2 per
         // waypoint in the GA's inner loop.
         let cos_limit = self.max_turn.cos();
@@ -89,8 +97,12 @@ impl LocalProblem<'_> {
                 (turn_angle(u, v) - self.max_turn).max(0.0)
             }
         };
-        for i in 0..=n {
-            let (a, b) = (point(i), point(i + 1));
+        let mut t = self.t_p;
+        let mut unflyable = 0u32;
+        let mut turn_excess = 0.0;
+        let mut prev_dir = self.dir_in;
+        for i in 0..=interior.len() {
+            let (a, b) = (self.point(interior, i), self.point(interior, i + 1));
             let d = b - a;
             let len = d.norm();
             let dt = match self.flight.segment_time(a, b) {
@@ -100,7 +112,7 @@ impl LocalProblem<'_> {
                     len / self.flight.speed
                 }
             };
-            penetration += self.field.penetration(a, t, b, t + dt);
+            segment(i, a, t, b, t + dt);
             t += dt;
             if len > LENGTH_EPS {
                 let dir = d / len;
@@ -113,47 +125,55 @@ impl LocalProblem<'_> {
         if let (Some(p), Some(out)) = (prev_dir, self.dir_out) {
             turn_excess += excess(p, out);
         }
-        let time = t - self.t_p;
-        let mut cost = time + self.turn_weight * turn_excess;
-        if penetration > 0.0 || unflyable > 0 {
+        Flown {
+            t_end: t,
+            turn_excess,
+            unflyable,
+        }
+    }
+
+    /// Flight time plus the turn penalty: the cost of a safe, flyable path.
+    fn base_cost(&self, flown: &Flown) -> Real {
+        flown.t_end - self.t_p + self.turn_weight * flown.turn_excess
+    }
+
+    /// The full cost, with the unsafe offset and penalties when they apply.
+    fn total_cost(&self, flown: &Flown, penetration: Metres) -> Real {
+        let mut cost = self.base_cost(flown);
+        if penetration > 0.0 || flown.unflyable > 0 {
             cost += UNSAFE_OFFSET
                 + PENETRATION_WEIGHT * penetration
-                + UNFLYABLE_PENALTY * Real::from(unflyable);
+                + UNFLYABLE_PENALTY * Real::from(flown.unflyable);
         }
-        let time = if unflyable > 0 { Real::INFINITY } else { time };
+        cost
+    }
+
+    /// Scores the path P → `interior` → Q without allocating.
+    #[must_use]
+    pub fn evaluate(&self, interior: &[Vec2]) -> Evaluation {
+        let mut penetration = 0.0;
+        let flown = self.fly(interior, |_, a, ta, b, tb| {
+            penetration += self.field.penetration(a, ta, b, tb);
+        });
+        let time = if flown.unflyable > 0 {
+            Real::INFINITY
+        } else {
+            flown.t_end - self.t_p
+        };
         Evaluation {
-            cost,
+            cost: self.total_cost(&flown, penetration),
             time,
             penetration,
         }
     }
-}
 
-/// Longest path [`LocalProblem::cost_below`] scores on the stack; longer ones fall back to
-/// [`LocalProblem::evaluate`].
-const MAX_PROBE_POINTS: usize = 48;
-
-impl LocalProblem<'_> {
     /// Each segment's penetration for the path P → `interior` → Q, into `out` (cleared
     /// first): the cache [`cost_below`](Self::cost_below) reuses.
     pub fn segment_penetrations(&self, interior: &[Vec2], out: &mut Vec<Metres>) {
         out.clear();
-        let n = interior.len();
-        let point = |i: usize| match i {
-            0 => self.p,
-            i if i <= n => interior[i - 1],
-            _ => self.q,
-        };
-        let mut t = self.t_p;
-        for i in 0..=n {
-            let (a, b) = (point(i), point(i + 1));
-            let dt = self
-                .flight
-                .segment_time(a, b)
-                .unwrap_or((b - a).norm() / self.flight.speed);
-            out.push(self.field.penetration(a, t, b, t + dt));
-            t += dt;
-        }
+        self.fly(interior, |_, a, ta, b, tb| {
+            out.push(self.field.penetration(a, ta, b, tb));
+        });
     }
 
     /// The cost of P → `interior` → Q, exactly, when it is below `bound`; otherwise some value
@@ -175,55 +195,12 @@ impl LocalProblem<'_> {
         if n + 2 > MAX_PROBE_POINTS {
             return self.evaluate(interior).cost;
         }
-        let point = |i: usize| match i {
-            0 => self.p,
-            i if i <= n => interior[i - 1],
-            _ => self.q,
-        };
-        let cos_limit = self.max_turn.cos();
-        let excess = |u: Vec2, v: Vec2| {
-            if u.dot(&v) >= cos_limit {
-                0.0
-            } else {
-                (turn_angle(u, v) - self.max_turn).max(0.0)
-            }
-        };
-        // Pass 1, no obstacle queries: arrival times, flyability and turns.
+        // Pass 1, no obstacle queries.
         let mut times = [0.0; MAX_PROBE_POINTS];
         times[0] = self.t_p;
-        let mut unflyable = 0u32;
-        let mut turn_excess = 0.0;
-        let mut prev_dir = self.dir_in;
-        for i in 0..=n {
-            let (a, b) = (point(i), point(i + 1));
-            let d = b - a;
-            let len = d.norm();
-            let dt = match self.flight.segment_time(a, b) {
-                Some(dt) => dt,
-                None => {
-                    unflyable += 1;
-                    len / self.flight.speed
-                }
-            };
-            times[i + 1] = times[i] + dt;
-            if len > LENGTH_EPS {
-                let dir = d / len;
-                if let Some(p) = prev_dir {
-                    turn_excess += excess(p, dir);
-                }
-                prev_dir = Some(dir);
-            }
-        }
-        if let (Some(p), Some(out)) = (prev_dir, self.dir_out) {
-            turn_excess += excess(p, out);
-        }
-        let base = times[n + 1] - self.t_p + self.turn_weight * turn_excess;
+        let flown = self.fly(interior, |i, _, _, _, tb| times[i + 1] = tb);
         // A lower bound: penetration only adds.
-        let floor = if unflyable > 0 {
-            base + (UNSAFE_OFFSET + UNFLYABLE_PENALTY * Real::from(unflyable))
-        } else {
-            base
-        };
+        let floor = self.total_cost(&flown, 0.0);
         if floor >= bound {
             return floor;
         }
@@ -241,21 +218,21 @@ impl LocalProblem<'_> {
             });
             penetration += match cached {
                 Some(pen) => pen,
-                None => self
-                    .field
-                    .penetration(point(i), times[i], point(i + 1), times[i + 1]),
+                None => self.field.penetration(
+                    self.point(interior, i),
+                    times[i],
+                    self.point(interior, i + 1),
+                    times[i + 1],
+                ),
             };
         }
-        // The same expression as `evaluate`, so that both give the same bits.
-        let mut cost = base;
-        if penetration > 0.0 || unflyable > 0 {
-            cost += UNSAFE_OFFSET
-                + PENETRATION_WEIGHT * penetration
-                + UNFLYABLE_PENALTY * Real::from(unflyable);
-        }
-        cost
+        self.total_cost(&flown, penetration)
     }
 }
+
+/// Longest path [`LocalProblem::cost_below`] scores on the stack; longer ones fall back to
+/// [`LocalProblem::evaluate`].
+const MAX_PROBE_POINTS: usize = 48;
 
 /// The heading change between two unit directions, radians in [0, π].
 #[inline]
