@@ -29,6 +29,8 @@ wait_ready
 load() { target/release/examples/load --http-addr $http --grpc-addr $grpc \
     --request "$body" --requests 100000000 "$@"; }
 for c in 1 8 64; do
+    # The machine's own tail: a fixed CPU loop as long as a plan, no veer code at all.
+    load --transport spin --concurrency $c --duration "$secs"
     load --transport in-process --queue 64 --concurrency $c --duration "$secs"
     load --transport rest --concurrency $c --duration "$secs"
     load --transport grpc --concurrency $c --duration "$secs"
@@ -53,4 +55,7 @@ wait_ready
 load --transport in-process --concurrency 64 --duration "$secs"
 load --transport rest --concurrency 64 --duration "$secs"
 load --transport grpc --concurrency 64 --duration "$secs"
+# The same, with clients that wait 1 ms after a refusal instead of retrying at once.
+load --transport rest --concurrency 64 --duration "$secs" --backoff-ms 1
+load --transport grpc --concurrency 64 --duration "$secs" --backoff-ms 1
 echo "peak RSS (default queue, overload): $(grep VmHWM /proc/$pid/status)"

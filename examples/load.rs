@@ -31,6 +31,9 @@ enum Transport {
     Readyz,
     /// `grpc.health.v1.Health/Check` for `veer.v1.Planner`.
     GrpcHealth,
+    /// No planning at all: a fixed CPU loop as long as one plan, to measure the tail this
+    /// machine's scheduler alone adds (BENCHMARKS.md §4).
+    Spin,
 }
 
 #[derive(Debug, Parser)]
@@ -62,6 +65,13 @@ struct Args {
     /// In-process only: queue (default: 4 per worker, as `veer serve`).
     #[arg(long)]
     queue: Option<usize>,
+    /// After a refusal, wait this long before the next request (a client that honours
+    /// `Retry-After`, scaled down); 0 retries at once.
+    #[arg(long, default_value_t = 0.0)]
+    backoff_ms: f64,
+    /// Spin only: iterations of the fixed loop.
+    #[arg(long, default_value_t = 4_000_000)]
+    spin_iterations: u64,
 }
 
 #[derive(Default)]
@@ -127,6 +137,8 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         let requests = args.requests;
         let transport = args.transport;
+        let backoff = Duration::from_secs_f64(args.backoff_ms.max(0.0) / 1e3);
+        let spin_iterations = args.spin_iterations;
         tasks.push(tokio::spawn(async move {
             while Instant::now() < end && sent.fetch_add(1, Ordering::Relaxed) < requests {
                 let t0 = Instant::now();
@@ -184,6 +196,10 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
                         }
                         None => Err("no executor".into()),
                     },
+                    Transport::Spin => tokio::task::spawn_blocking(move || spin(spin_iterations))
+                        .await
+                        .map(|_| ())
+                        .map_err(|e| format!("{e:?}")),
                 };
                 let ms = t0.elapsed().as_secs_f64() * 1e3;
                 let mut t = tally.lock().await;
@@ -193,6 +209,10 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
                         if code == "429" || code == "ResourceExhausted" || code == "Overloaded" =>
                     {
                         t.refused.push(ms);
+                        drop(t);
+                        if !backoff.is_zero() {
+                            tokio::time::sleep(backoff).await;
+                        }
                     }
                     Err(code) => *t.other.entry(code).or_default() += 1,
                 }
@@ -227,4 +247,13 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
         t.other,
     );
     Ok(())
+}
+
+/// A fixed amount of arithmetic the optimiser cannot remove.
+fn spin(iterations: u64) -> u64 {
+    let mut x = 0x9E37_79B9_7F4A_7C15_u64;
+    for i in 0..iterations {
+        x = std::hint::black_box(x.rotate_left(5) ^ i).wrapping_mul(0x2545_F491_4F6C_DD1D);
+    }
+    x
 }
