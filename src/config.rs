@@ -2,10 +2,12 @@
 //! (SPEC §7), validated once here and printed once at start.
 
 use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::time::Duration;
 
-use clap::{Args, ValueEnum};
+use clap::{ArgAction, Args, ValueEnum};
 
+use crate::auth::{self, AuthPolicy, Token};
 use crate::executor::PoolSize;
 use crate::validate::Limits;
 
@@ -70,6 +72,30 @@ pub struct ServeConfig {
     /// Largest `planner.time_budget_ms` accepted.
     #[arg(long, env = "VEER_MAX_TIME_BUDGET_MS", default_value_t = Limits::default().max_time_budget_ms)]
     pub max_time_budget_ms: u64,
+    /// File of API tokens, one per line (`#` comments); with `--api-tokens`, either is
+    /// accepted. Neither set = no authentication.
+    #[arg(long, env = "VEER_API_TOKENS_FILE")]
+    pub api_tokens_file: Option<PathBuf>,
+    /// API tokens, comma-separated (prefer the environment variable: flags show in `ps`).
+    #[arg(
+        long,
+        env = "VEER_API_TOKENS",
+        value_delimiter = ',',
+        hide_env_values = true
+    )]
+    pub api_tokens: Vec<Token>,
+    /// Whether `/healthz`, `/readyz` and gRPC health answer without a token.
+    #[arg(long, env = "VEER_AUTH_OPEN_HEALTH", default_value_t = true, action = ArgAction::Set)]
+    pub auth_open_health: bool,
+    /// Whether `/metrics` answers without a token.
+    #[arg(long, env = "VEER_AUTH_OPEN_METRICS", default_value_t = false, action = ArgAction::Set)]
+    pub auth_open_metrics: bool,
+    /// TLS certificate chain (PEM) for both listeners; with `--tls-key`. Unset = plaintext.
+    #[arg(long, env = "VEER_TLS_CERT", requires = "tls_key")]
+    pub tls_cert: Option<PathBuf>,
+    /// TLS private key (PEM: PKCS#8, PKCS#1 or SEC1).
+    #[arg(long, env = "VEER_TLS_KEY", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
 }
 
 /// A setting that cannot work.
@@ -135,6 +161,27 @@ impl ServeConfig {
             max_time_budget_ms: self.max_time_budget_ms,
             ..Limits::default()
         }
+    }
+
+    /// The access-control policy: the tokens of `--api-tokens` and of `--api-tokens-file`.
+    pub fn auth_policy(&self) -> Result<AuthPolicy, ConfigError> {
+        let mut tokens = self.api_tokens.clone();
+        if let Some(path) = &self.api_tokens_file {
+            let from_file = auth::read_token_file(path).map_err(|e| ConfigError(e.to_string()))?;
+            if from_file.is_empty() {
+                // An empty file would silently open the service to everyone.
+                return Err(ConfigError(format!(
+                    "the API token file {} holds no token",
+                    path.display()
+                )));
+            }
+            tokens.extend(from_file);
+        }
+        Ok(AuthPolicy::new(
+            &tokens,
+            self.auth_open_health,
+            self.auth_open_metrics,
+        ))
     }
 
     /// Request timeout.

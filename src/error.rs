@@ -22,6 +22,9 @@ pub enum Error {
     /// The request is well-formed but a field is invalid.
     #[error(transparent)]
     Invalid(#[from] ValidationError),
+    /// Access control is on and the request carries no valid token.
+    #[error("a valid API token is required (Authorization: Bearer <token>)")]
+    Unauthenticated,
     /// Every worker is busy and the queue is full.
     #[error("overloaded: every planner worker is busy and the queue is full")]
     Overloaded,

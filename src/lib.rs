@@ -9,8 +9,9 @@
 //!
 //! The service: [`executor`] is the bounded planner pool, [`service`] the endpoint functions
 //! both transports share, [`rest`] and [`grpc`] the thin transports, [`serve`] the wiring
-//! and shutdown, [`config`] the settings, [`metrics`] the Prometheus registry.
+//! and shutdown, [`config`] the settings, [`auth`] and [`tls`] access control and transport security, [`metrics`] the Prometheus registry.
 
+pub mod auth;
 pub mod cli;
 pub mod config;
 pub mod engine;
@@ -28,6 +29,7 @@ pub mod reproduce;
 pub mod rest;
 pub mod serve;
 pub mod service;
+pub mod tls;
 pub mod validate;
 
 pub use error::Error;

@@ -27,6 +27,7 @@ use crate::grpc;
 use crate::metrics::Metrics;
 use crate::rest::{self, RestOptions};
 use crate::service::Service;
+use crate::tls::{self, TlsListener};
 
 /// How long closing connections may take once every request has been answered.
 const CLOSE_TIMEOUT: Duration = Duration::from_secs(5);
@@ -67,13 +68,27 @@ pub async fn start(
 
     let (health_reporter, health_service) = tonic_health::server::health_reporter();
     grpc::set_health(&health_reporter, true).await;
-    let grpc_app = grpc::router(service.clone(), health_service, config.max_body_bytes)
-        .map_err(std::io::Error::other)?;
+    let auth = config.auth_policy().map_err(std::io::Error::other)?;
+    let auth_enabled = auth.enabled();
+    let tls = match (&config.tls_cert, &config.tls_key) {
+        (Some(cert), Some(key)) => {
+            Some(tls::server_config(cert, key).map_err(std::io::Error::other)?)
+        }
+        _ => None,
+    };
+    let grpc_app = grpc::router(
+        service.clone(),
+        health_service,
+        config.max_body_bytes,
+        auth.clone(),
+    )
+    .map_err(std::io::Error::other)?;
     let rest_app = rest::router(
         service.clone(),
         &RestOptions {
             max_body_bytes: config.max_body_bytes,
             cors_origins: config.cors_origins.clone(),
+            auth,
         },
     );
 
@@ -81,26 +96,28 @@ pub async fn start(
     let grpc_listener = TcpListener::bind(config.grpc_addr).await?;
     let http_addr = http.local_addr()?;
     let grpc_addr = grpc_listener.local_addr()?;
-    tracing::info!(%http_addr, %grpc_addr, pool = ?config.pool_size(), "listening");
+    tracing::info!(
+        %http_addr,
+        %grpc_addr,
+        pool = ?config.pool_size(),
+        tls = tls.is_some(),
+        auth = auth_enabled,
+        "listening"
+    );
 
     let close = CancellationToken::new();
-    // Small responses must not wait for Nagle's algorithm.
-    let http_server = axum::serve(
-        http.tap_io(|tcp| {
-            let _ = tcp.set_nodelay(true);
-        }),
+    let http_task = spawn_server(
+        http,
+        tls.clone(),
         with_request_ids(rest_app, "rest"),
-    )
-    .with_graceful_shutdown(close.clone().cancelled_owned());
-    let grpc_server = axum::serve(
-        grpc_listener.tap_io(|tcp| {
-            let _ = tcp.set_nodelay(true);
-        }),
+        &close,
+    );
+    let grpc_task = spawn_server(
+        grpc_listener,
+        tls,
         with_request_ids(grpc_app, "grpc"),
-    )
-    .with_graceful_shutdown(close.clone().cancelled_owned());
-    let http_task = tokio::spawn(async move { http_server.await });
-    let grpc_task = tokio::spawn(async move { grpc_server.await });
+        &close,
+    );
 
     let drain_timeout = config.drain_timeout();
     let task = tokio::spawn(async move {
@@ -135,6 +152,31 @@ pub async fn start(
         service,
         task,
     })
+}
+
+/// Serves `app` on `listener`, over TLS when `tls` is set, until `close` is cancelled.
+fn spawn_server(
+    listener: TcpListener,
+    tls: Option<Arc<tokio_rustls::rustls::ServerConfig>>,
+    app: Router,
+    close: &CancellationToken,
+) -> JoinHandle<std::io::Result<()>> {
+    let closed = close.clone().cancelled_owned();
+    match tls {
+        Some(config) => {
+            let server =
+                axum::serve(TlsListener::new(listener, config), app).with_graceful_shutdown(closed);
+            tokio::spawn(async move { server.await })
+        }
+        None => {
+            // Small responses must not wait for Nagle's algorithm.
+            let listener = listener.tap_io(|tcp| {
+                let _ = tcp.set_nodelay(true);
+            });
+            let server = axum::serve(listener, app).with_graceful_shutdown(closed);
+            tokio::spawn(async move { server.await })
+        }
+    }
 }
 
 /// Gives every request an `x-request-id` (the client's, or a new UUID), logs it with the

@@ -412,6 +412,20 @@ pub fn plan_input(
         }
     }
     let obstacles = obstacles(&mut c, &req.obstacles, limits);
+    // A UAV that already sits inside an obstacle has no safe plan to ask for: the request
+    // is wrong, not the corridor (unlike a goal inside one, which is `infeasible`, §5.4).
+    // Only static obstacles are known at the start time without predicting, and only a
+    // request whose obstacles are otherwise valid is worth the check.
+    if let (Some(start), true) = (global_path.first(), c.violations.is_empty()) {
+        for o in &obstacles {
+            if o.track.is_empty() && o.polygon.contains(*start) {
+                c.fail(
+                    "global_path[0]",
+                    format!("the start lies inside obstacle {:?}", o.id),
+                );
+            }
+        }
+    }
     let wind = req.wind.map_or(Vec2::zeros(), |w| c.point("wind", &w));
     let speed = c.positive("uav.speed", req.uav.speed, 1e4);
     let safety_distance = c.number("uav.safety_distance", req.uav.safety_distance, 0.0, 1e6);

@@ -9,6 +9,7 @@
 
 pub mod convert;
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use tonic::metadata::MetadataMap;
@@ -17,6 +18,7 @@ use tonic_health::ServingStatus;
 use tonic_health::server::HealthReporter;
 use tonic_types::{ErrorDetails, StatusExt};
 
+use crate::auth::{AuthPolicy, Endpoint};
 use crate::error::Error;
 use crate::metrics::Transport;
 use crate::service::Service;
@@ -42,6 +44,7 @@ pub fn code(error: &Error) -> Code {
         }
         // tonic itself answers an oversize message with OUT_OF_RANGE; keep one answer.
         Error::PayloadTooLarge { .. } => Code::OutOfRange,
+        Error::Unauthenticated => Code::Unauthenticated,
         Error::Overloaded => Code::ResourceExhausted,
         Error::ShuttingDown => Code::Unavailable,
         Error::DeadlineExceeded => Code::DeadlineExceeded,
@@ -205,6 +208,7 @@ pub fn router(
         impl tonic_health::pb::health_server::Health,
     >,
     max_message_bytes: usize,
+    auth: AuthPolicy,
 ) -> Result<axum::Router, tonic_reflection::server::Error> {
     let planner = pb::planner_server::PlannerServer::new(PlannerService::new(service))
         .max_decoding_message_size(max_message_bytes);
@@ -221,7 +225,31 @@ pub fn router(
         .add_service(reflection_v1)
         .add_service(reflection_v1alpha)
         .prepare();
-    Ok(routes.into_axum_router())
+    let auth = Arc::new(auth);
+    Ok(routes
+        .into_axum_router()
+        .layer(axum::middleware::from_fn(move |req, next| {
+            authorize(auth.clone(), req, next)
+        })))
+}
+
+/// Refuses a call without a valid token with UNAUTHENTICATED, unless it is an open health
+/// check.
+async fn authorize(
+    auth: Arc<AuthPolicy>,
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    let endpoint = if req.uri().path().starts_with("/grpc.health.v1.Health/") {
+        Endpoint::Health
+    } else {
+        Endpoint::Api
+    };
+    if auth.allows(endpoint, req.headers()) {
+        next.run(req).await
+    } else {
+        status(&Error::Unauthenticated).into_http()
+    }
 }
 
 #[cfg(test)]

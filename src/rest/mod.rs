@@ -4,6 +4,7 @@
 
 pub mod problem;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use axum::body::Bytes;
@@ -18,6 +19,7 @@ use serde::de::DeserializeOwned;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::timeout::RequestBodyTimeoutLayer;
 
+use crate::auth::{AuthPolicy, Endpoint};
 use crate::error::Error;
 use crate::metrics::Transport;
 use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
@@ -45,12 +47,15 @@ pub struct RestOptions {
     pub max_body_bytes: usize,
     /// CORS origins (`*` for any); empty = no CORS headers at all.
     pub cors_origins: Vec<String>,
+    /// Who may call which route.
+    pub auth: AuthPolicy,
 }
 
 #[derive(Clone)]
 struct AppState {
     service: Service,
     max_body_bytes: usize,
+    auth: Arc<AuthPolicy>,
 }
 
 /// The REST router.
@@ -58,6 +63,7 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
     let state = AppState {
         service: service.clone(),
         max_body_bytes: options.max_body_bytes,
+        auth: Arc::new(options.auth.clone()),
     };
     let mut app = Router::new()
         .route("/v1/plan", post(plan))
@@ -66,6 +72,7 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
         .route("/openapi.yaml", get(openapi))
+        .route_layer(middleware::from_fn_with_state(state.clone(), authorize))
         .route_layer(middleware::from_fn_with_state(state.clone(), count))
         .method_not_allowed_fallback(method_not_allowed)
         .fallback(not_found)
@@ -99,6 +106,20 @@ fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
             .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION])
             .expose_headers([header::HeaderName::from_static("x-request-id")]),
     )
+}
+
+/// Refuses a request without a valid token (401) unless its route is open.
+async fn authorize(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let endpoint = match req.uri().path() {
+        "/healthz" | "/readyz" => Endpoint::Health,
+        "/metrics" => Endpoint::Metrics,
+        _ => Endpoint::Api,
+    };
+    if state.auth.allows(endpoint, req.headers()) {
+        next.run(req).await
+    } else {
+        Error::Unauthenticated.into_response()
+    }
 }
 
 /// Counts every routed request by route and status.

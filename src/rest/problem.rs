@@ -46,6 +46,7 @@ pub fn status(error: &Error) -> StatusCode {
         Error::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
         Error::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
         Error::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
+        Error::Unauthenticated => StatusCode::UNAUTHORIZED,
         Error::Overloaded => StatusCode::TOO_MANY_REQUESTS,
         Error::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
         Error::DeadlineExceeded => StatusCode::GATEWAY_TIMEOUT,
@@ -68,6 +69,7 @@ impl Problem {
             ),
             Error::PayloadTooLarge { .. } => ("urn:veer:problem:too-large", "Request too large"),
             Error::Invalid(_) => ("urn:veer:problem:invalid", "Invalid request"),
+            Error::Unauthenticated => ("urn:veer:problem:unauthenticated", "Unauthenticated"),
             Error::Overloaded => ("urn:veer:problem:overloaded", "Overloaded"),
             Error::ShuttingDown => ("urn:veer:problem:shutting-down", "Shutting down"),
             Error::DeadlineExceeded => ("urn:veer:problem:deadline", "Deadline exceeded"),
@@ -126,6 +128,13 @@ impl IntoResponse for Problem {
         if retry {
             resp.headers_mut()
                 .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
+        }
+        // RFC 9110 §15.5.2: a 401 names the scheme it wants.
+        if status == StatusCode::UNAUTHORIZED {
+            resp.headers_mut().insert(
+                header::WWW_AUTHENTICATE,
+                HeaderValue::from_static("Bearer realm=\"veer\""),
+            );
         }
         resp
     }

@@ -10,3 +10,4 @@ mod grpc;
 mod lifecycle;
 mod process;
 mod rest;
+mod security;
