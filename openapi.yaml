@@ -12,10 +12,20 @@ info:
 
     Errors are RFC 9457 problem documents (`application/problem+json`). Units: metres,
     seconds, m/s; x east, y north.
+
+    Access control is off unless the server is given API tokens (`VEER_API_TOKENS` or
+    `--api-tokens-file`). Then every request needs `Authorization: Bearer <token>` or
+    `x-api-key: <token>`, except the health endpoints (open by default,
+    `--auth-open-health`) and `/metrics` (closed by default, `--auth-open-metrics`);
+    without a valid token the answer is 401.
   license:
     name: MIT OR Apache-2.0
 servers:
   - url: http://localhost:8080
+security:
+  - bearer: []
+  - apiKey: []
+  - {}
 paths:
   /v1/plan:
     post:
@@ -58,6 +68,8 @@ paths:
           $ref: '#/components/responses/DeadlineExceeded'
         '500':
           $ref: '#/components/responses/Internal'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /v1/predict:
     post:
       operationId: predict
@@ -95,6 +107,8 @@ paths:
           $ref: '#/components/responses/DeadlineExceeded'
         '500':
           $ref: '#/components/responses/Internal'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /healthz:
     get:
       operationId: healthz
@@ -106,6 +120,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Health'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /readyz:
     get:
       operationId: readyz
@@ -124,6 +140,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Health'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /metrics:
     get:
       operationId: metrics
@@ -135,6 +153,8 @@ paths:
             application/openmetrics-text:
               schema:
                 type: string
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /openapi.yaml:
     get:
       operationId: openapi
@@ -146,8 +166,30 @@ paths:
             application/yaml:
               schema:
                 type: string
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
 components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: One of the server's API tokens
+    apiKey:
+      type: apiKey
+      in: header
+      name: x-api-key
+      description: The same tokens, for clients that cannot set Authorization
   responses:
+    Unauthenticated:
+      description: Access control is on and the request carries no valid token
+      headers:
+        WWW-Authenticate:
+          schema:
+            type: string
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
     Malformed:
       description: The body is not well-formed JSON
       content:

@@ -11,6 +11,7 @@ use tokio_rustls::rustls;
 use veer::grpc::{SERVICE_NAME, convert, pb};
 
 use crate::common::{TestServer, config, http, scenario};
+use crate::contracts::assert_matches_spec;
 
 const TOKEN: &str = "t0ken-for-tests_7f3a";
 
@@ -56,6 +57,7 @@ async fn tokens_are_required_except_on_open_endpoints() {
         );
         let problem: serde_json::Value = r.json().await.unwrap();
         assert_eq!(problem["type"], "urn:veer:problem:unauthenticated");
+        assert_matches_spec("/v1/plan", "post", 401, &problem);
         assert!(!problem.to_string().contains(TOKEN));
     }
     for auth in [
