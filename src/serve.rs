@@ -120,6 +120,7 @@ pub async fn start(
     );
 
     let drain_timeout = config.drain_timeout();
+    let stopping = service.clone();
     let task = tokio::spawn(async move {
         shutdown.await;
         tracing::info!("shutdown requested: draining");
@@ -143,7 +144,8 @@ pub async fn start(
                 Err(_) => tracing::warn!(server = name, "connections still open; closing anyway"),
             }
         }
-        tracing::info!("stopped");
+        // What a test (or an operator) compares with what its clients received.
+        tracing::info!(plans_answered = stopping.metrics().plans.get(), "stopped");
         Ok(())
     });
     Ok(Running {

@@ -2,6 +2,7 @@
 //! into the core's messages and call these; neither re-implements an endpoint.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::engine;
@@ -18,6 +19,33 @@ pub struct Service {
     limits: Limits,
     metrics: Arc<Metrics>,
     request_timeout: Duration,
+    faults: Arc<Faults>,
+}
+
+/// Fault injection for tests of the failure paths. Reachable only in-process (a test that
+/// holds the [`Service`]): no request field, flag or variable turns it on.
+#[derive(Debug, Default)]
+pub struct Faults {
+    armed: AtomicBool,
+    panic_seed: AtomicU64,
+}
+
+impl Faults {
+    /// From now on, a plan whose `planner.seed` is `seed` panics on its worker; `None`
+    /// disarms.
+    pub fn panic_on_seed(&self, seed: Option<u64>) {
+        self.panic_seed.store(seed.unwrap_or(0), Ordering::SeqCst);
+        self.armed.store(seed.is_some(), Ordering::SeqCst);
+    }
+
+    fn check(&self, req: &PlanRequest) {
+        let seed = req.planner.as_ref().and_then(|p| p.seed);
+        if self.armed.load(Ordering::Relaxed)
+            && seed == Some(self.panic_seed.load(Ordering::Relaxed))
+        {
+            panic!("injected fault: plan with seed {seed:?}");
+        }
+    }
 }
 
 impl Service {
@@ -34,7 +62,14 @@ impl Service {
             limits,
             metrics,
             request_timeout,
+            faults: Arc::default(),
         }
+    }
+
+    /// The fault injector (tests only; see [`Faults`]).
+    #[must_use]
+    pub fn faults(&self) -> &Faults {
+        &self.faults
     }
 
     /// The pool.
@@ -79,9 +114,11 @@ impl Service {
     ) -> Result<PlanResponse, Error> {
         let started = Instant::now();
         let limits = self.limits;
+        let faults = self.faults.clone();
         let answer = self
             .executor
             .run(Some(deadline), move |control| {
+                faults.check(&req);
                 engine::plan(&req, &limits, control)
             })
             .await;

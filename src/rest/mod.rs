@@ -122,17 +122,23 @@ async fn authorize(State(state): State<AppState>, req: Request, next: Next) -> R
     }
 }
 
-/// Counts every routed request by route and status.
+/// Counts every routed request by route and status; closes connections while draining.
 async fn count(State(state): State<AppState>, req: Request, next: Next) -> Response {
     let route = req
         .extensions()
         .get::<MatchedPath>()
         .map_or_else(|| req.uri().path().to_string(), |m| m.as_str().to_string());
-    let resp = next.run(req).await;
+    let mut resp = next.run(req).await;
     state
         .service
         .metrics()
         .count(Transport::Rest, &route, resp.status().as_str());
+    // While draining, every answer closes its connection, so that no client is left
+    // holding a keep-alive connection the shutdown will cut under its next request.
+    if !state.service.is_ready() {
+        resp.headers_mut()
+            .insert(header::CONNECTION, HeaderValue::from_static("close"));
+    }
     resp
 }
 

@@ -156,3 +156,103 @@ pub async fn metric(server: &TestServer, sample: &str) -> f64 {
         })
         .map_or(0.0, |v| v.trim().parse().unwrap())
 }
+
+/// The real `veer` binary, serving on ephemeral loopback ports with JSON logs.
+pub struct Binary {
+    pub child: std::process::Child,
+    pub http_addr: String,
+    pub grpc_addr: String,
+    lines: std::sync::mpsc::Receiver<serde_json::Value>,
+    /// Every stderr line so far, as written.
+    pub raw: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
+}
+
+impl Binary {
+    /// Starts `veer` with these extra environment variables and waits until it listens.
+    pub fn spawn(env: &[(&str, &str)]) -> Self {
+        use std::io::{BufRead, BufReader};
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+        cmd.env("VEER_HTTP_ADDR", "127.0.0.1:0")
+            .env("VEER_GRPC_ADDR", "127.0.0.1:0")
+            .env("VEER_LOG_FORMAT", "json")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped());
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        let mut child = cmd.spawn().expect("veer starts");
+        let (tx, lines) = std::sync::mpsc::channel();
+        let raw = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let stderr = child.stderr.take().expect("piped stderr");
+        let keep = raw.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                let v: serde_json::Value =
+                    serde_json::from_str(&line).unwrap_or_else(|_| panic!("not JSON: {line}"));
+                keep.lock().unwrap().push(line);
+                if tx.send(v).is_err() {
+                    break;
+                }
+            }
+        });
+        let mut b = Binary {
+            child,
+            http_addr: String::new(),
+            grpc_addr: String::new(),
+            lines,
+            raw,
+        };
+        let listening = b.next("listening");
+        b.http_addr = listening["fields"]["http_addr"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        b.grpc_addr = listening["fields"]["grpc_addr"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        b
+    }
+
+    /// The next log line whose message is `what` (bounded wait).
+    pub fn next(&self, what: &str) -> serde_json::Value {
+        loop {
+            let v = self
+                .lines
+                .recv_timeout(Duration::from_secs(20))
+                .unwrap_or_else(|_| panic!("no log line {what:?}"));
+            if v["fields"]["message"] == what {
+                return v;
+            }
+        }
+    }
+
+    /// Sends SIGTERM.
+    pub fn sigterm(&self) {
+        let pid = libc::pid_t::try_from(self.child.id()).unwrap();
+        // SAFETY: kill(2) with a pid we spawned and still own (not yet waited for).
+        assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    }
+
+    /// A `kB` field of `/proc/<pid>/status` (`VmRSS`, `VmHWM`), in KiB.
+    pub fn memory_kib(&self, field: &str) -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id())).unwrap();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(field)?.strip_prefix(':'))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+            .unwrap_or_else(|| panic!("no {field} in /proc status"))
+    }
+
+    /// Waits for the exit code.
+    pub fn wait(&mut self) -> Option<i32> {
+        self.child.wait().unwrap().code()
+    }
+}
+
+impl Drop for Binary {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}

@@ -6,6 +6,7 @@ mod support;
 mod common;
 mod contracts;
 mod deploy;
+mod faults;
 mod grpc;
 mod lifecycle;
 mod process;

@@ -2,15 +2,13 @@
 //! metrics open or closed as configured), TLS on both listeners with a certificate made in
 //! the test, and tokens that never reach the logs.
 
-use std::io::Read;
-use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::time::Duration;
 
 use tokio_rustls::rustls;
 use veer::grpc::{SERVICE_NAME, convert, pb};
 
-use crate::common::{TestServer, config, http, scenario};
+use crate::common::{Binary, TestServer, config, http, scenario};
 use crate::contracts::assert_matches_spec;
 
 const TOKEN: &str = "t0ken-for-tests_7f3a";
@@ -306,35 +304,13 @@ fn a_bad_certificate_or_token_file_stops_the_start_with_a_clear_error() {
 fn tokens_never_reach_the_logs() {
     let dir = tempdir::Dir::new("tokens");
     std::fs::write(dir.path("tokens"), "# ops\nfile-t0ken-9c1d\n").unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
-        .env("VEER_HTTP_ADDR", "127.0.0.1:0")
-        .env("VEER_GRPC_ADDR", "127.0.0.1:0")
-        .env("VEER_API_TOKENS", TOKEN)
-        .env("VEER_API_TOKENS_FILE", dir.path("tokens"))
-        .env("VEER_LOG_FORMAT", "json")
-        .env("RUST_LOG", "debug")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stderr = child.stderr.take().unwrap();
-    // Read until the listening line to learn the address, keeping every byte.
-    let mut log = Vec::new();
-    let http_addr = loop {
-        let mut buf = [0u8; 4096];
-        let n = stderr.read(&mut buf).unwrap();
-        assert!(
-            n > 0,
-            "veer exited early: {}",
-            String::from_utf8_lossy(&log)
-        );
-        log.extend_from_slice(&buf[..n]);
-        let text = String::from_utf8_lossy(&log);
-        if let Some(line) = text.lines().find(|l| l.contains("\"listening\"")) {
-            let v: serde_json::Value = serde_json::from_str(line).unwrap();
-            break v["fields"]["http_addr"].as_str().unwrap().to_string();
-        }
-    };
+    let tokens_file = dir.path("tokens");
+    let mut veer = Binary::spawn(&[
+        ("VEER_API_TOKENS", TOKEN),
+        ("VEER_API_TOKENS_FILE", tokens_file.to_str().unwrap()),
+        ("RUST_LOG", "debug"),
+    ]);
+    let http_addr = veer.http_addr.clone();
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.block_on(async {
         let client = http();
@@ -352,12 +328,10 @@ fn tokens_never_reach_the_logs() {
             assert_eq!(r.status(), status, "{token}");
         }
     });
-    unsafe {
-        libc::kill(child.id() as i32, libc::SIGTERM);
-    }
-    stderr.read_to_end(&mut log).unwrap();
-    assert!(child.wait().unwrap().success());
-    let text = String::from_utf8_lossy(&log);
+    veer.sigterm();
+    veer.next("stopped");
+    assert_eq!(veer.wait(), Some(0));
+    let text = veer.raw.lock().unwrap().join("\n");
     assert!(text.contains("veer serve configuration"), "{text}");
     assert!(text.contains("Token(<redacted>)"), "{text}");
     for secret in [TOKEN, "file-t0ken-9c1d"] {
