@@ -14,6 +14,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = tonic_prost_build::Config::new();
     config.protoc_executable(protoc_bin_vendored::protoc_bin_path()?);
     tonic_prost_build::configure()
+        // prost's codec, with undecodable requests answered INVALID_ARGUMENT.
+        .codec_path("crate::grpc::codec::VeerCodec")
         .file_descriptor_set_path(out_dir.join("veer_descriptor.bin"))
         .compile_with_config(config, &[PROTO], &["proto"])?;
     Ok(())

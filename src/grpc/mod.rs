@@ -7,6 +7,7 @@
 //! wants DEADLINE_EXCEEDED, which the handler gives by bounding the plan with the
 //! client's deadline (a little before it, see [`deadline_margin`]).
 
+pub mod codec;
 pub mod convert;
 
 use std::sync::Arc;

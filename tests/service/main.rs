@@ -8,6 +8,7 @@ mod contracts;
 mod deploy;
 mod faults;
 mod grpc;
+mod hostile;
 mod lifecycle;
 mod process;
 mod rest;
