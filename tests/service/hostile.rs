@@ -284,7 +284,7 @@ fn cases() -> Vec<Case> {
         "truncated body",
         Rest::Raw("/v1/plan", "application/json", {
             let s = plan_json().to_string();
-            s[..s.len() / 2].as_bytes().to_vec()
+            s.as_bytes()[..s.len() / 2].to_vec()
         }),
         (400, "EOF"),
         Grpc::Raw(
