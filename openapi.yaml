@@ -165,7 +165,8 @@ paths:
           content:
             application/yaml:
               schema:
-                type: string
+                type: object
+                required: [openapi, info, paths]
         '401':
           $ref: '#/components/responses/Unauthenticated'
 components:

@@ -95,6 +95,9 @@ pub enum PolygonError {
     /// Two non-adjacent edges touch or cross.
     #[error("polygon is not simple: edge {0} intersects edge {1}")]
     SelfIntersecting(usize, usize),
+    /// A coordinate is not finite, or so large that its area or extent overflows.
+    #[error("polygon coordinates are not finite or too large")]
+    NotFinite,
     /// Ear clipping failed (only for pathological near-degenerate input).
     #[error("polygon could not be triangulated")]
     Triangulation,
@@ -114,6 +117,9 @@ impl Polygon {
     /// Validates and prepares a polygon: duplicate and collinear vertices are dropped, then
     /// it must keep ≥ 3 vertices, a non-zero area and no crossing edges (SPEC §2, §6.3).
     pub fn new(raw: &[Vec2]) -> Result<Self, PolygonError> {
+        if raw.iter().any(|p| !p.x.is_finite() || !p.y.is_finite()) {
+            return Err(PolygonError::NotFinite);
+        }
         let vertices = clean_ring(raw);
         if vertices.len() < 3 {
             return Err(PolygonError::TooFewVertices(vertices.len()));
@@ -121,6 +127,11 @@ impl Polygon {
         let signed = signed_area(&vertices);
         let aabb = Aabb::from_points(&vertices);
         let extent = (aabb.max - aabb.min).norm();
+        // Squares of coordinates near f64::MAX overflow; parry's ear clipping would then
+        // meet NaN.
+        if !signed.is_finite() || !(extent * extent).is_finite() {
+            return Err(PolygonError::NotFinite);
+        }
         // Relative test: a sliver whose area is round-off of its extent is no polygon.
         if signed.abs() <= 1e-12 * extent * extent {
             return Err(PolygonError::ZeroArea);
@@ -531,6 +542,14 @@ mod tests {
         );
         let bow = Polygon::new(&[v(0., 0.), v(3., 1.), v(3., 0.), v(0., 2.)]);
         assert!(matches!(bow, Err(PolygonError::SelfIntersecting(_, _))));
+        // Found by schemathesis: coordinates near f64::MAX made parry's ear clipping panic.
+        for huge in [
+            vec![v(f64::NAN, 0.), v(1., 0.), v(0., 1.)],
+            vec![v(-1.2e308, 4e16), v(-9e307, -1.6e16), v(-6e16, -1.4e308)],
+            vec![v(0., 0.), v(1e160, 0.), v(0., 1e160)],
+        ] {
+            assert_eq!(Polygon::new(&huge).unwrap_err(), PolygonError::NotFinite);
+        }
     }
 
     #[test]

@@ -3,6 +3,16 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Reads an optional request field that, when present, must hold a value: `null` is refused
+/// (naming the field) as `openapi.yaml`'s schemas say, rather than taken for "absent".
+fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
+}
+
 /// A point in the local frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -45,7 +55,11 @@ pub enum MotionMsg {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleMsg {
     /// Caller's id (default `obstacle-<index>`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub id: Option<String>,
     /// World coordinates without a track, else relative to the tracked reference point.
     pub polygon: Vec<Point>,
@@ -53,7 +67,11 @@ pub struct ObstacleMsg {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub track: Vec<ObservationMsg>,
     /// Motion model.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub motion: Option<MotionMsg>,
 }
 
@@ -66,10 +84,18 @@ pub struct UavMsg {
     /// Required clearance, metres.
     pub safety_distance: f64,
     /// Time at `global_path[0]` (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub start_time: Option<f64>,
     /// Heading change per waypoint allowed without penalty, degrees (default 120).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub max_turn_deg: Option<f64>,
 }
 
@@ -78,16 +104,32 @@ pub struct UavMsg {
 #[serde(deny_unknown_fields)]
 pub struct TrackingMsg {
     /// q.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub process_noise: Option<f64>,
     /// r.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub measurement_noise: Option<f64>,
     /// p_v.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub initial_velocity_variance: Option<f64>,
     /// k.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub confidence: Option<f64>,
 }
 
@@ -128,43 +170,95 @@ pub enum OnDeadlineMsg {
 #[serde(deny_unknown_fields)]
 pub struct PlannerMsg {
     /// Preset (default `default`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub preset: Option<PresetMsg>,
     /// RNG seed; drawn at random and returned when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub seed: Option<u64>,
     /// Population size.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub population: Option<u32>,
     /// Generation limit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub generations: Option<u32>,
     /// Initial crossover rate.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub crossover_rate: Option<f64>,
     /// Initial mutation rate.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub mutation_rate: Option<f64>,
     /// Simulated-annealing iterations.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub sa_iterations: Option<u32>,
     /// Initial annealing temperature.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub sa_temperature: Option<f64>,
     /// Interior waypoints per local path.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub waypoints: Option<u32>,
     /// Chromosome coding.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub encoding: Option<EncodingMsg>,
     /// Generations without improvement before stopping; 0 never stops early.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub stall_generations: Option<u32>,
     /// Wall-clock budget for the whole plan, ms.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub time_budget_ms: Option<u64>,
     /// What to answer when the request's deadline passes first (default `fail`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub on_deadline: Option<OnDeadlineMsg>,
 }
 
@@ -177,15 +271,27 @@ pub struct PlanRequest {
     /// Obstacles (may be empty).
     pub obstacles: Vec<ObstacleMsg>,
     /// Wind, m/s (default calm).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub wind: Option<Point>,
     /// The UAV.
     pub uav: UavMsg,
     /// Filter tuning.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub tracking: Option<TrackingMsg>,
     /// Planner options.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub planner: Option<PlannerMsg>,
 }
 
@@ -354,7 +460,11 @@ pub struct PredictRequest {
     /// Obstacles with tracks.
     pub obstacles: Vec<ObstacleMsg>,
     /// Filter tuning.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub tracking: Option<TrackingMsg>,
     /// Times to predict at.
     pub times: Vec<f64>,

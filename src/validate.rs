@@ -90,10 +90,14 @@ pub const MAX_VIOLATIONS: usize = 50;
 #[derive(Default)]
 struct Checker {
     violations: Vec<FieldViolation>,
+    /// Every failure, also those past [`MAX_VIOLATIONS`]: "did this part fail?" is asked
+    /// of this count, never of the capped list.
+    failures: usize,
 }
 
 impl Checker {
     fn fail(&mut self, field: impl Into<String>, message: impl Into<String>) {
+        self.failures += 1;
         if self.violations.len() < MAX_VIOLATIONS {
             self.violations.push(FieldViolation {
                 field: field.into(),
@@ -239,14 +243,14 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
             3,
             limits.max_vertices,
         ) {
-            let before = c.violations.len();
+            let before = c.failures;
             let pts: Vec<Vec2> = o
                 .polygon
                 .iter()
                 .enumerate()
                 .map(|(j, p)| c.point(&format!("{field}.polygon[{j}]"), p))
                 .collect();
-            if c.violations.len() == before {
+            if c.failures == before {
                 match Polygon::new(&pts) {
                     Ok(p) => polygon = Some(p),
                     Err(e) => c.fail(format!("{field}.polygon"), e.to_string()),
@@ -260,7 +264,7 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
             0,
             limits.max_track,
         ) {
-            let before = c.violations.len();
+            let before = c.failures;
             let mut obs = Vec::with_capacity(o.track.len());
             for (j, ob) in o.track.iter().enumerate() {
                 let f = format!("{field}.track[{j}]");
@@ -278,7 +282,7 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                     position: Vec2::new(ob.x, ob.y),
                 });
             }
-            if c.violations.len() == before {
+            if c.failures == before {
                 match Track::new(obs) {
                     Ok(t) => track = t,
                     Err(e) => c.fail(format!("{field}.track"), e.to_string()),
@@ -416,7 +420,7 @@ pub fn plan_input(
     // is wrong, not the corridor (unlike a goal inside one, which is `infeasible`, §5.4).
     // Only static obstacles are known at the start time without predicting, and only a
     // request whose obstacles are otherwise valid is worth the check.
-    if let (Some(start), true) = (global_path.first(), c.violations.is_empty()) {
+    if let (Some(start), true) = (global_path.first(), c.failures == 0) {
         for o in &obstacles {
             if o.track.is_empty() && o.polygon.contains(*start) {
                 c.fail(

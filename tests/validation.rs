@@ -119,3 +119,36 @@ proptest! {
         }
     }
 }
+
+/// Found by schemathesis: once 50 violations had been reported the list stopped growing, so
+/// "did this polygon's vertices fail?" read as no and a polygon of huge coordinates reached
+/// triangulation (a 500). Whatever comes before it, a bad polygon is only reported.
+#[test]
+fn a_bad_polygon_after_many_violations_is_still_only_a_violation() {
+    let (mut r, _) = load_scenario("paper-5.1-small-static.json");
+    for o in &mut r.obstacles {
+        for p in &mut o.polygon {
+            p.x = 1.7e308;
+            p.y = -1.7e308;
+        }
+    }
+    let extra = r.obstacles[0].clone();
+    r.obstacles.extend(std::iter::repeat_n(extra, 30));
+    let last = r.obstacles.len() - 1;
+    r.obstacles[last].polygon = vec![
+        veer::model::Point {
+            x: -1.2e308,
+            y: 4e16,
+        },
+        veer::model::Point {
+            x: -9e307,
+            y: -1.6e16,
+        },
+        veer::model::Point {
+            x: -6e16,
+            y: -1.4e308,
+        },
+    ];
+    let f = fields(&r);
+    assert_eq!(f.len(), veer::validate::MAX_VIOLATIONS);
+}

@@ -271,8 +271,12 @@ fn cases() -> Vec<Case> {
         Rest::Raw(
             "/v1/plan",
             "application/json",
-            format!("{{\"global_path\": {}{}}}", "[".repeat(100_000), "]".repeat(100_000))
-                .into_bytes(),
+            format!(
+                "{{\"global_path\": {}{}}}",
+                "[".repeat(100_000),
+                "]".repeat(100_000)
+            )
+            .into_bytes(),
         ),
         // Typed decoding refuses at the third level, long before any recursion limit.
         (422, "global_path[0][0]"),

@@ -12,4 +12,5 @@ mod hostile;
 mod lifecycle;
 mod process;
 mod rest;
+mod schemathesis;
 mod security;

@@ -63,6 +63,13 @@ async fn client_errors_are_problems_naming_the_field() {
     assert_eq!(status, 422);
     assert_eq!(fields(&p), ["uav"]);
 
+    // An optional field is either absent or a value; null is what the schema refuses too.
+    let mut v = scenario_json();
+    v["tracking"] = serde_json::json!({"confidence": null});
+    let (status, p) = problem(&server, v.to_string()).await;
+    assert_eq!(status, 422);
+    assert_eq!(fields(&p), ["tracking.confidence"]);
+
     let mut v = scenario_json();
     v["planner"]["colour"] = "red".into();
     let (status, p) = problem(&server, v.to_string()).await;
