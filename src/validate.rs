@@ -319,6 +319,14 @@ fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerP
         PresetMsg::Default => default_preset(),
         PresetMsg::Paper => paper_preset(),
     };
+    // A preset never exceeds the operator's limits: an explicit value past a limit is the
+    // caller's error (422), a default past it is capped.
+    ga.population = ga.population.min(limits.max_population as usize).max(2);
+    ga.generations = ga.generations.min(limits.max_generations).max(1);
+    ga.sa_iterations = ga.sa_iterations.min(limits.max_sa_iterations);
+    if let Some(stall) = ga.stall_generations {
+        ga.stall_generations = Some(stall.min(limits.max_generations));
+    }
     if let Some(v) = p.population {
         c.integer(
             "planner.population",
@@ -377,7 +385,9 @@ fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerP
         1,
         limits.max_waypoints.into(),
     );
-    let budget = p.time_budget_ms.unwrap_or(DEFAULT_TIME_BUDGET_MS);
+    let budget = p
+        .time_budget_ms
+        .unwrap_or(DEFAULT_TIME_BUDGET_MS.min(limits.max_time_budget_ms));
     c.integer(
         "planner.time_budget_ms",
         budget,

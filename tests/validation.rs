@@ -152,3 +152,45 @@ fn a_bad_polygon_after_many_violations_is_still_only_a_violation() {
     let f = fields(&r);
     assert_eq!(f.len(), veer::validate::MAX_VIOLATIONS);
 }
+
+/// Found by the fuzz twins: with an operator's lower limits, a request that set no planner
+/// options was refused, because the defaults themselves broke the limits. Defaults and
+/// presets are now capped to the limits; explicit values past them are still errors.
+#[test]
+fn lower_limits_cap_the_defaults_and_refuse_explicit_excess() {
+    let (mut r, _) = load_scenario("paper-5.1-small-static.json");
+    let limits = Limits {
+        max_generations: 12,
+        max_population: 10,
+        max_time_budget_ms: 40,
+        ..Limits::default()
+    };
+    for preset in [
+        veer::model::PresetMsg::Default,
+        veer::model::PresetMsg::Paper,
+    ] {
+        r.planner = Some(veer::model::PlannerMsg {
+            preset: Some(preset),
+            seed: Some(3),
+            ..Default::default()
+        });
+        let resp = engine::plan(&r, &limits, engine::Control::none()).unwrap();
+        assert!(!resp.windows.is_empty());
+        for w in &resp.windows {
+            assert!(
+                w.generations <= 12,
+                "{preset:?}: {} generations",
+                w.generations
+            );
+        }
+    }
+    r.planner.as_mut().unwrap().generations = Some(13);
+    r.planner.as_mut().unwrap().time_budget_ms = Some(41);
+    match engine::plan(&r, &limits, engine::Control::none()) {
+        Err(Error::Invalid(e)) => {
+            let f: Vec<_> = e.violations.iter().map(|v| v.field.as_str()).collect();
+            assert_eq!(f, ["planner.generations", "planner.time_budget_ms"]);
+        }
+        other => panic!("expected a validation error, got {other:?}"),
+    }
+}

@@ -90,7 +90,7 @@ impl ConstantVelocityKf {
     pub fn predicted(&self, dt: Seconds) -> (Vector4<Real>, Matrix4<Real>) {
         let (a, noise) = transition(dt, self.q);
         let p = a * self.p * a.transpose() + noise;
-        (a * self.x, (p + p.transpose()) * 0.5)
+        (a * self.x, p * 0.5 + p.transpose() * 0.5)
     }
 
     /// Time update over `dt` seconds (eq. 6, 10).
@@ -114,7 +114,7 @@ impl ConstantVelocityKf {
         let i_kh = Matrix4::identity() - k * h;
         let p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
         self.x += k * residual;
-        self.p = (p + p.transpose()) * 0.5;
+        self.p = p * 0.5 + p.transpose() * 0.5;
         let nis = (residual.transpose() * s_inv * residual)[(0, 0)];
         Some(Innovation {
             residual,

@@ -64,7 +64,7 @@ pub fn robust_sqrt<const N: usize>(
     if a.iter().any(|v| !v.is_finite()) {
         return Err(UkfError::NonFinite);
     }
-    let sym = (a + a.transpose()) * 0.5;
+    let sym = a * 0.5 + a.transpose() * 0.5;
     if let Some(ch) = sym.cholesky() {
         return Ok((ch.l(), SqrtRepair::None));
     }
@@ -230,10 +230,13 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
             let d = residual(pt, &x, &self.state_angles);
             p += d * d.transpose() * *w;
         }
+        // Halve before adding: (p + pᵀ)/2 overflows for entries near f64::MAX (found by
+        // the `ukf` fuzz target); check what is kept, not what came before.
+        let p = p * 0.5 + p.transpose() * 0.5;
         if x.iter().chain(p.iter()).any(|v| !v.is_finite()) {
             return Err(UkfError::NonFinite);
         }
-        Ok((x, (p + p.transpose()) * 0.5))
+        Ok((x, p))
     }
 
     /// Time update with process model `f` and noise `q` (eq. 22–24). Returns how the square
@@ -290,7 +293,7 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
             py += dy * dy.transpose() * *w;
             pxy += dx * dy.transpose() * *w;
         }
-        let py = (py + py.transpose()) * 0.5;
+        let py = py * 0.5 + py.transpose() * 0.5;
         let py_inv = py.try_inverse().ok_or(UkfError::SingularInnovation)?;
         let k = pxy * py_inv;
         let innov = residual(y, &y_mean, &self.measurement_angles);
@@ -301,7 +304,7 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
             }
         }
         let p = self.p - k * py * k.transpose();
-        let p = (p + p.transpose()) * 0.5;
+        let p = p * 0.5 + p.transpose() * 0.5;
         if x.iter().chain(p.iter()).any(|v| !v.is_finite()) {
             return Err(UkfError::NonFinite);
         }

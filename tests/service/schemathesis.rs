@@ -53,9 +53,13 @@ fn schemathesis_finds_no_contract_violation() {
         ("RUST_LOG", "error,veer::serve=info"),
     ]);
     let report = Path::new(env!("CARGO_TARGET_TMPDIR")).join("schemathesis-report");
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("openapi.yaml");
     let out = Command::new(&st)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "openapi.yaml", "--url"])
+        // schemathesis keeps a cache in its working directory: keep it out of the repo.
+        .current_dir(env!("CARGO_TARGET_TMPDIR"))
+        .arg("run")
+        .arg(&spec)
+        .arg("--url")
         .arg(format!("http://{}", veer.http_addr))
         .args([
             "--checks",

@@ -1,0 +1,7 @@
+//! `cargo fuzz run grpc_decode`: see `fuzz/targets.rs` and RELIABILITY.md.
+#![no_main]
+
+#[path = "../targets.rs"]
+mod targets;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| targets::grpc_decode(data));
