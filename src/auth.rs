@@ -35,6 +35,14 @@ impl FromStr for Token {
     }
 }
 
+impl Token {
+    /// The token itself, for a client that must send it (`veer healthcheck`).
+    #[must_use]
+    pub fn into_secret(self) -> String {
+        self.0
+    }
+}
+
 impl fmt::Debug for Token {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str("Token(<redacted>)")

@@ -52,6 +52,20 @@ pub enum Command {
         /// Path to probe.
         #[arg(long, default_value = "/healthz")]
         path: String,
+        /// The server's TLS certificate: probe over TLS, trusting only it.
+        #[arg(long, env = "VEER_TLS_CERT")]
+        tls_cert: Option<std::path::PathBuf>,
+        /// The server's API tokens (the first is sent).
+        #[arg(
+            long,
+            env = "VEER_API_TOKENS",
+            value_delimiter = ',',
+            hide_env_values = true
+        )]
+        api_tokens: Vec<crate::auth::Token>,
+        /// The server's API token file (its first token is sent).
+        #[arg(long, env = "VEER_API_TOKENS_FILE")]
+        api_tokens_file: Option<std::path::PathBuf>,
     },
 }
 
@@ -88,7 +102,23 @@ pub fn run(cli: Cli) -> i32 {
         .unwrap_or_else(|| Command::Serve(Box::new(ServeConfig::defaults())));
     match command {
         Command::Serve(config) => crate::serve::run_blocking(&config),
-        Command::Healthcheck { http_addr, path } => crate::healthcheck::run(http_addr, &path),
+        Command::Healthcheck {
+            http_addr,
+            path,
+            tls_cert,
+            api_tokens,
+            api_tokens_file,
+        } => {
+            let from_file = api_tokens_file
+                .and_then(|f| crate::auth::read_token_file(&f).ok())
+                .unwrap_or_default();
+            let token = api_tokens.into_iter().chain(from_file).next();
+            let probe = crate::healthcheck::Probe {
+                tls_cert,
+                token: token.map(crate::auth::Token::into_secret),
+            };
+            crate::healthcheck::run(http_addr, &path, &probe)
+        }
         Command::Plan { file, pretty } => {
             let req = match read_request(&file) {
                 Ok(r) => r,

@@ -195,6 +195,48 @@ async fn tls_serves_both_transports() {
     assert_eq!(body["status"], "replanned");
     let (status, _) = https(&connector, http_addr, "GET", "/healthz", None).await;
     assert_eq!(status, 200);
+    // `veer healthcheck` (the container's probe) speaks TLS with the server's certificate,
+    // and sends a token when the path needs one.
+    let check = |path: &str, cert: bool, token: Option<&str>| {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+        cmd.args([
+            "healthcheck",
+            "--http-addr",
+            &http_addr.to_string(),
+            "--path",
+            path,
+        ]);
+        if cert {
+            cmd.arg("--tls-cert").arg(dir.path("cert.pem"));
+        }
+        if let Some(t) = token {
+            cmd.env("VEER_API_TOKENS", t);
+        }
+        cmd.output().unwrap().status.code()
+    };
+    assert_eq!(check("/healthz", true, None), Some(0));
+    assert_eq!(
+        check("/healthz", false, None),
+        Some(1),
+        "plaintext to a TLS port"
+    );
+    assert_eq!(check("/metrics", true, None), Some(1), "metrics are closed");
+    assert_eq!(check("/metrics", true, Some(TOKEN)), Some(0));
+    let (other_dir, _) = certificate();
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+    cmd.args([
+        "healthcheck",
+        "--http-addr",
+        &http_addr.to_string(),
+        "--tls-cert",
+    ])
+    .arg(other_dir.path("cert.pem"));
+    assert_eq!(
+        cmd.output().unwrap().status.code(),
+        Some(1),
+        "another certificate"
+    );
+
     // Plaintext on the TLS port is not served.
     let plain = http()
         .get(format!("http://{http_addr}/healthz"))
