@@ -72,6 +72,11 @@ pub struct ServeConfig {
     /// Largest `planner.time_budget_ms` accepted.
     #[arg(long, env = "VEER_MAX_TIME_BUDGET_MS", default_value_t = Limits::default().max_time_budget_ms)]
     pub max_time_budget_ms: u64,
+    /// Plan and predict requests read and decoded at once, over both transports; more wait
+    /// unread in their connections. Bounds memory: at most this many bodies of
+    /// `--max-body-bytes` are held at a time.
+    #[arg(long, env = "VEER_MAX_IN_FLIGHT", default_value_t = 64)]
+    pub max_in_flight: usize,
     /// File of API tokens, one per line (`#` comments); with `--api-tokens`, either is
     /// accepted. Neither set = no authentication.
     #[arg(long, env = "VEER_API_TOKENS_FILE")]
@@ -125,6 +130,9 @@ impl ServeConfig {
         }
         if self.max_body_bytes < 1024 {
             return Err(ConfigError("--max-body-bytes must be at least 1024".into()));
+        }
+        if self.max_in_flight == 0 {
+            return Err(ConfigError("--max-in-flight must be at least 1".into()));
         }
         if self.request_timeout_ms == 0 {
             return Err(ConfigError("--request-timeout-ms must be positive".into()));

@@ -15,6 +15,7 @@ use axum::Router;
 use axum::extract::Request;
 use axum::serve::ListenerExt;
 use tokio::net::TcpListener;
+use tokio::sync::Semaphore;
 use tokio::task::JoinHandle;
 use tokio_util::sync::CancellationToken;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -106,16 +107,17 @@ pub async fn start(
     );
 
     let close = CancellationToken::new();
+    let in_flight = Arc::new(Semaphore::new(config.max_in_flight));
     let http_task = spawn_server(
         http,
         tls.clone(),
-        with_request_ids(rest_app, "rest"),
+        with_request_ids(bound_in_flight(rest_app, in_flight.clone()), "rest"),
         &close,
     );
     let grpc_task = spawn_server(
         grpc_listener,
         tls,
-        with_request_ids(grpc_app, "grpc"),
+        with_request_ids(bound_in_flight(grpc_app, in_flight), "grpc"),
         &close,
     );
 
@@ -154,6 +156,28 @@ pub async fn start(
         service,
         task,
     })
+}
+
+/// Bounds how many plan and predict requests (REST `/v1/…`, gRPC `/veer.v1.…`) are read
+/// and decoded at once, both transports together, so that memory stays bounded however many
+/// clients send large bodies: the rest wait, unread, in their connections. Health, metrics
+/// and reflection are never held back.
+fn bound_in_flight(app: Router, permits: Arc<Semaphore>) -> Router {
+    app.layer(axum::middleware::from_fn(
+        move |req: Request, next: axum::middleware::Next| {
+            let permits = permits.clone();
+            async move {
+                let path = req.uri().path();
+                let _permit = if path.starts_with("/v1/") || path.starts_with("/veer.v1.") {
+                    // The semaphore is never closed.
+                    permits.acquire_owned().await.ok()
+                } else {
+                    None
+                };
+                next.run(req).await
+            }
+        },
+    ))
 }
 
 /// Serves `app` on `listener`, over TLS when `tls` is set, until `close` is cancelled.

@@ -222,3 +222,40 @@ async fn shutdown_drains_in_flight_work_and_refuses_new_work() {
     drop(health);
     server.shutdown().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn requests_past_the_in_flight_bound_wait_unread_while_health_answers() {
+    let mut c = config();
+    c.workers = Some(2);
+    c.max_in_flight = 1;
+    let server = TestServer::start(c).await;
+    let spawn_plan = |ms: u64| {
+        let body = serde_json::to_vec(&slow_plan(ms)).unwrap();
+        let url = server.url("/v1/plan");
+        tokio::spawn(async move {
+            http()
+                .post(url)
+                .header("content-type", "application/json")
+                .body(body)
+                .send()
+                .await
+                .unwrap()
+                .status()
+        })
+    };
+    let first = spawn_plan(600);
+    eventually("the first plan runs", || server.executor().busy() == 1).await;
+    let second = spawn_plan(10);
+    let mut grpc = server.grpc().await;
+    let third = tokio::spawn(async move { grpc.plan(grpc_plan(slow_plan(10))).await.map(|_| ()) });
+    // A worker is free, yet the others are not admitted: they wait for the one permit,
+    // over both transports. Health is not held back.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    assert_eq!(server.executor().admitted(), 1);
+    let resp = http().get(server.url("/readyz")).send().await.unwrap();
+    assert_eq!(resp.status(), 200);
+    assert_eq!(first.await.unwrap(), 200);
+    assert_eq!(second.await.unwrap(), 200);
+    third.await.unwrap().unwrap();
+    server.shutdown().await;
+}
