@@ -256,3 +256,19 @@ impl Drop for Binary {
         let _ = self.child.wait();
     }
 }
+
+/// POSTs `req` to the plan route at `base` (a `http://host:port`) in a task of its own,
+/// for tests that need a plan running while they do something else.
+pub fn spawn_plan(base: &str, req: &PlanRequest) -> tokio::task::JoinHandle<reqwest::Response> {
+    let body = serde_json::to_vec(req).unwrap();
+    let url = format!("{base}/v1/plan");
+    tokio::spawn(async move {
+        http()
+            .post(url)
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap()
+    })
+}

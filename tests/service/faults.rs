@@ -15,7 +15,8 @@ use veer::model::{PlanRequest, PlanResponse, PlannerMsg};
 use veer::validate::Limits;
 
 use crate::common::{
-    Binary, TestServer, config, eventually, grpc_plan, http, metric, post_json, scenario, slow_plan,
+    Binary, TestServer, config, eventually, grpc_plan, http, metric, post_json, scenario,
+    slow_plan, spawn_plan,
 };
 use crate::contracts::assert_matches_spec;
 
@@ -75,27 +76,16 @@ async fn a_panicking_worker_fails_only_its_own_request() {
     assert_eq!(metric(&server, "veer_worker_panics_total").await, 2.0);
     // The pool still has both workers: two long plans run at the same time.
     assert_eq!(server.executor().workers(), 2);
-    let long = || {
-        let body = serde_json::to_vec(&slow_plan(400)).unwrap();
-        let url = server.url("/v1/plan");
-        tokio::spawn(async move {
-            http()
-                .post(url)
-                .header("content-type", "application/json")
-                .body(body)
-                .send()
-                .await
-                .unwrap()
-                .status()
-        })
-    };
-    let (a, b) = (long(), long());
+    let (a, b) = (
+        spawn_plan(&server.base, &slow_plan(400)),
+        spawn_plan(&server.base, &slow_plan(400)),
+    );
     eventually("both workers plan at once", || {
         server.executor().busy() == 2
     })
     .await;
-    assert_eq!(a.await.unwrap(), 200);
-    assert_eq!(b.await.unwrap(), 200);
+    assert_eq!(a.await.unwrap().status(), 200);
+    assert_eq!(b.await.unwrap().status(), 200);
     service.faults().panic_on_seed(None);
     let resp = post_json(
         &server,

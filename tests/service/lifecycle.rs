@@ -10,7 +10,7 @@ use tonic_health::pb::health_check_response::ServingStatus;
 use veer::model::{OnDeadlineMsg, PlanResponse, StatusMsg};
 
 use crate::common::{
-    TestServer, config, eventually, grpc_plan, http, metric, post_json, slow_plan,
+    TestServer, config, eventually, grpc_plan, http, metric, post_json, slow_plan, spawn_plan,
 };
 use crate::contracts::assert_matches_spec;
 
@@ -25,19 +25,7 @@ fn tiny_pool() -> veer::config::ServeConfig {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn overload_is_refused_at_once_over_both_transports() {
     let server = TestServer::start(tiny_pool()).await;
-    let busy = {
-        let body = serde_json::to_vec(&slow_plan(1_500)).unwrap();
-        let url = server.url("/v1/plan");
-        tokio::spawn(async move {
-            http()
-                .post(url)
-                .header("content-type", "application/json")
-                .body(body)
-                .send()
-                .await
-                .unwrap()
-        })
-    };
+    let busy = spawn_plan(&server.base, &slow_plan(1_500));
     eventually("the worker is busy", || server.executor().busy() == 1).await;
 
     let resp = post_json(
@@ -156,17 +144,7 @@ async fn shutdown_drains_in_flight_work_and_refuses_new_work() {
     let mut server = TestServer::start(c).await;
     let mut in_flight = Vec::new();
     for _ in 0..3 {
-        let body = serde_json::to_vec(&slow_plan(600)).unwrap();
-        let url = server.url("/v1/plan");
-        in_flight.push(tokio::spawn(async move {
-            http()
-                .post(url)
-                .header("content-type", "application/json")
-                .body(body)
-                .send()
-                .await
-                .unwrap()
-        }));
+        in_flight.push(spawn_plan(&server.base, &slow_plan(600)));
     }
     let mut grpc = server.grpc().await;
     let grpc_call = {
@@ -229,23 +207,9 @@ async fn requests_past_the_in_flight_bound_wait_unread_while_health_answers() {
     c.workers = Some(2);
     c.max_in_flight = 1;
     let server = TestServer::start(c).await;
-    let spawn_plan = |ms: u64| {
-        let body = serde_json::to_vec(&slow_plan(ms)).unwrap();
-        let url = server.url("/v1/plan");
-        tokio::spawn(async move {
-            http()
-                .post(url)
-                .header("content-type", "application/json")
-                .body(body)
-                .send()
-                .await
-                .unwrap()
-                .status()
-        })
-    };
-    let first = spawn_plan(600);
+    let first = spawn_plan(&server.base, &slow_plan(600));
     eventually("the first plan runs", || server.executor().busy() == 1).await;
-    let second = spawn_plan(10);
+    let second = spawn_plan(&server.base, &slow_plan(10));
     let mut grpc = server.grpc().await;
     let third = tokio::spawn(async move { grpc.plan(grpc_plan(slow_plan(10))).await.map(|_| ()) });
     // A worker is free, yet the others are not admitted: they wait for the one permit,
@@ -254,8 +218,8 @@ async fn requests_past_the_in_flight_bound_wait_unread_while_health_answers() {
     assert_eq!(server.executor().admitted(), 1);
     let resp = http().get(server.url("/readyz")).send().await.unwrap();
     assert_eq!(resp.status(), 200);
-    assert_eq!(first.await.unwrap(), 200);
-    assert_eq!(second.await.unwrap(), 200);
+    assert_eq!(first.await.unwrap().status(), 200);
+    assert_eq!(second.await.unwrap().status(), 200);
     third.await.unwrap().unwrap();
     server.shutdown().await;
 }

@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::common::{Binary, slow_plan};
+use crate::common::{Binary, slow_plan, spawn_plan};
 
 #[test]
 fn sigterm_drains_the_plan_in_flight_and_exits_zero() {
@@ -17,17 +17,11 @@ fn sigterm_drains_the_plan_in_flight_and_exits_zero() {
             .any(|l| l.contains("veer serve configuration") && l.contains("workers: Some(1)"))
     );
     let rt = tokio::runtime::Runtime::new().unwrap();
-    let url = format!("http://{http_addr}/v1/plan");
-    let body = serde_json::to_vec(&slow_plan(800)).unwrap();
-    let plan = rt.spawn(async move {
-        reqwest::Client::new()
-            .post(url)
-            .header("content-type", "application/json")
-            .body(body)
-            .send()
-            .await
-            .unwrap()
-    });
+    // The task must be spawned inside the runtime.
+    let plan = {
+        let _in_runtime = rt.enter();
+        spawn_plan(&format!("http://{http_addr}"), &slow_plan(800))
+    };
     // Wait until the plan runs on the worker.
     let metrics = format!("http://{http_addr}/metrics");
     rt.block_on(async {
