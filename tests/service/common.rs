@@ -272,3 +272,8 @@ pub fn spawn_plan(base: &str, req: &PlanRequest) -> tokio::task::JoinHandle<reqw
             .unwrap()
     })
 }
+
+/// The status of a GET of `url`.
+pub async fn get_status(url: &str) -> u16 {
+    http().get(url).send().await.unwrap().status().as_u16()
+}

@@ -15,8 +15,8 @@ use veer::model::{PlanRequest, PlanResponse, PlannerMsg};
 use veer::validate::Limits;
 
 use crate::common::{
-    Binary, TestServer, config, eventually, grpc_plan, http, metric, post_json, scenario,
-    slow_plan, spawn_plan,
+    Binary, TestServer, config, eventually, get_status, grpc_plan, http, metric, post_json,
+    scenario, slow_plan, spawn_plan,
 };
 use crate::contracts::assert_matches_spec;
 
@@ -229,12 +229,7 @@ fn ten_times_capacity_is_served_or_refused_and_the_service_recovers() {
         let probe = async {
             // While flooded, readiness answers.
             tokio::time::sleep(Duration::from_millis(500)).await;
-            http()
-                .get(format!("http://{}/readyz", veer.http_addr))
-                .send()
-                .await
-                .unwrap()
-                .status()
+            get_status(&format!("http://{}/readyz", veer.http_addr)).await
         };
         let (o, ready) = tokio::join!(
             flood(
@@ -284,12 +279,10 @@ fn ten_times_capacity_is_served_or_refused_and_the_service_recovers() {
 
     // Healthy afterwards: ready, and planning.
     rt.block_on(async {
-        let ready = http()
-            .get(format!("http://{}/readyz", veer.http_addr))
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(ready.status(), 200);
+        assert_eq!(
+            get_status(&format!("http://{}/readyz", veer.http_addr)).await,
+            200
+        );
         let after = flood(
             &veer.http_addr,
             &veer.grpc_addr,

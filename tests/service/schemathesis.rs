@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::common::{Binary, http};
+use crate::common::{Binary, get_status};
 
 /// Creates the virtual environment once; later runs reuse it.
 fn schemathesis() -> PathBuf {
@@ -108,13 +108,6 @@ fn schemathesis_finds_no_contract_violation() {
     assert!(out.status.success(), "schemathesis found problems:\n{text}");
     // And the server is still well.
     let rt = tokio::runtime::Runtime::new().unwrap();
-    let status = rt.block_on(async {
-        http()
-            .get(format!("http://{}/readyz", veer.http_addr))
-            .send()
-            .await
-            .unwrap()
-            .status()
-    });
+    let status = rt.block_on(get_status(&format!("http://{}/readyz", veer.http_addr)));
     assert_eq!(status, 200);
 }

@@ -8,7 +8,7 @@ use std::time::Duration;
 use tokio_rustls::rustls;
 use veer::grpc::{SERVICE_NAME, convert, pb};
 
-use crate::common::{Binary, TestServer, config, http, scenario};
+use crate::common::{Binary, TestServer, config, get_status, http, scenario};
 use crate::contracts::assert_matches_spec;
 
 const TOKEN: &str = "t0ken-for-tests_7f3a";
@@ -118,25 +118,8 @@ async fn closed_health_needs_a_token_too() {
     c.auth_open_health = false;
     c.auth_open_metrics = true;
     let server = TestServer::start(c).await;
-    let client = http();
-    assert_eq!(
-        client
-            .get(server.url("/readyz"))
-            .send()
-            .await
-            .unwrap()
-            .status(),
-        401
-    );
-    assert_eq!(
-        client
-            .get(server.url("/metrics"))
-            .send()
-            .await
-            .unwrap()
-            .status(),
-        200
-    );
+    assert_eq!(get_status(&server.url("/readyz")).await, 401);
+    assert_eq!(get_status(&server.url("/metrics")).await, 200);
     let mut health = server.health().await;
     let req = tonic_health::pb::HealthCheckRequest {
         service: String::new(),
