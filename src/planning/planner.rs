@@ -326,6 +326,18 @@ pub fn plan(
     } else {
         Status::Replanned
     };
+    if status == Status::Clear {
+        // `clear` answers the caller's own path, vertex for vertex (found by the
+        // `grpc_decode` fuzz target: a nearly straight middle waypoint was dropped).
+        working = global
+            .iter()
+            .map(|p| LabeledPoint {
+                position: *p,
+                source: Source::Global,
+            })
+            .collect();
+        times = global_times;
+    }
     let path: Vec<TimedWaypoint> = working
         .iter()
         .zip(&times)
