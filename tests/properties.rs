@@ -131,3 +131,36 @@ proptest! {
         prop_assert_eq!(a.obstacles, b.obstacles);
     }
 }
+
+/// Found by the `grpc_decode` fuzz target: a global path that passes an obstacle, makes an
+/// excursion and passes it again was planned as one window from the first pass to the
+/// second, cutting the excursion off — down to a "replanned" path of a single point when
+/// the path came back to its start. The passes are now separate windows, and a window
+/// whose ends coincide is refused with a reason.
+#[test]
+fn a_path_that_loops_back_to_its_start_is_never_collapsed() {
+    let mut req: PlanRequest = serde_json::from_str(
+        r#"{"global_path":[{"x":0.0,"y":0.0},{"x":4.0,"y":-1.8},{"x":0.0,"y":-1.4},{"x":16.1,"y":-1.0},{"x":0.0,"y":0.0}],
+            "obstacles":[{"id":"box","polygon":[{"x":7,"y":-2.2},{"x":9,"y":-2.2},{"x":9,"y":0},{"x":7,"y":0}]}],
+            "uav":{"speed":1.0,"safety_distance":0.05},
+            "planner":{"seed":7,"generations":30,"stall_generations":0,"time_budget_ms":600000}}"#,
+    )
+    .unwrap();
+    for seed in 0..6 {
+        req.planner.as_mut().unwrap().seed = Some(seed);
+        let resp = engine::plan(&req, &Limits::default(), engine::Control::none()).unwrap();
+        match resp.status {
+            StatusMsg::Replanned => {
+                assert!(worst_excess(&req, &resp) >= -1e-7);
+                // Each pass by the box is its own detour: the excursion to (16.1, -1) stays.
+                assert!(
+                    resp.path.iter().any(|p| p.x == 16.1 && p.y == -1.0),
+                    "{:?}",
+                    resp.path
+                );
+            }
+            StatusMsg::Infeasible => panic!("{:?}", resp.reason),
+            StatusMsg::Clear => panic!("the box is on the path"),
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! Which obstacles threaten the path, and where (SPEC §4, article Figure 1).
 
 use super::field::ObstacleField;
+use crate::geometry::point_at_arc_length;
 use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// What the decision found for one obstacle.
@@ -99,7 +100,7 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Me
     // One span per obstacle, from where the path first enters its margin to where it last
     // leaves it: a path that crosses a concave obstacle's arms twice gets one detour around
     // (or through) it, not two tiny windows whose detours double back.
-    let raw = coalesce_per_obstacle(raw);
+    let raw = coalesce_per_obstacle(raw, path);
     let mut raw = raw;
     for w in &mut raw {
         w.s_entry = (w.s_entry - widen).max(0.0);
@@ -111,10 +112,23 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Me
     }
 }
 
-fn coalesce_per_obstacle(raw: Vec<ConflictWindow>) -> Vec<ConflictWindow> {
+/// Joins the spans of one obstacle, unless the path goes away between them: a path that
+/// leaves an obstacle, makes an excursion (to a waypoint, around a loop) and passes it again
+/// keeps two windows, or the joined detour would cut the excursion off.
+fn coalesce_per_obstacle(raw: Vec<ConflictWindow>, path: &[Vec2]) -> Vec<ConflictWindow> {
+    let stays_near = |from: Metres, to: Metres| {
+        if to <= from {
+            return true;
+        }
+        let chord = (point_at_arc_length(path, to).0 - point_at_arc_length(path, from).0).norm();
+        to - from <= 1.5 * chord + 1e-9
+    };
     let mut out: Vec<ConflictWindow> = Vec::with_capacity(raw.len());
     for w in raw {
-        match out.iter_mut().find(|o| o.obstacles == w.obstacles) {
+        match out
+            .iter_mut()
+            .find(|o| o.obstacles == w.obstacles && stays_near(o.s_exit, w.s_entry))
+        {
             Some(o) => {
                 o.s_entry = o.s_entry.min(w.s_entry);
                 o.s_exit = o.s_exit.max(w.s_exit);
@@ -158,8 +172,20 @@ mod tests {
             s_exit: b,
             obstacles: vec![o],
         };
-        let spans = coalesce_per_obstacle(vec![w(1.0, 2.0, 0), w(6.0, 7.0, 1), w(3.0, 4.0, 0)]);
+        let straight = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)];
+        let raw = vec![w(1.0, 2.0, 0), w(6.0, 7.0, 1), w(3.0, 4.0, 0)];
+        let spans = coalesce_per_obstacle(raw.clone(), &straight);
         assert_eq!(spans, vec![w(1.0, 4.0, 0), w(6.0, 7.0, 1)]);
+        // Between s = 2 and s = 3 this path goes 0.5 out and back: 1 along it, 0 apart.
+        let excursion = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 0.5),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(9.0, 0.0),
+        ];
+        let spans = coalesce_per_obstacle(raw, &excursion);
+        assert_eq!(spans.len(), 3, "{spans:?}");
     }
 
     #[test]

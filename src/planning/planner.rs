@@ -326,6 +326,16 @@ pub fn plan(
     } else {
         Status::Replanned
     };
+    // Never answer a degenerate plan, whatever led to it.
+    if status == Status::Replanned && working.len() < 2 {
+        return Ok(base.infeasible(
+            "the replanned path collapsed to a point".into(),
+            Vec::new(),
+            Some(&global_decision),
+            windows,
+            warnings,
+        ));
+    }
     if status == Status::Clear {
         // `clear` answers the caller's own path, vertex for vertex (found by the
         // `grpc_decode` fuzz target: a nearly straight middle waypoint was dropped).
@@ -425,6 +435,17 @@ fn plan_window(
                 reason: "the start of the path is within the safety margin of an obstacle".into(),
                 report: None,
             });
+        }
+        // The path comes back to where the window began (a loop): a detour from P to Q
+        // would drop the loop, which is no detour (found by the `grpc_decode` fuzz target:
+        // a replanned "path" of one point).
+        if (q - p).norm() <= 1e-6 * total.max(1.0) {
+            last_reason =
+                "the path returns to the same point across a conflict window (a loop)".into();
+            if s_entry <= 0.0 && s_exit >= total {
+                break;
+            }
+            continue;
         }
         let static_end_blocked = field
             .obstacles
