@@ -109,9 +109,7 @@ fn pinned_client(cert: &Path) -> std::io::Result<Arc<rustls::ClientConfig>> {
         .next()
         .ok_or_else(|| std::io::Error::other("no certificate in the TLS certificate file"))?
         .map_err(std::io::Error::other)?;
-    // ring, as the server (src/tls.rs).
-    #[allow(deprecated)]
-    let provider = Arc::new(rustls::crypto::ring::default_provider());
+    let provider = crate::tls::crypto_provider();
     let verifier = Arc::new(Pinned {
         cert: pinned,
         provider: provider.clone(),

@@ -43,6 +43,15 @@ pub enum TlsError {
     Config(#[from] rustls::Error),
 }
 
+/// The cryptography every TLS endpoint of veer uses (server and `veer healthcheck`): ring
+/// rather than aws-lc-rs, so the build needs no C/CMake toolchain beyond `cc`. rustls
+/// deprecates it only because ring lacks post-quantum key exchange.
+#[must_use]
+pub fn crypto_provider() -> Arc<rustls::crypto::CryptoProvider> {
+    #[allow(deprecated)]
+    Arc::new(rustls::crypto::ring::default_provider())
+}
+
 /// Builds the server configuration from PEM files, offering HTTP/2 (gRPC needs it) and
 /// HTTP/1.1 by ALPN.
 pub fn server_config(cert: &Path, key: &Path) -> Result<Arc<ServerConfig>, TlsError> {
@@ -60,11 +69,7 @@ pub fn server_config(cert: &Path, key: &Path) -> Result<Arc<ServerConfig>, TlsEr
     }
     let key_der =
         PrivateKeyDer::from_pem_file(key).map_err(|e| pem_error("private key", key, &e))?;
-    // ring rather than aws-lc-rs: no C/CMake toolchain beyond `cc` at build time. rustls
-    // deprecates it only because ring lacks post-quantum key exchange.
-    #[allow(deprecated)]
-    let provider = Arc::new(rustls::crypto::ring::default_provider());
-    let mut config = ServerConfig::builder_with_provider(provider)
+    let mut config = ServerConfig::builder_with_provider(crypto_provider())
         .with_safe_default_protocol_versions()?
         .with_no_client_auth()
         .with_single_cert(chain, key_der)?;

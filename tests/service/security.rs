@@ -19,6 +19,19 @@ fn with_token<T>(mut req: tonic::Request<T>, token: &str) -> tonic::Request<T> {
     req
 }
 
+/// A plan call carrying the test token is let in and planned.
+async fn assert_plans_with_token(
+    grpc: &mut pb::planner_client::PlannerClient<tonic::transport::Channel>,
+    wire: pb::PlanRequest,
+) {
+    let ok = grpc
+        .plan(with_token(tonic::Request::new(wire), TOKEN))
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(ok.status, pb::Status::Replanned as i32);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn tokens_are_required_except_on_open_endpoints() {
     let mut c = config();
@@ -94,12 +107,7 @@ async fn tokens_are_required_except_on_open_endpoints() {
         .await
         .unwrap_err();
     assert_eq!(denied.code(), tonic::Code::Unauthenticated);
-    let ok = grpc
-        .plan(with_token(tonic::Request::new(wire), TOKEN))
-        .await
-        .unwrap()
-        .into_inner();
-    assert_eq!(ok.status, pb::Status::Replanned as i32);
+    assert_plans_with_token(&mut grpc, wire).await;
     let mut health = server.health().await;
     let h = health
         .check(tonic_health::pb::HealthCheckRequest {
@@ -162,9 +170,7 @@ async fn tls_serves_both_transports() {
             &cert_pem,
         )))
         .unwrap();
-    #[allow(deprecated)]
-    let provider = Arc::new(rustls::crypto::ring::default_provider());
-    let mut tls = rustls::ClientConfig::builder_with_provider(provider)
+    let mut tls = rustls::ClientConfig::builder_with_provider(veer::tls::crypto_provider())
         .with_safe_default_protocol_versions()
         .unwrap()
         .with_root_certificates(roots)
@@ -246,12 +252,7 @@ async fn tls_serves_both_transports() {
             .unwrap();
     let mut grpc = pb::planner_client::PlannerClient::new(channel);
     let wire = convert::plan_request_out(scenario("paper-5.1-small-static.json"));
-    let ok = grpc
-        .plan(with_token(tonic::Request::new(wire), TOKEN))
-        .await
-        .unwrap()
-        .into_inner();
-    assert_eq!(ok.status, pb::Status::Replanned as i32);
+    assert_plans_with_token(&mut grpc, wire).await;
     server.shutdown().await;
 }
 
