@@ -113,6 +113,15 @@ pub fn read_token_file(path: &Path) -> Result<Vec<Token>, TokenFileError> {
         .collect()
 }
 
+/// The tokens of a token list and, if given, of a token file, in that order.
+pub fn gather_tokens(listed: &[Token], file: Option<&Path>) -> Result<Vec<Token>, TokenFileError> {
+    let mut tokens = listed.to_vec();
+    if let Some(path) = file {
+        tokens.extend(read_token_file(path)?);
+    }
+    Ok(tokens)
+}
+
 impl AuthPolicy {
     /// A policy over these tokens; no tokens means every request is let in.
     #[must_use]

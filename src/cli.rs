@@ -109,10 +109,11 @@ pub fn run(cli: Cli) -> i32 {
             api_tokens,
             api_tokens_file,
         } => {
-            let from_file = api_tokens_file
-                .and_then(|f| crate::auth::read_token_file(&f).ok())
-                .unwrap_or_default();
-            let token = api_tokens.into_iter().chain(from_file).next();
+            // The probe sends what it can; the server itself reports a bad token file.
+            let token = crate::auth::gather_tokens(&api_tokens, api_tokens_file.as_deref())
+                .unwrap_or(api_tokens)
+                .into_iter()
+                .next();
             let probe = crate::healthcheck::Probe {
                 tls_cert,
                 token: token.map(crate::auth::Token::into_secret),

@@ -173,17 +173,16 @@ impl ServeConfig {
 
     /// The access-control policy: the tokens of `--api-tokens` and of `--api-tokens-file`.
     pub fn auth_policy(&self) -> Result<AuthPolicy, ConfigError> {
-        let mut tokens = self.api_tokens.clone();
-        if let Some(path) = &self.api_tokens_file {
-            let from_file = auth::read_token_file(path).map_err(|e| ConfigError(e.to_string()))?;
-            if from_file.is_empty() {
-                // An empty file would silently open the service to everyone.
-                return Err(ConfigError(format!(
-                    "the API token file {} holds no token",
-                    path.display()
-                )));
-            }
-            tokens.extend(from_file);
+        let tokens = auth::gather_tokens(&self.api_tokens, self.api_tokens_file.as_deref())
+            .map_err(|e| ConfigError(e.to_string()))?;
+        if let Some(path) = &self.api_tokens_file
+            && tokens.len() == self.api_tokens.len()
+        {
+            // An empty file would silently open the service to everyone.
+            return Err(ConfigError(format!(
+                "the API token file {} holds no token",
+                path.display()
+            )));
         }
         Ok(AuthPolicy::new(
             &tokens,
