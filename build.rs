@@ -7,7 +7,7 @@ use std::path::PathBuf;
 const PROTO: &str = "proto/veer/v1/planner.proto";
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // tonic 0.14 does not emit rerun-if-changed for protos (SPEC's STYLE habit 4).
+    // tonic 0.14 does not emit rerun-if-changed for protos (so a changed proto would otherwise not rebuild).
     println!("cargo:rerun-if-changed={PROTO}");
     println!("cargo:rerun-if-changed=build.rs");
     let out_dir = PathBuf::from(std::env::var("OUT_DIR")?);

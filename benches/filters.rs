@@ -1,4 +1,4 @@
-//! Filter micro-benchmarks (issue 4 targets: a Kalman predict+update under 200 ns, a CTRA
+//! Filter micro-benchmarks (targets: a Kalman predict+update under 200 ns, a CTRA
 //! UKF step under 3 µs). Run with `cargo bench --bench filters`.
 
 use std::hint::black_box;

@@ -1,4 +1,4 @@
-//! Path quality against the exact shortest safe path (issue 4 §3): the article's static
+//! Path quality against the exact shortest safe path: the article's static
 //! scenarios without wind and a seeded set of random static cases (convex and concave
 //! polygons, 1–5 obstacles), planned with the `paper` and the `default` preset.
 //!

@@ -1,5 +1,5 @@
-//! One full plan per article scenario, with the `paper` and the `default` preset (issue 4
-//! targets on the small static scenario: `paper` under 20 ms, `default` under 5 ms, one
+//! One full plan per article scenario, with the `paper` and the `default` preset (targets
+//! on the small static scenario: `paper` under 20 ms, `default` under 5 ms, one
 //! core). Run with `cargo bench --bench plan`.
 
 use std::hint::black_box;
@@ -19,7 +19,7 @@ const SCENARIOS: [&str; 4] = [
 fn load(name: &str, preset: PresetMsg) -> PlanRequest {
     let path = format!("{}/scenarios/{name}.json", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).expect("scenario file");
-    let mut req = veer::cli::parse_request(&text).expect("scenario request");
+    let mut req = veer::scenario::parse_request(&text).expect("scenario request");
     let planner = req.planner.get_or_insert_with(Default::default);
     planner.preset = Some(preset);
     req

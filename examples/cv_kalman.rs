@@ -2,7 +2,7 @@
 //! (`bench/compare_filters.py`).
 //!
 //! Reads `t,x,y` CSV rows on stdin (a header line first) and filters them as the service
-//! does (SPEC §3.1): initialised at the first observation with velocity 0 and
+//! does (DESIGN §3.1): initialised at the first observation with velocity 0 and
 //! P₀ = diag(r, r, p_v, p_v), then predict by the time step and update with each
 //! position. Prints `t,x,y,vx,vy` after each update; the time per predict+update step goes
 //! to stderr as `ns_per_step=…`.

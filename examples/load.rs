@@ -84,7 +84,7 @@ struct Tally {
 #[tokio::main]
 async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    let req: PlanRequest = veer::cli::read_request(&args.request)?;
+    let req: PlanRequest = veer::scenario::read_request(&args.request)?;
     let body = serde_json::to_vec(&req)?;
     let wire = convert::plan_request_out(req.clone());
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);

@@ -15,7 +15,7 @@ use veer::prediction::ctra;
 use veer::prediction::ukf::{SigmaParams, Ukf};
 use veer::validate::Limits;
 
-/// Small limits, so that one input plans in milliseconds (issue 5 §2).
+/// Small limits, so that one input plans in milliseconds.
 pub fn small_limits() -> Limits {
     Limits {
         max_obstacles: 8,
@@ -67,7 +67,7 @@ fn deadline() -> Control<'static> {
     }
 }
 
-/// Plans and checks the answer's promises (SPEC §5.4).
+/// Plans and checks the answer's promises (DESIGN §5.4).
 fn plan_checked(req: &PlanRequest) {
     let Ok(resp) = engine::plan(req, &small_limits(), deadline()) else {
         return;
@@ -113,7 +113,7 @@ impl Floats<'_> {
 
 /// The CTRA UKF with adversarial state, covariance, noise, σ-point parameters, time steps
 /// and measurements: it may refuse a step, but never panics and never holds a non-finite
-/// state after a step it accepted (SPEC §3.2).
+/// state after a step it accepted (DESIGN §3.2).
 pub fn ukf(data: &[u8]) {
     let mut f = Floats { data, at: 0 };
     let x = SVector::<f64, { ctra::DIM }>::from_fn(|_, _| f.next());

@@ -1,4 +1,4 @@
-//! Access control shared by both transports: bearer tokens (SPEC §7 `--api-tokens-file`,
+//! Access control shared by both transports: bearer tokens (DESIGN §7 `--api-tokens-file`,
 //! `VEER_API_TOKENS`), compared in constant time, and which endpoints stay open.
 //!
 //! Tokens are kept only as SHA-256 digests, so the configuration can be logged and a

@@ -1,7 +1,6 @@
 //! The command line: `veer serve` (the default), `veer plan FILE|-`, `veer reproduce --out
 //! DIR` and `veer healthcheck`.
 
-use std::io::Read;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
@@ -9,7 +8,7 @@ use clap::{Parser, Subcommand};
 
 use crate::config::ServeConfig;
 use crate::engine;
-use crate::model::PlanRequest;
+use crate::scenario::read_request;
 use crate::validate::Limits;
 
 /// veer: UAV local obstacle-avoidance planning.
@@ -69,37 +68,28 @@ pub enum Command {
     },
 }
 
-/// Reads a request from a file or stdin. Accepts a bare PlanRequest or a scenario wrapper
-/// `{"request": {...}, ...}` as stored in `scenarios/`.
-pub fn read_request(file: &str) -> Result<PlanRequest, String> {
-    let text = if file == "-" {
-        let mut s = String::new();
-        std::io::stdin()
-            .read_to_string(&mut s)
-            .map_err(|e| format!("reading stdin: {e}"))?;
-        s
-    } else {
-        std::fs::read_to_string(file).map_err(|e| format!("reading {file}: {e}"))?
-    };
-    parse_request(&text)
+/// `veer` with no subcommand: `serve`'s settings from the `VEER_*` variables alone.
+#[derive(Debug, Parser)]
+#[command(name = "veer")]
+struct ServeFromEnvironment {
+    #[command(flatten)]
+    config: ServeConfig,
 }
 
-/// Parses a PlanRequest or a scenario wrapper.
-pub fn parse_request(text: &str) -> Result<PlanRequest, String> {
-    let value: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| format!("malformed JSON: {e}"))?;
-    let body = match value.get("request") {
-        Some(r) if value.get("global_path").is_none() => r.clone(),
-        _ => value,
-    };
-    serde_json::from_value(body).map_err(|e| format!("not a PlanRequest: {e}"))
+impl Cli {
+    /// The subcommand to run: the one given, else `serve` configured from the environment.
+    /// A bad `VEER_*` value then gets clap's error and exit code 2, as `veer serve` does.
+    #[must_use]
+    pub fn command_or_serve(self) -> Command {
+        self.command.unwrap_or_else(|| {
+            let serve = ServeFromEnvironment::parse_from(["veer"]);
+            Command::Serve(Box::new(serve.config))
+        })
+    }
 }
 
-/// Runs the command line; returns the process exit code.
-pub fn run(cli: Cli) -> i32 {
-    let command = cli
-        .command
-        .unwrap_or_else(|| Command::Serve(Box::new(ServeConfig::defaults())));
+/// Runs a subcommand; returns the process exit code.
+pub fn run(command: Command) -> i32 {
     match command {
         Command::Serve(config) => crate::serve::run_blocking(&config),
         Command::Healthcheck {

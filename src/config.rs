@@ -1,7 +1,7 @@
 //! `veer serve`'s configuration: every setting is a flag and a `VEER_*` environment variable
-//! (SPEC §7), validated once here and printed once at start.
+//! (DESIGN §7), validated once here and printed once at start.
 
-use std::net::SocketAddr;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -21,14 +21,28 @@ pub enum LogFormat {
     Json,
 }
 
-/// Settings of `veer serve`.
+/// Default REST listen address.
+pub const DEFAULT_HTTP_ADDR: SocketAddr = SocketAddr::new(IpAddr::V4(Ipv4Addr::UNSPECIFIED), 8080);
+/// Default gRPC listen address.
+pub const DEFAULT_GRPC_ADDR: SocketAddr = SocketAddr::new(IpAddr::V4(Ipv4Addr::UNSPECIFIED), 50051);
+/// Default REST body and gRPC message limit, bytes.
+pub const DEFAULT_MAX_BODY_BYTES: usize = 4 * 1024 * 1024;
+/// Default upper bound on any request, ms.
+pub const DEFAULT_REQUEST_TIMEOUT_MS: u64 = 30_000;
+/// Default shutdown drain, ms.
+pub const DEFAULT_DRAIN_TIMEOUT_MS: u64 = 25_000;
+/// Default plan/predict requests read and decoded at once.
+pub const DEFAULT_MAX_IN_FLIGHT: usize = 64;
+
+/// Settings of `veer serve`. Every default is a constant shared by clap's attributes and
+/// [`Default`], so the defaults never depend on the environment.
 #[derive(Debug, Clone, Args)]
 pub struct ServeConfig {
     /// REST listen address.
-    #[arg(long, env = "VEER_HTTP_ADDR", default_value = "0.0.0.0:8080")]
+    #[arg(long, env = "VEER_HTTP_ADDR", default_value_t = DEFAULT_HTTP_ADDR)]
     pub http_addr: SocketAddr,
     /// gRPC listen address.
-    #[arg(long, env = "VEER_GRPC_ADDR", default_value = "0.0.0.0:50051")]
+    #[arg(long, env = "VEER_GRPC_ADDR", default_value_t = DEFAULT_GRPC_ADDR)]
     pub grpc_addr: SocketAddr,
     /// Planner worker threads (default: one per core).
     #[arg(long, env = "VEER_WORKERS")]
@@ -37,13 +51,13 @@ pub struct ServeConfig {
     #[arg(long, env = "VEER_QUEUE")]
     pub queue: Option<usize>,
     /// REST body and gRPC message size limit, bytes.
-    #[arg(long, env = "VEER_MAX_BODY_BYTES", default_value_t = 4 * 1024 * 1024)]
+    #[arg(long, env = "VEER_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
     /// Upper bound on any request, ms (a gRPC client's `grpc-timeout` may shorten it).
-    #[arg(long, env = "VEER_REQUEST_TIMEOUT_MS", default_value_t = 30_000)]
+    #[arg(long, env = "VEER_REQUEST_TIMEOUT_MS", default_value_t = DEFAULT_REQUEST_TIMEOUT_MS)]
     pub request_timeout_ms: u64,
     /// How long a shutdown waits for in-flight requests before closing anyway, ms.
-    #[arg(long, env = "VEER_DRAIN_TIMEOUT_MS", default_value_t = 25_000)]
+    #[arg(long, env = "VEER_DRAIN_TIMEOUT_MS", default_value_t = DEFAULT_DRAIN_TIMEOUT_MS)]
     pub drain_timeout_ms: u64,
     /// Log format.
     #[arg(long, env = "VEER_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
@@ -75,7 +89,7 @@ pub struct ServeConfig {
     /// Plan and predict requests read and decoded at once, over both transports; more wait
     /// unread in their connections. Bounds memory: at most this many bodies of
     /// `--max-body-bytes` are held at a time.
-    #[arg(long, env = "VEER_MAX_IN_FLIGHT", default_value_t = 64)]
+    #[arg(long, env = "VEER_MAX_IN_FLIGHT", default_value_t = DEFAULT_MAX_IN_FLIGHT)]
     pub max_in_flight: usize,
     /// File of API tokens, one per line (`#` comments); with `--api-tokens`, either is
     /// accepted. Neither set = no authentication.
@@ -108,21 +122,40 @@ pub struct ServeConfig {
 #[error("invalid configuration: {0}")]
 pub struct ConfigError(String);
 
-impl ServeConfig {
-    /// The defaults of every setting, as `veer serve` with no flags and no environment.
-    #[must_use]
-    pub fn defaults() -> Self {
-        #[derive(clap::Parser)]
-        struct Wrapper {
-            #[command(flatten)]
-            config: ServeConfig,
+impl Default for ServeConfig {
+    /// The defaults of every setting, as `veer serve` with no flags and no `VEER_*`
+    /// variables; nothing here reads the environment.
+    fn default() -> Self {
+        let limits = Limits::default();
+        ServeConfig {
+            http_addr: DEFAULT_HTTP_ADDR,
+            grpc_addr: DEFAULT_GRPC_ADDR,
+            workers: None,
+            queue: None,
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            request_timeout_ms: DEFAULT_REQUEST_TIMEOUT_MS,
+            drain_timeout_ms: DEFAULT_DRAIN_TIMEOUT_MS,
+            log_format: LogFormat::Text,
+            cors_origins: Vec::new(),
+            max_obstacles: limits.max_obstacles,
+            max_vertices: limits.max_vertices,
+            max_track: limits.max_track,
+            max_path: limits.max_path,
+            max_generations: limits.max_generations,
+            max_population: limits.max_population,
+            max_time_budget_ms: limits.max_time_budget_ms,
+            max_in_flight: DEFAULT_MAX_IN_FLIGHT,
+            api_tokens_file: None,
+            api_tokens: Vec::new(),
+            auth_open_health: true,
+            auth_open_metrics: false,
+            tls_cert: None,
+            tls_key: None,
         }
-        // Parsing an empty command line with clap's own defaults cannot fail.
-        <Wrapper as clap::Parser>::try_parse_from(["veer"])
-            .map(|w| w.config)
-            .unwrap_or_else(|e| unreachable!("default configuration does not parse: {e}"))
     }
+}
 
+impl ServeConfig {
     /// Checks values clap cannot.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.workers == Some(0) {
@@ -210,7 +243,7 @@ mod tests {
 
     #[test]
     fn defaults_load_and_are_valid() {
-        let c = ServeConfig::defaults();
+        let c = ServeConfig::default();
         assert_eq!(c.validate(), Ok(()));
         assert_eq!(c.http_addr.port(), 8080);
         assert_eq!(c.grpc_addr.port(), 50051);
@@ -221,13 +254,33 @@ mod tests {
         assert!(c.cors_origins.is_empty());
     }
 
+    #[derive(clap::Parser)]
+    struct W {
+        #[command(flatten)]
+        c: ServeConfig,
+    }
+
+    /// clap's view of the defaults, with every `VEER_*` variable ignored.
+    fn clap_defaults() -> ServeConfig {
+        use clap::{CommandFactory, FromArgMatches};
+        let matches = W::command()
+            .mut_args(|a| a.env(None))
+            .try_get_matches_from(["veer"])
+            .unwrap();
+        W::from_arg_matches(&matches).unwrap().c
+    }
+
+    #[test]
+    fn default_matches_clap_defaults() {
+        // Token's Debug hides secrets, so compare the whole configuration's Debug form.
+        assert_eq!(
+            format!("{:?}", ServeConfig::default()),
+            format!("{:?}", clap_defaults())
+        );
+    }
+
     #[test]
     fn flags_override_and_bad_values_are_refused() {
-        #[derive(clap::Parser)]
-        struct W {
-            #[command(flatten)]
-            c: ServeConfig,
-        }
         let w = <W as clap::Parser>::try_parse_from([
             "veer",
             "--workers",

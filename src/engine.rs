@@ -1,60 +1,29 @@
 //! The one entry point of the core: validate a request, run it, build the response.
 //! Both the CLI and the network transports call these functions and nothing deeper.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ConvergencePoint, EstimateMsg, MotionClassMsg, ObstaclePrediction, ObstacleResult,
-    OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse,
-    PredictedPoint, SourceMsg, StatusMsg, StopReasonMsg, WindowResult,
+    ConvergencePoint, EstimateMsg, MotionClassMsg, ObstaclePrediction, ObstacleResult, PathPoint,
+    PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint, SourceMsg,
+    StatusMsg, StopReasonMsg, WindowResult,
 };
 use crate::planning::ga::StopReason;
-use crate::planning::planner::{self, Interrupt, PlanOutput, Status};
+pub use crate::planning::input::Control;
+use crate::planning::planner;
+use crate::planning::report::{PlanOutput, Status};
 use crate::planning::splice::Source;
-use crate::prediction::{MotionClass, PredictedPosition, Prediction};
+use crate::prediction::{MotionClass, PredictedPosition, predict_obstacles};
 use crate::validate::{self, Limits};
 
-/// How the caller bounds one plan: when it must be answered, and whether anyone still waits.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Control<'a> {
-    /// The request's deadline.
-    pub deadline: Option<Instant>,
-    /// Set when the caller went away.
-    pub cancelled: Option<&'a AtomicBool>,
-}
-
-/// Share of the time left before the deadline that a `best_effort` plan may search; the rest
-/// is kept for the splice and for sending the answer.
-const BEST_EFFORT_SHARE: f64 = 0.8;
-
-impl Control<'_> {
-    /// No deadline, never cancelled: offline use.
-    #[must_use]
-    pub fn none() -> Self {
-        Control::default()
-    }
-
-    /// Polled once per GA generation.
-    fn interrupt(&self) -> Option<Interrupt> {
-        if self.cancelled.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Some(Interrupt::Cancelled);
-        }
-        if self.deadline.is_some_and(|d| Instant::now() >= d) {
-            return Some(Interrupt::DeadlineExceeded);
-        }
-        None
-    }
-}
-
-/// Validates and plans a request (SPEC §1).
+/// Validates and plans a request (DESIGN §1). Without `planner.seed` a seed is drawn here and
+/// returned in the answer.
 ///
-/// With `planner.on_deadline = best_effort` and a deadline, the search stops after
-/// [`BEST_EFFORT_SHARE`] of the time left (as a time budget would stop it) and the answer is
-/// the best safe path found by then; otherwise a passed deadline is
+/// With `planner.on_deadline = best_effort` and a deadline, the search stops early enough to
+/// answer the best safe path found by then; otherwise a passed deadline is
 /// [`Error::DeadlineExceeded`]. Either way a deadline that passes is never answered late.
 pub fn plan(
     req: &PlanRequest,
@@ -62,17 +31,9 @@ pub fn plan(
     control: Control<'_>,
 ) -> Result<PlanResponse, Error> {
     let started = Instant::now();
-    let (mut input, seeded) = validate::plan_input(req, limits)?;
-    if !seeded {
-        input.planner.seed = rand::rng().random();
-    }
-    let best_effort = req.planner.and_then(|p| p.on_deadline) == Some(OnDeadlineMsg::BestEffort);
-    if best_effort && let Some(deadline) = control.deadline {
-        let left = deadline.saturating_duration_since(started);
-        let share = Duration::from_secs_f64(left.as_secs_f64() * BEST_EFFORT_SHARE);
-        input.planner.time_budget = Some(input.planner.time_budget.map_or(share, |b| b.min(share)));
-    }
-    let out = planner::plan(&input, &|| control.interrupt())?;
+    let input = validate::plan_input(req, limits)?;
+    let seed = input.planner.seed.unwrap_or_else(|| rand::rng().random());
+    let out = planner::plan(&input, seed, &control)?;
     Ok(plan_response(out, started.elapsed().as_secs_f64() * 1e3))
 }
 
@@ -186,7 +147,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
     }
 }
 
-/// Validates a predict request and predicts every obstacle at the requested times (SPEC §6.1).
+/// Validates a predict request and predicts every obstacle at the requested times (DESIGN §6.1).
 pub fn predict(
     req: &PredictRequest,
     limits: &Limits,
@@ -196,21 +157,12 @@ pub fn predict(
         return Err(i.into());
     }
     let input = validate::predict_input(req, limits)?;
-    let mut warnings = Vec::new();
+    let fitted = predict_obstacles(&input.obstacles, &input.tracking);
     let obstacles = input
         .obstacles
         .iter()
-        .map(|o| {
-            let pred = if o.track.is_empty() {
-                Prediction::fixed(o.polygon.centroid(), "no track")
-            } else {
-                Prediction::from_track(&o.track, o.motion, &input.tracking)
-            };
-            warnings.extend(
-                pred.warnings
-                    .iter()
-                    .map(|w| format!("obstacle {}: {w}", o.id)),
-            );
+        .zip(&fitted.predictions)
+        .map(|(o, pred)| {
             let e = pred.estimate();
             ObstaclePrediction {
                 id: o.id.clone(),
@@ -232,6 +184,6 @@ pub fn predict(
         .collect();
     Ok(PredictResponse {
         obstacles,
-        warnings,
+        warnings: fitted.warnings,
     })
 }

@@ -1,7 +1,7 @@
 //! The one error type of veer. Every transport maps it exactly once: `rest::problem` to an
 //! HTTP status, `grpc::status` to a gRPC code, each with an exhaustive `match`.
 
-use crate::planning::planner::Interrupt;
+use crate::planning::input::Interrupt;
 use crate::validate::ValidationError;
 
 /// Why a request produced no answer. (An infeasible plan is an answer, not an error.)

@@ -1,4 +1,4 @@
-//! veer plans how a UAV gets around new obstacles (SPEC.md): it predicts each obstacle's
+//! veer plans how a UAV gets around new obstacles (DESIGN.md): it predicts each obstacle's
 //! motion, decides which ones threaten the global path, builds a detour with the avoidance
 //! operator and the minimum search, refines it with an improved genetic algorithm, and
 //! splices it back into the path.
@@ -10,6 +10,9 @@
 //! The service: [`executor`] is the bounded planner pool, [`service`] the endpoint functions
 //! both transports share, [`rest`] and [`grpc`] the thin transports, [`serve`] the wiring
 //! and shutdown, [`config`] the settings, [`auth`] and [`tls`] access control and transport security, [`metrics`] the Prometheus registry.
+
+// Nothing that came from a request is unwrapped: failures are typed errors (`Error`).
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 pub mod auth;
 pub mod cli;
@@ -27,6 +30,7 @@ pub mod planning;
 pub mod prediction;
 pub mod reproduce;
 pub mod rest;
+pub mod scenario;
 pub mod serve;
 pub mod service;
 pub mod tls;

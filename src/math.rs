@@ -5,7 +5,7 @@
 
 use nalgebra::Vector2;
 
-/// Metres, seconds and every other physical scalar are `f64` (SPEC §2).
+/// Metres, seconds and every other physical scalar are `f64` (DESIGN §2).
 pub type Real = f64;
 /// A time on the caller's clock, in seconds.
 pub type Seconds = f64;
@@ -15,7 +15,7 @@ pub type Metres = f64;
 pub type Vec2 = Vector2<Real>;
 
 /// Coordinates must stay within this distance of the origin so that squared distances
-/// (≈ 4·10¹⁴) keep far more precision than any safety distance needs (SPEC §6.3).
+/// (≈ 4·10¹⁴) keep far more precision than any safety distance needs (DESIGN §6.3).
 pub const COORD_LIMIT: Metres = 1.0e7;
 
 /// Extra clearance the planner demands beyond the required margin, so that an independent

@@ -1,4 +1,4 @@
-//! The request and response messages (SPEC §6.1), as serde types. Field names are the wire
+//! The request and response messages (DESIGN §6.1), as serde types. Field names are the wire
 //! names; optional fields fall back to the documented defaults during validation.
 
 use serde::{Deserialize, Serialize};
@@ -99,7 +99,7 @@ pub struct UavMsg {
     pub max_turn_deg: Option<f64>,
 }
 
-/// Filter tuning (SPEC §3).
+/// Filter tuning (DESIGN §3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct TrackingMsg {
@@ -140,7 +140,7 @@ pub enum PresetMsg {
     /// Tuned by measurement (BENCHMARKS.md).
     #[default]
     Default,
-    /// The article's settings (SPEC §5.2).
+    /// The article's settings (DESIGN §5.2).
     Paper,
 }
 

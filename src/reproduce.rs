@@ -73,7 +73,7 @@ pub fn run(out: &Path, scenarios: &Path) -> Fallible<()> {
             .map_err(|e| format!("reading {}: {e}", path.display()))?;
         let meta: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| format!("{file}: {e}"))?;
-        let request: PlanRequest = crate::cli::parse_request(&text)?;
+        let request: PlanRequest = crate::scenario::parse_request(&text)?;
         let article_generation = meta["paper_converged_generation"].as_u64();
         let mut paper_response = None;
         for preset in [PresetMsg::Paper, PresetMsg::Default] {
@@ -143,7 +143,7 @@ pub fn run(out: &Path, scenarios: &Path) -> Fallible<()> {
     summary.push_str(&paths);
     summary.push_str(
         "\nThe large-obstacle detour may go the other way round than the article's: its map had \
-         obstacles it never lists (SPEC §8).\n",
+         obstacles it never lists (DESIGN §8).\n",
     );
     std::fs::write(out.join("summary.md"), summary)
         .map_err(|e| format!("writing summary.md: {e}"))?;

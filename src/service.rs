@@ -38,6 +38,10 @@ impl Faults {
         self.armed.store(seed.is_some(), Ordering::SeqCst);
     }
 
+    #[expect(
+        clippy::panic,
+        reason = "the injected fault is a panic: it exercises the pool's panic handling"
+    )]
     fn check(&self, req: &PlanRequest) {
         let seed = req.planner.as_ref().and_then(|p| p.seed);
         if self.armed.load(Ordering::Relaxed)

@@ -1,4 +1,4 @@
-//! Optional TLS for both listeners (SPEC §7 `--tls-cert`, `--tls-key`), with rustls.
+//! Optional TLS for both listeners (DESIGN §7 `--tls-cert`, `--tls-key`), with rustls.
 //!
 //! [`TlsListener`] is an [`axum::serve::Listener`]: a background task accepts TCP
 //! connections and runs each handshake in its own task with a timeout, so one slow or

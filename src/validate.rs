@@ -1,4 +1,4 @@
-//! Request validation (SPEC §6.3): every field checked, every violation named by its path
+//! Request validation (DESIGN §6.3): every field checked, every violation named by its path
 //! (`obstacles[2].track[5].t`), then converted into domain types. Nothing here panics on
 //! any input.
 
@@ -7,13 +7,16 @@ use std::time::Duration;
 use crate::geometry::Polygon;
 use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, Vec2};
 use crate::model::{
-    EncodingMsg, MotionMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PredictRequest, PresetMsg,
-    TrackingMsg,
+    EncodingMsg, MotionMsg, ObstacleMsg, OnDeadlineMsg, PlanRequest, PlannerMsg, Point,
+    PredictRequest, PresetMsg, TrackingMsg,
 };
 use crate::planning::ga::{Encoding, GaParams};
-use crate::planning::planner::{ObstacleInput, PlanInput, PlannerParams};
+use crate::planning::input::{
+    DEFAULT_MAX_TURN_DEG, DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS, OnDeadline, PlanInput,
+    PlannerParams,
+};
 use crate::planning::timing::Flight;
-use crate::prediction::{Motion, Observation, Track, TrackingParams};
+use crate::prediction::{Motion, Observation, ObstacleInput, Track, TrackingParams};
 
 /// Bounds on request sizes; the service may configure them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,49 +162,6 @@ impl Checker {
     }
 }
 
-/// The `paper` preset, exactly as SPEC §5.2 gives it.
-#[must_use]
-pub fn paper_preset() -> GaParams {
-    GaParams {
-        population: 40,
-        generations: 1000,
-        crossover_rate: 0.9,
-        mutation_rate: 0.2,
-        sa_iterations: 100,
-        sa_temperature: 1000.0,
-        encoding: Encoding::Binary,
-        stall_generations: None,
-    }
-}
-
-/// The default preset, chosen by measurement on the moving-obstacle scenarios (seeds 1–8,
-/// release build): binary coding escapes the operator's basin more often than real coding
-/// (accelerating scenario: mean length 24.75 vs 25.10–25.46 for real coding with populations
-/// 20–30), and population 20 with a stall stop after 60 generations costs about 90 ms
-/// against `paper`'s 250 ms, for a mean length within 1.6 % of `paper`'s. On static
-/// obstacles all settings tried give the same path.
-#[must_use]
-pub fn default_preset() -> GaParams {
-    GaParams {
-        population: 20,
-        generations: 400,
-        crossover_rate: 0.9,
-        mutation_rate: 0.2,
-        sa_iterations: 100,
-        sa_temperature: 1000.0,
-        encoding: Encoding::Binary,
-        stall_generations: Some(60),
-    }
-}
-
-/// Default interior waypoints per local path.
-pub const DEFAULT_WAYPOINTS: u32 = 3;
-/// Default time budget per plan, ms: far above what either preset needs on the article's
-/// scenarios, so that it only bounds pathological requests.
-pub const DEFAULT_TIME_BUDGET_MS: u64 = 10_000;
-/// Default heading change per waypoint without penalty, degrees.
-pub const DEFAULT_MAX_TURN_DEG: Real = 120.0;
-
 fn tracking(c: &mut Checker, t: Option<&TrackingMsg>) -> TrackingParams {
     let d = TrackingParams::default();
     let t = t.copied().unwrap_or_default();
@@ -316,8 +276,8 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
 fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerParams {
     let p = p.copied().unwrap_or_default();
     let mut ga = match p.preset.unwrap_or_default() {
-        PresetMsg::Default => default_preset(),
-        PresetMsg::Paper => paper_preset(),
+        PresetMsg::Default => GaParams::default_preset(),
+        PresetMsg::Paper => GaParams::paper(),
     };
     // A preset never exceeds the operator's limits: an explicit value past a limit is the
     // caller's error (422), a default past it is capped.
@@ -397,17 +357,18 @@ fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerP
     PlannerParams {
         ga,
         waypoints: waypoints as usize,
-        time_budget: Some(Duration::from_millis(budget)),
-        seed: p.seed.unwrap_or(0),
+        time_budget: Duration::from_millis(budget),
+        on_deadline: match p.on_deadline.unwrap_or_default() {
+            OnDeadlineMsg::Fail => OnDeadline::Fail,
+            OnDeadlineMsg::BestEffort => OnDeadline::BestEffort,
+        },
+        seed: p.seed,
     }
 }
 
-/// Validates a plan request and converts it into the planner's input. A missing seed is
-/// reported as `None` in the second value so that the caller can draw one.
-pub fn plan_input(
-    req: &PlanRequest,
-    limits: &Limits,
-) -> Result<(PlanInput, bool), ValidationError> {
+/// Validates a plan request and converts it into the planner's input, every default and
+/// preset resolved (a missing seed stays `None`: the front end draws one).
+pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, ValidationError> {
     let mut c = Checker::default();
     let mut global_path = Vec::new();
     if c.count("global_path", req.global_path.len(), 2, limits.max_path) {
@@ -432,7 +393,7 @@ pub fn plan_input(
     // request whose obstacles are otherwise valid is worth the check.
     if let (Some(start), true) = (global_path.first(), c.failures == 0) {
         for o in &obstacles {
-            if o.track.is_empty() && o.polygon.contains(*start) {
+            if !o.is_tracked() && o.polygon.contains(*start) {
                 c.fail(
                     "global_path[0]",
                     format!("the start lies inside obstacle {:?}", o.id),
@@ -454,20 +415,16 @@ pub fn plan_input(
     }
     let tracking = tracking(&mut c, req.tracking.as_ref());
     let planner = planner(&mut c, req.planner.as_ref(), limits);
-    let seeded = req.planner.as_ref().is_some_and(|p| p.seed.is_some());
-    c.finish((
-        PlanInput {
-            global_path,
-            obstacles,
-            flight: Flight { speed, wind },
-            safety_distance,
-            start_time,
-            max_turn_deg,
-            tracking,
-            planner,
-        },
-        seeded,
-    ))
+    c.finish(PlanInput {
+        global_path,
+        obstacles,
+        flight: Flight { speed, wind },
+        safety_distance,
+        start_time,
+        max_turn_deg,
+        tracking,
+        planner,
+    })
 }
 
 /// A validated predict request.

@@ -2,13 +2,13 @@
 mod support;
 
 use std::io::Write;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
 use veer::model::{PlanResponse, StatusMsg};
 
 /// Runs `veer plan -` with `input` on standard input.
 fn plan_stdin(input: &[u8]) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_veer"))
+    let mut child = support::veer_command()
         .args(["plan", "-"])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -25,7 +25,7 @@ fn plan_file_and_stdin_match_the_library() {
         "{}/scenarios/paper-5.1-small-static.json",
         env!("CARGO_MANIFEST_DIR")
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_veer"))
+    let out = support::veer_command()
         .args(["plan", &path])
         .output()
         .unwrap();
@@ -57,4 +57,23 @@ fn bad_input_exits_2_with_a_message() {
     let out = plan_stdin(b"{\"global_path\": [");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("malformed JSON"));
+}
+
+#[test]
+fn a_bad_environment_variable_gets_clap_error_and_exit_2() {
+    // `veer` alone runs `serve`: both read VEER_WORKERS, and both must refuse "abc" the
+    // same way instead of panicking.
+    for args in [&[][..], &["serve"][..]] {
+        let out = support::veer_command()
+            .args(args)
+            .env("VEER_WORKERS", "abc")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "veer {args:?}: {stderr}");
+        assert!(
+            stderr.contains("invalid value 'abc'") && stderr.contains("--workers"),
+            "veer {args:?}: {stderr}"
+        );
+    }
 }

@@ -54,7 +54,7 @@ fn steady_state_gain_matches_kalata_closed_form() {
 
 #[test]
 fn irregular_steps_use_the_subdivided_noise_chain() {
-    // One 2.5 s step equals three explicit 2.5/3 s steps of the SPEC's B Q Bᵀ.
+    // One 2.5 s step equals three explicit 2.5/3 s steps of DESIGN §3.1's B Q Bᵀ.
     let q = 0.3;
     let (a_big, q_big) = transition(2.5, q);
     let h = 2.5 / 3.0;
@@ -109,7 +109,7 @@ fn ukf_on_a_linear_model_equals_the_kalman_filter() {
     ] {
         let x0 = Vector4::new(1.0, -2.0, 0.5, 0.1);
         let p0 = Matrix4::from_diagonal(&Vector4::new(0.5, 0.5, 2.0, 2.0));
-        // q = 0: SPEC §3.2 has the update reuse the propagated points χ_{k|k−1} (as FilterPy
+        // q = 0: DESIGN §3.2 has the update reuse the propagated points χ_{k|k−1} (as FilterPy
         // does) instead of redrawing them from P⁻, so P_y lacks H Q Hᵀ; with process noise the
         // two filters differ by design, without it they must agree to round-off.
         let (q, r) = (0.0, 0.09);
@@ -179,7 +179,7 @@ fn ukf_on_eq32_beats_the_prior_by_far() {
     }
     // Measured over seeds 0–19: RMSE at most 5.8 against the prior's σ of 31.6 (a bound of
     // σ₀/4 = 7.9 leaves room for other seeds' sign lock-ins). y = x² hides the sign and carries
-    // little information near x = 0, so even |x̂| is off by up to 4.4 RMSE (SPEC §3.2).
+    // little information near x = 0, so even |x̂| is off by up to 4.4 RMSE (DESIGN §3.2).
     eprintln!("eq. 32: worst RMSE {worst_rmse:.3}, worst RMSE of |x| {worst_unsigned:.3}");
     assert!(worst_rmse < eq32::P0.sqrt() / 4.0, "RMSE {worst_rmse}");
 }

@@ -1,4 +1,4 @@
-//! Proptest twins of the coverage-guided fuzz targets (issue 5 §2): the same target bodies
+//! Proptest twins of the coverage-guided fuzz targets: the same target bodies
 //! (`fuzz/targets.rs`) on the committed seeds and regressions, on random mutations of the
 //! seeds, and on random bytes, so that CI runs them on every change. `cargo fuzz` explores
 //! much further (RELIABILITY.md has the commands and the figures).

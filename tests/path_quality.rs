@@ -1,4 +1,4 @@
-//! Path quality (issue 2): for static obstacles without wind the detour is within 3 % of
+//! Path quality: for static obstacles without wind the detour is within 3 % of
 //! the exact shortest safe path between the same entry and exit points.
 mod support;
 

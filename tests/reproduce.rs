@@ -1,11 +1,11 @@
-//! `veer reproduce` writes every figure the issue lists and a summary of the scenarios.
-use std::process::Command;
+//! `veer reproduce` writes every figure of the article it redraws and a summary of the scenarios.
+mod support;
 
 #[test]
 fn reproduce_writes_figures_and_summary() {
     let out = std::env::temp_dir().join(format!("veer-reproduce-{}", std::process::id()));
     let scenarios = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
-    let status = Command::new(env!("CARGO_BIN_EXE_veer"))
+    let status = support::veer_command()
         .args(["reproduce", "--out"])
         .arg(&out)
         .args(["--scenarios", &scenarios])

@@ -1,4 +1,4 @@
-//! The safety invariant under fire (issue 5 §6, SPEC §5.4): for arbitrary valid requests —
+//! The safety invariant under fire (DESIGN §5.4): for arbitrary valid requests —
 //! bent global paths, 0–5 convex or concave obstacles that are static, moving straight or
 //! turning, wind, any speed, safety distance, turn limit, tracking and planner options —
 //! the answer is `clear` with the global path, a `replanned` path that the independent

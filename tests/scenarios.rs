@@ -1,4 +1,4 @@
-//! The article's four planning scenarios (SPEC §8), with both presets.
+//! The article's four planning scenarios (DESIGN §8), with both presets.
 mod support;
 
 use support::{SCENARIOS, load_scenario, worst_excess};

@@ -1,4 +1,4 @@
-//! Validation names the offending field (SPEC §6.3) and never panics.
+//! Validation names the offending field (DESIGN §6.3) and never panics.
 mod support;
 
 use proptest::prelude::*;

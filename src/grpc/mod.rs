@@ -3,7 +3,7 @@
 //! back; errors become status codes here, once.
 //!
 //! The services are served as an axum router by `axum::serve`, not by tonic's own server:
-//! tonic's server answers an expired `grpc-timeout` itself with CANCELLED, while SPEC §6.2
+//! tonic's server answers an expired `grpc-timeout` itself with CANCELLED, while DESIGN §6.2
 //! wants DEADLINE_EXCEEDED, which the handler gives by bounding the plan with the
 //! client's deadline (a little before it, see [`deadline_margin`]).
 

@@ -1,4 +1,4 @@
-//! The cost of a local path P → w₁ … wₙ → Q (SPEC §5.2): flight time under the wind, a
+//! The cost of a local path P → w₁ … wₙ → Q (DESIGN §5.2): flight time under the wind, a
 //! smoothness penalty for turns sharper than the UAV allows, and a collision penalty that
 //! grows with penetration depth on top of an offset that makes any safe path cheaper than
 //! every unsafe one.

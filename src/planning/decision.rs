@@ -1,4 +1,4 @@
-//! Which obstacles threaten the path, and where (SPEC §4, article Figure 1).
+//! Which obstacles threaten the path, and where (DESIGN §4, article Figure 1).
 
 use super::field::ObstacleField;
 use crate::geometry::point_at_arc_length;
@@ -38,7 +38,7 @@ pub struct Decision {
 const SUBSEGMENTS_PER_SEGMENT_MAX: usize = 2048;
 
 /// Walks the timed path and finds threats and conflict windows, each widened by `widen`
-/// on both sides (SPEC §4 uses the safety distance).
+/// on both sides (DESIGN §4 uses the safety distance).
 #[must_use]
 pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Metres) -> Decision {
     let total: Metres = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();

@@ -1,6 +1,6 @@
 //! The obstacle set prepared once per request: every obstacle's polygon with its predicted
 //! trajectory sampled into knots and the required clearance (safety distance + k·σ(t),
-//! SPEC §3.5) per stretch, so that a candidate segment is checked without any filtering.
+//! DESIGN §3.5) per stretch, so that a candidate segment is checked without any filtering.
 //!
 //! Moving obstacles are checked in the obstacle's own frame: between two knots both the UAV
 //! and the obstacle's reference point move linearly, so the UAV's path relative to the
@@ -67,7 +67,7 @@ pub struct FieldInput<'a> {
 }
 
 impl ObstacleField {
-    /// Samples each prediction from `t_start` to `t_end` (SPEC §3.4–3.5).
+    /// Samples each prediction from `t_start` to `t_end` (DESIGN §3.4–3.5).
     #[must_use]
     pub fn new(
         inputs: &[FieldInput<'_>],
@@ -120,6 +120,26 @@ impl FieldObstacle {
             FieldMotion::Moving { .. } => {
                 let (c, m) = self.center_and_margin(t);
                 (self.polygon.translated(c), m)
+            }
+        }
+    }
+
+    /// The world bounding box at time `t` and the clearance required from it then, without
+    /// moving the polygon itself.
+    #[must_use]
+    pub fn aabb_at(&self, t: Seconds) -> (Aabb, Metres) {
+        let b = *self.polygon.aabb();
+        match &self.motion {
+            FieldMotion::Static { margin } => (b, *margin),
+            FieldMotion::Moving { .. } => {
+                let (c, m) = self.center_and_margin(t);
+                (
+                    Aabb {
+                        min: b.min + c,
+                        max: b.max + c,
+                    },
+                    m,
+                )
             }
         }
     }

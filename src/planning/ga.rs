@@ -1,4 +1,4 @@
-//! The improved genetic algorithm with simulated annealing (SPEC §5.2, article §5).
+//! The improved genetic algorithm with simulated annealing (DESIGN §5.2, article §5).
 //!
 //! The exact scheme, per generation g of G:
 //! 1. Score: best, mean → convergence curve. Stop on the generation limit, a stall (best not
@@ -39,7 +39,7 @@ pub enum Encoding {
     Real,
 }
 
-/// GA settings (SPEC §5.2).
+/// GA settings (DESIGN §5.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaParams {
     /// Individuals per generation.
@@ -60,7 +60,44 @@ pub struct GaParams {
     pub stall_generations: Option<u32>,
 }
 
-/// Why the GA stopped (SPEC §5.2).
+impl GaParams {
+    /// The `paper` preset, exactly as DESIGN §5.2 gives it.
+    #[must_use]
+    pub fn paper() -> Self {
+        GaParams {
+            population: 40,
+            generations: 1000,
+            crossover_rate: 0.9,
+            mutation_rate: 0.2,
+            sa_iterations: 100,
+            sa_temperature: 1000.0,
+            encoding: Encoding::Binary,
+            stall_generations: None,
+        }
+    }
+
+    /// The default preset, chosen by measurement on the moving-obstacle scenarios (seeds 1–8,
+    /// release build): binary coding escapes the operator's basin more often than real coding
+    /// (accelerating scenario: mean length 24.75 vs 25.10–25.46 for real coding with populations
+    /// 20–30), and population 20 with a stall stop after 60 generations costs about 90 ms
+    /// against `paper`'s 250 ms, for a mean length within 1.6 % of `paper`'s. On static
+    /// obstacles all settings tried give the same path.
+    #[must_use]
+    pub fn default_preset() -> Self {
+        GaParams {
+            population: 20,
+            generations: 400,
+            crossover_rate: 0.9,
+            mutation_rate: 0.2,
+            sa_iterations: 100,
+            sa_temperature: 1000.0,
+            encoding: Encoding::Binary,
+            stall_generations: Some(60),
+        }
+    }
+}
+
+/// Why the GA stopped (DESIGN §5.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopReason {
     /// The generation limit was reached.
@@ -179,7 +216,7 @@ pub fn run(
     };
 
     // Initial population: the operator's seeds, individuals scattered around them, around
-    // the straight line P → Q, and uniformly at random (SPEC §5.2, article §4's last paragraph).
+    // the straight line P → Q, and uniformly at random (DESIGN §5.2, article §4's last paragraph).
     let straight: Vec<Vec2> = (1..=n)
         .map(|i| problem.p + (problem.q - problem.p) * (i as Real / (n + 1) as Real))
         .collect();

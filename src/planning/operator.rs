@@ -1,4 +1,4 @@
-//! The obstacle-avoidance operator and the minimum search method (SPEC §5.1, article §4).
+//! The obstacle-avoidance operator and the minimum search method (DESIGN §5.1, article §4).
 //!
 //! For the stretch P → Q, classify the blocking obstacle's vertices by the sign of the PQ
 //! line equation, take the extreme vertex a on one side and propose R at

@@ -1,4 +1,4 @@
-//! Splicing a local path into the global one (SPEC §5.3).
+//! Splicing a local path into the global one (DESIGN §5.3).
 
 use crate::geometry::point_at_arc_length;
 use crate::math::{Metres, SAFETY_SLACK, Vec2, cross};

@@ -1,4 +1,4 @@
-//! The UAV's time parameterisation under wind (SPEC §2): constant airspeed, crabbing to
+//! The UAV's time parameterisation under wind (DESIGN §2): constant airspeed, crabbing to
 //! hold the track, so ground speed along unit direction u is g = w·u + √(s² − (w×u)²).
 
 use crate::math::{LENGTH_EPS, Metres, Real, Seconds, Vec2, cross};

@@ -1,4 +1,4 @@
-//! `auto` classification of an obstacle's motion from its track (SPEC §3.3).
+//! `auto` classification of an obstacle's motion from its track (DESIGN §3.3).
 //!
 //! Run the constant-velocity filter over the track; its normalised innovation squared
 //! (NIS) is χ² with 2 dof per update when the model fits. The mean NIS over K updates is
@@ -32,7 +32,7 @@ pub struct CvRun {
     pub nis: Vec<Real>,
 }
 
-/// Runs the constant-velocity filter over a track of ≥ 1 observation (SPEC §3.1's
+/// Runs the constant-velocity filter over a track of ≥ 1 observation (DESIGN §3.1's
 /// initialisation). Returns `None` for an empty track.
 #[must_use]
 pub fn run_cv(track: &Track, params: &TrackingParams) -> Option<CvRun> {
@@ -54,7 +54,7 @@ pub fn run_cv(track: &Track, params: &TrackingParams) -> Option<CvRun> {
     Some(CvRun { filter: kf, nis })
 }
 
-/// Classifies a track (SPEC §3.3).
+/// Classifies a track (DESIGN §3.3).
 #[must_use]
 pub fn classify(track: &Track, params: &TrackingParams) -> Classification {
     let Some(run) = run_cv(track, params).filter(|_| track.len() >= 2) else {

@@ -1,5 +1,5 @@
 //! The constant-turn-rate-and-acceleration motion model for maneuvering obstacles
-//! (SPEC §3.2): state `[x, y, θ, v, ω, a]` — position, heading, signed speed along the
+//! (DESIGN §3.2): state `[x, y, θ, v, ω, a]` — position, heading, signed speed along the
 //! heading, turn rate, longitudinal acceleration. A signed speed lets a target that brakes
 //! and reverses (the article's accelerating obstacle, Figure 12) keep one heading instead of
 //! flipping it by π when it stops.

@@ -1,7 +1,7 @@
-//! The standard Kalman filter with the constant-velocity model (SPEC §3.1, article eq. 6–20).
+//! The standard Kalman filter with the constant-velocity model (DESIGN §3.1, article eq. 6–20).
 //!
 //! State `[x, y, vx, vy]`, measurement the position `(x, y)`. The article's `C = [1 0 1 0]`
-//! contradicts its own A and 2×2 R; SPEC §3.1 fixes H = [I₂ 0].
+//! contradicts its own A and 2×2 R; DESIGN §3.1 fixes H = [I₂ 0].
 
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector2, Vector4};
 
@@ -45,7 +45,7 @@ pub const MAX_NOISE_STEP: Seconds = 1.0;
 /// A step longer than [`MAX_NOISE_STEP`] is split into n equal sub-steps h = dt/n and the
 /// noise of the chain, Σₖ Aᵏ B q Bᵀ Aᵏᵀ, is summed in closed form; otherwise one long
 /// step would model one acceleration held for the whole gap and σ would grow as dt² instead
-/// of dt^1.5. For dt ≤ 1 s this is exactly the SPEC's B Q Bᵀ.
+/// of dt^1.5. For dt ≤ 1 s this is exactly DESIGN §3.1's B Q Bᵀ.
 #[must_use]
 pub fn transition(dt: Seconds, q: Real) -> (Matrix4<Real>, Matrix4<Real>) {
     let mut a = Matrix4::identity();
@@ -75,7 +75,7 @@ impl ConstantVelocityKf {
         ConstantVelocityKf { x, p, q, r }
     }
 
-    /// The service's initialisation (SPEC §3.1): at the first observation, velocity 0,
+    /// The service's initialisation (DESIGN §3.1): at the first observation, velocity 0,
     /// P₀ = diag(r, r, p_v, p_v).
     #[must_use]
     pub fn at_first_observation(z: Vector2<Real>, q: Real, r: Real, p_v: Real) -> Self {

@@ -1,10 +1,11 @@
-//! Obstacle motion prediction (SPEC §3): classification, the constant-velocity Kalman
+//! Obstacle motion prediction (DESIGN §3): classification, the constant-velocity Kalman
 //! filter for steady targets, the CTRA unscented filter for maneuvering ones.
 
 pub mod classify;
 pub mod ctra;
 pub mod eq32;
 pub mod kalman;
+mod obstacle;
 pub mod track;
 pub mod ukf;
 
@@ -13,13 +14,14 @@ use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 use crate::math::{Real, Seconds, Vec2};
 pub use classify::Classification;
 use kalman::ConstantVelocityKf;
+pub use obstacle::{ObstacleInput, ObstaclePredictions, predict_obstacles};
 pub use track::{Observation, Track};
 use ukf::{SigmaParams, Ukf};
 
 /// How the caller asks an obstacle's motion to be modelled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Motion {
-    /// Decide from the track (SPEC §3.3).
+    /// Decide from the track (DESIGN §3.3).
     #[default]
     Auto,
     /// Not moving.
@@ -41,7 +43,7 @@ pub enum MotionClass {
     Maneuvering,
 }
 
-/// Filter tuning shared by all obstacles of a request (SPEC §3.1, §3.5).
+/// Filter tuning shared by all obstacles of a request (DESIGN §3.1, §3.5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingParams {
     /// q: white-acceleration variance density of the constant-velocity model (m²/s³), also
@@ -51,7 +53,7 @@ pub struct TrackingParams {
     pub measurement_noise: Real,
     /// p_v: initial velocity variance ((m/s)²).
     pub initial_velocity_variance: Real,
-    /// k of the uncertainty margin k·σ(t) (SPEC §3.5).
+    /// k of the uncertainty margin k·σ(t) (DESIGN §3.5).
     pub confidence: Real,
 }
 
@@ -94,7 +96,7 @@ pub struct PredictedPosition {
     pub position: Vec2,
     /// Position covariance.
     pub covariance: Matrix2<Real>,
-    /// √(largest eigenvalue of the covariance) (SPEC §3.5).
+    /// √(largest eigenvalue of the covariance) (DESIGN §3.5).
     pub sigma: Real,
 }
 
@@ -132,9 +134,9 @@ enum Model {
 pub struct Prediction {
     /// The class used.
     pub class: MotionClass,
-    /// Why (SPEC §3.3), e.g. the NIS.
+    /// Why (DESIGN §3.3), e.g. the NIS.
     pub reason: String,
-    /// Numerical trouble that was worked around (SPEC §5.4).
+    /// Numerical trouble that was worked around (DESIGN §5.4).
     pub warnings: Vec<String>,
     model: Model,
 }
@@ -203,7 +205,7 @@ impl Prediction {
         }
     }
 
-    /// The predicted reference-point position and its uncertainty at time `t` (SPEC §3.4):
+    /// The predicted reference-point position and its uncertainty at time `t` (DESIGN §3.4):
     /// closed form for the linear model, the UKF's prediction step for the CTRA model.
     #[must_use]
     pub fn at(&self, t: Seconds) -> PredictedPosition {

@@ -1,4 +1,4 @@
-//! A generic unscented (sigma-point) Kalman filter (SPEC §3.2, article eq. 21–31), in the
+//! A generic unscented (sigma-point) Kalman filter (DESIGN §3.2, article eq. 21–31), in the
 //! Wan–van der Merwe scaled formulation so that it agrees with other standard
 //! implementations to round-off.
 //!
@@ -30,7 +30,7 @@ impl Default for SigmaParams {
     }
 }
 
-/// How a matrix square root had to be repaired (SPEC §3.2: never panic, never NaN).
+/// How a matrix square root had to be repaired (DESIGN §3.2: never panic, never NaN).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SqrtRepair {
     /// Plain Cholesky worked.
@@ -125,7 +125,7 @@ pub struct Ukf<const N: usize, const M: usize> {
     state_angles: [bool; N],
     /// Which measurement components are angles.
     measurement_angles: [bool; M],
-    /// χ_{k|k−1}: the propagated points, reused by the update (SPEC §3.2: eq. 25 is χ_{k|k−1}).
+    /// χ_{k|k−1}: the propagated points, reused by the update (DESIGN §3.2: eq. 25 is χ_{k|k−1}).
     propagated: Vec<SVector<Real, N>>,
     /// g(χ_{k|k−1}), kept as a buffer so that an update allocates nothing.
     measured: Vec<SVector<Real, M>>,

@@ -1,5 +1,5 @@
 //! RFC 9457 `application/problem+json` answers, and the one mapping of [`Error`] to an HTTP
-//! status (SPEC §6.1).
+//! status (DESIGN §6.1).
 
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};

@@ -22,10 +22,12 @@ pub struct TestServer {
 
 /// Defaults with both listeners on ephemeral loopback ports.
 pub fn config() -> ServeConfig {
-    let mut c = ServeConfig::defaults();
-    c.http_addr = "127.0.0.1:0".parse().unwrap();
-    c.grpc_addr = "127.0.0.1:0".parse().unwrap();
-    c
+    // Built without reading the environment: a developer's VEER_* settings stay out.
+    ServeConfig {
+        http_addr: "127.0.0.1:0".parse().unwrap(),
+        grpc_addr: "127.0.0.1:0".parse().unwrap(),
+        ..ServeConfig::default()
+    }
 }
 
 impl TestServer {
@@ -171,7 +173,7 @@ impl Binary {
     /// Starts `veer` with these extra environment variables and waits until it listens.
     pub fn spawn(env: &[(&str, &str)]) -> Self {
         use std::io::{BufRead, BufReader};
-        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+        let mut cmd = crate::support::veer_command();
         cmd.env("VEER_HTTP_ADDR", "127.0.0.1:0")
             .env("VEER_GRPC_ADDR", "127.0.0.1:0")
             .env("VEER_LOG_FORMAT", "json")
@@ -229,9 +231,9 @@ impl Binary {
 
     /// Sends SIGTERM.
     pub fn sigterm(&self) {
-        let pid = libc::pid_t::try_from(self.child.id()).unwrap();
-        // SAFETY: kill(2) with a pid we spawned and still own (not yet waited for).
-        assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+        // A pid we spawned and still own (not yet waited for); rustix wraps kill(2) safely.
+        let pid = rustix::process::Pid::from_child(&self.child);
+        rustix::process::kill_process(pid, rustix::process::Signal::TERM).unwrap();
     }
 
     /// A `kB` field of `/proc/<pid>/status` (`VmRSS`, `VmHWM`), in KiB.

@@ -177,7 +177,7 @@ async fn scenarios_give_identical_answers_over_rest_grpc_and_the_cli() {
             .into_inner();
         let mut over_grpc = convert::plan_response_in(wire).unwrap();
         let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_veer"))
+        let out = crate::support::veer_command()
             .args(["plan", &path])
             .output()
             .unwrap();

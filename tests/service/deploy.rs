@@ -42,7 +42,7 @@ fn all(keyword: &str) -> Vec<String> {
 
 #[test]
 fn the_dockerfile_matches_the_code() {
-    let defaults = ServeConfig::defaults();
+    let defaults = ServeConfig::default();
     let ports = format!(
         "{} {}",
         defaults.http_addr.port(),
@@ -104,19 +104,19 @@ fn the_healthcheck_command_works() {
     let rt = tokio::runtime::Runtime::new().unwrap();
     let server = rt.block_on(crate::common::TestServer::start(crate::common::config()));
     let addr = server.running.as_ref().unwrap().http_addr.to_string();
-    let ok = std::process::Command::new(env!("CARGO_BIN_EXE_veer"))
+    let ok = crate::support::veer_command()
         .args(["healthcheck", "--http-addr", &addr])
         .status()
         .unwrap();
     assert!(ok.success());
-    let missing = std::process::Command::new(env!("CARGO_BIN_EXE_veer"))
+    let missing = crate::support::veer_command()
         .args(["healthcheck", "--http-addr", &addr, "--path", "/nowhere"])
         .output()
         .unwrap();
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("404"));
     rt.block_on(server.shutdown());
-    let closed = std::process::Command::new(env!("CARGO_BIN_EXE_veer"))
+    let closed = crate::support::veer_command()
         .args(["healthcheck", "--http-addr", &addr])
         .output()
         .unwrap();
@@ -125,7 +125,7 @@ fn the_healthcheck_command_works() {
 
 #[test]
 fn the_kubernetes_manifests_match_the_code() {
-    let defaults = ServeConfig::defaults();
+    let defaults = ServeConfig::default();
     let docs: Vec<Value> = ["deployment.yaml", "service.yaml", "autoscaling.yaml"]
         .iter()
         .flat_map(|f| yaml_documents(&format!("deploy/kubernetes/{f}")))

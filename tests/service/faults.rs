@@ -1,4 +1,4 @@
-//! Faults and floods (issue 5 §4): a worker that panics fails only its own request and the
+//! Faults and floods: a worker that panics fails only its own request and the
 //! pool keeps its size; ten times the pool's capacity over both transports gets correct
 //! plans or quick refusals, bounded memory, and a healthy service afterwards; SIGTERM in the
 //! middle of a flood answers every admitted request and exits 0.

@@ -1,4 +1,4 @@
-//! Hostile inputs over both transports (issue 5 §3), against the real binary: each gets a
+//! Hostile inputs over both transports, against the real binary: each gets a
 //! clear 4xx / INVALID_ARGUMENT (or the size codes) naming the field where there is one,
 //! within a bounded time; the process stays up and its memory bounded. The test prints the
 //! table that RELIABILITY.md shows.

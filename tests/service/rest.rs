@@ -1,4 +1,4 @@
-//! REST error paths and headers: every answer is problem+json with the status of SPEC §6.1
+//! REST error paths and headers: every answer is problem+json with the status of DESIGN §6.1
 //! and matches openapi.yaml.
 
 use serde_json::Value;

@@ -1,4 +1,4 @@
-//! Contract fuzzing of the real server (issue 5 §1): schemathesis, from PyPI in a virtual
+//! Contract fuzzing of the real server: schemathesis, from PyPI in a virtual
 //! environment this test creates under `target/`, generates requests from `openapi.yaml`
 //! for every operation (valid, invalid and edge-case bodies), sends them to `veer serve`
 //! and checks every answer: no 5xx, status codes, content types, headers and bodies as the

@@ -187,7 +187,7 @@ async fn tls_serves_both_transports() {
     // `veer healthcheck` (the container's probe) speaks TLS with the server's certificate,
     // and sends a token when the path needs one.
     let check = |path: &str, cert: bool, token: Option<&str>| {
-        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+        let mut cmd = crate::support::veer_command();
         cmd.args([
             "healthcheck",
             "--http-addr",
@@ -212,7 +212,7 @@ async fn tls_serves_both_transports() {
     assert_eq!(check("/metrics", true, None), Some(1), "metrics are closed");
     assert_eq!(check("/metrics", true, Some(TOKEN)), Some(0));
     let (other_dir, _) = certificate();
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+    let mut cmd = crate::support::veer_command();
     cmd.args([
         "healthcheck",
         "--http-addr",

@@ -355,3 +355,15 @@ pub const SCENARIOS: [&str; 4] = [
     "paper-5.2-uniform-moving.json",
     "paper-5.2-accelerating.json",
 ];
+
+/// The `veer` binary, started without the `VEER_*` variables of the shell that runs the
+/// tests, so that a developer's own settings cannot change what a test sees.
+pub fn veer_command() -> std::process::Command {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_veer"));
+    for (name, _) in std::env::vars_os() {
+        if name.to_string_lossy().starts_with("VEER_") {
+            cmd.env_remove(name);
+        }
+    }
+    cmd
+}

@@ -1,87 +1,18 @@
-//! Planar geometry: simple polygons (convex or concave) and their distances to points and
-//! segments.
+//! Simple polygons, stored counter-clockwise with their triangulation and bounding box.
 //!
-//! Polygons are checked and split into triangles with parry (the article's §5 "segmented
-//! by triangles"). The planner's hot queries do not go through the triangles: a segment is
-//! at distance 0 from a simple polygon when it crosses the boundary or starts inside, and
-//! otherwise at the smallest edge-to-segment distance, which is closed-form. That is exact
-//! for concave shapes too, allocates nothing, and is several times faster than parry's GJK
-//! per triangle, which is kept as [`Polygon::distance_to_segment_gjk`], the reference the
-//! tests compare against.
+//! The planner's hot queries do not go through the triangles: a segment is at distance 0
+//! from a simple polygon when it crosses the boundary or starts inside, and otherwise at the
+//! smallest edge-to-segment distance, which is closed-form. That is exact for concave shapes
+//! too, allocates nothing, and is several times faster than parry's GJK per triangle, which
+//! is kept as [`Polygon::distance_to_segment_gjk`], the reference the tests compare against.
 
 use parry2d_f64::math::Pose;
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::query::details::distance_support_map_support_map;
 use parry2d_f64::shape::{Segment, TriMesh, Triangle};
 
+use super::{Aabb, point_segment_distance, point_segment_distance2, segments_intersect};
 use crate::math::{LENGTH_EPS, Metres, Real, Vec2, cross, to_parry};
-
-/// An axis-aligned bounding box, used to reject far-away pairs before exact queries.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Aabb {
-    /// Lower-left corner.
-    pub min: Vec2,
-    /// Upper-right corner.
-    pub max: Vec2,
-}
-
-impl Aabb {
-    /// The smallest box containing every point (an inverted box for no points).
-    #[must_use]
-    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vec2>) -> Self {
-        let mut b = Aabb {
-            min: Vec2::new(Real::INFINITY, Real::INFINITY),
-            max: Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
-        };
-        for p in points {
-            b.min = b.min.inf(p);
-            b.max = b.max.sup(p);
-        }
-        b
-    }
-
-    /// The box of a segment.
-    #[inline]
-    #[must_use]
-    pub fn of_segment(a: Vec2, b: Vec2) -> Self {
-        Aabb {
-            min: a.inf(&b),
-            max: a.sup(&b),
-        }
-    }
-
-    /// The box grown by `r` on every side.
-    #[must_use]
-    pub fn expanded(&self, r: Metres) -> Self {
-        let d = Vec2::new(r, r);
-        Aabb {
-            min: self.min - d,
-            max: self.max + d,
-        }
-    }
-
-    /// The union of two boxes.
-    #[must_use]
-    pub fn union(&self, other: &Aabb) -> Self {
-        Aabb {
-            min: self.min.inf(&other.min),
-            max: self.max.sup(&other.max),
-        }
-    }
-
-    /// A lower bound of the distance between anything inside the two boxes (0 if they overlap).
-    #[inline]
-    #[must_use]
-    pub fn distance_to(&self, other: &Aabb) -> Metres {
-        let dx = (other.min.x - self.max.x)
-            .max(self.min.x - other.max.x)
-            .max(0.0);
-        let dy = (other.min.y - self.max.y)
-            .max(self.min.y - other.max.y)
-            .max(0.0);
-        (dx * dx + dy * dy).sqrt()
-    }
-}
 
 /// Why a vertex list is not a usable polygon.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -104,18 +35,19 @@ pub enum PolygonError {
 }
 
 /// A simple polygon (either orientation on input, stored counter-clockwise), with its
-/// triangulation and bounding box precomputed so that queries do no allocation.
+/// bounding box precomputed so that queries do no allocation. Its triangulation is checked
+/// once by [`Polygon::new`] and not carried: no hot query reads triangles, and moving a
+/// polygon ([`Polygon::translated`]) then copies only its vertices.
 #[derive(Debug, Clone)]
 pub struct Polygon {
     vertices: Vec<Vec2>,
-    triangles: Vec<Triangle>,
     aabb: Aabb,
     area: Real,
 }
 
 impl Polygon {
     /// Validates and prepares a polygon: duplicate and collinear vertices are dropped, then
-    /// it must keep ≥ 3 vertices, a non-zero area and no crossing edges (SPEC §2, §6.3).
+    /// it must keep ≥ 3 vertices, a non-zero area and no crossing edges (DESIGN §2, §6.3).
     pub fn new(raw: &[Vec2]) -> Result<Self, PolygonError> {
         if raw.iter().any(|p| !p.x.is_finite() || !p.y.is_finite()) {
             return Err(PolygonError::NotFinite);
@@ -143,15 +75,11 @@ impl Polygon {
         if let Some((i, j)) = first_self_intersection(&vertices) {
             return Err(PolygonError::SelfIntersecting(i, j));
         }
-        let mesh = TriMesh::from_polygon(vertices.iter().map(|p| to_parry(*p)).collect())
-            .ok_or(PolygonError::Triangulation)?;
-        let triangles: Vec<Triangle> = mesh.triangles().collect();
-        if triangles.is_empty() {
+        if triangulate(&vertices).is_none() {
             return Err(PolygonError::Triangulation);
         }
         Ok(Polygon {
             vertices,
-            triangles,
             aabb,
             area: signed.abs(),
         })
@@ -194,21 +122,17 @@ impl Polygon {
     /// The same polygon moved by `offset`.
     #[must_use]
     pub fn translated(&self, offset: Vec2) -> Polygon {
-        let off = to_parry(offset);
-        let shift = |t: &Triangle| Triangle::new(t.a + off, t.b + off, t.c + off);
-        let shift_box = |b: &Aabb| Aabb {
-            min: b.min + offset,
-            max: b.max + offset,
-        };
         Polygon {
             vertices: self.vertices.iter().map(|v| v + offset).collect(),
-            triangles: self.triangles.iter().map(shift).collect(),
-            aabb: shift_box(&self.aabb),
+            aabb: Aabb {
+                min: self.aabb.min + offset,
+                max: self.aabb.max + offset,
+            },
             area: self.area,
         }
     }
 
-    /// Distance from a point to the polygon: 0 inside or on the boundary (SPEC §2).
+    /// Distance from a point to the polygon: 0 inside or on the boundary (DESIGN §2).
     #[must_use]
     pub fn distance_to_point(&self, p: Vec2) -> Metres {
         self.distance_to_segment_within(p, p, Real::INFINITY)
@@ -286,7 +210,7 @@ impl Polygon {
     pub fn distance_to_segment_gjk(&self, a: Vec2, b: Vec2) -> Metres {
         let degenerate = (b - a).norm_squared() <= LENGTH_EPS * LENGTH_EPS;
         let seg = Segment::new(to_parry(a), to_parry(b));
-        self.triangles
+        self.triangles()
             .iter()
             .map(|t| {
                 if degenerate {
@@ -299,11 +223,19 @@ impl Polygon {
             .max(0.0)
     }
 
-    /// The triangles of the polygon's ear-clipping triangulation.
+    /// The triangles of the polygon's ear-clipping triangulation (parry's), computed anew.
     #[must_use]
-    pub fn triangles(&self) -> &[Triangle] {
-        &self.triangles
+    fn triangles(&self) -> Vec<Triangle> {
+        triangulate(&self.vertices).unwrap_or_default()
     }
+}
+
+/// parry's ear-clipping triangulation of a simple counter-clockwise ring; `None` when it
+/// fails or yields nothing (only for pathological near-degenerate input).
+fn triangulate(vertices: &[Vec2]) -> Option<Vec<Triangle>> {
+    let mesh = TriMesh::from_polygon(vertices.iter().map(|p| to_parry(*p)).collect())?;
+    let triangles: Vec<Triangle> = mesh.triangles().collect();
+    (!triangles.is_empty()).then_some(triangles)
 }
 
 /// Squared distance between a box and the box of segment c–d (0 when they overlap).
@@ -393,108 +325,12 @@ fn first_self_intersection(v: &[Vec2]) -> Option<(usize, usize)> {
     None
 }
 
-fn orient(a: Vec2, b: Vec2, c: Vec2) -> Real {
-    cross(b - a, c - a)
-}
-
-fn on_segment(a: Vec2, b: Vec2, p: Vec2) -> bool {
-    p.x >= a.x.min(b.x) && p.x <= a.x.max(b.x) && p.y >= a.y.min(b.y) && p.y <= a.y.max(b.y)
-}
-
-/// Whether closed segments a–b and c–d share a point (touching counts).
-#[must_use]
-pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
-    let d1 = orient(c, d, a);
-    let d2 = orient(c, d, b);
-    let d3 = orient(a, b, c);
-    let d4 = orient(a, b, d);
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
-        return true;
-    }
-    (d1 == 0.0 && on_segment(c, d, a))
-        || (d2 == 0.0 && on_segment(c, d, b))
-        || (d3 == 0.0 && on_segment(a, b, c))
-        || (d4 == 0.0 && on_segment(a, b, d))
-}
-
-/// Distance from point `p` to segment `a–b`.
-#[must_use]
-pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Metres {
-    point_segment_distance2(p, a, b).sqrt()
-}
-
-/// Squared distance from point `p` to segment `a–b`.
-#[inline]
-#[must_use]
-pub fn point_segment_distance2(p: Vec2, a: Vec2, b: Vec2) -> Real {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let f = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * f)).norm_squared()
-}
-
-/// Total length of a polyline.
-#[must_use]
-pub fn polyline_length(points: &[Vec2]) -> Metres {
-    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
-}
-
-/// The point at arc length `s` along a polyline (clamped to its ends) and the index of the
-/// segment it lies on.
-#[must_use]
-pub fn point_at_arc_length(points: &[Vec2], s: Metres) -> (Vec2, usize) {
-    let mut acc = 0.0;
-    for (i, w) in points.windows(2).enumerate() {
-        let len = (w[1] - w[0]).norm();
-        if s <= acc + len {
-            let f = if len > 0.0 {
-                ((s - acc) / len).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            // At an end, the vertex itself: w₀ + (w₁ − w₀)·f need not round to it.
-            let point = if f >= 1.0 || s >= acc + len {
-                w[1]
-            } else if f <= 0.0 || s <= acc {
-                w[0]
-            } else {
-                w[0] + (w[1] - w[0]) * f
-            };
-            return (point, i);
-        }
-        acc += len;
-    }
-    let last = points.len().saturating_sub(1);
-    (points[last], last.saturating_sub(1))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn v(x: f64, y: f64) -> Vec2 {
         Vec2::new(x, y)
-    }
-
-    #[test]
-    fn arc_length_ends_are_the_vertices_exactly() {
-        let path = [
-            v(0.0, 0.0),
-            v(4.0, -1.8),
-            v(10.2, -1.4),
-            v(16.1, -1.0),
-            v(20.0, 0.0),
-        ];
-        let total = polyline_length(&path);
-        assert_eq!(point_at_arc_length(&path, total).0, v(20.0, 0.0));
-        assert_eq!(point_at_arc_length(&path, 0.0).0, v(0.0, 0.0));
-        assert_eq!(point_at_arc_length(&path, 1e9).0, v(20.0, 0.0));
     }
 
     #[test]
@@ -557,13 +393,5 @@ mod tests {
         let cw = Polygon::new(&[v(0., 0.), v(0., 1.), v(1., 1.), v(1., 0.)]).unwrap();
         assert!((cw.area() - 1.0).abs() < 1e-12);
         assert_eq!(cw.distance_to_point(v(0.2, 0.2)), 0.0);
-    }
-
-    #[test]
-    fn arc_length_points() {
-        let path = [v(0., 0.), v(2., 0.), v(2., 2.)];
-        assert_eq!(polyline_length(&path), 4.0);
-        assert_eq!(point_at_arc_length(&path, 3.0), (v(2., 1.), 1));
-        assert_eq!(point_at_arc_length(&path, 9.0).0, v(2., 2.));
     }
 }

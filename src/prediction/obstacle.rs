@@ -1,0 +1,69 @@
+//! An obstacle as a validated request gives it, and the one rule that turns every obstacle
+//! into a [`Prediction`] (DESIGN §3.4): the planner, the reports and `predict` all use it.
+
+use super::{Motion, Prediction, Track, TrackingParams};
+use crate::geometry::Polygon;
+
+/// One obstacle of a validated request.
+#[derive(Debug, Clone)]
+pub struct ObstacleInput {
+    /// Caller's id.
+    pub id: String,
+    /// World polygon without a track, else relative to the tracked reference point.
+    pub polygon: Polygon,
+    /// Observation history (may be empty).
+    pub track: Track,
+    /// Requested motion class.
+    pub motion: Motion,
+}
+
+impl ObstacleInput {
+    /// Whether the obstacle has a track, so that its polygon is relative to the tracked
+    /// reference point rather than in world coordinates.
+    #[must_use]
+    pub fn is_tracked(&self) -> bool {
+        !self.track.is_empty()
+    }
+}
+
+/// Every obstacle's prediction, with the filters' warnings named by obstacle.
+#[derive(Debug, Clone)]
+pub struct ObstaclePredictions {
+    /// One per obstacle, in request order.
+    pub predictions: Vec<Prediction>,
+    /// Numerical trouble worked around, as `obstacle ID: what`.
+    pub warnings: Vec<String>,
+}
+
+/// Fits every obstacle's motion. An obstacle without a track is static, and its reference
+/// point is its polygon's centroid: that is what a report shows and what `predict`
+/// answers, while the polygon itself stays in world coordinates.
+#[must_use]
+pub fn predict_obstacles(
+    obstacles: &[ObstacleInput],
+    tracking: &TrackingParams,
+) -> ObstaclePredictions {
+    let predictions: Vec<Prediction> = obstacles
+        .iter()
+        .map(|o| {
+            if o.is_tracked() {
+                Prediction::from_track(&o.track, o.motion, tracking)
+            } else {
+                Prediction::fixed(o.polygon.centroid(), "no track")
+            }
+        })
+        .collect();
+    let warnings = obstacles
+        .iter()
+        .zip(&predictions)
+        .flat_map(|(o, p)| {
+            p.warnings
+                .iter()
+                .map(move |w| format!("obstacle {}: {w}", o.id))
+        })
+        .collect();
+    ObstaclePredictions {
+        predictions,
+        warnings,
+    }
+}
