@@ -46,11 +46,6 @@ pub struct Probe {
     pub token: Option<String>,
 }
 
-/// GETs `path` from `addr` in plain HTTP; `Ok(status)` if an HTTP answer came back.
-pub fn get_status(addr: impl ToSocketAddrs, path: &str) -> std::io::Result<u16> {
-    get_status_with(addr, path, &Probe::default())
-}
-
 /// GETs `path` from `addr` as `probe` says; `Ok(status)` if an HTTP answer came back.
 pub fn get_status_with(
     addr: impl ToSocketAddrs,

@@ -35,13 +35,6 @@ pub fn to_parry(p: Vec2) -> parry2d_f64::math::Vector {
     parry2d_f64::math::Vector::new(p.x, p.y)
 }
 
-/// Converts parry's vector type into a domain vector.
-#[inline]
-#[must_use]
-pub fn from_parry(p: parry2d_f64::math::Vector) -> Vec2 {
-    Vec2::new(p.x, p.y)
-}
-
 /// The z component of the 2-D cross product `a × b`.
 #[inline]
 #[must_use]

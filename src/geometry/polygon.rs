@@ -389,6 +389,31 @@ mod tests {
     }
 
     #[test]
+    fn a_vertex_exactly_on_an_edge_is_refused_though_plain_floats_miss_it() {
+        // b lies exactly on the edge a → c: (c − a) × (b − a) = 0 in exact rational
+        // arithmetic (checked with Python's fractions), but the plain floating-point cross
+        // product is +4.5e-13, so a float predicate saw b a hair to the left of a → c, on
+        // the same side as x and y, and took this pinched ring for a simple polygon.
+        let a = v(3.1752724093721957e-14, 1.9051634456233174e-14);
+        let b = v(15.227464806678954, 9.136478884007373);
+        let c = v(242.65879972948667, 145.595279837692);
+        let (x, y) = (v(200., 300.), v(0., 100.));
+        let plain = cross(c - a, b - a);
+        assert!(
+            plain > 0.0,
+            "plain floats must misjudge this triple: {plain}"
+        );
+        assert!(matches!(
+            Polygon::new(&[a, c, x, b, y]),
+            Err(PolygonError::SelfIntersecting(_, _))
+        ));
+        assert_eq!(super::super::orient(a, c, b), 0.0);
+        // Moved off the edge towards x and y by a micrometre, the ring is simple.
+        let lifted = b + v(-0.6, 1.0) * 1e-6;
+        assert!(Polygon::new(&[a, c, x, lifted, y]).is_ok());
+    }
+
+    #[test]
     fn clockwise_input_is_accepted() {
         let cw = Polygon::new(&[v(0., 0.), v(0., 1.), v(1., 1.), v(1., 0.)]).unwrap();
         assert!((cw.area() - 1.0).abs() < 1e-12);

@@ -5,7 +5,7 @@
 //! The services are served as an axum router by `axum::serve`, not by tonic's own server:
 //! tonic's server answers an expired `grpc-timeout` itself with CANCELLED, while DESIGN §6.2
 //! wants DEADLINE_EXCEEDED, which the handler gives by bounding the plan with the
-//! client's deadline (a little before it, see [`deadline_margin`]).
+//! client's deadline (a little before it, see `deadline_margin`).
 
 pub mod codec;
 pub mod convert;

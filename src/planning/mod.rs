@@ -1,16 +1,16 @@
 //! Local planning (DESIGN §4–§5): decision, avoidance operator, improved GA, splice, and
 //! the pipeline that runs them.
 //!
-//! [`input`] is what a plan is asked, [`planner`] the pipeline, [`window`] one conflict
+//! [`input`] is what a plan is asked, [`planner`] the pipeline, `window` one conflict
 //! window's search, [`report`] what a plan answers.
-pub mod cost;
-pub mod decision;
-pub mod field;
-pub mod ga;
-pub mod input;
+pub(crate) mod cost;
+pub(crate) mod decision;
+pub(crate) mod field;
+pub(crate) mod ga;
+pub(crate) mod input;
 pub mod operator;
-pub mod planner;
-pub mod report;
-pub mod splice;
-pub mod timing;
+pub(crate) mod planner;
+pub(crate) mod report;
+pub(crate) mod splice;
+pub(crate) mod timing;
 mod window;

@@ -1,5 +1,5 @@
 //! What a plan answers: the outcome, the timed path, and per obstacle and per window what
-//! was decided, predicted and searched. [`Report`] builds both answers, the planned one and
+//! was decided, predicted and searched. `Report` builds both answers, the planned one and
 //! the `infeasible` one, from the same pieces.
 
 use super::decision::Decision;
