@@ -1,12 +1,17 @@
 //! One full plan per article scenario, with the `paper` and the `default` preset (targets
 //! on the small static scenario: `paper` under 20 ms, `default` under 5 ms, one
 //! core). Run with `cargo bench --bench plan`.
+//!
+//! `crowded/N` plans a 1 km leg among N obstacles (a fifth of them moving), the sizes where a
+//! broad phase over the obstacles could pay.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use veer::engine::{self, Control};
-use veer::model::{PlanRequest, PresetMsg};
+use veer::model::{ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PresetMsg, UavMsg};
 use veer::validate::Limits;
 
 const SCENARIOS: [&str; 4] = [
@@ -46,5 +51,94 @@ fn plans(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, plans);
+/// A 1 km leg east among `n` boxes of 4–12 m scattered over 1000 × 600 m (none within 25 m
+/// of either end); every fifth box moves at up to 3 m/s, seen by five fixes a second apart.
+fn crowded(n: usize, seed: u64) -> PlanRequest {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut obstacles = Vec::with_capacity(n);
+    while obstacles.len() < n {
+        let (cx, cy): (f64, f64) = (
+            rng.random_range(0.0..1000.0),
+            rng.random_range(-300.0..300.0),
+        );
+        let h: f64 = rng.random_range(2.0..6.0);
+        if (cx * cx + cy * cy).sqrt() < 25.0 + h
+            || ((cx - 1000.0).powi(2) + cy * cy).sqrt() < 25.0 + h
+        {
+            continue;
+        }
+        let square = |x: f64, y: f64| {
+            vec![
+                Point { x: x - h, y: y - h },
+                Point { x: x + h, y: y - h },
+                Point { x: x + h, y: y + h },
+                Point { x: x - h, y: y + h },
+            ]
+        };
+        let i = obstacles.len();
+        let obstacle = if i % 5 == 4 {
+            let (vx, vy) = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+            ObstacleMsg {
+                id: Some(format!("moving-{i}")),
+                polygon: square(0.0, 0.0),
+                track: (0..5)
+                    .map(|k| {
+                        let t = f64::from(k) - 4.0;
+                        ObservationMsg {
+                            t,
+                            x: cx + vx * t,
+                            y: cy + vy * t,
+                        }
+                    })
+                    .collect(),
+                motion: None,
+            }
+        } else {
+            ObstacleMsg {
+                id: Some(format!("static-{i}")),
+                polygon: square(cx, cy),
+                track: Vec::new(),
+                motion: None,
+            }
+        };
+        obstacles.push(obstacle);
+    }
+    PlanRequest {
+        global_path: vec![Point { x: 0.0, y: 0.0 }, Point { x: 1000.0, y: 0.0 }],
+        obstacles,
+        wind: None,
+        uav: UavMsg {
+            speed: 15.0,
+            safety_distance: 2.0,
+            start_time: None,
+            max_turn_deg: None,
+        },
+        tracking: None,
+        planner: Some(PlannerMsg {
+            seed: Some(seed),
+            ..PlannerMsg::default()
+        }),
+    }
+}
+
+fn crowded_plans(c: &mut Criterion) {
+    let mut group = c.benchmark_group("crowded");
+    group.sample_size(10);
+    for n in [16, 50, 128, 256] {
+        let req = crowded(n, 7);
+        group.bench_function(format!("{n}"), |b| {
+            b.iter(|| {
+                black_box(engine::plan(
+                    black_box(&req),
+                    &Limits::default(),
+                    Control::none(),
+                ))
+                .expect("plan")
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, plans, crowded_plans);
 criterion_main!(benches);

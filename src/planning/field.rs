@@ -9,8 +9,10 @@
 //! bounds the stretch); for the CTRA model the chord error between knots is added to the
 //! margin. Polygons translate with the reference point; they do not rotate with heading.
 
+use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
+
 use crate::geometry::{Aabb, Polygon};
-use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2};
+use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2, to_parry_box};
 use crate::prediction::{MotionClass, Prediction};
 
 /// One obstacle ready for collision queries.
@@ -54,7 +56,16 @@ pub struct ObstacleField {
     pub obstacles: Vec<FieldObstacle>,
     /// The horizon: no prediction is trusted after this time.
     pub t_end: Seconds,
+    /// parry's bounding-volume tree over the obstacles' reach boxes, from
+    /// [`BROAD_PHASE_MIN`] obstacles on: a segment then meets only the obstacles whose box it
+    /// touches instead of testing every box.
+    broad_phase: Option<Bvh>,
 }
+
+/// Obstacle count from which [`ObstacleField::penetration`] goes through the tree. Measured
+/// with `cargo bench --bench plan -- crowded` (BENCHMARKS.md): the tree makes a plan among
+/// 128 obstacles 1.5× and among 256 1.7× faster, and is within noise at 50.
+pub const BROAD_PHASE_MIN: usize = 64;
 
 /// How an obstacle enters the field.
 pub struct FieldInput<'a> {
@@ -82,8 +93,19 @@ impl ObstacleField {
             .map(|(index, input)| {
                 prepare(index, input, safety_distance, confidence, t_start, t_end)
             })
-            .collect();
-        ObstacleField { obstacles, t_end }
+            .collect::<Vec<FieldObstacle>>();
+        let broad_phase = (obstacles.len() >= BROAD_PHASE_MIN).then(|| {
+            let boxes: Vec<_> = obstacles
+                .iter()
+                .map(|o| to_parry_box(o.reach.min, o.reach.max))
+                .collect();
+            Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes)
+        });
+        ObstacleField {
+            obstacles,
+            t_end,
+            broad_phase,
+        }
     }
 
     /// Checks the segment flown from `a` at time `ta` to `b` at `tb` against obstacle `i`.
@@ -104,10 +126,17 @@ impl ObstacleField {
     #[inline]
     #[must_use]
     pub fn penetration(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
-        self.obstacles
-            .iter()
-            .map(|o| o.check(a, ta, b, tb, self.t_end).penetration)
-            .sum()
+        let check = |o: &FieldObstacle| o.check(a, ta, b, tb, self.t_end).penetration;
+        match &self.broad_phase {
+            None => self.obstacles.iter().map(check).sum(),
+            Some(tree) => {
+                let segment = Aabb::of_segment(a, b);
+                let query = to_parry_box(segment.min, segment.max);
+                tree.intersect_aabb(&query)
+                    .map(|i| check(&self.obstacles[i as usize]))
+                    .sum()
+            }
+        }
     }
 }
 
@@ -360,5 +389,86 @@ fn prepare(
             margins,
         },
         reach,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::prediction::{Motion, Observation, Track, TrackingParams};
+
+    /// The tree answers what testing every obstacle answers (up to the order of the sum),
+    /// for static and moving obstacles and segments near, across and far from them.
+    #[test]
+    fn broad_phase_twin_of_the_linear_sum() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let square = |h: Real| {
+            Polygon::new(&[
+                Vec2::new(-h, -h),
+                Vec2::new(h, -h),
+                Vec2::new(h, h),
+                Vec2::new(-h, h),
+            ])
+            .unwrap()
+        };
+        let mut polygons = Vec::new();
+        let mut predictions = Vec::new();
+        for i in 0..80 {
+            let c = Vec2::new(rng.random_range(0.0..200.0), rng.random_range(-50.0..50.0));
+            let h = rng.random_range(1.0..5.0);
+            if i % 4 == 3 {
+                let v = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+                let obs = (0..4)
+                    .map(|k| Observation {
+                        t: Real::from(k) - 3.0,
+                        position: c + v * (Real::from(k) - 3.0),
+                    })
+                    .collect();
+                let track = Track::new(obs).unwrap();
+                let params = TrackingParams::default();
+                predictions.push(Prediction::from_track(&track, Motion::Linear, &params));
+                polygons.push((square(h), true));
+            } else {
+                predictions.push(Prediction::fixed(c, "no track"));
+                polygons.push((square(h).translated(c), false));
+            }
+        }
+        let inputs: Vec<FieldInput<'_>> = polygons
+            .iter()
+            .zip(&predictions)
+            .map(|((polygon, relative), prediction)| FieldInput {
+                polygon,
+                prediction,
+                relative: *relative,
+            })
+            .collect();
+        let field = ObstacleField::new(&inputs, 1.5, 2.0, 0.0, 120.0);
+        assert!(field.broad_phase.is_some());
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let a = Vec2::new(
+                rng.random_range(-10.0..210.0),
+                rng.random_range(-60.0..60.0),
+            );
+            let b = a + Vec2::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
+            let ta = rng.random_range(0.0..60.0);
+            let tb = ta + rng.random_range(0.0..20.0);
+            let linear: Metres = field
+                .obstacles
+                .iter()
+                .map(|o| o.check(a, ta, b, tb, field.t_end).penetration)
+                .sum();
+            let tree = field.penetration(a, ta, b, tb);
+            assert!(
+                (tree - linear).abs() <= 1e-12 * linear.max(1.0),
+                "{a:?}–{b:?}: tree {tree}, linear {linear}"
+            );
+            hits += usize::from(linear > 0.0);
+        }
+        // Both kinds of segment occur, or the twin would prove little.
+        assert!(hits > 100 && hits < 1900, "{hits} of 2000 segments hit");
     }
 }
