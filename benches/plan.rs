@@ -7,7 +7,8 @@
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use veer::engine::{self, Control};
@@ -30,22 +31,26 @@ fn load(name: &str, preset: PresetMsg) -> PlanRequest {
     req
 }
 
+/// One offline plan of `req`, as `veer plan` runs it.
+fn bench_plan(group: &mut BenchmarkGroup<'_, WallTime>, name: &str, req: &PlanRequest) {
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            black_box(engine::plan(
+                black_box(req),
+                &Limits::default(),
+                Control::none(),
+            ))
+            .expect("plan")
+        });
+    });
+}
+
 fn plans(c: &mut Criterion) {
     let mut group = c.benchmark_group("plan");
     group.sample_size(20);
     for name in SCENARIOS {
         for (label, preset) in [("paper", PresetMsg::Paper), ("default", PresetMsg::Default)] {
-            let req = load(name, preset);
-            group.bench_function(format!("{name}/{label}"), |b| {
-                b.iter(|| {
-                    black_box(engine::plan(
-                        black_box(&req),
-                        &Limits::default(),
-                        Control::none(),
-                    ))
-                    .expect("plan")
-                });
-            });
+            bench_plan(&mut group, &format!("{name}/{label}"), &load(name, preset));
         }
     }
     group.finish();
@@ -125,17 +130,7 @@ fn crowded_plans(c: &mut Criterion) {
     let mut group = c.benchmark_group("crowded");
     group.sample_size(10);
     for n in [16, 50, 128, 256] {
-        let req = crowded(n, 7);
-        group.bench_function(format!("{n}"), |b| {
-            b.iter(|| {
-                black_box(engine::plan(
-                    black_box(&req),
-                    &Limits::default(),
-                    Control::none(),
-                ))
-                .expect("plan")
-            });
-        });
+        bench_plan(&mut group, &n.to_string(), &crowded(n, 7));
     }
     group.finish();
 }
