@@ -1,8 +1,8 @@
 //! Local planning (DESIGN §4–§5): decision, avoidance operator, improved GA, splice, and
 //! the pipeline that runs them.
 //!
-//! [`input`] is what a plan is asked, [`planner`] the pipeline, `window` one conflict
-//! window's search, [`report`] what a plan answers.
+//! `input` is what a plan is asked, `planner` the pipeline, `window` one conflict
+//! window's search, `report` what a plan answers.
 pub(crate) mod cost;
 pub(crate) mod decision;
 pub(crate) mod field;
