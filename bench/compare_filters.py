@@ -1,4 +1,4 @@
-"""veer's filters side by side with FilterPy's (issue 4 §2).
+"""veer's filters side by side with FilterPy's.
 
 Runs FilterPy's KalmanFilter and UnscentedKalmanFilter (Merwe scaled sigma points) and
 veer's (`examples/cv_kalman.rs`, `examples/paper_ukf.rs`) on the same inputs, and prints

@@ -8,6 +8,6 @@ venv=target/bench-venv
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/pip" install -q filterpy==1.4.5 numpy scipy
+"$venv/bin/pip" install -q filterpy==2.0.0 numpy scipy
 cargo build -q --release --example paper_ukf --example cv_kalman
 "$venv/bin/python" bench/compare_filters.py "$PWD"

@@ -143,7 +143,11 @@ pub fn run(out: &Path, scenarios: &Path) -> Fallible<()> {
     summary.push_str(&paths);
     summary.push_str(
         "\nThe large-obstacle detour may go the other way round than the article's: its map had \
-         obstacles it never lists (DESIGN §8).\n",
+         obstacles it never lists (DESIGN §8).\n\n\
+         Figures 5–6: the UKF's update redraws its sigma points from the predicted mean and \
+         covariance (DESIGN §3.2), as FilterPy 2.0 does; earlier versions of veer reused the \
+         propagated points, which left the process noise out of the innovation covariance. \
+         The eq. 32 estimate and its error curve changed with it.\n",
     );
     std::fs::write(out.join("summary.md"), summary)
         .map_err(|e| format!("writing summary.md: {e}"))?;

@@ -109,10 +109,9 @@ fn ukf_on_a_linear_model_equals_the_kalman_filter() {
     ] {
         let x0 = Vector4::new(1.0, -2.0, 0.5, 0.1);
         let p0 = Matrix4::from_diagonal(&Vector4::new(0.5, 0.5, 2.0, 2.0));
-        // q = 0: DESIGN §3.2 has the update reuse the propagated points χ_{k|k−1} (as FilterPy
-        // does) instead of redrawing them from P⁻, so P_y lacks H Q Hᵀ; with process noise the
-        // two filters differ by design, without it they must agree to round-off.
-        let (q, r) = (0.0, 0.09);
+        // With process noise: the update redraws its sigma points from (x̄⁻, P⁻), so P_y
+        // holds H Q Hᵀ and a UKF on a linear model is the Kalman filter (DESIGN §3.2).
+        let (q, r) = (0.5, 0.09);
         let mut kf = ConstantVelocityKf::new(x0, p0, q, r);
         let mut ukf = Ukf::<4, 2>::new(x0, p0, params);
         let rm = Matrix2::identity() * r;

@@ -125,9 +125,10 @@ pub struct Ukf<const N: usize, const M: usize> {
     state_angles: [bool; N],
     /// Which measurement components are angles.
     measurement_angles: [bool; M],
-    /// χ_{k|k−1}: the propagated points, reused by the update (DESIGN §3.2: eq. 25 is χ_{k|k−1}).
-    propagated: Vec<SVector<Real, N>>,
-    /// g(χ_{k|k−1}), kept as a buffer so that an update allocates nothing.
+    /// Sigma points: f(χ) after a predict, then the points the update redraws from
+    /// (x̄⁻, P⁻); one buffer so that a step allocates nothing.
+    points: Vec<SVector<Real, N>>,
+    /// g(χ) of the redrawn points, kept as a buffer for the same reason.
     measured: Vec<SVector<Real, M>>,
     has_prediction: bool,
     /// Square-root repairs made so far (reported as warnings).
@@ -154,7 +155,7 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
             wc,
             state_angles: [false; N],
             measurement_angles: [false; M],
-            propagated: vec![SVector::zeros(); 2 * N + 1],
+            points: vec![SVector::zeros(); 2 * N + 1],
             measured: vec![SVector::zeros(); 2 * N + 1],
             has_prediction: false,
             repairs: 0,
@@ -246,11 +247,11 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
         f: impl Fn(&SVector<Real, N>) -> SVector<Real, N>,
         q: &SMatrix<Real, N, N>,
     ) -> Result<SqrtRepair, UkfError> {
-        let mut pts = std::mem::take(&mut self.propagated);
+        let mut pts = std::mem::take(&mut self.points);
         let repair = match self.sigma_points(&self.x, &self.p, &mut pts) {
             Ok(r) => r,
             Err(e) => {
-                self.propagated = pts;
+                self.points = pts;
                 return Err(e);
             }
         };
@@ -258,7 +259,7 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
             *p = f(p);
         }
         let result = self.moments(&pts, q);
-        self.propagated = pts;
+        self.points = pts;
         let (x, p) = result?;
         self.x = x;
         self.p = p;
@@ -269,8 +270,13 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
         Ok(repair)
     }
 
-    /// Measurement update with model `g` and noise `r` (eq. 25–31), using the propagated
-    /// points of the last `predict`.
+    /// Measurement update with model `g` and noise `r` (eq. 25–31) after a `predict`.
+    ///
+    /// The sigma points are redrawn from the predicted mean and covariance (x̄⁻, P⁻) first
+    /// (DESIGN §3.2; eq. 25's χ_{k−1} is a typo for them): the propagated points f(χ) carry
+    /// P⁻ without the process noise Q, so an update from them would leave H Q Hᵀ out of the
+    /// innovation covariance. This is the additive-noise form of Wan and van der Merwe, and
+    /// FilterPy 2's.
     pub fn update(
         &mut self,
         y: &SVector<Real, M>,
@@ -280,14 +286,20 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
         if !self.has_prediction {
             return Err(UkfError::NoPrediction);
         }
-        for (yp, xp) in self.measured.iter_mut().zip(&self.propagated) {
+        let mut pts = std::mem::take(&mut self.points);
+        let redrawn = self.sigma_points(&self.x, &self.p, &mut pts);
+        self.points = pts;
+        if redrawn? != SqrtRepair::None {
+            self.repairs += 1;
+        }
+        for (yp, xp) in self.measured.iter_mut().zip(&self.points) {
             *yp = g(xp);
         }
         let y_points = &self.measured;
         let y_mean = weighted_mean(y_points, &self.wm, &self.measurement_angles);
         let mut py = *r;
         let mut pxy = SMatrix::<Real, N, M>::zeros();
-        for ((yp, xp), w) in y_points.iter().zip(&self.propagated).zip(&self.wc) {
+        for ((yp, xp), w) in y_points.iter().zip(&self.points).zip(&self.wc) {
             let dy = residual(yp, &y_mean, &self.measurement_angles);
             let dx = residual(xp, &self.x, &self.state_angles);
             py += dy * dy.transpose() * *w;
