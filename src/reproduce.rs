@@ -256,6 +256,9 @@ fn bounds(series: &[&[(f64, f64)]]) -> ((f64, f64), (f64, f64)) {
         }
     }
     let pad = |r: (f64, f64)| {
+        // No finite point at all (an infeasible plan's curve has no safe generation): a
+        // unit range rather than NaN bounds, which plotters refuses with a panic.
+        let r = if r.0 <= r.1 { r } else { (0.0, 1.0) };
         let span = (r.1 - r.0).abs().max(1e-9);
         (r.0 - 0.05 * span, r.1 + 0.05 * span)
     };
@@ -684,4 +687,19 @@ fn convergence_figure(path: &Path, name: &str, resp: &PlanResponse) -> Fallible<
         .draw()
         .map_err(draw_err)?;
     root.present().map_err(draw_err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_of_nothing_finite_are_a_unit_range_not_nan() {
+        let ((x0, x1), (y0, y1)) = bounds(&[&[], &[(f64::NAN, 1.0), (2.0, f64::INFINITY)]]);
+        assert!(x0 < x1 && y0 < y1);
+        assert!([x0, x1, y0, y1].iter().all(|v| v.is_finite()));
+        // With points, 5 % padding on each side.
+        let ((x0, x1), _) = bounds(&[&[(0.0, 0.0), (10.0, 1.0)]]);
+        assert!((x0 + 0.5).abs() < 1e-12 && (x1 - 10.5).abs() < 1e-12);
+    }
 }
