@@ -8,7 +8,7 @@ use nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector4};
 use veer::prediction::classify::classify;
 use veer::prediction::kalman::ConstantVelocityKf;
 use veer::prediction::ukf::{SigmaParams, Ukf};
-use veer::prediction::{Observation, Track, TrackingParams, ctra};
+use veer::prediction::{Observation, Track, ctra, noise};
 
 fn kalman_step(c: &mut Criterion) {
     let mut kf = ConstantVelocityKf::at_first_observation(Vector2::new(0.0, 0.0), 1e-4, 1e-4, 4.0);
@@ -64,19 +64,16 @@ fn classification(c: &mut Criterion) {
     let obs: Vec<Observation> = (0..50)
         .map(|i| {
             let t = f64::from(i) - 49.0;
-            Observation {
+            Observation::at(
                 t,
-                position: Vector2::new(
-                    12.0 - 0.2 * t + 0.01 * (i % 3) as f64,
-                    -1.5 + 0.005 * t * t,
-                ),
-            }
+                Vector2::new(12.0 - 0.2 * t + 0.01 * (i % 3) as f64, -1.5 + 0.005 * t * t),
+            )
         })
         .collect();
     let track = Track::new(obs).expect("valid track");
-    let params = TrackingParams::default();
+    let (noise, _) = noise::resolve(track.observations(), None);
     c.bench_function("classify a 50-point track", |b| {
-        b.iter(|| black_box(classify(black_box(&track), &params)));
+        b.iter(|| black_box(classify(black_box(&track), &noise)));
     });
 }
 

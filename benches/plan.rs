@@ -93,6 +93,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
                             t,
                             x: cx + vx * t,
                             y: cy + vy * t,
+                            sigma: None,
                         }
                     })
                     .collect(),

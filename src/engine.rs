@@ -7,16 +7,19 @@ use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ConvergencePoint, EstimateMsg, MotionClassMsg, ObstaclePrediction, ObstacleResult, PathPoint,
-    PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint, SourceMsg,
-    StatusMsg, StopReasonMsg, WindowResult,
+    ConvergencePoint, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg,
+    ObstaclePrediction, ObstacleResult, PathPoint, PlanRequest, PlanResponse, Point,
+    PredictRequest, PredictResponse, PredictedPoint, SourceMsg, StatusMsg, StopReasonMsg,
+    WindowResult,
 };
 use crate::planning::ga::StopReason;
 pub use crate::planning::input::Control;
 use crate::planning::planner;
 use crate::planning::report::{PlanOutput, Status};
 use crate::planning::splice::Source;
-use crate::prediction::{MotionClass, PredictedPosition, predict_obstacles};
+use crate::prediction::{
+    MeasurementNoise, MotionClass, NoiseSource, PredictedPosition, predict_obstacles,
+};
 use crate::validate::{self, Limits};
 
 /// Validates and plans a request (DESIGN §1). Without `planner.seed` a seed is drawn here and
@@ -55,6 +58,21 @@ fn predicted(p: &PredictedPosition) -> PredictedPoint {
         x: p.position.x,
         y: p.position.y,
         sigma: p.sigma,
+        rotation: p.rotation,
+        rotation_sigma: p.rotation_sigma,
+    }
+}
+
+fn noise(n: &MeasurementNoise) -> MeasurementNoiseMsg {
+    MeasurementNoiseMsg {
+        sigma: n.sigma,
+        source: match n.source {
+            NoiseSource::Given => NoiseSourceMsg::Given,
+            NoiseSource::PerObservation => NoiseSourceMsg::PerObservation,
+            NoiseSource::Estimated => NoiseSourceMsg::Estimated,
+            NoiseSource::Default => NoiseSourceMsg::Default,
+        },
+        dof: n.dof.and_then(|d| u32::try_from(d).ok()),
     }
 }
 
@@ -102,6 +120,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
                 id: o.id,
                 motion: class(o.class),
                 reason: o.reason,
+                measurement_noise: o.noise.as_ref().map(noise),
                 threat: o.threat,
                 min_clearance_global: finite(o.min_clearance_global),
                 min_clearance: o.min_clearance.and_then(finite),
@@ -168,6 +187,7 @@ pub fn predict(
                 id: o.id.clone(),
                 motion: class(pred.class),
                 reason: pred.reason.clone(),
+                measurement_noise: pred.noise.as_ref().map(noise),
                 estimate: EstimateMsg {
                     t: e.t,
                     labels: e.labels.iter().map(|s| (*s).to_string()).collect(),

@@ -33,6 +33,14 @@ pub struct ObservationMsg {
     pub x: f64,
     /// North.
     pub y: f64,
+    /// The sensor's 1-σ position error of this fix, metres per axis (overrides
+    /// `tracking.measurement_noise` for it).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub sigma: Option<f64>,
 }
 
 /// Requested motion model.
@@ -341,6 +349,37 @@ pub struct PredictedPoint {
     pub y: f64,
     /// √(largest eigenvalue of the position covariance).
     pub sigma: f64,
+    /// Predicted heading change since the last observation, radians counter-clockwise: the
+    /// polygon is turned by it about the reference point (maneuvering model; else 0).
+    pub rotation: f64,
+    /// 1-σ of that heading change, radians.
+    pub rotation_sigma: f64,
+}
+
+/// Where a track's measurement noise came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoiseSourceMsg {
+    /// `tracking.measurement_noise`.
+    Given,
+    /// The observations' `sigma`.
+    PerObservation,
+    /// Estimated from the track's residuals.
+    Estimated,
+    /// Track too short to estimate: the documented default.
+    Default,
+}
+
+/// The measurement noise a track was filtered with.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MeasurementNoiseMsg {
+    /// 1-σ per axis, metres (the root of the mean variance over the track).
+    pub sigma: f64,
+    /// Where it came from.
+    pub source: NoiseSourceMsg,
+    /// Degrees of freedom of the estimate (`estimated` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dof: Option<u32>,
 }
 
 /// Motion class used.
@@ -364,6 +403,9 @@ pub struct ObstacleResult {
     pub motion: MotionClassMsg,
     /// Why.
     pub reason: String,
+    /// The measurement noise used (tracked obstacles only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurement_noise: Option<MeasurementNoiseMsg>,
     /// Whether it threatened the global path.
     pub threat: bool,
     /// Smallest distance from the global path (negative: penetration depth).
@@ -492,6 +534,9 @@ pub struct ObstaclePrediction {
     pub motion: MotionClassMsg,
     /// Why.
     pub reason: String,
+    /// The measurement noise used (tracked obstacles only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurement_noise: Option<MeasurementNoiseMsg>,
     /// Current estimate.
     pub estimate: EstimateMsg,
     /// Predicted positions at the requested times.

@@ -62,6 +62,8 @@ impl Default for Limits {
 
 /// Times must stay within this many seconds of 0 (about 30 years).
 pub const TIME_LIMIT: Real = 1.0e9;
+/// Largest per-observation sigma (m): a fix worse than 10 km says nothing about an obstacle.
+pub const MAX_SIGMA: Real = 1.0e4;
 
 /// One invalid field.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -166,17 +168,15 @@ fn tracking(c: &mut Checker, t: Option<&TrackingMsg>) -> TrackingParams {
     let d = TrackingParams::default();
     let t = t.copied().unwrap_or_default();
     TrackingParams {
-        process_noise: t.process_noise.map_or(d.process_noise, |v| {
-            c.number("tracking.process_noise", v, 0.0, 1e6)
-        }),
-        measurement_noise: t.measurement_noise.map_or(d.measurement_noise, |v| {
-            c.positive("tracking.measurement_noise", v, 1e6)
-        }),
+        process_noise: t
+            .process_noise
+            .map(|v| c.number("tracking.process_noise", v, 0.0, 1e6)),
+        measurement_noise: t
+            .measurement_noise
+            .map(|v| c.positive("tracking.measurement_noise", v, 1e6)),
         initial_velocity_variance: t
             .initial_velocity_variance
-            .map_or(d.initial_velocity_variance, |v| {
-                c.positive("tracking.initial_velocity_variance", v, 1e6)
-            }),
+            .map(|v| c.positive("tracking.initial_velocity_variance", v, 1e6)),
         confidence: t.confidence.map_or(d.confidence, |v| {
             c.number("tracking.confidence", v, 0.0, 10.0)
         }),
@@ -237,9 +237,13 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                 {
                     c.fail(format!("{f}.t"), "observation times must strictly increase");
                 }
+                let sigma = ob
+                    .sigma
+                    .map(|v| c.positive(&format!("{f}.sigma"), v, MAX_SIGMA));
                 obs.push(Observation {
                     t: ob.t,
                     position: Vec2::new(ob.x, ob.y),
+                    sigma,
                 });
             }
             if c.failures == before {

@@ -57,7 +57,12 @@ fn track(kind: Kind, at: P) -> Vec<ObservationMsg> {
                     }
                 }
             };
-            ObservationMsg { t, x: p.0, y: p.1 }
+            ObservationMsg {
+                t,
+                x: p.0,
+                y: p.1,
+                sigma: None,
+            }
         })
         .collect()
 }

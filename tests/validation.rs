@@ -62,6 +62,7 @@ fn violations_name_their_fields() {
         t: f64::INFINITY,
         x: 0.0,
         y: 0.0,
+        sigma: None,
     });
     assert_eq!(fields(&r), ["obstacles[0].track[6].t"]);
 }

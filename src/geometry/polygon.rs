@@ -132,6 +132,30 @@ impl Polygon {
         }
     }
 
+    /// The same polygon turned by `angle` radians counter-clockwise about the origin (a
+    /// tracked polygon's reference point).
+    #[must_use]
+    pub fn rotated(&self, angle: Real) -> Polygon {
+        let (s, c) = angle.sin_cos();
+        let vertices: Vec<Vec2> = self
+            .vertices
+            .iter()
+            .map(|v| Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y))
+            .collect();
+        Polygon {
+            aabb: Aabb::from_points(&vertices),
+            vertices,
+            area: self.area,
+        }
+    }
+
+    /// The largest distance of a vertex from the origin: how far a turn about the reference
+    /// point can move any point of the polygon, per radian.
+    #[must_use]
+    pub fn radius(&self) -> Metres {
+        self.vertices.iter().map(|v| v.norm()).fold(0.0, Real::max)
+    }
+
     /// Distance from a point to the polygon: 0 inside or on the boundary (DESIGN §2).
     #[must_use]
     pub fn distance_to_point(&self, p: Vec2) -> Metres {

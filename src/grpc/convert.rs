@@ -7,10 +7,11 @@
 
 use super::pb;
 use crate::model::{
-    ConvergencePoint, EncodingMsg, EstimateMsg, MotionClassMsg, MotionMsg, ObservationMsg,
-    ObstacleMsg, ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest,
-    PlanResponse, PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg,
-    SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
+    ConvergencePoint, EncodingMsg, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, MotionMsg,
+    NoiseSourceMsg, ObservationMsg, ObstacleMsg, ObstaclePrediction, ObstacleResult, OnDeadlineMsg,
+    PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point, PredictRequest, PredictResponse,
+    PredictedPoint, PresetMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg,
+    WindowResult,
 };
 use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
@@ -90,8 +91,8 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> ObstacleMsg {
         track: track
             .into_iter()
             .map(|o| {
-                let pb::Observation { t, x, y } = o;
-                ObservationMsg { t, x, y }
+                let pb::Observation { t, x, y, sigma } = o;
+                ObservationMsg { t, x, y, sigma }
             })
             .collect(),
         motion,
@@ -111,8 +112,8 @@ fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
         track: track
             .into_iter()
             .map(|o| {
-                let ObservationMsg { t, x, y } = o;
-                pb::Observation { t, x, y }
+                let ObservationMsg { t, x, y, sigma } = o;
+                pb::Observation { t, x, y, sigma }
             })
             .collect(),
         motion: match motion {
@@ -389,8 +390,50 @@ fn class_out(c: MotionClassMsg) -> i32 {
 }
 
 fn predicted_out(p: PredictedPoint) -> pb::PredictedPoint {
-    let PredictedPoint { t, x, y, sigma } = p;
-    pb::PredictedPoint { t, x, y, sigma }
+    let PredictedPoint {
+        t,
+        x,
+        y,
+        sigma,
+        rotation,
+        rotation_sigma,
+    } = p;
+    pb::PredictedPoint {
+        t,
+        x,
+        y,
+        sigma,
+        rotation,
+        rotation_sigma,
+    }
+}
+
+fn noise_out(n: MeasurementNoiseMsg) -> pb::MeasurementNoise {
+    let MeasurementNoiseMsg { sigma, source, dof } = n;
+    pb::MeasurementNoise {
+        sigma,
+        source: match source {
+            NoiseSourceMsg::Given => pb::NoiseSource::Given,
+            NoiseSourceMsg::PerObservation => pb::NoiseSource::PerObservation,
+            NoiseSourceMsg::Estimated => pb::NoiseSource::Estimated,
+            NoiseSourceMsg::Default => pb::NoiseSource::Default,
+        } as i32,
+        dof,
+    }
+}
+
+fn noise_in(field: &str, n: pb::MeasurementNoise) -> Result<MeasurementNoiseMsg, ResponseError> {
+    let pb::MeasurementNoise { sigma, source, dof } = n;
+    let source = match pb::NoiseSource::try_from(source) {
+        Ok(pb::NoiseSource::Given) => NoiseSourceMsg::Given,
+        Ok(pb::NoiseSource::PerObservation) => NoiseSourceMsg::PerObservation,
+        Ok(pb::NoiseSource::Estimated) => NoiseSourceMsg::Estimated,
+        Ok(pb::NoiseSource::Default) => NoiseSourceMsg::Default,
+        Ok(pb::NoiseSource::Unspecified) | Err(_) => {
+            return Err(bad(field, format!("enum value {source}")));
+        }
+    };
+    Ok(MeasurementNoiseMsg { sigma, source, dof })
 }
 
 /// The core's plan response as a wire message.
@@ -439,6 +482,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                     id,
                     motion,
                     reason,
+                    measurement_noise,
                     threat,
                     min_clearance_global,
                     min_clearance,
@@ -448,6 +492,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                     id,
                     motion: class_out(motion),
                     reason,
+                    measurement_noise: measurement_noise.map(noise_out),
                     threat,
                     min_clearance_global,
                     min_clearance,
@@ -528,6 +573,7 @@ pub fn predict_response_out(r: PredictResponse) -> pb::PredictResponse {
                     id,
                     motion,
                     reason,
+                    measurement_noise,
                     estimate,
                     predicted,
                 } = o;
@@ -541,6 +587,7 @@ pub fn predict_response_out(r: PredictResponse) -> pb::PredictResponse {
                     id,
                     motion: class_out(motion),
                     reason,
+                    measurement_noise: measurement_noise.map(noise_out),
                     estimate: Some(pb::Estimate {
                         t,
                         labels,
@@ -585,8 +632,22 @@ fn class_in(field: &str, raw: i32) -> Result<MotionClassMsg, ResponseError> {
 }
 
 fn predicted_in(p: pb::PredictedPoint) -> PredictedPoint {
-    let pb::PredictedPoint { t, x, y, sigma } = p;
-    PredictedPoint { t, x, y, sigma }
+    let pb::PredictedPoint {
+        t,
+        x,
+        y,
+        sigma,
+        rotation,
+        rotation_sigma,
+    } = p;
+    PredictedPoint {
+        t,
+        x,
+        y,
+        sigma,
+        rotation,
+        rotation_sigma,
+    }
 }
 
 /// A wire plan response as the core's message (for clients and tests).
@@ -640,6 +701,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                 id,
                 motion,
                 reason,
+                measurement_noise,
                 threat,
                 min_clearance_global,
                 min_clearance,
@@ -649,6 +711,9 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                 id,
                 motion: class_in(&format!("obstacles[{i}].motion"), motion)?,
                 reason,
+                measurement_noise: measurement_noise
+                    .map(|n| noise_in(&format!("obstacles[{i}].measurement_noise"), n))
+                    .transpose()?,
                 threat,
                 min_clearance_global,
                 min_clearance,
@@ -743,6 +808,7 @@ pub fn predict_response_in(r: pb::PredictResponse) -> Result<PredictResponse, Re
                 id,
                 motion,
                 reason,
+                measurement_noise,
                 estimate,
                 predicted,
             } = o;
@@ -756,6 +822,9 @@ pub fn predict_response_in(r: pb::PredictResponse) -> Result<PredictResponse, Re
                 id,
                 motion: class_in(&format!("obstacles[{i}].motion"), motion)?,
                 reason,
+                measurement_noise: measurement_noise
+                    .map(|n| noise_in(&format!("obstacles[{i}].measurement_noise"), n))
+                    .transpose()?,
                 estimate: EstimateMsg {
                     t,
                     labels,

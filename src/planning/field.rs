@@ -7,7 +7,9 @@
 //! obstacle is a straight segment and its distance to the polygon is exact. For the linear
 //! model the trajectory is exactly linear and σ(t)² is convex in t (so the larger end value
 //! bounds the stretch); for the CTRA model the chord error between knots is added to the
-//! margin. Polygons translate with the reference point; they do not rotate with heading.
+//! margin. With the CTRA model the polygon also turns with the predicted heading: each
+//! stretch is checked in the frame turned by its mid-stretch heading, and the margin grows by
+//! what the turn within the stretch and k times the heading's σ can move the polygon.
 
 use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 
@@ -37,9 +39,17 @@ enum FieldMotion {
         t0: Seconds,
         step: Seconds,
         centers: Vec<Vec2>,
+        /// Polygon rotation at each knot (empty: the polygon only translates).
+        angles: Vec<Real>,
         /// Required clearance on the stretch from knot i to knot i + 1.
         margins: Vec<Metres>,
     },
+}
+
+/// `v` turned by `angle` radians counter-clockwise.
+fn rotate(v: Vec2, angle: Real) -> Vec2 {
+    let (s, c) = angle.sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// The result of checking one segment against one obstacle.
@@ -148,8 +158,37 @@ impl FieldObstacle {
             FieldMotion::Static { margin } => (self.polygon.clone(), *margin),
             FieldMotion::Moving { .. } => {
                 let (c, m) = self.center_and_margin(t);
-                (self.polygon.translated(c), m)
+                (self.polygon.rotated(self.angle_at(t)).translated(c), m)
             }
+        }
+    }
+
+    /// The polygon's rotation at `t` (0 unless it turns with a maneuvering target).
+    fn angle_at(&self, t: Seconds) -> Real {
+        match &self.motion {
+            FieldMotion::Moving {
+                t0, step, angles, ..
+            } if !angles.is_empty() => {
+                let last = angles.len() - 1;
+                let u = ((t - t0) / step).clamp(0.0, last as Real);
+                let i = (u.floor() as usize).min(last - 1);
+                angles[i] + (angles[i + 1] - angles[i]) * (u - i as Real)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// The polygon's box relative to its reference point under any rotation it may take.
+    fn local_box(&self) -> Aabb {
+        match &self.motion {
+            FieldMotion::Moving { angles, .. } if !angles.is_empty() => {
+                let r = self.polygon.radius();
+                Aabb {
+                    min: Vec2::new(-r, -r),
+                    max: Vec2::new(r, r),
+                }
+            }
+            _ => *self.polygon.aabb(),
         }
     }
 
@@ -157,7 +196,7 @@ impl FieldObstacle {
     /// moving the polygon itself.
     #[must_use]
     pub fn aabb_at(&self, t: Seconds) -> (Aabb, Metres) {
-        let b = *self.polygon.aabb();
+        let b = self.local_box();
         match &self.motion {
             FieldMotion::Static { margin } => (b, *margin),
             FieldMotion::Moving { .. } => {
@@ -183,6 +222,7 @@ impl FieldObstacle {
                 step,
                 centers,
                 margins,
+                ..
             } => {
                 let (c, i) = interpolate(*t0, *step, centers, t);
                 (c, margins[i])
@@ -267,6 +307,7 @@ impl FieldObstacle {
                 t0,
                 step,
                 centers,
+                angles,
                 margins,
             } => {
                 let duration = tb - ta;
@@ -284,9 +325,16 @@ impl FieldObstacle {
                 loop {
                     let knot_end = t0 + (k + 1) as Real * step;
                     let s1 = if k + 1 >= last { tb } else { knot_end.min(tb) };
+                    // Into the frame turned by the stretch's mid heading, where the UAV's
+                    // relative motion is still a straight segment.
+                    let turn = if angles.is_empty() {
+                        0.0
+                    } else {
+                        -0.5 * (angles[k] + angles[k + 1])
+                    };
                     f(
-                        uav_at(s0) - center_at(s0),
-                        uav_at(s1) - center_at(s1),
+                        rotate(uav_at(s0) - center_at(s0), turn),
+                        rotate(uav_at(s1) - center_at(s1), turn),
                         margins[k],
                     );
                     if s1 >= tb {
@@ -330,17 +378,20 @@ fn prepare(
 ) -> FieldObstacle {
     let prediction = input.prediction;
     if prediction.class == MotionClass::Static || !input.relative {
+        // A static obstacle seen through a noisy track keeps its position's σ.
+        let now = prediction.at(t_start);
         let offset = if input.relative {
-            prediction.at(t_start).position
+            now.position
         } else {
             Vec2::zeros()
         };
+        let margin = safety + k * now.sigma;
         let polygon = input.polygon.translated(offset);
-        let reach = polygon.aabb().expanded(safety + SAFETY_SLACK);
+        let reach = polygon.aabb().expanded(margin + SAFETY_SLACK);
         return FieldObstacle {
             index,
             polygon,
-            motion: FieldMotion::Static { margin: safety },
+            motion: FieldMotion::Static { margin },
             reach,
         };
     }
@@ -348,11 +399,20 @@ fn prepare(
     let nonlinear = prediction.class == MotionClass::Maneuvering;
     let step = knot_step(horizon, nonlinear);
     let n = (horizon / step).ceil() as usize + 1;
+    let radius = input.polygon.radius();
+    // A rotation by α moves a point at distance ρ from the reference point by 2ρ sin(α/2).
+    let turn_reach = |alpha: Real| 2.0 * radius * (0.5 * alpha.min(std::f64::consts::PI)).sin();
     let sample = |t: Seconds| {
         let p = prediction.at(t);
-        (p.position, safety + k * p.sigma)
+        let heading_margin = turn_reach(k * p.rotation_sigma);
+        (
+            p.position,
+            safety + k * p.sigma + heading_margin,
+            p.rotation,
+        )
     };
-    let knots: Vec<(Vec2, Metres)> = (0..n).map(|i| sample(t_start + i as Real * step)).collect();
+    let knots: Vec<(Vec2, Metres, Real)> =
+        (0..n).map(|i| sample(t_start + i as Real * step)).collect();
     let margins: Vec<Metres> = knots
         .windows(2)
         .enumerate()
@@ -361,9 +421,11 @@ fn prepare(
             if nonlinear {
                 // The midpoint's deviation from the chord bounds a near-quadratic arc's
                 // deviation anywhere on the stretch; σ is not convex here, so include it.
-                let (mid, mid_margin) = sample(t_start + (i as Real + 0.5) * step);
+                // Checking at the mid heading misses at most half the stretch's turn.
+                let (mid, mid_margin, _) = sample(t_start + (i as Real + 0.5) * step);
                 let chord = (mid - (w[0].0 + w[1].0) * 0.5).norm();
-                base.max(mid_margin) + 2.0 * chord
+                let swing = turn_reach(0.5 * (w[1].2 - w[0].2).abs());
+                base.max(mid_margin) + 2.0 * chord + swing
             } else {
                 base
             }
@@ -371,9 +433,30 @@ fn prepare(
         .map(|m| if m.is_finite() { m } else { Real::MAX / 4.0 })
         .collect();
     let centers: Vec<Vec2> = knots.iter().map(|k| k.0).collect();
+    // Unwrapped, so that interpolating between knots never turns the long way round.
+    let angles: Vec<Real> = if nonlinear {
+        let mut out = Vec::with_capacity(knots.len());
+        let mut prev: Real = 0.0;
+        for kn in &knots {
+            let a = prev + crate::math::wrap_angle(kn.2 - prev);
+            out.push(a);
+            prev = a;
+        }
+        out
+    } else {
+        Vec::new()
+    };
     let max_margin = margins.iter().copied().fold(0.0, Real::max);
     let swept = Aabb::from_points(&centers);
-    let poly_box = input.polygon.aabb();
+    let r = input.polygon.radius();
+    let poly_box = if nonlinear {
+        Aabb {
+            min: Vec2::new(-r, -r),
+            max: Vec2::new(r, r),
+        }
+    } else {
+        *input.polygon.aabb()
+    };
     let reach = Aabb {
         min: swept.min + poly_box.min,
         max: swept.max + poly_box.max,
@@ -386,6 +469,7 @@ fn prepare(
             t0: t_start,
             step,
             centers,
+            angles,
             margins,
         },
         reach,
@@ -422,10 +506,7 @@ mod tests {
             if i % 4 == 3 {
                 let v = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
                 let obs = (0..4)
-                    .map(|k| Observation {
-                        t: Real::from(k) - 3.0,
-                        position: c + v * (Real::from(k) - 3.0),
-                    })
+                    .map(|k| Observation::at(Real::from(k) - 3.0, c + v * (Real::from(k) - 3.0)))
                     .collect();
                 let track = Track::new(obs).unwrap();
                 let params = TrackingParams::default();

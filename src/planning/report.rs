@@ -7,7 +7,7 @@ use super::ga::{GenerationStat, StopReason};
 use super::input::PlanInput;
 use super::splice::Source;
 use crate::math::{Metres, Real, Seconds, Vec2};
-use crate::prediction::{MotionClass, PredictedPosition, Prediction};
+use crate::prediction::{MeasurementNoise, MotionClass, PredictedPosition, Prediction};
 
 /// The outcome class (DESIGN §6.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,6 +40,8 @@ pub struct ObstacleReport {
     pub class: MotionClass,
     /// Why.
     pub reason: String,
+    /// The measurement noise its track was filtered with.
+    pub noise: Option<MeasurementNoise>,
     /// Whether it threatened the global path.
     pub threat: bool,
     /// Smallest distance from the global path (negative: penetration).
@@ -241,6 +243,7 @@ impl Report<'_> {
                     id: o.id.clone(),
                     class: pred.class,
                     reason: pred.reason.clone(),
+                    noise: pred.noise.clone(),
                     threat: global.obstacles.get(i).is_some_and(|d| d.threat),
                     min_clearance_global: global
                         .obstacles

@@ -1,16 +1,28 @@
 //! `auto` classification of an obstacle's motion from its track (DESIGN §3.3).
 //!
-//! Run the constant-velocity filter over the track; its normalised innovation squared
-//! (NIS) is χ² with 2 dof per update when the model fits. The mean NIS over K updates is
-//! compared with the 95 % bound χ²₂ₖ/K; the final velocity with its own covariance decides
-//! whether the target moves at all.
+//! Two questions, each answered on the recent window of the track:
+//! 1. Does it move? The constant-velocity fit's velocity against its own covariance, which
+//!    comes from the resolved noise (χ²₂, 95 %).
+//! 2. Does it maneuver? Constant velocity against constant acceleration (which a turn also
+//!    shows as, perpendicular to the motion) by an F-test: the residual sum the quadratic
+//!    term removes, per degree of freedom, over the residual variance of a higher-degree
+//!    fit. Both sums scale with the noise, so the ratio does not depend on the noise level
+//!    that was assumed or estimated. Three fixes leave no residual to compare with; there
+//!    the constant-velocity residual is tested against the resolved noise (χ²₂, 99 %).
 
-use nalgebra::{Matrix2, Vector2};
+use statrs::distribution::{ChiSquared, ContinuousCDF, FisherSnedecor};
 
-use super::kalman::ConstantVelocityKf;
+use super::MotionClass;
+use super::fit::PolyFit;
+use super::noise::{self, MeasurementNoise};
 use super::track::Track;
-use super::{MotionClass, TrackingParams};
-use crate::math::{CHI2_2DOF_95, Real, chi2_quantile_95};
+use crate::math::Real;
+
+/// Confidence of "it moves".
+const MOVING_LEVEL: Real = 0.95;
+/// Confidence of "it maneuvers": a false alarm costs a wider prediction, a miss is covered
+/// by the linear model's allowance for unresolved acceleration (DESIGN §3.5).
+const MANEUVER_LEVEL: Real = 0.95;
 
 /// The class chosen and the evidence for it.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,98 +31,105 @@ pub struct Classification {
     pub class: MotionClass,
     /// A human-readable reason with the statistics used.
     pub reason: String,
-    /// Mean NIS of the constant-velocity filter, when it ran.
-    pub mean_nis: Option<Real>,
 }
 
-/// The constant-velocity filter run over a whole track, with its NIS values.
-#[derive(Debug, Clone)]
-pub struct CvRun {
-    /// The filter after the last observation.
-    pub filter: ConstantVelocityKf,
-    /// NIS of each update (observation 1 onwards).
-    pub nis: Vec<Real>,
+fn quantile_chi2(dof: Real, p: Real) -> Real {
+    ChiSquared::new(dof).map_or(Real::INFINITY, |d| d.inverse_cdf(p))
 }
 
-/// Runs the constant-velocity filter over a track of ≥ 1 observation (DESIGN §3.1's
-/// initialisation). Returns `None` for an empty track.
+fn quantile_f(d1: Real, d2: Real, p: Real) -> Real {
+    FisherSnedecor::new(d1, d2).map_or(Real::INFINITY, |d| d.inverse_cdf(p))
+}
+
+/// Classifies a track whose noise has been resolved (DESIGN §3.3).
 #[must_use]
-pub fn run_cv(track: &Track, params: &TrackingParams) -> Option<CvRun> {
+pub fn classify(track: &Track, noise: &MeasurementNoise) -> Classification {
+    let static_because = |reason: &str| Classification {
+        class: MotionClass::Static,
+        reason: reason.to_string(),
+    };
     let obs = track.observations();
-    let first = obs.first()?;
-    let mut kf = ConstantVelocityKf::at_first_observation(
-        first.position,
-        params.process_noise,
-        params.measurement_noise,
-        params.initial_velocity_variance,
-    );
-    let mut nis = Vec::with_capacity(obs.len().saturating_sub(1));
-    for w in obs.windows(2) {
-        kf.predict(w[1].t - w[0].t);
-        if let Some(innov) = kf.update(w[1].position) {
-            nis.push(innov.nis);
-        }
-    }
-    Some(CvRun { filter: kf, nis })
-}
-
-/// Classifies a track (DESIGN §3.3).
-#[must_use]
-pub fn classify(track: &Track, params: &TrackingParams) -> Classification {
-    let Some(run) = run_cv(track, params).filter(|_| track.len() >= 2) else {
-        let reason = if track.is_empty() {
+    let start = obs.len().saturating_sub(noise::FIT_WINDOW);
+    let recent = &obs[start..];
+    let weights: Vec<Real> = noise.variances[start..].iter().map(|v| 1.0 / v).collect();
+    let (Some(last), true) = (recent.last(), recent.len() >= 2) else {
+        return static_because(if obs.is_empty() {
             "no track"
         } else {
             "a single observation"
-        };
+        });
+    };
+    let Some(line) = PolyFit::new(recent, &weights, 1, last.t) else {
+        return static_because("the constant-velocity fit is singular");
+    };
+    let Some((v, v_var)) = line.derivative(1) else {
+        return static_because("the constant-velocity fit is singular");
+    };
+    let speed_test = v.norm_squared() / v_var;
+    // An estimated noise carries its own uncertainty: then |v|²/(2 var) is F(2, dof).
+    let speed_bound = match noise.dof {
+        Some(dof) if dof > 0 => 2.0 * quantile_f(2.0, dof as Real, MOVING_LEVEL),
+        _ => quantile_chi2(2.0, MOVING_LEVEL),
+    };
+    if speed_test <= speed_bound {
+        return static_because(&format!(
+            "speed {:.3} m/s not significant (χ² {speed_test:.2} ≤ {speed_bound:.2})",
+            v.norm()
+        ));
+    }
+    let moving = format!("speed {:.3} m/s (χ² {speed_test:.2})", v.norm());
+    let n = recent.len();
+    if n == 2 {
         return Classification {
-            class: MotionClass::Static,
-            reason: reason.to_string(),
-            mean_nis: None,
+            class: MotionClass::Linear,
+            reason: format!("{moving}; two observations"),
+        };
+    }
+    let Some(parabola) = PolyFit::new(recent, &weights, 2, last.t) else {
+        return Classification {
+            class: MotionClass::Linear,
+            reason: format!("{moving}; the acceleration fit is singular"),
         };
     };
-    // The first update only initialises the velocity; judge the fit on the rest when there are any.
-    let judged = if run.nis.len() >= 2 {
-        &run.nis[1..]
+    let gain = (line.rss - parabola.rss).max(0.0);
+    let (statistic, bound, test) = if n == 3 {
+        let bound = quantile_chi2(2.0, MANEUVER_LEVEL);
+        (
+            line.rss,
+            bound,
+            "χ²₂ of the constant-velocity residual".to_string(),
+        )
     } else {
-        &run.nis[..]
+        let degree = noise::residual_degree(n);
+        let Some(full) =
+            PolyFit::new(recent, &weights, degree, last.t).filter(|f| f.dof > 0 && f.rss > 0.0)
+        else {
+            return Classification {
+                class: if gain > 0.0 {
+                    MotionClass::Maneuvering
+                } else {
+                    MotionClass::Linear
+                },
+                reason: format!("{moving}; the track is fitted exactly"),
+            };
+        };
+        let d2 = full.dof as Real;
+        let f = (gain / 2.0) / (full.rss / d2);
+        (
+            f,
+            quantile_f(2.0, d2, MANEUVER_LEVEL),
+            format!("F(2, {}) of the acceleration term", full.dof),
+        )
     };
-    let k = judged.len().max(1);
-    let mean_nis = judged.iter().sum::<Real>() / k as Real;
-    let bound = chi2_quantile_95(2 * k) / k as Real;
-    let consistent = mean_nis <= bound;
-
-    let v = Vector2::new(run.filter.x[2], run.filter.x[3]);
-    let pv: Matrix2<Real> = run.filter.p.fixed_view::<2, 2>(2, 2).into_owned();
-    let speed_test = pv
-        .try_inverse()
-        .map_or(Real::INFINITY, |inv| (v.transpose() * inv * v)[(0, 0)]);
-    let moving = speed_test > CHI2_2DOF_95;
-
-    let (class, reason) = match (consistent, moving) {
-        (true, false) => (
-            MotionClass::Static,
-            format!(
-                "speed {:.3} m/s not significant (test {:.2} < {:.2}); NIS {:.2} within bound {:.2}",
-                v.norm(),
-                speed_test,
-                CHI2_2DOF_95,
-                mean_nis,
-                bound
-            ),
-        ),
-        (true, true) => (
-            MotionClass::Linear,
-            format!("NIS {mean_nis:.2} within bound {bound:.2} over {k} updates"),
-        ),
-        (false, _) => (
-            MotionClass::Maneuvering,
-            format!("NIS {mean_nis:.2} exceeds bound {bound:.2} over {k} updates"),
-        ),
-    };
-    Classification {
-        class,
-        reason,
-        mean_nis: Some(mean_nis),
+    if statistic > bound {
+        Classification {
+            class: MotionClass::Maneuvering,
+            reason: format!("{moving}; {test} {statistic:.2} > {bound:.2}"),
+        }
+    } else {
+        Classification {
+            class: MotionClass::Linear,
+            reason: format!("{moving}; {test} {statistic:.2} ≤ {bound:.2}"),
+        }
     }
 }

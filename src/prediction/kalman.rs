@@ -84,6 +84,30 @@ impl ConstantVelocityKf {
         ConstantVelocityKf { x, p, q, r }
     }
 
+    /// Two-point differencing (DESIGN §3.3): at the second observation, position z₁ and
+    /// velocity (z₁ − z₀)/Δt with their exact covariance for position variances r₀, r₁ —
+    /// what the two fixes say, with no prior pulling the velocity toward 0.
+    #[must_use]
+    pub fn from_two_observations(
+        z0: Vector2<Real>,
+        r0: Real,
+        z1: Vector2<Real>,
+        r1: Real,
+        dt: Seconds,
+        q: Real,
+    ) -> Self {
+        let v = (z1 - z0) / dt;
+        let x = Vector4::new(z1.x, z1.y, v.x, v.y);
+        let mut p = Matrix4::zeros();
+        for i in 0..2 {
+            p[(i, i)] = r1;
+            p[(i, i + 2)] = r1 / dt;
+            p[(i + 2, i)] = r1 / dt;
+            p[(i + 2, i + 2)] = (r0 + r1) / (dt * dt);
+        }
+        ConstantVelocityKf { x, p, q, r: r1 }
+    }
+
     /// The state and covariance `dt` seconds ahead, without changing the filter
     /// (closed form of eq. 6 and 10; a negative `dt` extrapolates back with |dt|'s noise).
     #[must_use]
@@ -105,8 +129,14 @@ impl ConstantVelocityKf {
     /// innovation covariance is singular.
     #[must_use = "the innovation carries the consistency statistic"]
     pub fn update(&mut self, z: Vector2<Real>) -> Option<Innovation> {
+        self.update_with(z, self.r)
+    }
+
+    /// [`ConstantVelocityKf::update`] with this observation's own variance `r`.
+    #[must_use = "the innovation carries the consistency statistic"]
+    pub fn update_with(&mut self, z: Vector2<Real>, r: Real) -> Option<Innovation> {
         let h = h();
-        let r = Matrix2::identity() * self.r;
+        let r = Matrix2::identity() * r;
         let residual = z - h * self.x;
         let s = h * self.p * h.transpose() + r;
         let s_inv = s.try_inverse()?;

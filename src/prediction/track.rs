@@ -1,6 +1,6 @@
 //! Observation histories.
 
-use crate::math::{Seconds, Vec2};
+use crate::math::{Metres, Seconds, Vec2};
 
 /// One observation of an obstacle's reference point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -9,6 +9,20 @@ pub struct Observation {
     pub t: Seconds,
     /// Where the reference point was.
     pub position: Vec2,
+    /// The sensor's 1-σ position error of this fix, per axis, when the caller knows it.
+    pub sigma: Option<Metres>,
+}
+
+impl Observation {
+    /// A fix without its own noise figure.
+    #[must_use]
+    pub fn at(t: Seconds, position: Vec2) -> Self {
+        Observation {
+            t,
+            position,
+            sigma: None,
+        }
+    }
 }
 
 /// Why observations do not form a track.
@@ -17,6 +31,9 @@ pub enum TrackError {
     /// A time or coordinate is NaN or infinite.
     #[error("observation {0} is not finite")]
     NonFinite(usize),
+    /// A per-observation sigma is not a positive finite number.
+    #[error("observation {0} has a sigma that is not a positive finite number")]
+    BadSigma(usize),
     /// Times must strictly increase.
     #[error("observation {0} is not later than the one before it")]
     NotIncreasing(usize),
@@ -34,6 +51,9 @@ impl Track {
         for (i, o) in observations.iter().enumerate() {
             if !(o.t.is_finite() && o.position.x.is_finite() && o.position.y.is_finite()) {
                 return Err(TrackError::NonFinite(i));
+            }
+            if o.sigma.is_some_and(|s| !(s.is_finite() && s > 0.0)) {
+                return Err(TrackError::BadSigma(i));
             }
             if i > 0 && o.t <= observations[i - 1].t {
                 return Err(TrackError::NotIncreasing(i));

@@ -201,7 +201,12 @@ fn cases() -> Vec<Case> {
         ],
         track: [(0.0, 3.0), (1.0, 3.5), (1.0, 4.0)]
             .iter()
-            .map(|&(t, x)| pb::Observation { t, x, y: 3.0 })
+            .map(|&(t, x)| pb::Observation {
+                t,
+                x,
+                y: 3.0,
+                sigma: None,
+            })
             .collect(),
         motion: 0,
     };

@@ -5,6 +5,8 @@
 use veer::model::{ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point};
 use veer::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
 
+pub mod truth;
+
 /// Plain (x, y) pairs: nothing here uses the library's geometry.
 pub type P = (f64, f64);
 
@@ -104,11 +106,9 @@ pub fn tracking_of(req: &PlanRequest) -> TrackingParams {
     let d = TrackingParams::default();
     let t = req.tracking.unwrap_or_default();
     TrackingParams {
-        process_noise: t.process_noise.unwrap_or(d.process_noise),
-        measurement_noise: t.measurement_noise.unwrap_or(d.measurement_noise),
-        initial_velocity_variance: t
-            .initial_velocity_variance
-            .unwrap_or(d.initial_velocity_variance),
+        process_noise: t.process_noise,
+        measurement_noise: t.measurement_noise,
+        initial_velocity_variance: t.initial_velocity_variance,
         confidence: t.confidence.unwrap_or(d.confidence),
     }
 }
@@ -128,6 +128,7 @@ pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
                         .map(|t| Observation {
                             t: t.t,
                             position: veer::math::Vec2::new(t.x, t.y),
+                            sigma: t.sigma,
                         })
                         .collect(),
                 )
@@ -167,10 +168,23 @@ pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
                 let (poly, need) = match &o.prediction {
                     None => (o.polygon.clone(), safety),
                     Some(pred) => {
+                        // The documented contract: the polygon turns by the predicted heading
+                        // change, and k·σ of the heading widens the margin by what such a turn
+                        // can move the farthest vertex, 2ρ sin(kσ_θ / 2).
                         let at = pred.at(t);
                         let c = (at.position.x, at.position.y);
-                        let poly = o.polygon.iter().map(|v| (v.0 + c.0, v.1 + c.1)).collect();
-                        (poly, safety + k * at.sigma)
+                        let (s, co) = at.rotation.sin_cos();
+                        let poly = o
+                            .polygon
+                            .iter()
+                            .map(|v| (c.0 + co * v.0 - s * v.1, c.1 + s * v.0 + co * v.1))
+                            .collect();
+                        let radius = o.polygon.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+                        let turn = (k * at.rotation_sigma).min(std::f64::consts::PI);
+                        (
+                            poly,
+                            safety + k * at.sigma + 2.0 * radius * (0.5 * turn).sin(),
+                        )
                     }
                 };
                 worst = worst.min(point_polygon(p, &poly) - need);
@@ -330,6 +344,7 @@ pub fn moving_obstacle(id: &str, shape: &[P], at_zero: P, v: P) -> ObstacleMsg {
                 t,
                 x: at_zero.0 + v.0 * t,
                 y: at_zero.1 + v.1 * t,
+                sigma: None,
             }
         })
         .collect();

@@ -1,0 +1,176 @@
+//! The truth battery at full size (DESIGN §3.6): the coverage table of the prediction per
+//! motion kind, noise level and horizon, then plans flown against the true motion.
+//!
+//! `cargo bench --bench truth` (1000 plans, 200 tracks per kind and noise level);
+//! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
+#[path = "../tests/support/mod.rs"]
+#[allow(dead_code)]
+mod support;
+
+use std::collections::BTreeMap;
+
+use support::truth::{self, Coverage, HORIZONS, KINDS, NOISE_LEVELS, Outcome};
+use veer::engine;
+use veer::validate::Limits;
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn main() {
+    let tracks = env("VEER_TRUTH_TRACKS", 200);
+    let plans = env("VEER_TRUTH_PLANS", 1000);
+    let base = env("VEER_TRUTH_SEED", 0);
+    let k = veer::prediction::DEFAULT_CONFIDENCE;
+    if tracks > 0 {
+        coverage_table(tracks, base, k);
+    }
+    if plans > 0 {
+        plan_table(plans, base);
+    }
+}
+
+fn coverage_table(tracks: u64, base: u64, k: f64) {
+    println!(
+        "## coverage of k = {k} (nominal {:.1} %), σ/RMS per axis",
+        100.0 * truth::nominal(k)
+    );
+    println!();
+    print!("| kind | noise (m) | classes |");
+    for h in HORIZONS {
+        print!(" {h} s |");
+    }
+    println!();
+    print!("|---|---|---|");
+    for _ in HORIZONS {
+        print!("---|");
+    }
+    println!();
+    let mut pooled: BTreeMap<(truth::Kind, usize), Coverage> = BTreeMap::new();
+    for kind in KINDS {
+        for (ni, sigma) in NOISE_LEVELS.iter().enumerate() {
+            let mut cells = [Coverage::default(); 4];
+            let mut classes: BTreeMap<String, usize> = BTreeMap::new();
+            for i in 0..tracks {
+                let seed = base + i + 1_000_000 * (ni as u64 + 10 * kind as u64);
+                let case = truth::track_case(seed, kind, *sigma);
+                let Ok(resp) =
+                    engine::predict(&case.request, &Limits::default(), engine::Control::none())
+                else {
+                    println!("predict refused case {seed}");
+                    continue;
+                };
+                let (class, _) = truth::reported(&resp);
+                *classes
+                    .entry(format!("{class:?}").to_lowercase())
+                    .or_default() += 1;
+                for (h, (err, s)) in truth::prediction_errors(&case, &resp)
+                    .into_iter()
+                    .enumerate()
+                {
+                    cells[h].add(err, s, k);
+                    pooled.entry((kind, h)).or_default().add(err, s, k);
+                }
+            }
+            let classes: Vec<String> = classes.iter().map(|(c, n)| format!("{c} {n}")).collect();
+            print!("| {kind:?} | {sigma} | {} |", classes.join(", "));
+            for c in &cells {
+                print!(" {:.0} % / {:.2} |", 100.0 * c.fraction(), c.ratio());
+            }
+            println!();
+        }
+    }
+    println!();
+    println!("pooled over noise levels:");
+    for kind in KINDS {
+        print!("| {kind:?} |");
+        for h in 0..HORIZONS.len() {
+            let c = pooled[&(kind, h)];
+            print!(" {:.0} % / {:.2} |", 100.0 * c.fraction(), c.ratio());
+        }
+        println!();
+    }
+    println!();
+}
+
+fn plan_table(plans: u64, base: u64) {
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut times = Vec::new();
+    let mut infeasible_times = Vec::new();
+    let mut by_noise: BTreeMap<String, [usize; 5]> = BTreeMap::new();
+    for i in 0..plans {
+        let seed = base + i;
+        let case = truth::plan_case(seed);
+        let resp = match engine::plan(&case.request, &Limits::default(), engine::Control::none()) {
+            Ok(r) => r,
+            Err(e) => {
+                println!("case {seed}: refused: {e}");
+                *counts.entry("refused").or_default() += 1;
+                continue;
+            }
+        };
+        times.push(resp.elapsed_ms);
+        let outcome = truth::judge(&case, &resp);
+        let (name, slot) = match outcome {
+            Outcome::Safe(_) => ("safe", 0),
+            Outcome::InsideSafety(_) => ("inside safety distance", 1),
+            Outcome::Collision(_) => ("collision", 2),
+            Outcome::InfeasibleJustified => ("infeasible, no safe detour exists", 3),
+            Outcome::InfeasibleMissed => ("infeasible although a safe detour exists", 4),
+        };
+        if matches!(
+            outcome,
+            Outcome::InfeasibleJustified | Outcome::InfeasibleMissed
+        ) {
+            infeasible_times.push(resp.elapsed_ms);
+        }
+        if matches!(outcome, Outcome::Collision(_) | Outcome::InfeasibleMissed) {
+            let classes: Vec<_> = resp
+                .obstacles
+                .iter()
+                .map(|o| (o.motion, o.threat, o.predicted.last().map(|p| p.sigma)))
+                .collect();
+            println!(
+                "case {seed}: {name} ({outcome:?}); kinds {:?}, noise {}; {:?}; {classes:?}",
+                case.kinds, case.sigma, resp.reason
+            );
+        }
+        *counts.entry(name).or_default() += 1;
+        by_noise.entry(format!("{}", case.sigma)).or_default()[slot] += 1;
+    }
+    println!();
+    println!("## {plans} plans flown against the true motion");
+    println!();
+    for (name, n) in &counts {
+        println!("- {name}: {n} ({:.1} %)", 100.0 * *n as f64 / plans as f64);
+    }
+    println!();
+    println!(
+        "| noise (m) | safe | inside safety | collision | infeasible (justified) | infeasible (missed) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for (noise, c) in &by_noise {
+        println!(
+            "| {noise} | {} | {} | {} | {} | {} |",
+            c[0], c[1], c[2], c[3], c[4]
+        );
+    }
+    let pct = |v: &mut Vec<f64>, p: f64| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[((v.len() - 1) as f64 * p).round() as usize]
+        }
+    };
+    println!();
+    println!(
+        "plan time: median {:.1} ms, p95 {:.1} ms; infeasible answers median {:.1} ms",
+        pct(&mut times, 0.5),
+        pct(&mut times, 0.95),
+        pct(&mut infeasible_times, 0.5)
+    );
+}

@@ -1,0 +1,605 @@
+//! The truth battery (DESIGN §3.6): obstacles with known motion, observed through a noisy
+//! sensor, and every answer judged against the TRUE motion — true position and true heading
+//! (the polygon turns with the velocity), sampled densely, with the exact segment–polygon
+//! distance of `support`. Nothing here uses veer's prediction, geometry or planner.
+#![allow(dead_code)]
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use veer::model::{
+    MotionClassMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse,
+    PlannerMsg, Point, PredictRequest, TrackingMsg, UavMsg,
+};
+
+use super::{P, convex_polygon, norm, pts, segment_polygon, star_polygon, sub};
+
+/// How an obstacle really moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kind {
+    /// Does not move.
+    Static,
+    /// Constant velocity.
+    Straight,
+    /// Constant acceleration along the heading.
+    Accelerating,
+    /// Constant speed and turn rate.
+    Turning,
+    /// Constant acceleration across the heading (the path bends and the speed changes).
+    OffHeading,
+}
+
+/// Every kind, in table order.
+pub const KINDS: [Kind; 5] = [
+    Kind::Static,
+    Kind::Straight,
+    Kind::Accelerating,
+    Kind::Turning,
+    Kind::OffHeading,
+];
+
+/// Sensor noise levels (1-σ per axis, m): survey-grade, then radar, ADS-B and Remote ID.
+pub const NOISE_LEVELS: [f64; 4] = [0.01, 0.3, 1.0, 3.0];
+/// Prediction horizons of the coverage table (s after the last fix).
+pub const HORIZONS: [f64; 4] = [1.0, 5.0, 10.0, 20.0];
+
+/// What the caller tells veer about the noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Told {
+    /// Nothing: veer must estimate it.
+    Nothing,
+    /// `tracking.measurement_noise`.
+    Request,
+    /// `sigma` on every fix.
+    PerFix,
+}
+
+/// A known motion: position and heading at any time.
+#[derive(Debug, Clone, Copy)]
+pub struct Truth {
+    pub kind: Kind,
+    /// Position at t = 0.
+    pub p0: P,
+    /// Velocity at t = 0.
+    pub v0: P,
+    /// Constant acceleration (world frame) for `Accelerating` and `OffHeading`.
+    pub a: P,
+    /// Turn rate for `Turning`.
+    pub omega: f64,
+}
+
+impl Truth {
+    /// The true reference-point position at `t`.
+    pub fn position(&self, t: f64) -> P {
+        match self.kind {
+            Kind::Static => self.p0,
+            Kind::Straight => (self.p0.0 + self.v0.0 * t, self.p0.1 + self.v0.1 * t),
+            Kind::Accelerating | Kind::OffHeading => (
+                self.p0.0 + self.v0.0 * t + 0.5 * self.a.0 * t * t,
+                self.p0.1 + self.v0.1 * t + 0.5 * self.a.1 * t * t,
+            ),
+            Kind::Turning => {
+                let v = norm(self.v0);
+                let h = self.v0.1.atan2(self.v0.0);
+                let w = self.omega;
+                (
+                    self.p0.0 + v / w * ((h + w * t).sin() - h.sin()),
+                    self.p0.1 - v / w * ((h + w * t).cos() - h.cos()),
+                )
+            }
+        }
+    }
+
+    /// The true heading at `t` (the velocity's direction; 0 when static).
+    pub fn heading(&self, t: f64) -> f64 {
+        let v = match self.kind {
+            Kind::Static => return 0.0,
+            Kind::Straight => self.v0,
+            Kind::Accelerating | Kind::OffHeading => {
+                (self.v0.0 + self.a.0 * t, self.v0.1 + self.a.1 * t)
+            }
+            Kind::Turning => {
+                let h = self.v0.1.atan2(self.v0.0) + self.omega * t;
+                return h;
+            }
+        };
+        v.1.atan2(v.0)
+    }
+
+    /// The world polygon at `t` for `shape` given relative to the reference point at the
+    /// heading of the last fix (t = 0).
+    pub fn polygon(&self, shape: &[P], t: f64) -> Vec<P> {
+        let turn = self.heading(t) - self.heading(0.0);
+        let (s, c) = turn.sin_cos();
+        let p = self.position(t);
+        shape
+            .iter()
+            .map(|v| (p.0 + c * v.0 - s * v.1, p.1 + s * v.0 + c * v.1))
+            .collect()
+    }
+
+    /// `q` in the obstacle's body frame at `t` (where its polygon is `shape`).
+    fn to_body(&self, q: P, t: f64) -> P {
+        let turn = self.heading(t) - self.heading(0.0);
+        let (s, c) = (-turn).sin_cos();
+        let d = sub(q, self.position(t));
+        (c * d.0 - s * d.1, s * d.0 + c * d.1)
+    }
+}
+
+fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.random::<f64>()
+}
+
+fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+/// A random motion of `kind` passing through `at` at time `t_at`, with speed `speed`
+/// then; accelerations keep the speed above 0.5 m/s from `t_from` to `t_to`.
+pub fn motion(rng: &mut ChaCha8Rng, kind: Kind, at: P, t_at: f64, speed: f64) -> Truth {
+    let h = uniform(rng, 0.0, std::f64::consts::TAU);
+    let dir = (h.cos(), h.sin());
+    let v_at = (speed * dir.0, speed * dir.1);
+    let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+    let (a, omega) = match kind {
+        Kind::Static | Kind::Straight => ((0.0, 0.0), 0.0),
+        Kind::Accelerating => {
+            let mag = sign * uniform(rng, 0.2, 1.5);
+            ((mag * dir.0, mag * dir.1), 0.0)
+        }
+        Kind::OffHeading => {
+            let mag = uniform(rng, 0.2, 1.5);
+            let ang = h + sign * uniform(rng, 0.5, 2.6);
+            ((mag * ang.cos(), mag * ang.sin()), 0.0)
+        }
+        Kind::Turning => ((0.0, 0.0), sign * uniform(rng, 3.0, 15.0).to_radians()),
+    };
+    // Velocity at 0 from the velocity at t_at.
+    let (v0, p0) = match kind {
+        Kind::Static => ((0.0, 0.0), at),
+        Kind::Straight => (v_at, (at.0 - v_at.0 * t_at, at.1 - v_at.1 * t_at)),
+        Kind::Accelerating | Kind::OffHeading => {
+            let v0 = (v_at.0 - a.0 * t_at, v_at.1 - a.1 * t_at);
+            (
+                v0,
+                (
+                    at.0 - v0.0 * t_at - 0.5 * a.0 * t_at * t_at,
+                    at.1 - v0.1 * t_at - 0.5 * a.1 * t_at * t_at,
+                ),
+            )
+        }
+        Kind::Turning => {
+            let h0 = h - omega * t_at;
+            let v0 = (speed * h0.cos(), speed * h0.sin());
+            let probe = Truth {
+                kind,
+                p0: (0.0, 0.0),
+                v0,
+                a,
+                omega,
+            };
+            let d = probe.position(t_at);
+            (v0, (at.0 - d.0, at.1 - d.1))
+        }
+    };
+    Truth {
+        kind,
+        p0,
+        v0,
+        a,
+        omega,
+    }
+}
+
+/// A track of `n` fixes, `dt` apart, the last at t = 0, with Gaussian noise `sigma`.
+pub fn observe(
+    rng: &mut ChaCha8Rng,
+    truth: &Truth,
+    n: usize,
+    dt: f64,
+    sigma: f64,
+    told: Told,
+) -> Vec<ObservationMsg> {
+    (0..n)
+        .map(|i| {
+            let t = -((n - 1 - i) as f64) * dt;
+            let p = truth.position(t);
+            ObservationMsg {
+                t,
+                x: p.0 + sigma * gauss(rng),
+                y: p.1 + sigma * gauss(rng),
+                sigma: (told == Told::PerFix).then_some(sigma),
+            }
+        })
+        .collect()
+}
+
+fn told(rng: &mut ChaCha8Rng) -> Told {
+    match rng.random_range(0..4) {
+        0 | 1 => Told::Nothing,
+        2 => Told::Request,
+        _ => Told::PerFix,
+    }
+}
+
+fn tracking(told: Told, sigma: f64) -> Option<TrackingMsg> {
+    (told == Told::Request).then(|| TrackingMsg {
+        measurement_noise: Some(sigma * sigma),
+        ..TrackingMsg::default()
+    })
+}
+
+/// One prediction case: a track and its truth.
+#[derive(Debug, Clone)]
+pub struct TrackCase {
+    pub truth: Truth,
+    pub sigma: f64,
+    pub told: Told,
+    pub request: PredictRequest,
+}
+
+/// A random prediction case of `kind` at noise `sigma`.
+pub fn track_case(seed: u64, kind: Kind, sigma: f64) -> TrackCase {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let speed = uniform(&mut rng, 2.0, 15.0);
+    let truth = motion(&mut rng, kind, (0.0, 0.0), 0.0, speed);
+    let n = rng.random_range(4..=10);
+    let dt = uniform(&mut rng, 0.5, 1.0);
+    let told = told(&mut rng);
+    let track = observe(&mut rng, &truth, n, dt, sigma, told);
+    let request = PredictRequest {
+        obstacles: vec![ObstacleMsg {
+            id: Some("target".into()),
+            polygon: pts(&convex_polygon((0.0, 0.0), 2.0, 1.0, 6, 0.0)),
+            track,
+            motion: None,
+        }],
+        tracking: tracking(told, sigma),
+        times: HORIZONS.to_vec(),
+    };
+    TrackCase {
+        truth,
+        sigma,
+        told,
+        request,
+    }
+}
+
+/// One row of the coverage table.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Coverage {
+    pub count: usize,
+    pub inside: usize,
+    pub sum_err2: f64,
+    pub sum_sigma2: f64,
+}
+
+impl Coverage {
+    /// Adds one prediction: error vector length `err`, predicted σ `sigma`, margin `k`.
+    pub fn add(&mut self, err: f64, sigma: f64, k: f64) {
+        self.count += 1;
+        self.inside += usize::from(err <= k * sigma);
+        self.sum_err2 += err * err;
+        self.sum_sigma2 += sigma * sigma;
+    }
+
+    /// Fraction of true positions within k·σ.
+    pub fn fraction(&self) -> f64 {
+        self.inside as f64 / self.count.max(1) as f64
+    }
+
+    /// RMS σ over the per-axis RMS error (1 when calibrated, for isotropic errors).
+    pub fn ratio(&self) -> f64 {
+        (self.sum_sigma2 / (self.sum_err2 / 2.0)).sqrt()
+    }
+}
+
+/// Nominal 2-D coverage of a circle of k standard deviations: 1 − e^(−k²/2).
+pub fn nominal(k: f64) -> f64 {
+    1.0 - (-0.5 * k * k).exp()
+}
+
+/// A planning case: a request and the true motion of each obstacle (same order).
+#[derive(Debug, Clone)]
+pub struct PlanCase {
+    pub request: PlanRequest,
+    pub truths: Vec<Truth>,
+    pub shapes: Vec<Vec<P>>,
+    pub kinds: Vec<Kind>,
+    pub sigma: f64,
+}
+
+/// A random planning case: a straight or bent 80-140 m global path flown at 6-14 m/s,
+/// 1-3 obstacles of 2-8 m that meet the path near when the UAV gets there (1.7-19 s
+/// ahead: tactical avoidance, not a forecast), noisy tracks.
+pub fn plan_case(seed: u64) -> PlanCase {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let length = uniform(&mut rng, 80.0, 140.0);
+    let bent = rng.random::<bool>();
+    let path: Vec<P> = if bent {
+        let k = uniform(&mut rng, -0.5, 0.5) * length;
+        vec![(0.0, 0.0), (0.5 * length, k), (length, 0.0)]
+    } else {
+        vec![(0.0, 0.0), (length, 0.0)]
+    };
+    let speed = uniform(&mut rng, 6.0, 14.0);
+    let safety = uniform(&mut rng, 2.0, 5.0);
+    let wind = rng
+        .random_bool(0.3)
+        .then(|| (uniform(&mut rng, -2.0, 2.0), uniform(&mut rng, -2.0, 2.0)));
+    let sigma = NOISE_LEVELS[rng.random_range(0..NOISE_LEVELS.len())];
+    let told = told(&mut rng);
+    let count = rng.random_range(1..=3);
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    let mut obstacles = Vec::new();
+    let (mut truths, mut shapes, mut kinds) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..count {
+        let kind = KINDS[rng.random_range(0..KINDS.len())];
+        // Where and when it meets the path (ignoring wind: close enough to threaten).
+        let s = uniform(&mut rng, 0.3, 0.8) * total;
+        let at = point_at(&path, s);
+        let at = (
+            at.0 + uniform(&mut rng, -4.0, 4.0),
+            at.1 + uniform(&mut rng, -4.0, 4.0),
+        );
+        let t_meet = s / speed;
+        let obstacle_speed = uniform(&mut rng, 1.0, 10.0);
+        let truth = motion(&mut rng, kind, at, t_meet, obstacle_speed);
+        let size = uniform(&mut rng, 2.0, 8.0);
+        let shape = if rng.random::<bool>() {
+            convex_polygon(
+                (0.0, 0.0),
+                size,
+                size * uniform(&mut rng, 0.4, 1.0),
+                rng.random_range(3..8),
+                uniform(&mut rng, 0.0, 6.3),
+            )
+        } else {
+            star_polygon(
+                (0.0, 0.0),
+                size,
+                size * 0.5,
+                rng.random_range(3..6),
+                uniform(&mut rng, 0.0, 6.3),
+            )
+        };
+        let n = rng.random_range(4..=10);
+        let dt = uniform(&mut rng, 0.5, 1.0);
+        let track = observe(&mut rng, &truth, n, dt, sigma, told);
+        obstacles.push(ObstacleMsg {
+            id: Some(format!("o{i}")),
+            polygon: pts(&shape),
+            track,
+            motion: None,
+        });
+        truths.push(truth);
+        shapes.push(shape);
+        kinds.push(kind);
+    }
+    let request = PlanRequest {
+        global_path: pts(&path),
+        obstacles,
+        wind: wind.map(|w| Point { x: w.0, y: w.1 }),
+        uav: UavMsg {
+            speed,
+            safety_distance: safety,
+            start_time: None,
+            max_turn_deg: None,
+        },
+        tracking: tracking(told, sigma),
+        planner: Some(PlannerMsg {
+            seed: Some(seed),
+            ..PlannerMsg::default()
+        }),
+    };
+    PlanCase {
+        request,
+        truths,
+        shapes,
+        kinds,
+        sigma,
+    }
+}
+
+fn point_at(path: &[P], s: f64) -> P {
+    let mut left = s;
+    for w in path.windows(2) {
+        let l = norm(sub(w[1], w[0]));
+        if left <= l {
+            let f = left / l;
+            return (
+                w[0].0 + (w[1].0 - w[0].0) * f,
+                w[0].1 + (w[1].1 - w[0].1) * f,
+            );
+        }
+        left -= l;
+    }
+    path[path.len() - 1]
+}
+
+/// Time step of the flown check.
+const FLY_STEP: f64 = 0.05;
+
+/// The smallest distance between the UAV flying the timed path and any true obstacle
+/// (0 when it touches or enters one). Between samples 0.05 s apart both move linearly, so
+/// the UAV's motion in the obstacle's body frame is a segment whose distance to the polygon
+/// is exact.
+pub fn flown_clearance(path: &[(P, f64)], truths: &[Truth], shapes: &[Vec<P>]) -> f64 {
+    let mut best = f64::INFINITY;
+    for w in path.windows(2) {
+        let ((a, ta), (b, tb)) = (w[0], w[1]);
+        let steps = (((tb - ta) / FLY_STEP).ceil() as usize).max(1);
+        let at = |k: usize| {
+            let f = k as f64 / steps as f64;
+            (
+                (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f),
+                ta + (tb - ta) * f,
+            )
+        };
+        for (truth, shape) in truths.iter().zip(shapes) {
+            let mut prev = {
+                let (q, t) = at(0);
+                truth.to_body(q, t)
+            };
+            for k in 1..=steps {
+                let (q, t) = at(k);
+                let cur = truth.to_body(q, t);
+                best = best.min(segment_polygon(prev, cur, shape));
+                prev = cur;
+            }
+        }
+    }
+    best
+}
+
+/// The path flown at airspeed `speed` in `wind`: arrival time at each point from t = 0
+/// (ground speed along each leg from the wind triangle). `None` when the wind is too strong.
+pub fn timed(points: &[P], speed: f64, wind: P) -> Option<Vec<(P, f64)>> {
+    let mut t = 0.0;
+    let mut out = vec![(points[0], 0.0)];
+    for w in points.windows(2) {
+        let d = sub(w[1], w[0]);
+        let l = norm(d);
+        if l > 0.0 {
+            let u = (d.0 / l, d.1 / l);
+            let along = wind.0 * u.0 + wind.1 * u.1;
+            let across = wind.0 * u.1 - wind.1 * u.0;
+            let g = along + (speed * speed - across * across).max(0.0).sqrt();
+            if g <= 1e-6 {
+                return None;
+            }
+            t += l / g;
+        }
+        out.push((w[1], t));
+    }
+    Some(out)
+}
+
+/// A truth-aware search for a safe detour: the global path with the stretch between arc
+/// lengths s₁ ≤ s₂ replaced by the two points offset sideways by d, over a grid of s₁, s₂
+/// and d. Returns the first path whose flown clearance is at least the safety distance.
+pub fn truth_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    let req = &case.request;
+    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    let need = req.uav.safety_distance;
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    let safe = |pts: &[P]| {
+        timed(pts, req.uav.speed, wind)
+            .is_some_and(|tp| flown_clearance(&tp, &case.truths, &case.shapes) >= need)
+    };
+    if safe(&path) {
+        return Some(path);
+    }
+    let offsets = [4.0, 8.0, 12.0, 18.0, 25.0, 35.0, 50.0, 70.0, 95.0];
+    let fractions: Vec<f64> = (0..=20).map(|i| f64::from(i) / 20.0).collect();
+    for &d in &offsets {
+        for sign in [1.0, -1.0] {
+            for (i, &f1) in fractions.iter().enumerate() {
+                for &f2 in &fractions[i..] {
+                    let candidate = offset_path(&path, total, f1 * total, f2 * total, sign * d);
+                    if safe(&candidate) {
+                        return Some(candidate);
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+/// `path` with the stretch between arc lengths s1 and s2 replaced by its two ends offset by
+/// `d` to the left of the local direction.
+fn offset_path(path: &[P], total: f64, s1: f64, s2: f64, d: f64) -> Vec<P> {
+    let normal_at = |s: f64| {
+        let mut left = s.min(total - 1e-9);
+        for w in path.windows(2) {
+            let v = sub(w[1], w[0]);
+            let l = norm(v);
+            if left <= l {
+                return (-v.1 / l, v.0 / l);
+            }
+            left -= l;
+        }
+        (0.0, 1.0)
+    };
+    let shift = |s: f64| {
+        let p = point_at(path, s);
+        let n = normal_at(s);
+        (p.0 + n.0 * d, p.1 + n.1 * d)
+    };
+    let mut out = vec![path[0]];
+    let mut arc = 0.0;
+    let mut placed = false;
+    for w in path.windows(2) {
+        let l = norm(sub(w[1], w[0]));
+        if !placed && arc + l >= s1 {
+            out.push(shift(s1));
+            out.push(shift(s2));
+            placed = true;
+        }
+        arc += l;
+        if placed && arc > s2 {
+            out.push(w[1]);
+        }
+    }
+    if out.last() != path.last() {
+        out.push(path[path.len() - 1]);
+    }
+    out
+}
+
+/// How one plan fared against the truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// Flown clearance ≥ the safety distance.
+    Safe(f64),
+    /// Closer than the safety distance, not touching.
+    InsideSafety(f64),
+    /// Touched or entered a true obstacle.
+    Collision(f64),
+    /// `infeasible`, and the truth-aware search found nothing either.
+    InfeasibleJustified,
+    /// `infeasible` although a safe detour exists.
+    InfeasibleMissed,
+}
+
+/// Judges an answer against the truth.
+pub fn judge(case: &PlanCase, resp: &PlanResponse) -> Outcome {
+    use veer::model::StatusMsg;
+    if resp.status == StatusMsg::Infeasible {
+        return if truth_aware_detour(case).is_some() {
+            Outcome::InfeasibleMissed
+        } else {
+            Outcome::InfeasibleJustified
+        };
+    }
+    let path: Vec<(P, f64)> = resp.path.iter().map(|p| ((p.x, p.y), p.t)).collect();
+    let c = flown_clearance(&path, &case.truths, &case.shapes);
+    if c <= 0.0 {
+        Outcome::Collision(c)
+    } else if c < case.request.uav.safety_distance {
+        Outcome::InsideSafety(c)
+    } else {
+        Outcome::Safe(c)
+    }
+}
+
+/// Errors of one predict answer against the truth, per horizon: (|error|, σ).
+pub fn prediction_errors(case: &TrackCase, resp: &veer::model::PredictResponse) -> Vec<(f64, f64)> {
+    let o = &resp.obstacles[0];
+    o.predicted
+        .iter()
+        .map(|p| {
+            let truth = case.truth.position(p.t);
+            (norm(sub((p.x, p.y), truth)), p.sigma)
+        })
+        .collect()
+}
+
+/// The class and noise source veer reported (for the tables).
+pub fn reported(resp: &veer::model::PredictResponse) -> (MotionClassMsg, Option<NoiseSourceMsg>) {
+    let o = &resp.obstacles[0];
+    (o.motion, o.measurement_noise.map(|n| n.source))
+}
