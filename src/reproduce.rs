@@ -256,6 +256,9 @@ fn bounds(series: &[&[(f64, f64)]]) -> ((f64, f64), (f64, f64)) {
         }
     }
     let pad = |r: (f64, f64)| {
+        // No finite point at all (an infeasible plan's curve): an empty unit range rather
+        // than NaN bounds, which plotters refuses.
+        let r = if r.0 <= r.1 { r } else { (0.0, 1.0) };
         let span = (r.1 - r.0).abs().max(1e-9);
         (r.0 - 0.05 * span, r.1 + 0.05 * span)
     };

@@ -17,6 +17,8 @@ pub type Covariance = SMatrix<Real, DIM, DIM>;
 
 /// Index of the heading in the state (the one angle).
 pub const HEADING: usize = 2;
+/// Index of the turn rate in the state.
+pub const TURN_RATE: usize = 4;
 /// Which state components are angles, for the UKF's wrapped means.
 pub const ANGLES: [bool; DIM] = [false, false, true, false, false, false];
 

@@ -80,10 +80,13 @@ impl Default for TrackingParams {
 /// (BENCHMARKS.md §4): a steady target's residual wander. Acceleration the track cannot
 /// rule out is covered separately ([`UNRESOLVED_ACCELERATION`]).
 pub const LINEAR_PROCESS_NOISE: Real = 1e-3;
-/// Default jerk density of the CTRA model (m²/s⁵), calibrated like [`LINEAR_PROCESS_NOISE`].
-pub const CTRA_JERK_NOISE: Real = 1e-4;
-/// Default yaw-acceleration density of the CTRA model (rad²/s³).
-pub const CTRA_YAW_NOISE: Real = 1e-4;
+/// a₀² of the CTRA jerk density ((m/s²)²): the acceleration drift a target with none
+/// measured still gets.
+pub const CTRA_JERK_NOISE: Real = 0.01;
+/// ω₀² of the CTRA yaw-acceleration density ((rad/s)²).
+pub const CTRA_YAW_NOISE: Real = 4e-4;
+/// τ (s): how long a maneuver takes to change by its own size.
+pub const MANEUVER_MEMORY: Real = 10.0;
 /// Prior 1-σ of a maneuvering target's turn rate (rad/s) before its track is seen.
 pub const TURN_RATE_PRIOR: Real = 0.2;
 /// Prior 1-σ of a maneuvering target's longitudinal acceleration (m/s²).
@@ -297,8 +300,15 @@ impl Prediction {
                             Vector2::new(x[0], x[1]),
                             ctra::position_covariance(&p),
                         );
-                        out.rotation = wrap_angle(x[ctra::HEADING] - ukf.x[ctra::HEADING]);
-                        out.rotation_sigma = p[(ctra::HEADING, ctra::HEADING)].max(0.0).sqrt();
+                        let w = ukf.x[ctra::TURN_RATE];
+                        let w_sigma = ukf.p[(ctra::TURN_RATE, ctra::TURN_RATE)].max(0.0).sqrt();
+                        // The polygon turns only with a turn the track shows (|ω| > 2σ_ω): a
+                        // heading that merely wanders, as it does at a standstill or a
+                        // reversal, says nothing about which way the body points.
+                        if w.abs() > 2.0 * w_sigma {
+                            out.rotation = wrap_angle(x[ctra::HEADING] - ukf.x[ctra::HEADING]);
+                            out.rotation_sigma = p[(ctra::HEADING, ctra::HEADING)].max(0.0).sqrt();
+                        }
                         out
                     }
                     // The filter's own covariance was finite, so this is only reached for
@@ -442,6 +452,31 @@ fn repair_warnings<const N: usize, const M: usize>(ukf: &Ukf<N, M>) -> Vec<Strin
     }
 }
 
+/// The CTRA process noise scaled to the maneuver the track shows (DESIGN §3.5): the
+/// acceleration â and turn rate ω̂ of the window's quadratic fit drift by their own size
+/// over [`MANEUVER_MEMORY`] (jerk density (|â|² + a₀²)/τ, yaw-acceleration density
+/// (ω̂² + ω₀²)/τ). An absolute density is either too wide for a slow target or too narrow
+/// for a fast one.
+fn maneuver_noise(obs: &[Observation], noise: &MeasurementNoise) -> (Real, Real) {
+    let recent = noise::window(obs);
+    let start = obs.len() - recent.len();
+    let weights: Vec<Real> = noise.variances[start..].iter().map(|v| 1.0 / v).collect();
+    let t_ref = recent.last().map_or(0.0, |o| o.t);
+    let fit = fit::PolyFit::new(recent, &weights, 2, t_ref);
+    let (v, a) = fit
+        .and_then(|f| Some((f.derivative(1)?.0, f.derivative(2)?.0)))
+        .unwrap_or((Vec2::zeros(), Vec2::zeros()));
+    let omega = if v.norm_squared() > 0.0 {
+        crate::math::cross(v, a) / v.norm_squared()
+    } else {
+        0.0
+    };
+    (
+        (a.norm_squared() + CTRA_JERK_NOISE) / MANEUVER_MEMORY,
+        (omega * omega + CTRA_YAW_NOISE) / MANEUVER_MEMORY,
+    )
+}
+
 /// Runs the CTRA UKF over a track of ≥ 3 observations. Heading and speed start from the
 /// first two fixes (two-point differencing, DESIGN §3.3), turn rate and acceleration from
 /// their priors. Returns the filter and the process-noise densities it used.
@@ -502,7 +537,7 @@ fn fit_ctra(
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA).with_angles(ctra::ANGLES, [false, false]);
     let (q_jerk, q_yaw) = params
         .process_noise
-        .map_or((CTRA_JERK_NOISE, CTRA_YAW_NOISE), |q| (q, q));
+        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
     for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
         let dt = w[1].t - w[0].t;
         let noise = ctra::process_noise(&ukf.x, dt, q_jerk, q_yaw);
