@@ -315,6 +315,13 @@ components:
           $ref: '#/components/schemas/Coordinate'
         y:
           $ref: '#/components/schemas/Coordinate'
+        sigma:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 10000
+          description: >-
+            The sensor's 1-σ position error of this fix, metres per axis. Overrides
+            tracking.measurement_noise for this fix.
     Motion:
       type: string
       enum: [auto, static, linear, maneuvering]
@@ -374,17 +381,22 @@ components:
           type: number
           minimum: 0
           maximum: 1000000
-          description: q, the process noise spectral density (default 1e-4)
+          description: >-
+            q, the process noise density, for both models. Absent: the calibrated defaults
+            (constant velocity 1e-3 m²/s³; CTRA scaled to the maneuver the track shows).
         measurement_noise:
           type: number
           exclusiveMinimum: 0
           maximum: 1000000
-          description: r, the measurement noise variance (default 1e-4)
+          description: >-
+            r, the position variance (m²) of every fix without its own sigma. Absent: estimated
+            from each track's residuals (3 m for tracks of fewer than 4 fixes, with a warning).
+            Residuals far above it replace it with the estimate, with a warning.
         initial_velocity_variance:
           type: number
           exclusiveMinimum: 0
           maximum: 1000000
-          description: p_v, the initial velocity variance (default 4)
+          description: Accepted and ignored, with a warning; velocity starts from the first two fixes
         confidence:
           type: number
           minimum: 0
@@ -482,7 +494,7 @@ components:
     PredictedPoint:
       type: object
       additionalProperties: false
-      required: [t, x, y, sigma]
+      required: [t, x, y, sigma, rotation, rotation_sigma]
       properties:
         t:
           type: number
@@ -494,6 +506,32 @@ components:
           type: number
           minimum: 0
           description: √(largest eigenvalue of the position covariance)
+        rotation:
+          type: number
+          description: >-
+            Predicted heading change since the last fix, radians counter-clockwise; the polygon
+            turns by it about the reference point (maneuvering model with a significant turn
+            rate; else 0)
+        rotation_sigma:
+          type: number
+          minimum: 0
+          description: 1-σ of that heading change, radians
+    MeasurementNoise:
+      type: object
+      additionalProperties: false
+      required: [sigma, source]
+      properties:
+        sigma:
+          type: number
+          minimum: 0
+          description: 1-σ per axis, metres (root of the mean variance over the track)
+        source:
+          type: string
+          enum: [given, per_observation, estimated, default]
+        dof:
+          type: integer
+          minimum: 0
+          description: Degrees of freedom of an estimate
     MotionClass:
       type: string
       enum: [static, linear, maneuvering]
@@ -508,6 +546,8 @@ components:
           $ref: '#/components/schemas/MotionClass'
         reason:
           type: string
+        measurement_noise:
+          $ref: '#/components/schemas/MeasurementNoise'
         threat:
           type: boolean
         min_clearance_global:
@@ -679,6 +719,8 @@ components:
           $ref: '#/components/schemas/MotionClass'
         reason:
           type: string
+        measurement_noise:
+          $ref: '#/components/schemas/MeasurementNoise'
         estimate:
           $ref: '#/components/schemas/Estimate'
         predicted:
