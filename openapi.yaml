@@ -694,6 +694,10 @@ components:
           type: [number, 'null']
           description: Time of the estimate (null for an obstacle without a track)
         labels:
+          description: >-
+            Names of the state components: [x, y] static; [x, y, vx, vy] linear;
+            [x, y, heading, speed, turn_rate, acceleration] maneuvering with the turn-rate
+            model; [x, y, vx, vy, ax, ay] maneuvering with the constant-acceleration model
           type: array
           items:
             type: string

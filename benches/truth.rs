@@ -4,7 +4,6 @@
 //! `cargo bench --bench truth` (1000 plans, 200 tracks per kind and noise level);
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
 #[path = "../tests/support/mod.rs"]
-#[allow(dead_code)]
 mod support;
 
 use std::collections::BTreeMap;
@@ -100,10 +99,14 @@ fn plan_table(plans: u64, base: u64) {
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut times = Vec::new();
     let mut infeasible_times = Vec::new();
-    let mut by_noise: BTreeMap<String, [usize; 5]> = BTreeMap::new();
+    let mut by_noise: BTreeMap<String, [usize; 6]> = BTreeMap::new();
     for i in 0..plans {
         let seed = base + i;
-        let case = truth::plan_case(seed);
+        let mut case = truth::plan_case(seed);
+        if let Ok(k) = std::env::var("VEER_TRUTH_K") {
+            let t = case.request.tracking.get_or_insert_with(Default::default);
+            t.confidence = k.parse().ok();
+        }
         let resp = match engine::plan(&case.request, &Limits::default(), engine::Control::none()) {
             Ok(r) => r,
             Err(e) => {
@@ -119,15 +122,22 @@ fn plan_table(plans: u64, base: u64) {
             Outcome::InsideSafety(_) => ("inside safety distance", 1),
             Outcome::Collision(_) => ("collision", 2),
             Outcome::InfeasibleJustified => ("infeasible, no safe detour exists", 3),
-            Outcome::InfeasibleMissed => ("infeasible although a safe detour exists", 4),
+            Outcome::InfeasibleUncertain => (
+                "infeasible: a detour is safe against the truth, none against k·σ",
+                4,
+            ),
+            Outcome::InfeasibleMissed => ("infeasible although a k·σ-safe detour exists", 5),
         };
         if matches!(
             outcome,
-            Outcome::InfeasibleJustified | Outcome::InfeasibleMissed
+            Outcome::InfeasibleJustified | Outcome::InfeasibleUncertain | Outcome::InfeasibleMissed
         ) {
             infeasible_times.push(resp.elapsed_ms);
         }
-        if matches!(outcome, Outcome::Collision(_) | Outcome::InfeasibleMissed) {
+        if matches!(
+            outcome,
+            Outcome::Collision(_) | Outcome::InsideSafety(_) | Outcome::InfeasibleMissed
+        ) {
             let classes: Vec<_> = resp
                 .obstacles
                 .iter()
@@ -149,13 +159,13 @@ fn plan_table(plans: u64, base: u64) {
     }
     println!();
     println!(
-        "| noise (m) | safe | inside safety | collision | infeasible (justified) | infeasible (missed) |"
+        "| noise (m) | safe | inside safety | collision | infeasible: no detour | infeasible: none at k·σ | infeasible: planner missed |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     for (noise, c) in &by_noise {
         println!(
-            "| {noise} | {} | {} | {} | {} | {} |",
-            c[0], c[1], c[2], c[3], c[4]
+            "| {noise} | {} | {} | {} | {} | {} | {} |",
+            c[0], c[1], c[2], c[3], c[4], c[5]
         );
     }
     let pct = |v: &mut Vec<f64>, p: f64| {

@@ -3,7 +3,8 @@
 //! turning, wind, any speed, safety distance, turn limit, tracking and planner options —
 //! the answer is `clear` with the global path, a `replanned` path that the independent
 //! checker (`tests/support`) finds safe and that keeps the path's ends, or `infeasible`
-//! with a reason. Never an unsafe plan, never an error.
+//! with a reason — and among static obstacles only when the checker's own search finds no
+//! safe route either. Never an unsafe plan, never an error.
 //!
 //! CI runs 2000 cases; more on demand: `VEER_SAFETY_CASES=100000 cargo test --release
 //! --test safety`.
@@ -241,6 +242,27 @@ proptest! {
             StatusMsg::Infeasible => {
                 prop_assert!(resp.reason.as_deref().is_some_and(|r| !r.is_empty()));
                 prop_assert!(resp.path.is_empty());
+                // Among static obstacles veer's model is the truth, so `infeasible` must
+                // mean that no route keeps the safety distance: the checker's own
+                // visibility-graph search (with 2 % to spare) must fail too. Only without a
+                // turn limit, which that search does not know.
+                if req.obstacles.iter().all(|o| o.track.is_empty()) && req.uav.max_turn_deg.is_none() {
+                    let polygons: Vec<Vec<P>> = req
+                        .obstacles
+                        .iter()
+                        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
+                        .collect();
+                    let (s, e) = (g[0], &g[g.len() - 1]);
+                    let margin = req.uav.safety_distance * 1.02 + 1e-3;
+                    let route = shortest_safe_route((s.x, s.y), (e.x, e.y), &polygons, margin);
+                    prop_assert!(
+                        route.is_none(),
+                        "`infeasible` ({:?}) among static obstacles, but {:?} keeps {}",
+                        resp.reason,
+                        route,
+                        margin
+                    );
+                }
             }
         }
     }

@@ -51,9 +51,15 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
     }
 }
 
+/// Safety against the truth, and completeness against what the track can tell: a plan
+/// never touches the true obstacle, rarely comes inside the safety distance, and
+/// `infeasible` is rare where a detour keeps veer's own k·σ margin. Where only a detour
+/// that knows the true motion exists (the track cannot rule out the motion that blocks
+/// every other), `infeasible` is the honest answer; those are counted, not failed
+/// (DESIGN §3.6).
 #[test]
-fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_no_detour_exists() {
-    let (mut collisions, mut inside, mut missed) = (Vec::new(), 0, 0);
+fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
+    let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);
     for seed in 0..PLANS {
         let case = truth::plan_case(seed);
         let resp = engine::plan(&case.request, &Limits::default(), engine::Control::none())
@@ -61,10 +67,17 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_no_detour_exi
         match truth::judge(&case, &resp) {
             Outcome::Collision(c) => collisions.push((seed, c)),
             Outcome::InsideSafety(_) => inside += 1,
-            Outcome::InfeasibleMissed => missed += 1,
+            Outcome::InfeasibleMissed => missed.push(seed),
+            Outcome::InfeasibleUncertain => uncertain += 1,
             Outcome::Safe(_) | Outcome::InfeasibleJustified => {}
         }
     }
+    eprintln!(
+        "{PLANS} plans: {} collisions, {inside} inside the safety distance, {} planner misses, \
+         {uncertain} infeasible where only the truth leaves a detour",
+        collisions.len(),
+        missed.len()
+    );
     assert!(
         collisions.is_empty(),
         "collisions with the true obstacle: {collisions:?}"
@@ -75,7 +88,8 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_no_detour_exi
         "{inside} of {PLANS} plans inside the safety distance"
     );
     assert!(
-        share(missed) <= 0.05,
-        "{missed} of {PLANS} answers infeasible although a safe detour exists"
+        share(missed.len()) <= 0.05,
+        "{} of {PLANS} answers infeasible although a detour keeps the k·σ margin: {missed:?}",
+        missed.len()
     );
 }

@@ -377,8 +377,9 @@ fn prepare(
     t_end: Seconds,
 ) -> FieldObstacle {
     let prediction = input.prediction;
-    if prediction.class == MotionClass::Static || !input.relative {
-        // A static obstacle seen through a noisy track keeps its position's σ.
+    if prediction.is_fixed() || !input.relative {
+        // A static obstacle seen through a noisy track keeps its position's σ; one whose
+        // track cannot rule out a slow drift goes through the knots below, its σ growing.
         let now = prediction.at(t_start);
         let offset = if input.relative {
             now.position

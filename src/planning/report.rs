@@ -230,7 +230,7 @@ impl Report<'_> {
             .zip(self.predictions)
             .enumerate()
             .map(|(i, (o, pred))| {
-                let predicted = if pred.class == MotionClass::Static {
+                let predicted = if pred.is_fixed() {
                     vec![pred.at(t0)]
                 } else {
                     let steps = 40;

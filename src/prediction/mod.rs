@@ -1,6 +1,7 @@
 //! Obstacle motion prediction (DESIGN §3): classification, the constant-velocity Kalman
 //! filter for steady targets, the CTRA unscented filter for maneuvering ones.
 
+pub mod ca;
 pub mod classify;
 pub mod ctra;
 pub mod eq32;
@@ -97,6 +98,9 @@ pub const UNRESOLVED_ACCELERATION: Real = 1.0;
 /// Prior 1-σ (per axis, m/s²) of the acceleration a target called linear may still have:
 /// what keeps a short noisy track from implying an absurd one.
 pub const LINEAR_ACCELERATION_PRIOR: Real = 1.0;
+/// Prior 1-σ (per axis, m/s) of the velocity of a target that might move: the odds that a
+/// track called static hides a slow mover are weighed against it (DESIGN §3.5).
+pub const STATIC_SPEED_PRIOR: Real = 5.0;
 /// Default k: two standard deviations.
 pub const DEFAULT_CONFIDENCE: Real = 2.0;
 
@@ -145,6 +149,11 @@ enum Model {
         position: Vec2,
         /// Covariance of the estimated position (0 without a track).
         covariance: Matrix2<Real>,
+        /// Time the position estimate refers to (the track's weighted mean time).
+        t_ref: Seconds,
+        /// E[v vᵀ] of the velocity the track cannot rule out, weighted by the probability
+        /// that the target moves at all (0 without a track).
+        drift: Matrix2<Real>,
     },
     Linear {
         kf: ConstantVelocityKf,
@@ -156,6 +165,13 @@ enum Model {
     },
     Maneuvering {
         ukf: Box<Ukf<{ ctra::DIM }, 2>>,
+        t: Seconds,
+        q_jerk: Real,
+        q_yaw: Real,
+    },
+    /// Maneuvering, with the acceleration fixed in the world frame.
+    Accelerating {
+        ukf: Box<Ukf<{ ca::DIM }, 2>>,
         t: Seconds,
         q_jerk: Real,
         q_yaw: Real,
@@ -189,6 +205,8 @@ impl Prediction {
             model: Model::Static {
                 position,
                 covariance: Matrix2::zeros(),
+                t_ref: 0.0,
+                drift: Matrix2::zeros(),
             },
         }
     }
@@ -209,7 +227,7 @@ impl Prediction {
                     .to_string(),
             );
         }
-        let (class, reason) = match motion {
+        let (class, mut reason) = match motion {
             Motion::Auto => {
                 let c = classify::classify(track, &noise);
                 (c.class, c.reason)
@@ -228,15 +246,11 @@ impl Prediction {
                 ));
                 linear(obs, &noise, params)
             }
-            MotionClass::Maneuvering => match fit_ctra(obs, &noise, params) {
-                Ok((ukf, q_jerk, q_yaw)) => {
-                    warnings.extend(repair_warnings(&ukf));
-                    Some(Model::Maneuvering {
-                        ukf: Box::new(ukf),
-                        t: obs[obs.len() - 1].t,
-                        q_jerk,
-                        q_yaw,
-                    })
+            MotionClass::Maneuvering => match maneuvering(obs, &noise, params) {
+                Ok((model, why, ukf_warnings)) => {
+                    warnings.extend(ukf_warnings);
+                    reason = format!("{reason}; {why}");
+                    Some(model)
                 }
                 Err(e) => {
                     warnings.push(format!(
@@ -248,7 +262,9 @@ impl Prediction {
         };
         let (class, model) = match model {
             Some(m @ Model::Linear { .. }) => (MotionClass::Linear, m),
-            Some(m @ Model::Maneuvering { .. }) => (MotionClass::Maneuvering, m),
+            Some(m @ (Model::Maneuvering { .. } | Model::Accelerating { .. })) => {
+                (MotionClass::Maneuvering, m)
+            }
             Some(m @ Model::Static { .. }) => (MotionClass::Static, m),
             None => (MotionClass::Static, stationary(obs, &noise)),
         };
@@ -269,7 +285,12 @@ impl Prediction {
             Model::Static {
                 position,
                 covariance,
-            } => position_with_cov(t, *position, *covariance),
+                t_ref,
+                drift,
+            } => {
+                let h = t - t_ref;
+                position_with_cov(t, *position, covariance + drift * (h * h))
+            }
             Model::Linear {
                 kf,
                 t: t0,
@@ -327,7 +348,48 @@ impl Prediction {
                     }
                 }
             }
+            Model::Accelerating {
+                ukf,
+                t: t0,
+                q_jerk,
+                q_yaw,
+            } => {
+                let dt = t - t0;
+                let noise = ca_noise(&ukf.x, dt, *q_jerk, *q_yaw);
+                match ukf.predicted(|s| ca::transition(s, dt), &noise) {
+                    Ok((x, p)) => {
+                        let mut out = position_with_cov(
+                            t,
+                            Vector2::new(x[0], x[1]),
+                            ca::position_covariance(&p),
+                        );
+                        if let Some((rotation, sigma)) = ca_rotation(ukf, dt, &x, &p) {
+                            out.rotation = rotation;
+                            out.rotation_sigma = sigma;
+                        }
+                        out
+                    }
+                    Err(_) => {
+                        let x = ca::transition(&ukf.x, dt);
+                        PredictedPosition {
+                            t,
+                            position: Vector2::new(x[0], x[1]),
+                            covariance: Matrix2::from_diagonal_element(Real::INFINITY),
+                            sigma: Real::INFINITY,
+                            rotation: 0.0,
+                            rotation_sigma: Real::INFINITY,
+                        }
+                    }
+                }
+            }
         }
+    }
+
+    /// Whether the prediction is the same at every time: a static obstacle with no velocity
+    /// left to rule out (no track, or one precise enough).
+    #[must_use]
+    pub fn is_fixed(&self) -> bool {
+        matches!(&self.model, Model::Static { drift, .. } if drift.iter().all(|d| *d == 0.0))
     }
 
     /// The filter's state estimate after the last observation.
@@ -337,6 +399,7 @@ impl Prediction {
             Model::Static {
                 position,
                 covariance,
+                ..
             } => Estimate {
                 t: None,
                 labels: &["x", "y"],
@@ -352,6 +415,12 @@ impl Prediction {
             Model::Maneuvering { ukf, t, .. } => Estimate {
                 t: Some(*t),
                 labels: &["x", "y", "heading", "speed", "turn_rate", "acceleration"],
+                state: ukf.x.iter().copied().collect(),
+                covariance: rows(&ukf.p),
+            },
+            Model::Accelerating { ukf, t, .. } => Estimate {
+                t: Some(*t),
+                labels: &["x", "y", "vx", "vy", "ax", "ay"],
                 state: ukf.x.iter().copied().collect(),
                 covariance: rows(&ukf.p),
             },
@@ -388,17 +457,45 @@ pub fn largest_sigma(c: &Matrix2<Real>) -> Real {
 }
 
 /// A static obstacle seen through a noisy track: the weighted mean of its recent fixes,
-/// with that mean's covariance (DESIGN §3.3's calibration: not σ = 0).
+/// with that mean's covariance (not σ = 0), and the velocity the track cannot rule out.
+///
+/// "Static" means the speed test could not tell the velocity from zero, not that it is
+/// zero: a slow mover hides in a short noisy track. The constant-velocity fit's velocity v̂
+/// (covariance c·I) is weighed by Bayes: the odds of "moves, v ~ N(0, s₀²I)" against
+/// "still" are N(v̂; 0, (c + s₀²)I) / N(v̂; 0, cI) (even prior odds), and the moving
+/// branch's posterior second moment, times its probability, grows the covariance by
+/// E[v vᵀ]·(t − t̄)² (DESIGN §3.5). A precise track makes the odds vanish; a noisy one
+/// keeps them near even.
 fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
-    let start = obs.len().saturating_sub(noise::FIT_WINDOW);
-    let (mut sum, mut weight) = (Vec2::zeros(), 0.0);
-    for (o, v) in obs[start..].iter().zip(&noise.variances[start..]) {
+    let recent = noise::window(obs);
+    let start = obs.len() - recent.len();
+    let variances = &noise.variances[start..];
+    let (mut sum, mut weight, mut t_sum) = (Vec2::zeros(), 0.0, 0.0);
+    for (o, v) in recent.iter().zip(variances) {
         sum += o.position / *v;
+        t_sum += o.t / *v;
         weight += 1.0 / v;
     }
+    let t_ref = t_sum / weight;
+    let weights: Vec<Real> = variances.iter().map(|v| 1.0 / v).collect();
+    let drift = fit::PolyFit::new(recent, &weights, 1, t_ref)
+        .and_then(|f| f.derivative(1))
+        .filter(|(_, c)| c.is_finite() && *c > 0.0)
+        .map_or(Matrix2::zeros(), |(v, c)| {
+            let prior = STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR;
+            let chi2 = v.norm_squared() / c;
+            // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
+            let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
+            let moving = 1.0 / (1.0 + (-ln_bf).exp());
+            let shrink = prior / (c + prior);
+            let mean = v * shrink;
+            (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving
+        });
     Model::Static {
         position: sum / weight,
         covariance: Matrix2::identity() / weight,
+        t_ref,
+        drift,
     }
 }
 
@@ -484,7 +581,7 @@ fn fit_ctra(
     obs: &[Observation],
     noise: &MeasurementNoise,
     params: &TrackingParams,
-) -> Result<(Ukf<{ ctra::DIM }, 2>, Real, Real), ukf::UkfError> {
+) -> Result<(Ukf<{ ctra::DIM }, 2>, Real, Real, Real), ukf::UkfError> {
     let (o0, o1) = (obs[0], obs[1]);
     let r = &noise.variances;
     let dt = o1.t - o0.t;
@@ -538,11 +635,193 @@ fn fit_ctra(
     let (q_jerk, q_yaw) = params
         .process_noise
         .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
+    let mut log_likelihood = 0.0;
     for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
         let dt = w[1].t - w[0].t;
         let noise = ctra::process_noise(&ukf.x, dt, q_jerk, q_yaw);
         ukf.predict(|s| ctra::transition(s, dt), &noise)?;
-        ukf.update(&w[1].position, ctra::measure, &(Matrix2::identity() * *rv))?;
+        let innovation = ukf.update(&w[1].position, ctra::measure, &(Matrix2::identity() * *rv))?;
+        log_likelihood += innovation_log_likelihood(&innovation);
     }
-    Ok((ukf, q_jerk, q_yaw))
+    Ok((ukf, q_jerk, q_yaw, log_likelihood))
+}
+
+/// ln N(ν; 0, S) of one innovation, without the constant.
+fn innovation_log_likelihood(i: &ukf::UkfInnovation<2>) -> Real {
+    -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln())
+}
+
+/// Runs the constant-acceleration UKF over a track of ≥ 3 observations: position and
+/// velocity from the first two fixes with their exact covariance, acceleration from its
+/// prior. Returns the filter, its jerk density and the track's log-likelihood under it.
+fn fit_ca(
+    obs: &[Observation],
+    noise: &MeasurementNoise,
+    params: &TrackingParams,
+) -> Result<(Ukf<{ ca::DIM }, 2>, Real, Real, Real), ukf::UkfError> {
+    let (o0, o1) = (obs[0], obs[1]);
+    let r = &noise.variances;
+    let dt = o1.t - o0.t;
+    let v = (o1.position - o0.position) / dt;
+    let x0 = SVector::<Real, { ca::DIM }>::from([o1.position.x, o1.position.y, v.x, v.y, 0.0, 0.0]);
+    let mut p0 = SMatrix::<Real, { ca::DIM }, { ca::DIM }>::zeros();
+    for axis in 0..2 {
+        p0[(axis, axis)] = r[1];
+        p0[(axis, axis + 2)] = r[1] / dt;
+        p0[(axis + 2, axis)] = r[1] / dt;
+        p0[(axis + 2, axis + 2)] = (r[0] + r[1]) / (dt * dt);
+    }
+    // The same prior as the turn-rate model's: ACCELERATION_PRIOR along the motion, and
+    // across it what TURN_RATE_PRIOR implies at this speed (a = ω v), so that neither model
+    // wins the likelihood comparison by a looser prior alone.
+    let speed = v.norm();
+    let along = if speed > 0.0 {
+        v / speed
+    } else {
+        Vector2::new(1.0, 0.0)
+    };
+    let across = Vector2::new(-along.y, along.x);
+    let lateral = (TURN_RATE_PRIOR * speed).powi(2);
+    let a_prior = along * along.transpose() * ACCELERATION_PRIOR.powi(2)
+        + across * across.transpose() * lateral;
+    p0.fixed_view_mut::<2, 2>(4, 4).copy_from(&a_prior);
+    let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA);
+    let (q_jerk, q_yaw) = params
+        .process_noise
+        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
+    let mut log_likelihood = 0.0;
+    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
+        let dt = w[1].t - w[0].t;
+        let q = ca_noise(&ukf.x, dt, q_jerk, q_yaw);
+        ukf.predict(|s| ca::transition(s, dt), &q)?;
+        let innovation = ukf.update(&w[1].position, ca::measure, &(Matrix2::identity() * *rv))?;
+        log_likelihood += innovation_log_likelihood(&innovation);
+    }
+    Ok((ukf, q_jerk, q_yaw, log_likelihood))
+}
+
+/// The constant-acceleration process noise with the turn-rate model's densities: jerk
+/// `q_jerk` along the velocity, and across it what yaw acceleration `q_yaw` does at this
+/// speed (q_yaw v²), so that the two models are compared on their structure, not on how
+/// much noise each was given.
+fn ca_noise(
+    x: &SVector<Real, { ca::DIM }>,
+    dt: Seconds,
+    q_jerk: Real,
+    q_yaw: Real,
+) -> ca::Covariance {
+    let v = Vector2::new(x[2], x[3]);
+    let speed = v.norm();
+    let along = if speed > 0.0 {
+        v / speed
+    } else {
+        Vector2::new(1.0, 0.0)
+    };
+    ca::process_noise(dt, q_jerk, q_yaw * speed * speed, along)
+}
+
+/// The maneuvering model that explains the track better (DESIGN §3.2): the turn-rate
+/// model or the constant-acceleration one, by the likelihood of their innovations (both
+/// have six states, so the likelihoods compare directly). Returns the model, the reason and
+/// the chosen filter's warnings.
+fn maneuvering(
+    obs: &[Observation],
+    noise: &MeasurementNoise,
+    params: &TrackingParams,
+) -> Result<(Model, String, Vec<String>), ukf::UkfError> {
+    let t = obs[obs.len() - 1].t;
+    let turn = fit_ctra(obs, noise, params);
+    let line = fit_ca(obs, noise, params);
+    let turn_model = |(ukf, q_jerk, q_yaw, _): (Ukf<{ ctra::DIM }, 2>, Real, Real, Real)| {
+        let warnings = repair_warnings(&ukf);
+        let model = Model::Maneuvering {
+            ukf: Box::new(ukf),
+            t,
+            q_jerk,
+            q_yaw,
+        };
+        (model, warnings)
+    };
+    match (turn, line) {
+        (Ok(turn), Ok((ukf, q_jerk, q_yaw, ll_line))) if ll_line > turn.3 => {
+            let why = format!(
+                "constant acceleration (ln L {ll_line:.2}) over constant turn (ln L {:.2})",
+                turn.3
+            );
+            let warnings = repair_warnings(&ukf);
+            let model = Model::Accelerating {
+                ukf: Box::new(ukf),
+                t,
+                q_jerk,
+                q_yaw,
+            };
+            Ok((model, why, warnings))
+        }
+        (Ok(turn), line) => {
+            let why = match &line {
+                Ok((_, _, _, ll_line)) => format!(
+                    "constant turn (ln L {:.2}) over constant acceleration (ln L {ll_line:.2})",
+                    turn.3
+                ),
+                Err(_) => "constant turn".to_string(),
+            };
+            let (model, warnings) = turn_model(turn);
+            Ok((model, why, warnings))
+        }
+        (Err(_), Ok((ukf, q_jerk, q_yaw, _))) => {
+            let warnings = repair_warnings(&ukf);
+            let model = Model::Accelerating {
+                ukf: Box::new(ukf),
+                t,
+                q_jerk,
+                q_yaw,
+            };
+            Ok((model, "constant acceleration".to_string(), warnings))
+        }
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
+/// How far the polygon of a constant-acceleration target has turned `dt` after the last
+/// fix, and the σ of that turn: the change of the velocity's direction. Only when the track
+/// shows a turn (the acceleration across the velocity exceeds 2σ) and the speed stays
+/// clear of zero (above 2σ) the whole way: through a stop the heading says nothing about
+/// which way the body points.
+fn ca_rotation(
+    ukf: &Ukf<{ ca::DIM }, 2>,
+    dt: Seconds,
+    x: &SVector<Real, { ca::DIM }>,
+    p: &SMatrix<Real, { ca::DIM }, { ca::DIM }>,
+) -> Option<(Real, Real)> {
+    let v0 = Vector2::new(ukf.x[2], ukf.x[3]);
+    let a = Vector2::new(ukf.x[4], ukf.x[5]);
+    let speed0 = v0.norm();
+    if speed0 <= 0.0 {
+        return None;
+    }
+    let across = Vector2::new(-v0.y, v0.x) / speed0;
+    let a_cov = ukf.p.fixed_view::<2, 2>(4, 4).into_owned();
+    let a_across = a.dot(&across);
+    let a_across_var = (across.transpose() * a_cov * across)[(0, 0)];
+    if a_across.abs() <= 2.0 * a_across_var.max(0.0).sqrt() {
+        return None;
+    }
+    // The slowest point on the way: v0 + a s is closest to zero at s = −v0·a / |a|².
+    let v1 = Vector2::new(x[2], x[3]);
+    let v_var = ca::velocity_covariance(p)
+        .trace()
+        .max(ca::velocity_covariance(&ukf.p).trace());
+    let s_min = if a.norm_squared() > 0.0 {
+        (-v0.dot(&a) / a.norm_squared()).clamp(0.0, dt.max(0.0))
+    } else {
+        0.0
+    };
+    let slowest = (v0 + a * s_min).norm().min(v1.norm());
+    if slowest <= 2.0 * v_var.sqrt() {
+        return None;
+    }
+    let jacobian = Vector2::new(-v1.y, v1.x) / v1.norm_squared();
+    let var = (jacobian.transpose() * ca::velocity_covariance(p) * jacobian)[(0, 0)];
+    let rotation = wrap_angle(v1.y.atan2(v1.x) - v0.y.atan2(v0.x));
+    Some((rotation, var.max(0.0).sqrt()))
 }

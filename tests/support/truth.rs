@@ -12,7 +12,10 @@ use veer::model::{
     PlannerMsg, Point, PredictRequest, TrackingMsg, UavMsg,
 };
 
-use super::{P, convex_polygon, norm, pts, segment_polygon, star_polygon, sub};
+use super::{
+    P, check_obstacles, convex_polygon, norm, point_polygon, pts, segment_polygon, star_polygon,
+    sub, tracking_of,
+};
 
 /// How an obstacle really moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -90,14 +93,14 @@ impl Truth {
         }
     }
 
-    /// The true heading at `t` (the velocity's direction; 0 when static).
+    /// The true heading at `t`: the velocity's direction, 0 when static. A target
+    /// accelerating along a line keeps its heading even when it slows through zero and
+    /// backs up (as a multirotor does): its polygon never flips.
     pub fn heading(&self, t: f64) -> f64 {
         let v = match self.kind {
             Kind::Static => return 0.0,
-            Kind::Straight => self.v0,
-            Kind::Accelerating | Kind::OffHeading => {
-                (self.v0.0 + self.a.0 * t, self.v0.1 + self.a.1 * t)
-            }
+            Kind::Straight | Kind::Accelerating => self.v0,
+            Kind::OffHeading => (self.v0.0 + self.a.0 * t, self.v0.1 + self.a.1 * t),
             Kind::Turning => {
                 let h = self.v0.1.atan2(self.v0.0) + self.omega * t;
                 return h;
@@ -119,7 +122,7 @@ impl Truth {
     }
 
     /// `q` in the obstacle's body frame at `t` (where its polygon is `shape`).
-    fn to_body(&self, q: P, t: f64) -> P {
+    fn in_body_frame(&self, q: P, t: f64) -> P {
         let turn = self.heading(t) - self.heading(0.0);
         let (s, c) = (-turn).sin_cos();
         let d = sub(q, self.position(t));
@@ -136,7 +139,7 @@ fn gauss(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// A random motion of `kind` passing through `at` at time `t_at`, with speed `speed`
-/// then; accelerations keep the speed above 0.5 m/s from `t_from` to `t_to`.
+/// then.
 pub fn motion(rng: &mut ChaCha8Rng, kind: Kind, at: P, t_at: f64, speed: f64) -> Truth {
     let h = uniform(rng, 0.0, std::f64::consts::TAU);
     let dir = (h.cos(), h.sin());
@@ -440,11 +443,11 @@ pub fn flown_clearance(path: &[(P, f64)], truths: &[Truth], shapes: &[Vec<P>]) -
         for (truth, shape) in truths.iter().zip(shapes) {
             let mut prev = {
                 let (q, t) = at(0);
-                truth.to_body(q, t)
+                truth.in_body_frame(q, t)
             };
             for k in 1..=steps {
                 let (q, t) = at(k);
-                let cur = truth.to_body(q, t);
+                let cur = truth.in_body_frame(q, t);
                 best = best.min(segment_polygon(prev, cur, shape));
                 prev = cur;
             }
@@ -481,14 +484,87 @@ pub fn timed(points: &[P], speed: f64, wind: P) -> Option<Vec<(P, f64)>> {
 /// and d. Returns the first path whose flown clearance is at least the safety distance.
 pub fn truth_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
     let req = &case.request;
-    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
     let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
     let need = req.uav.safety_distance;
-    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
-    let safe = |pts: &[P]| {
+    grid_search(case, |pts| {
         timed(pts, req.uav.speed, wind)
             .is_some_and(|tp| flown_clearance(&tp, &case.truths, &case.shapes) >= need)
-    };
+    })
+}
+
+/// Room the model-aware search keeps beyond the required clearance at its samples (m): the
+/// UAV moves at most 0.7 m and a target 0.5 m between them.
+const MODEL_SLACK: f64 = 0.5;
+
+/// The same search against veer's own documented prediction instead of the truth: each
+/// obstacle's predicted polygon (turned by the predicted rotation) every 0.05 s, and the
+/// clearance the contract requires from it (safety distance + k·σ + what k·σ of the heading
+/// can turn the farthest vertex). When this finds a detour, `infeasible` is the planner's
+/// miss; when only the truth-aware search does, the track could not tell where the target
+/// goes.
+pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    let safety = req.uav.safety_distance;
+    let k = tracking_of(req).confidence;
+    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    let ground = req.uav.speed - norm(wind);
+    if ground <= 0.0 {
+        return None;
+    }
+    let t_end = (total + 4.0 * 95.0) / ground + 1.0;
+    let samples = (t_end / FLY_STEP).ceil() as usize + 1;
+    // Per obstacle, per sample: the polygon and the clearance required from it.
+    let view: Vec<Vec<(Vec<P>, f64)>> = check_obstacles(req)
+        .iter()
+        .map(|o| match &o.prediction {
+            None => vec![(o.polygon.clone(), safety)],
+            Some(pred) => {
+                let radius = o.polygon.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+                (0..samples)
+                    .map(|i| {
+                        let at = pred.at(i as f64 * FLY_STEP);
+                        let c = (at.position.x, at.position.y);
+                        let (sn, co) = at.rotation.sin_cos();
+                        let poly = o
+                            .polygon
+                            .iter()
+                            .map(|v| (c.0 + co * v.0 - sn * v.1, c.1 + sn * v.0 + co * v.1))
+                            .collect();
+                        let turn = (k * at.rotation_sigma).min(std::f64::consts::PI);
+                        let need = safety + k * at.sigma + 2.0 * radius * (0.5 * turn).sin();
+                        (poly, need)
+                    })
+                    .collect()
+            }
+        })
+        .collect();
+    grid_search(case, |pts| {
+        let Some(tp) = timed(pts, req.uav.speed, wind) else {
+            return false;
+        };
+        tp.windows(2).all(|w| {
+            let ((a, ta), (b, tb)) = (w[0], w[1]);
+            let steps = (((tb - ta) / FLY_STEP).ceil() as usize).max(1);
+            (0..=steps).all(|j| {
+                let f = j as f64 / steps as f64;
+                let q = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
+                let i = ((ta + (tb - ta) * f) / FLY_STEP).round() as usize;
+                view.iter().all(|o| {
+                    let (poly, need) = &o[i.min(o.len() - 1)];
+                    point_polygon(q, poly) >= need + MODEL_SLACK
+                })
+            })
+        })
+    })
+}
+
+/// The global path if `safe`, else the first grid detour that is.
+fn grid_search(case: &PlanCase, safe: impl Fn(&[P]) -> bool) -> Option<Vec<P>> {
+    let req = &case.request;
+    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
     if safe(&path) {
         return Some(path);
     }
@@ -561,7 +637,11 @@ pub enum Outcome {
     Collision(f64),
     /// `infeasible`, and the truth-aware search found nothing either.
     InfeasibleJustified,
-    /// `infeasible` although a safe detour exists.
+    /// `infeasible`; a detour safe against the truth exists, but none is safe against
+    /// veer's k·σ prediction: the track could not tell where the target goes.
+    InfeasibleUncertain,
+    /// `infeasible` although a detour safe against veer's own prediction exists: the
+    /// planner missed it.
     InfeasibleMissed,
 }
 
@@ -569,10 +649,12 @@ pub enum Outcome {
 pub fn judge(case: &PlanCase, resp: &PlanResponse) -> Outcome {
     use veer::model::StatusMsg;
     if resp.status == StatusMsg::Infeasible {
-        return if truth_aware_detour(case).is_some() {
+        return if truth_aware_detour(case).is_none() {
+            Outcome::InfeasibleJustified
+        } else if model_aware_detour(case).is_some() {
             Outcome::InfeasibleMissed
         } else {
-            Outcome::InfeasibleJustified
+            Outcome::InfeasibleUncertain
         };
     }
     let path: Vec<(P, f64)> = resp.path.iter().map(|p| ((p.x, p.y), p.t)).collect();
