@@ -93,3 +93,56 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
         missed.len()
     );
 }
+
+/// A target that crosses the goal 2 s in and moves on at 5 m/s: tracked to 1 cm the goal is
+/// free by the time the UAV arrives (6 s) and the plan goes straight; tracked to 3 m over
+/// 1.5 s its k·σ circle (σ_v ≈ 3√2/1.5 m/s alone) keeps the goal covered from the earliest
+/// arrival to the horizon, and veer says so at once instead of searching its whole budget.
+#[test]
+fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
+    use veer::model::{ObservationMsg, ObstacleMsg, PlanRequest, StatusMsg, UavMsg};
+    let request = |sigma: f64| {
+        // Deterministic "noise": alternating ±σ on both axes, and the sigma sent per fix.
+        let track = (0..4)
+            .map(|i| {
+                let t = -1.5 + 0.5 * f64::from(i);
+                let e = if i % 2 == 0 { sigma } else { -sigma };
+                ObservationMsg {
+                    t,
+                    x: 60.0 + e,
+                    y: -10.0 + 5.0 * t - e,
+                    sigma: Some(sigma),
+                }
+            })
+            .collect();
+        PlanRequest {
+            global_path: support::pts(&[(0.0, 0.0), (60.0, 0.0)]),
+            obstacles: vec![ObstacleMsg {
+                id: Some("crossing".into()),
+                polygon: support::pts(&[(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]),
+                track,
+                motion: None,
+            }],
+            uav: UavMsg {
+                speed: 10.0,
+                safety_distance: 2.0,
+                start_time: None,
+                max_turn_deg: None,
+            },
+            wind: None,
+            tracking: None,
+            planner: None,
+        }
+    };
+    let precise = engine::plan(&request(0.01), &Limits::default(), engine::Control::none())
+        .expect("a valid plan request");
+    assert_eq!(precise.status, StatusMsg::Clear, "{:?}", precise.reason);
+    let noisy = engine::plan(&request(3.0), &Limits::default(), engine::Control::none())
+        .expect("a valid plan request");
+    assert_eq!(noisy.status, StatusMsg::Infeasible);
+    let reason = noisy.reason.unwrap_or_default();
+    assert!(
+        reason.contains("end of the path stays within the required margin"),
+        "{reason}"
+    );
+}

@@ -23,6 +23,10 @@ use crate::math::{Metres, Real, Seconds, Vec2};
 /// Attempts per window, each with P and Q moved further out.
 pub(super) const WIDENINGS: usize = 4;
 
+/// Time step (s) of the check that the path's end is blocked until the horizon: a gap
+/// shorter than this is no arrival a detour could aim for.
+const END_CHECK_STEP: Seconds = 0.02;
+
 /// A window's safe detour, ready to splice.
 #[derive(Debug, Clone)]
 pub(super) struct PlannedWindow {
@@ -214,6 +218,15 @@ impl WindowPlanner<'_> {
                 "the end of the path is within the safety margin of an obstacle".into(),
             ));
         }
+        if s_exit >= total && self.end_blocked_until_horizon(path.positions[0], path.times[0], q) {
+            return Ok(Attempt::Hopeless(
+                "the end of the path stays within the required margin (safety distance + k·σ) \
+                 of a moving obstacle from the earliest possible arrival to the prediction \
+                 horizon: the track cannot tell where the obstacle will be; ask again with \
+                 more observations"
+                    .into(),
+            ));
+        }
 
         let bounds = self.bounds(&window.obstacles, p, q, t_p, (s_exit - s_entry).max(1e-3));
         let mut problem = LocalProblem {
@@ -296,6 +309,28 @@ impl WindowPlanner<'_> {
             },
             problem,
         })))
+    }
+
+    /// Whether every arrival at the path's end `q`, from the earliest the UAV can make
+    /// (straight from the path's start `p`, left at `t_p`, at airspeed plus wind: no
+    /// detour, however wide its window, is faster) to the horizon, falls inside some moving
+    /// obstacle's required margin, sampled every [`END_CHECK_STEP`]: then no detour can
+    /// help, and searching for one only spends the budget.
+    fn end_blocked_until_horizon(&self, p: Vec2, t_p: Seconds, q: Vec2) -> bool {
+        let field = self.field;
+        if field.is_static() {
+            return false;
+        }
+        let flight = &self.input.flight;
+        let earliest = t_p + (q - p).norm() / (flight.speed + flight.wind.norm());
+        let steps = ((field.t_end - earliest) / END_CHECK_STEP).ceil();
+        if !(steps.is_finite() && steps >= 1.0) || steps > 1e6 {
+            return false;
+        }
+        (0..=steps as usize).all(|i| {
+            let t = (earliest + i as Real * END_CHECK_STEP).min(field.t_end);
+            field.penetration(q, t, q, t) > 0.0
+        })
     }
 
     /// The box waypoints may use: P, Q and the window's inflated obstacles while the UAV

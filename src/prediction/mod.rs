@@ -78,7 +78,7 @@ impl Default for TrackingParams {
 }
 
 /// Default q of the constant-velocity model (m²/s³), calibrated on the truth battery
-/// (BENCHMARKS.md §4): a steady target's residual wander. Acceleration the track cannot
+/// (BENCHMARKS.md §5): a steady target's residual wander. Acceleration the track cannot
 /// rule out is covered separately ([`UNRESOLVED_ACCELERATION`]).
 pub const LINEAR_PROCESS_NOISE: Real = 1e-3;
 /// a₀² of the CTRA jerk density ((m/s²)²): the acceleration drift a target with none
