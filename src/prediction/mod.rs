@@ -1,19 +1,25 @@
 //! Obstacle motion prediction (DESIGN §3): classification, the constant-velocity Kalman
 //! filter for steady targets, the CTRA unscented filter for maneuvering ones.
 
+pub mod ca;
 pub mod classify;
 pub mod ctra;
 pub mod eq32;
+pub mod fit;
 pub mod kalman;
+pub mod noise;
 mod obstacle;
 pub mod track;
 pub mod ukf;
 
+use std::f64::consts::FRAC_PI_2;
+
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use crate::math::{Real, Seconds, Vec2};
+use crate::math::{Real, Seconds, Vec2, wrap_angle};
 pub use classify::Classification;
 use kalman::ConstantVelocityKf;
+pub use noise::{MeasurementNoise, NoiseSource};
 pub use obstacle::{ObstacleInput, ObstaclePredictions, predict_obstacles};
 pub use track::{Observation, Track};
 use ukf::{SigmaParams, Ukf};
@@ -43,16 +49,19 @@ pub enum MotionClass {
     Maneuvering,
 }
 
-/// Filter tuning shared by all obstacles of a request (DESIGN §3.1, §3.5).
+/// Filter tuning shared by all obstacles of a request (DESIGN §3.1, §3.3, §3.5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingParams {
-    /// q: white-acceleration variance density of the constant-velocity model (m²/s³), also
-    /// the jerk and yaw-acceleration densities of the CTRA model.
-    pub process_noise: Real,
-    /// r: position measurement variance (m²).
-    pub measurement_noise: Real,
-    /// p_v: initial velocity variance ((m/s)²).
-    pub initial_velocity_variance: Real,
+    /// q: the caller's white-acceleration density for the constant-velocity model (m²/s³),
+    /// also the jerk and yaw-acceleration densities of the CTRA model. `None`: the
+    /// calibrated defaults ([`LINEAR_PROCESS_NOISE`], [`CTRA_JERK_NOISE`], [`CTRA_YAW_NOISE`]).
+    pub process_noise: Option<Real>,
+    /// r: the caller's position variance (m²) for every fix without its own `sigma`.
+    /// `None`: estimated from each track (DESIGN §3.3).
+    pub measurement_noise: Option<Real>,
+    /// p_v: accepted for compatibility and ignored with a warning: velocity now starts from
+    /// the data (two-point differencing), not from a prior.
+    pub initial_velocity_variance: Option<Real>,
     /// k of the uncertainty margin k·σ(t) (DESIGN §3.5).
     pub confidence: Real,
 }
@@ -60,22 +69,38 @@ pub struct TrackingParams {
 impl Default for TrackingParams {
     fn default() -> Self {
         TrackingParams {
-            process_noise: DEFAULT_PROCESS_NOISE,
-            measurement_noise: DEFAULT_MEASUREMENT_NOISE,
-            initial_velocity_variance: DEFAULT_INITIAL_VELOCITY_VARIANCE,
+            process_noise: None,
+            measurement_noise: None,
+            initial_velocity_variance: None,
             confidence: DEFAULT_CONFIDENCE,
         }
     }
 }
 
-/// Default q: random accelerations of about 1 cm/s² — a steady target, not the article's
-/// q = 5, whose σ would cover any map within seconds.
-pub const DEFAULT_PROCESS_NOISE: Real = 1e-4;
-/// Default r: 1 cm position noise, the noise of the article scenarios' synthetic tracks.
-/// Callers with a real sensor should send its variance.
-pub const DEFAULT_MEASUREMENT_NOISE: Real = 1e-4;
-/// Default p_v: speeds up to a few m/s are plausible a priori.
-pub const DEFAULT_INITIAL_VELOCITY_VARIANCE: Real = 4.0;
+/// Default q of the constant-velocity model (m²/s³), calibrated on the truth battery
+/// (BENCHMARKS.md §5): a steady target's residual wander. Acceleration the track cannot
+/// rule out is covered separately ([`UNRESOLVED_ACCELERATION`]).
+pub const LINEAR_PROCESS_NOISE: Real = 1e-3;
+/// a₀² of the CTRA jerk density ((m/s²)²): the acceleration drift a target with none
+/// measured still gets.
+pub const CTRA_JERK_NOISE: Real = 0.01;
+/// ω₀² of the CTRA yaw-acceleration density ((rad/s)²).
+pub const CTRA_YAW_NOISE: Real = 4e-4;
+/// τ (s): how long a maneuver takes to change by its own size.
+pub const MANEUVER_MEMORY: Real = 10.0;
+/// Prior 1-σ of a maneuvering target's turn rate (rad/s) before its track is seen.
+pub const TURN_RATE_PRIOR: Real = 0.2;
+/// Prior 1-σ of a maneuvering target's longitudinal acceleration (m/s²).
+pub const ACCELERATION_PRIOR: Real = 1.0;
+/// How much of the acceleration a constant-velocity track cannot rule out (the quadratic
+/// fit's estimate and its standard error) enters the linear model's σ(t) (DESIGN §3.5).
+pub const UNRESOLVED_ACCELERATION: Real = 1.0;
+/// Prior 1-σ (per axis, m/s²) of the acceleration a target called linear may still have:
+/// what keeps a short noisy track from implying an absurd one.
+pub const LINEAR_ACCELERATION_PRIOR: Real = 1.0;
+/// Prior 1-σ (per axis, m/s) of the velocity of a target that might move: the odds that a
+/// track called static hides a slow mover are weighed against it (DESIGN §3.5).
+pub const STATIC_SPEED_PRIOR: Real = 5.0;
 /// Default k: two standard deviations.
 pub const DEFAULT_CONFIDENCE: Real = 2.0;
 
@@ -98,6 +123,11 @@ pub struct PredictedPosition {
     pub covariance: Matrix2<Real>,
     /// √(largest eigenvalue of the covariance) (DESIGN §3.5).
     pub sigma: Real,
+    /// Predicted heading change since the last observation (rad, counter-clockwise): the
+    /// polygon turns by it (maneuvering model; 0 otherwise, DESIGN §3.4).
+    pub rotation: Real,
+    /// 1-σ of that heading change (rad).
+    pub rotation_sigma: Real,
 }
 
 /// The filter's current estimate, for the `predict` endpoint.
@@ -117,15 +147,34 @@ pub struct Estimate {
 enum Model {
     Static {
         position: Vec2,
+        /// Covariance of the estimated position (0 without a track).
+        covariance: Matrix2<Real>,
+        /// Time the position estimate refers to (the track's weighted mean time).
+        t_ref: Seconds,
+        /// E[v vᵀ] of the velocity the track cannot rule out, weighted by the probability
+        /// that the target moves at all (0 without a track).
+        drift: Matrix2<Real>,
     },
     Linear {
         kf: ConstantVelocityKf,
         t: Seconds,
+        /// Variance (per axis) of the acceleration the track cannot rule out.
+        unresolved: Real,
+        /// Time span of the fitted window.
+        span: Seconds,
     },
     Maneuvering {
         ukf: Box<Ukf<{ ctra::DIM }, 2>>,
         t: Seconds,
-        q: Real,
+        q_jerk: Real,
+        q_yaw: Real,
+    },
+    /// Maneuvering, with the acceleration fixed in the world frame.
+    Accelerating {
+        ukf: Box<Ukf<{ ca::DIM }, 2>>,
+        t: Seconds,
+        q_jerk: Real,
+        q_yaw: Real,
     },
 }
 
@@ -134,9 +183,12 @@ enum Model {
 pub struct Prediction {
     /// The class used.
     pub class: MotionClass,
-    /// Why (DESIGN §3.3), e.g. the NIS.
+    /// Why (DESIGN §3.3), with the statistics.
     pub reason: String,
-    /// Numerical trouble that was worked around (DESIGN §5.4).
+    /// The measurement noise the track was filtered with (none without a track).
+    pub noise: Option<MeasurementNoise>,
+    /// What the caller should know: numerical trouble worked around (DESIGN §5.4), a noise
+    /// that had to be assumed or replaced.
     pub warnings: Vec<String>,
     model: Model,
 }
@@ -148,60 +200,80 @@ impl Prediction {
         Prediction {
             class: MotionClass::Static,
             reason: reason.into(),
+            noise: None,
             warnings: Vec::new(),
-            model: Model::Static { position },
+            model: Model::Static {
+                position,
+                covariance: Matrix2::zeros(),
+                t_ref: 0.0,
+                drift: Matrix2::zeros(),
+            },
         }
     }
 
     /// Fits the model the caller asked for (or the one `auto` picks) to the track.
     #[must_use]
     pub fn from_track(track: &Track, motion: Motion, params: &TrackingParams) -> Self {
-        let Some(last) = track.last() else {
+        let obs = track.observations();
+        if obs.is_empty() {
             return Prediction::fixed(Vec2::zeros(), "no track");
-        };
-        let (class, reason) = match motion {
+        }
+        let (noise, noise_warning) = noise::resolve(obs, params.measurement_noise);
+        let mut warnings: Vec<String> = noise_warning.into_iter().collect();
+        if params.initial_velocity_variance.is_some() {
+            warnings.push(
+                "tracking.initial_velocity_variance is ignored: velocity starts from the \
+                 first two observations"
+                    .to_string(),
+            );
+        }
+        let (class, mut reason) = match motion {
             Motion::Auto => {
-                let c = classify::classify(track, params);
+                let c = classify::classify(track, &noise);
                 (c.class, c.reason)
             }
             Motion::Static => (MotionClass::Static, "requested".to_string()),
             Motion::Linear => (MotionClass::Linear, "requested".to_string()),
             Motion::Maneuvering => (MotionClass::Maneuvering, "requested".to_string()),
         };
-        let mean = track
-            .observations()
-            .iter()
-            .map(|o| o.position)
-            .sum::<Vec2>()
-            / track.len() as Real;
-        match class {
-            MotionClass::Static => Prediction::fixed(mean, reason),
-            MotionClass::Linear => linear(track, params, reason, Vec::new()),
-            MotionClass::Maneuvering => {
-                if track.len() < 3 {
-                    let warn = format!(
-                        "maneuvering model needs 3 observations, got {}; used the linear model",
-                        track.len()
-                    );
-                    return linear(track, params, reason, vec![warn]);
-                }
-                match fit_ctra(track, params) {
-                    Ok(ukf) => Prediction {
-                        class,
-                        reason,
-                        warnings: repair_warnings(&ukf),
-                        model: Model::Maneuvering {
-                            ukf: Box::new(ukf),
-                            t: last.t,
-                            q: params.process_noise,
-                        },
-                    },
-                    Err(e) => {
-                        let warn = format!("unscented filter failed ({e}); used the linear model");
-                        linear(track, params, reason, vec![warn])
-                    }
-                }
+        let model = match class {
+            MotionClass::Static => Some(stationary(obs, &noise)),
+            MotionClass::Linear => linear(obs, &noise, params),
+            MotionClass::Maneuvering if obs.len() < 3 => {
+                warnings.push(format!(
+                    "maneuvering model needs 3 observations, got {}; used the linear model",
+                    obs.len()
+                ));
+                linear(obs, &noise, params)
             }
+            MotionClass::Maneuvering => match maneuvering(obs, &noise, params) {
+                Ok((model, why, ukf_warnings)) => {
+                    warnings.extend(ukf_warnings);
+                    reason = format!("{reason}; {why}");
+                    Some(model)
+                }
+                Err(e) => {
+                    warnings.push(format!(
+                        "unscented filter failed ({e}); used the linear model"
+                    ));
+                    linear(obs, &noise, params)
+                }
+            },
+        };
+        let (class, model) = match model {
+            Some(m @ Model::Linear { .. }) => (MotionClass::Linear, m),
+            Some(m @ (Model::Maneuvering { .. } | Model::Accelerating { .. })) => {
+                (MotionClass::Maneuvering, m)
+            }
+            Some(m @ Model::Static { .. }) => (MotionClass::Static, m),
+            None => (MotionClass::Static, stationary(obs, &noise)),
+        };
+        Prediction {
+            class,
+            reason,
+            noise: Some(noise),
+            warnings,
+            model,
         }
     }
 
@@ -210,29 +282,56 @@ impl Prediction {
     #[must_use]
     pub fn at(&self, t: Seconds) -> PredictedPosition {
         match &self.model {
-            Model::Static { position } => PredictedPosition {
-                t,
-                position: *position,
-                covariance: Matrix2::zeros(),
-                sigma: 0.0,
-            },
-            Model::Linear { kf, t: t0 } => {
-                let (x, p) = kf.predicted(t - t0);
-                position_with_cov(
-                    t,
-                    Vector2::new(x[0], x[1]),
-                    p.fixed_view::<2, 2>(0, 0).into(),
-                )
+            Model::Static {
+                position,
+                covariance,
+                t_ref,
+                drift,
+            } => {
+                let h = t - t_ref;
+                position_with_cov(t, *position, covariance + drift * (h * h))
             }
-            Model::Maneuvering { ukf, t: t0, q } => {
+            Model::Linear {
+                kf,
+                t: t0,
+                unresolved,
+                span,
+            } => {
+                let h = t - t0;
+                let (x, p) = kf.predicted(h);
+                // An acceleration a held since the middle of the window shifts the position
+                // by a (h² + h·span) / 2 against the constant-velocity extrapolation.
+                let drift = 0.5 * (h * h + h.abs() * span);
+                let cov: Matrix2<Real> = p.fixed_view::<2, 2>(0, 0).into_owned()
+                    + Matrix2::identity() * (unresolved * drift * drift);
+                position_with_cov(t, Vector2::new(x[0], x[1]), cov)
+            }
+            Model::Maneuvering {
+                ukf,
+                t: t0,
+                q_jerk,
+                q_yaw,
+            } => {
                 let dt = t - t0;
-                let noise = ctra::process_noise(&ukf.x, dt, *q, *q);
+                let noise = ctra::process_noise(&ukf.x, dt, *q_jerk, *q_yaw);
                 match ukf.predicted(|s| ctra::transition(s, dt), &noise) {
-                    Ok((x, p)) => position_with_cov(
-                        t,
-                        Vector2::new(x[0], x[1]),
-                        ctra::position_covariance(&p),
-                    ),
+                    Ok((x, p)) => {
+                        let mut out = position_with_cov(
+                            t,
+                            Vector2::new(x[0], x[1]),
+                            ctra::position_covariance(&p),
+                        );
+                        let w = ukf.x[ctra::TURN_RATE];
+                        let w_sigma = ukf.p[(ctra::TURN_RATE, ctra::TURN_RATE)].max(0.0).sqrt();
+                        // The polygon turns only with a turn the track shows (|ω| > 2σ_ω): a
+                        // heading that merely wanders, as it does at a standstill or a
+                        // reversal, says nothing about which way the body points.
+                        if w.abs() > 2.0 * w_sigma {
+                            out.rotation = wrap_angle(x[ctra::HEADING] - ukf.x[ctra::HEADING]);
+                            out.rotation_sigma = p[(ctra::HEADING, ctra::HEADING)].max(0.0).sqrt();
+                        }
+                        out
+                    }
                     // The filter's own covariance was finite, so this is only reached for
                     // absurd horizons; propagate the mean alone and report infinite σ so
                     // that nothing is ever planned close to it.
@@ -243,6 +342,42 @@ impl Prediction {
                             position: Vector2::new(x[0], x[1]),
                             covariance: Matrix2::from_diagonal_element(Real::INFINITY),
                             sigma: Real::INFINITY,
+                            rotation: wrap_angle(x[ctra::HEADING] - ukf.x[ctra::HEADING]),
+                            rotation_sigma: Real::INFINITY,
+                        }
+                    }
+                }
+            }
+            Model::Accelerating {
+                ukf,
+                t: t0,
+                q_jerk,
+                q_yaw,
+            } => {
+                let dt = t - t0;
+                let noise = ca_noise(&ukf.x, dt, *q_jerk, *q_yaw);
+                match ukf.predicted(|s| ca::transition(s, dt), &noise) {
+                    Ok((x, p)) => {
+                        let mut out = position_with_cov(
+                            t,
+                            Vector2::new(x[0], x[1]),
+                            ca::position_covariance(&p),
+                        );
+                        if let Some((rotation, sigma)) = ca_rotation(ukf, dt, &x, &p) {
+                            out.rotation = rotation;
+                            out.rotation_sigma = sigma;
+                        }
+                        out
+                    }
+                    Err(_) => {
+                        let x = ca::transition(&ukf.x, dt);
+                        PredictedPosition {
+                            t,
+                            position: Vector2::new(x[0], x[1]),
+                            covariance: Matrix2::from_diagonal_element(Real::INFINITY),
+                            sigma: Real::INFINITY,
+                            rotation: 0.0,
+                            rotation_sigma: Real::INFINITY,
                         }
                     }
                 }
@@ -250,17 +385,28 @@ impl Prediction {
         }
     }
 
+    /// Whether the prediction is the same at every time: a static obstacle with no velocity
+    /// left to rule out (no track, or one precise enough).
+    #[must_use]
+    pub fn is_fixed(&self) -> bool {
+        matches!(&self.model, Model::Static { drift, .. } if drift.iter().all(|d| *d == 0.0))
+    }
+
     /// The filter's state estimate after the last observation.
     #[must_use]
     pub fn estimate(&self) -> Estimate {
         match &self.model {
-            Model::Static { position } => Estimate {
+            Model::Static {
+                position,
+                covariance,
+                ..
+            } => Estimate {
                 t: None,
                 labels: &["x", "y"],
                 state: vec![position.x, position.y],
-                covariance: vec![vec![0.0, 0.0], vec![0.0, 0.0]],
+                covariance: rows(covariance),
             },
-            Model::Linear { kf, t } => Estimate {
+            Model::Linear { kf, t, .. } => Estimate {
                 t: Some(*t),
                 labels: &["x", "y", "vx", "vy"],
                 state: kf.x.iter().copied().collect(),
@@ -269,6 +415,12 @@ impl Prediction {
             Model::Maneuvering { ukf, t, .. } => Estimate {
                 t: Some(*t),
                 labels: &["x", "y", "heading", "speed", "turn_rate", "acceleration"],
+                state: ukf.x.iter().copied().collect(),
+                covariance: rows(&ukf.p),
+            },
+            Model::Accelerating { ukf, t, .. } => Estimate {
+                t: Some(*t),
+                labels: &["x", "y", "vx", "vy", "ax", "ay"],
                 state: ukf.x.iter().copied().collect(),
                 covariance: rows(&ukf.p),
             },
@@ -288,6 +440,8 @@ fn position_with_cov(t: Seconds, position: Vec2, cov: Matrix2<Real>) -> Predicte
         position,
         covariance: cov,
         sigma: largest_sigma(&cov),
+        rotation: 0.0,
+        rotation_sigma: 0.0,
     }
 }
 
@@ -302,25 +456,86 @@ pub fn largest_sigma(c: &Matrix2<Real>) -> Real {
     (mean + rad).max(0.0).sqrt()
 }
 
-fn linear(
-    track: &Track,
-    params: &TrackingParams,
-    reason: String,
-    warnings: Vec<String>,
-) -> Prediction {
-    let last_t = track.last().map_or(0.0, |o| o.t);
-    match classify::run_cv(track, params) {
-        Some(run) => Prediction {
-            class: MotionClass::Linear,
-            reason,
-            warnings,
-            model: Model::Linear {
-                kf: run.filter,
-                t: last_t,
-            },
-        },
-        None => Prediction::fixed(Vec2::zeros(), "no track"),
+/// A static obstacle seen through a noisy track: the weighted mean of its recent fixes,
+/// with that mean's covariance (not σ = 0), and the velocity the track cannot rule out.
+///
+/// "Static" means the speed test could not tell the velocity from zero, not that it is
+/// zero: a slow mover hides in a short noisy track. The constant-velocity fit's velocity v̂
+/// (covariance c·I) is weighed by Bayes: the odds of "moves, v ~ N(0, s₀²I)" against
+/// "still" are N(v̂; 0, (c + s₀²)I) / N(v̂; 0, cI) (even prior odds), and the moving
+/// branch's posterior second moment, times its probability, grows the covariance by
+/// E[v vᵀ]·(t − t̄)² (DESIGN §3.5). A precise track makes the odds vanish; a noisy one
+/// keeps them near even.
+fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
+    let recent = noise::window(obs);
+    let start = obs.len() - recent.len();
+    let variances = &noise.variances[start..];
+    let (mut sum, mut weight, mut t_sum) = (Vec2::zeros(), 0.0, 0.0);
+    for (o, v) in recent.iter().zip(variances) {
+        sum += o.position / *v;
+        t_sum += o.t / *v;
+        weight += 1.0 / v;
     }
+    let t_ref = t_sum / weight;
+    let weights: Vec<Real> = variances.iter().map(|v| 1.0 / v).collect();
+    let drift = fit::PolyFit::new(recent, &weights, 1, t_ref)
+        .and_then(|f| f.derivative(1))
+        .filter(|(_, c)| c.is_finite() && *c > 0.0)
+        .map_or(Matrix2::zeros(), |(v, c)| {
+            let prior = STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR;
+            let chi2 = v.norm_squared() / c;
+            // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
+            let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
+            let moving = 1.0 / (1.0 + (-ln_bf).exp());
+            let shrink = prior / (c + prior);
+            let mean = v * shrink;
+            (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving
+        });
+    Model::Static {
+        position: sum / weight,
+        covariance: Matrix2::identity() / weight,
+        t_ref,
+        drift,
+    }
+}
+
+/// The constant-velocity filter from two-point differencing over the rest of the track,
+/// with the acceleration the window cannot rule out (DESIGN §3.5). `None` for one fix.
+fn linear(obs: &[Observation], noise: &MeasurementNoise, params: &TrackingParams) -> Option<Model> {
+    let (first, second, last) = (obs.first()?, obs.get(1)?, obs.last()?);
+    let r = &noise.variances;
+    let q = params.process_noise.unwrap_or(LINEAR_PROCESS_NOISE);
+    let mut kf = ConstantVelocityKf::from_two_observations(
+        first.position,
+        r[0],
+        second.position,
+        r[1],
+        second.t - first.t,
+        q,
+    );
+    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
+        kf.predict(w[1].t - w[0].t);
+        let _ = kf.update_with(w[1].position, *rv);
+    }
+    let recent = noise::window(obs);
+    let start = obs.len() - recent.len();
+    let weights: Vec<Real> = r[start..].iter().map(|v| 1.0 / v).collect();
+    let unresolved = fit::PolyFit::new(recent, &weights, 2, last.t)
+        .and_then(|f| f.derivative(2))
+        .map_or(0.0, |(a, var)| {
+            // The quadratic fit's estimate combined with a prior N(0, A²) per axis: a short
+            // noisy track cannot imply an absurd acceleration.
+            let prior = LINEAR_ACCELERATION_PRIOR * LINEAR_ACCELERATION_PRIOR;
+            let post_var = 1.0 / (1.0 / var + 1.0 / prior);
+            let shrink = prior / (prior + var);
+            UNRESOLVED_ACCELERATION * (0.5 * a.norm_squared() * shrink * shrink + post_var)
+        });
+    Some(Model::Linear {
+        kf,
+        t: last.t,
+        unresolved,
+        span: last.t - recent[0].t,
+    })
 }
 
 fn repair_warnings<const N: usize, const M: usize>(ukf: &Ukf<N, M>) -> Vec<String> {
@@ -334,43 +549,279 @@ fn repair_warnings<const N: usize, const M: usize>(ukf: &Ukf<N, M>) -> Vec<Strin
     }
 }
 
-/// Runs the CTRA UKF over a track of ≥ 3 observations. Initial heading and speed come
-/// from the first displacement; turn rate and acceleration start at 0 with wide variances.
+/// The CTRA process noise scaled to the maneuver the track shows (DESIGN §3.5): the
+/// acceleration â and turn rate ω̂ of the window's quadratic fit drift by their own size
+/// over [`MANEUVER_MEMORY`] (jerk density (|â|² + a₀²)/τ, yaw-acceleration density
+/// (ω̂² + ω₀²)/τ). An absolute density is either too wide for a slow target or too narrow
+/// for a fast one.
+fn maneuver_noise(obs: &[Observation], noise: &MeasurementNoise) -> (Real, Real) {
+    let recent = noise::window(obs);
+    let start = obs.len() - recent.len();
+    let weights: Vec<Real> = noise.variances[start..].iter().map(|v| 1.0 / v).collect();
+    let t_ref = recent.last().map_or(0.0, |o| o.t);
+    let fit = fit::PolyFit::new(recent, &weights, 2, t_ref);
+    let (v, a) = fit
+        .and_then(|f| Some((f.derivative(1)?.0, f.derivative(2)?.0)))
+        .unwrap_or((Vec2::zeros(), Vec2::zeros()));
+    let omega = if v.norm_squared() > 0.0 {
+        crate::math::cross(v, a) / v.norm_squared()
+    } else {
+        0.0
+    };
+    (
+        (a.norm_squared() + CTRA_JERK_NOISE) / MANEUVER_MEMORY,
+        (omega * omega + CTRA_YAW_NOISE) / MANEUVER_MEMORY,
+    )
+}
+
+/// Runs the CTRA UKF over a track of ≥ 3 observations. Heading and speed start from the
+/// first two fixes (two-point differencing, DESIGN §3.3), turn rate and acceleration from
+/// their priors. Returns the filter and the process-noise densities it used.
 fn fit_ctra(
-    track: &Track,
+    obs: &[Observation],
+    noise: &MeasurementNoise,
     params: &TrackingParams,
-) -> Result<Ukf<{ ctra::DIM }, 2>, ukf::UkfError> {
-    let obs = track.observations();
+) -> Result<(Ukf<{ ctra::DIM }, 2>, Real, Real, Real), ukf::UkfError> {
     let (o0, o1) = (obs[0], obs[1]);
-    let d = o1.position - o0.position;
+    let r = &noise.variances;
     let dt = o1.t - o0.t;
+    let d = o1.position - o0.position;
     let speed = d.norm() / dt;
     let heading = if d.norm() > 0.0 { d.y.atan2(d.x) } else { 0.0 };
-    let r = params.measurement_noise;
+    // The two-point velocity's covariance (r₀ + r₁)/Δt² in the heading/speed frame; its
+    // heading variance is capped at (π/2)² (a target barely moving has no heading yet),
+    // which scales the heading's row and column and keeps P positive semi-definite.
+    let v_var = (r[0] + r[1]) / (dt * dt);
+    let heading_sigma = if speed > 0.0 {
+        (v_var.sqrt() / speed).min(FRAC_PI_2)
+    } else {
+        FRAC_PI_2
+    };
+    let heading_scale = if speed > 0.0 && v_var > 0.0 {
+        heading_sigma * speed / v_var.sqrt()
+    } else {
+        0.0
+    };
+    let along = Vector2::new(heading.cos(), heading.sin());
+    let across = Vector2::new(-heading.sin(), heading.cos());
     let x0 = SVector::<Real, { ctra::DIM }>::from([
-        o0.position.x,
-        o0.position.y,
+        o1.position.x,
+        o1.position.y,
         heading,
         speed,
         0.0,
         0.0,
     ]);
-    let p0 = SMatrix::<Real, { ctra::DIM }, { ctra::DIM }>::from_diagonal(&SVector::from([
-        r,
-        r,
-        0.5_f64.powi(2),
-        params.initial_velocity_variance,
-        0.25,
-        1.0,
-    ]));
-    let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA).with_angles(ctra::ANGLES, [false, false]);
-    let rm = Matrix2::identity() * r;
-    let q = params.process_noise;
-    for w in obs.windows(2) {
-        let dt = w[1].t - w[0].t;
-        let noise = ctra::process_noise(&ukf.x, dt, q, q);
-        ukf.predict(|s| ctra::transition(s, dt), &noise)?;
-        ukf.update(&w[1].position, ctra::measure, &rm)?;
+    let mut p0 = SMatrix::<Real, { ctra::DIM }, { ctra::DIM }>::zeros();
+    p0[(0, 0)] = r[1];
+    p0[(1, 1)] = r[1];
+    for i in 0..2 {
+        // cov(position, speed) = r₁/Δt along, cov(position, heading) = r₁/(Δt v) across.
+        p0[(i, 3)] = r[1] / dt * along[i];
+        p0[(3, i)] = p0[(i, 3)];
+        let h = if speed > 0.0 {
+            r[1] / (dt * speed) * across[i] * heading_scale
+        } else {
+            0.0
+        };
+        p0[(i, 2)] = h;
+        p0[(2, i)] = h;
     }
-    Ok(ukf)
+    p0[(2, 2)] = heading_sigma * heading_sigma;
+    p0[(3, 3)] = v_var;
+    p0[(4, 4)] = TURN_RATE_PRIOR * TURN_RATE_PRIOR;
+    p0[(5, 5)] = ACCELERATION_PRIOR * ACCELERATION_PRIOR;
+    let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA).with_angles(ctra::ANGLES, [false, false]);
+    let (q_jerk, q_yaw) = params
+        .process_noise
+        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
+    let mut log_likelihood = 0.0;
+    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
+        let dt = w[1].t - w[0].t;
+        let noise = ctra::process_noise(&ukf.x, dt, q_jerk, q_yaw);
+        ukf.predict(|s| ctra::transition(s, dt), &noise)?;
+        let innovation = ukf.update(&w[1].position, ctra::measure, &(Matrix2::identity() * *rv))?;
+        log_likelihood += innovation_log_likelihood(&innovation);
+    }
+    Ok((ukf, q_jerk, q_yaw, log_likelihood))
+}
+
+/// ln N(ν; 0, S) of one innovation, without the constant.
+fn innovation_log_likelihood(i: &ukf::UkfInnovation<2>) -> Real {
+    -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln())
+}
+
+/// Runs the constant-acceleration UKF over a track of ≥ 3 observations: position and
+/// velocity from the first two fixes with their exact covariance, acceleration from its
+/// prior. Returns the filter, its jerk density and the track's log-likelihood under it.
+fn fit_ca(
+    obs: &[Observation],
+    noise: &MeasurementNoise,
+    params: &TrackingParams,
+) -> Result<(Ukf<{ ca::DIM }, 2>, Real, Real, Real), ukf::UkfError> {
+    let (o0, o1) = (obs[0], obs[1]);
+    let r = &noise.variances;
+    let dt = o1.t - o0.t;
+    let v = (o1.position - o0.position) / dt;
+    let x0 = SVector::<Real, { ca::DIM }>::from([o1.position.x, o1.position.y, v.x, v.y, 0.0, 0.0]);
+    let mut p0 = SMatrix::<Real, { ca::DIM }, { ca::DIM }>::zeros();
+    for axis in 0..2 {
+        p0[(axis, axis)] = r[1];
+        p0[(axis, axis + 2)] = r[1] / dt;
+        p0[(axis + 2, axis)] = r[1] / dt;
+        p0[(axis + 2, axis + 2)] = (r[0] + r[1]) / (dt * dt);
+    }
+    // The same prior as the turn-rate model's: ACCELERATION_PRIOR along the motion, and
+    // across it what TURN_RATE_PRIOR implies at this speed (a = ω v), so that neither model
+    // wins the likelihood comparison by a looser prior alone.
+    let speed = v.norm();
+    let along = if speed > 0.0 {
+        v / speed
+    } else {
+        Vector2::new(1.0, 0.0)
+    };
+    let across = Vector2::new(-along.y, along.x);
+    let lateral = (TURN_RATE_PRIOR * speed).powi(2);
+    let a_prior = along * along.transpose() * ACCELERATION_PRIOR.powi(2)
+        + across * across.transpose() * lateral;
+    p0.fixed_view_mut::<2, 2>(4, 4).copy_from(&a_prior);
+    let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA);
+    let (q_jerk, q_yaw) = params
+        .process_noise
+        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
+    let mut log_likelihood = 0.0;
+    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
+        let dt = w[1].t - w[0].t;
+        let q = ca_noise(&ukf.x, dt, q_jerk, q_yaw);
+        ukf.predict(|s| ca::transition(s, dt), &q)?;
+        let innovation = ukf.update(&w[1].position, ca::measure, &(Matrix2::identity() * *rv))?;
+        log_likelihood += innovation_log_likelihood(&innovation);
+    }
+    Ok((ukf, q_jerk, q_yaw, log_likelihood))
+}
+
+/// The constant-acceleration process noise with the turn-rate model's densities: jerk
+/// `q_jerk` along the velocity, and across it what yaw acceleration `q_yaw` does at this
+/// speed (q_yaw v²), so that the two models are compared on their structure, not on how
+/// much noise each was given.
+fn ca_noise(
+    x: &SVector<Real, { ca::DIM }>,
+    dt: Seconds,
+    q_jerk: Real,
+    q_yaw: Real,
+) -> ca::Covariance {
+    let v = Vector2::new(x[2], x[3]);
+    let speed = v.norm();
+    let along = if speed > 0.0 {
+        v / speed
+    } else {
+        Vector2::new(1.0, 0.0)
+    };
+    ca::process_noise(dt, q_jerk, q_yaw * speed * speed, along)
+}
+
+/// The maneuvering model that explains the track better (DESIGN §3.2): the turn-rate
+/// model or the constant-acceleration one, by the likelihood of their innovations (both
+/// have six states, so the likelihoods compare directly). Returns the model, the reason and
+/// the chosen filter's warnings.
+fn maneuvering(
+    obs: &[Observation],
+    noise: &MeasurementNoise,
+    params: &TrackingParams,
+) -> Result<(Model, String, Vec<String>), ukf::UkfError> {
+    let t = obs[obs.len() - 1].t;
+    let turn = fit_ctra(obs, noise, params);
+    let line = fit_ca(obs, noise, params);
+    let turn_model = |(ukf, q_jerk, q_yaw, _): (Ukf<{ ctra::DIM }, 2>, Real, Real, Real)| {
+        let warnings = repair_warnings(&ukf);
+        let model = Model::Maneuvering {
+            ukf: Box::new(ukf),
+            t,
+            q_jerk,
+            q_yaw,
+        };
+        (model, warnings)
+    };
+    match (turn, line) {
+        (Ok(turn), Ok((ukf, q_jerk, q_yaw, ll_line))) if ll_line > turn.3 => {
+            let why = format!(
+                "constant acceleration (ln L {ll_line:.2}) over constant turn (ln L {:.2})",
+                turn.3
+            );
+            let warnings = repair_warnings(&ukf);
+            let model = Model::Accelerating {
+                ukf: Box::new(ukf),
+                t,
+                q_jerk,
+                q_yaw,
+            };
+            Ok((model, why, warnings))
+        }
+        (Ok(turn), line) => {
+            let why = match &line {
+                Ok((_, _, _, ll_line)) => format!(
+                    "constant turn (ln L {:.2}) over constant acceleration (ln L {ll_line:.2})",
+                    turn.3
+                ),
+                Err(_) => "constant turn".to_string(),
+            };
+            let (model, warnings) = turn_model(turn);
+            Ok((model, why, warnings))
+        }
+        (Err(_), Ok((ukf, q_jerk, q_yaw, _))) => {
+            let warnings = repair_warnings(&ukf);
+            let model = Model::Accelerating {
+                ukf: Box::new(ukf),
+                t,
+                q_jerk,
+                q_yaw,
+            };
+            Ok((model, "constant acceleration".to_string(), warnings))
+        }
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
+/// How far the polygon of a constant-acceleration target has turned `dt` after the last
+/// fix, and the σ of that turn: the change of the velocity's direction. Only when the track
+/// shows a turn (the acceleration across the velocity exceeds 2σ) and the speed stays
+/// clear of zero (above 2σ) the whole way: through a stop the heading says nothing about
+/// which way the body points.
+fn ca_rotation(
+    ukf: &Ukf<{ ca::DIM }, 2>,
+    dt: Seconds,
+    x: &SVector<Real, { ca::DIM }>,
+    p: &SMatrix<Real, { ca::DIM }, { ca::DIM }>,
+) -> Option<(Real, Real)> {
+    let v0 = Vector2::new(ukf.x[2], ukf.x[3]);
+    let a = Vector2::new(ukf.x[4], ukf.x[5]);
+    let speed0 = v0.norm();
+    if speed0 <= 0.0 {
+        return None;
+    }
+    let across = Vector2::new(-v0.y, v0.x) / speed0;
+    let a_cov = ukf.p.fixed_view::<2, 2>(4, 4).into_owned();
+    let a_across = a.dot(&across);
+    let a_across_var = (across.transpose() * a_cov * across)[(0, 0)];
+    if a_across.abs() <= 2.0 * a_across_var.max(0.0).sqrt() {
+        return None;
+    }
+    // The slowest point on the way: v0 + a s is closest to zero at s = −v0·a / |a|².
+    let v1 = Vector2::new(x[2], x[3]);
+    let v_var = ca::velocity_covariance(p)
+        .trace()
+        .max(ca::velocity_covariance(&ukf.p).trace());
+    let s_min = if a.norm_squared() > 0.0 {
+        (-v0.dot(&a) / a.norm_squared()).clamp(0.0, dt.max(0.0))
+    } else {
+        0.0
+    };
+    let slowest = (v0 + a * s_min).norm().min(v1.norm());
+    if slowest <= 2.0 * v_var.sqrt() {
+        return None;
+    }
+    let jacobian = Vector2::new(-v1.y, v1.x) / v1.norm_squared();
+    let var = (jacobian.transpose() * ca::velocity_covariance(p) * jacobian)[(0, 0)];
+    let rotation = wrap_angle(v1.y.atan2(v1.x) - v0.y.atan2(v0.x));
+    Some((rotation, var.max(0.0).sqrt()))
 }
