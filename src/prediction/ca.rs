@@ -29,12 +29,6 @@ pub fn transition(s: &State, dt: Seconds) -> State {
     ])
 }
 
-/// The measurement: the position.
-#[must_use]
-pub fn measure(s: &State) -> Vector2<Real> {
-    Vector2::new(s[0], s[1])
-}
-
 /// Process noise over `dt` for jerk densities `q_along` along the unit vector `along`
 /// and `q_across` across it (m²/s⁵): the discretised white-noise-jerk chain (p, v, a) in
 /// that frame. Isotropic when both densities are equal.

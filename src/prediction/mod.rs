@@ -337,14 +337,8 @@ impl Prediction {
                     // that nothing is ever planned close to it.
                     Err(_) => {
                         let x = ctra::transition(&ukf.x, dt);
-                        PredictedPosition {
-                            t,
-                            position: Vector2::new(x[0], x[1]),
-                            covariance: Matrix2::from_diagonal_element(Real::INFINITY),
-                            sigma: Real::INFINITY,
-                            rotation: wrap_angle(x[ctra::HEADING] - ukf.x[ctra::HEADING]),
-                            rotation_sigma: Real::INFINITY,
-                        }
+                        let turn = wrap_angle(x[ctra::HEADING] - ukf.x[ctra::HEADING]);
+                        unbounded(t, Vector2::new(x[0], x[1]), turn)
                     }
                 }
             }
@@ -371,14 +365,7 @@ impl Prediction {
                     }
                     Err(_) => {
                         let x = ca::transition(&ukf.x, dt);
-                        PredictedPosition {
-                            t,
-                            position: Vector2::new(x[0], x[1]),
-                            covariance: Matrix2::from_diagonal_element(Real::INFINITY),
-                            sigma: Real::INFINITY,
-                            rotation: 0.0,
-                            rotation_sigma: Real::INFINITY,
-                        }
+                        unbounded(t, Vector2::new(x[0], x[1]), 0.0)
                     }
                 }
             }
@@ -432,6 +419,18 @@ fn rows<const N: usize>(m: &SMatrix<Real, N, N>) -> Vec<Vec<Real>> {
     (0..N)
         .map(|r| (0..N).map(|c| m[(r, c)]).collect())
         .collect()
+}
+
+/// The mean alone, with infinite σ so that nothing is ever planned close to it.
+fn unbounded(t: Seconds, position: Vec2, rotation: Real) -> PredictedPosition {
+    PredictedPosition {
+        t,
+        position,
+        covariance: Matrix2::from_diagonal_element(Real::INFINITY),
+        sigma: Real::INFINITY,
+        rotation,
+        rotation_sigma: Real::INFINITY,
+    }
 }
 
 fn position_with_cov(t: Seconds, position: Vec2, cov: Matrix2<Real>) -> PredictedPosition {
@@ -635,20 +634,32 @@ fn fit_ctra(
     let (q_jerk, q_yaw) = params
         .process_noise
         .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
-    let mut log_likelihood = 0.0;
-    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
-        let dt = w[1].t - w[0].t;
-        let noise = ctra::process_noise(&ukf.x, dt, q_jerk, q_yaw);
-        ukf.predict(|s| ctra::transition(s, dt), &noise)?;
-        let innovation = ukf.update(&w[1].position, ctra::measure, &(Matrix2::identity() * *rv))?;
-        log_likelihood += innovation_log_likelihood(&innovation);
-    }
+    let log_likelihood = filter_track(&mut ukf, obs, r, ctra::transition, |s, dt| {
+        ctra::process_noise(s, dt, q_jerk, q_yaw)
+    })?;
     Ok((ukf, q_jerk, q_yaw, log_likelihood))
 }
 
-/// ln N(ν; 0, S) of one innovation, without the constant.
-fn innovation_log_likelihood(i: &ukf::UkfInnovation<2>) -> Real {
-    -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln())
+/// Runs `ukf` (initialised at the second fix) over the rest of the track, each fix with its
+/// own variance, and returns the track's log-likelihood Σ ln N(ν; 0, S) without the
+/// constant (the model comparison of DESIGN §3.2).
+fn filter_track<const N: usize>(
+    ukf: &mut Ukf<N, 2>,
+    obs: &[Observation],
+    r: &[Real],
+    transition: impl Fn(&SVector<Real, N>, Seconds) -> SVector<Real, N>,
+    noise: impl Fn(&SVector<Real, N>, Seconds) -> SMatrix<Real, N, N>,
+) -> Result<Real, ukf::UkfError> {
+    let mut log_likelihood = 0.0;
+    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
+        let dt = w[1].t - w[0].t;
+        let q = noise(&ukf.x, dt);
+        ukf.predict(|s| transition(s, dt), &q)?;
+        let measure = |s: &SVector<Real, N>| Vector2::new(s[0], s[1]);
+        let i = ukf.update(&w[1].position, measure, &(Matrix2::identity() * *rv))?;
+        log_likelihood += -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln());
+    }
+    Ok(log_likelihood)
 }
 
 /// Runs the constant-acceleration UKF over a track of ≥ 3 observations: position and
@@ -689,14 +700,9 @@ fn fit_ca(
     let (q_jerk, q_yaw) = params
         .process_noise
         .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
-    let mut log_likelihood = 0.0;
-    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
-        let dt = w[1].t - w[0].t;
-        let q = ca_noise(&ukf.x, dt, q_jerk, q_yaw);
-        ukf.predict(|s| ca::transition(s, dt), &q)?;
-        let innovation = ukf.update(&w[1].position, ca::measure, &(Matrix2::identity() * *rv))?;
-        log_likelihood += innovation_log_likelihood(&innovation);
-    }
+    let log_likelihood = filter_track(&mut ukf, obs, r, ca::transition, |s, dt| {
+        ca_noise(s, dt, q_jerk, q_yaw)
+    })?;
     Ok((ukf, q_jerk, q_yaw, log_likelihood))
 }
 

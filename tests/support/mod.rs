@@ -101,6 +101,31 @@ pub struct CheckObstacle {
     pub prediction: Option<Prediction>,
 }
 
+impl CheckObstacle {
+    /// The obstacle's polygon at `t` and the clearance the documented contract requires
+    /// from it: the polygon turns by the predicted heading change, and k·σ of the heading
+    /// widens the margin by what such a turn can move the farthest vertex, 2ρ sin(kσ_θ / 2).
+    pub fn required_at(&self, t: f64, safety: f64, k: f64) -> (Vec<P>, f64) {
+        let Some(pred) = &self.prediction else {
+            return (self.polygon.clone(), safety);
+        };
+        let at = pred.at(t);
+        let c = (at.position.x, at.position.y);
+        let (s, co) = at.rotation.sin_cos();
+        let poly = self
+            .polygon
+            .iter()
+            .map(|v| (c.0 + co * v.0 - s * v.1, c.1 + s * v.0 + co * v.1))
+            .collect();
+        let radius = self.polygon.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+        let turn = (k * at.rotation_sigma).min(std::f64::consts::PI);
+        (
+            poly,
+            safety + k * at.sigma + 2.0 * radius * (0.5 * turn).sin(),
+        )
+    }
+}
+
 /// The request's tracking options with the documented defaults filled in.
 pub fn tracking_of(req: &PlanRequest) -> TrackingParams {
     let d = TrackingParams::default();
@@ -165,28 +190,7 @@ pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
             let p = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
             let t = w[0].t + (w[1].t - w[0].t) * f;
             for o in &obstacles {
-                let (poly, need) = match &o.prediction {
-                    None => (o.polygon.clone(), safety),
-                    Some(pred) => {
-                        // The documented contract: the polygon turns by the predicted heading
-                        // change, and k·σ of the heading widens the margin by what such a turn
-                        // can move the farthest vertex, 2ρ sin(kσ_θ / 2).
-                        let at = pred.at(t);
-                        let c = (at.position.x, at.position.y);
-                        let (s, co) = at.rotation.sin_cos();
-                        let poly = o
-                            .polygon
-                            .iter()
-                            .map(|v| (c.0 + co * v.0 - s * v.1, c.1 + s * v.0 + co * v.1))
-                            .collect();
-                        let radius = o.polygon.iter().map(|v| norm(*v)).fold(0.0, f64::max);
-                        let turn = (k * at.rotation_sigma).min(std::f64::consts::PI);
-                        (
-                            poly,
-                            safety + k * at.sigma + 2.0 * radius * (0.5 * turn).sin(),
-                        )
-                    }
-                };
+                let (poly, need) = o.required_at(t, safety, k);
                 worst = worst.min(point_polygon(p, &poly) - need);
             }
         }

@@ -520,24 +520,9 @@ pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
         .iter()
         .map(|o| match &o.prediction {
             None => vec![(o.polygon.clone(), safety)],
-            Some(pred) => {
-                let radius = o.polygon.iter().map(|v| norm(*v)).fold(0.0, f64::max);
-                (0..samples)
-                    .map(|i| {
-                        let at = pred.at(i as f64 * FLY_STEP);
-                        let c = (at.position.x, at.position.y);
-                        let (sn, co) = at.rotation.sin_cos();
-                        let poly = o
-                            .polygon
-                            .iter()
-                            .map(|v| (c.0 + co * v.0 - sn * v.1, c.1 + sn * v.0 + co * v.1))
-                            .collect();
-                        let turn = (k * at.rotation_sigma).min(std::f64::consts::PI);
-                        let need = safety + k * at.sigma + 2.0 * radius * (0.5 * turn).sin();
-                        (poly, need)
-                    })
-                    .collect()
-            }
+            Some(_) => (0..samples)
+                .map(|i| o.required_at(i as f64 * FLY_STEP, safety, k))
+                .collect(),
         })
         .collect();
     grid_search(case, |pts| {
