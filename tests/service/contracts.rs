@@ -238,6 +238,7 @@ const MIRRORS: &[(&str, &str)] = &[
     ("PlanRequest", "PlanRequest"),
     ("PathPoint", "PathPoint"),
     ("PredictedPoint", "PredictedPoint"),
+    ("MeasurementNoise", "MeasurementNoise"),
     ("ObstacleResult", "ObstacleResult"),
     ("ConvergencePoint", "ConvergencePoint"),
     ("Window", "WindowResult"),
