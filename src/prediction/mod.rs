@@ -573,24 +573,53 @@ fn maneuver_noise(obs: &[Observation], noise: &MeasurementNoise) -> (Real, Real)
     )
 }
 
-/// Runs the CTRA UKF over a track of ≥ 3 observations. Heading and speed start from the
-/// first two fixes (two-point differencing, DESIGN §3.3), turn rate and acceleration from
-/// their priors. Returns the filter and the process-noise densities it used.
+/// The first two fixes of a track: the second fix, the velocity differenced from both, the
+/// time between them and the velocity's per-axis variance (r₀ + r₁)/Δt² (DESIGN §3.3).
+struct TwoPoint {
+    position: Vec2,
+    velocity: Vec2,
+    dt: Seconds,
+    velocity_var: Real,
+}
+
+impl TwoPoint {
+    fn new(obs: &[Observation], r: &[Real]) -> Self {
+        let (o0, o1) = (obs[0], obs[1]);
+        let dt = o1.t - o0.t;
+        Self {
+            position: o1.position,
+            velocity: (o1.position - o0.position) / dt,
+            dt,
+            velocity_var: (r[0] + r[1]) / (dt * dt),
+        }
+    }
+}
+
+/// Runs the CTRA UKF over a track of ≥ 3 observations with jerk and yaw-acceleration
+/// densities `q`. Heading and speed start from the first two fixes (two-point
+/// differencing, DESIGN §3.3), turn rate and acceleration from their priors. Returns the
+/// filter and the track's log-likelihood under it.
 fn fit_ctra(
     obs: &[Observation],
     noise: &MeasurementNoise,
-    params: &TrackingParams,
-) -> Result<(Ukf<{ ctra::DIM }, 2>, Real, Real, Real), ukf::UkfError> {
-    let (o0, o1) = (obs[0], obs[1]);
+    (q_jerk, q_yaw): (Real, Real),
+) -> Result<(Ukf<{ ctra::DIM }, 2>, Real), ukf::UkfError> {
     let r = &noise.variances;
-    let dt = o1.t - o0.t;
-    let d = o1.position - o0.position;
-    let speed = d.norm() / dt;
-    let heading = if d.norm() > 0.0 { d.y.atan2(d.x) } else { 0.0 };
-    // The two-point velocity's covariance (r₀ + r₁)/Δt² in the heading/speed frame; its
-    // heading variance is capped at (π/2)² (a target barely moving has no heading yet),
-    // which scales the heading's row and column and keeps P positive semi-definite.
-    let v_var = (r[0] + r[1]) / (dt * dt);
+    let TwoPoint {
+        position,
+        velocity,
+        dt,
+        velocity_var: v_var,
+    } = TwoPoint::new(obs, r);
+    let speed = velocity.norm();
+    let heading = if speed > 0.0 {
+        velocity.y.atan2(velocity.x)
+    } else {
+        0.0
+    };
+    // The two-point velocity's covariance in the heading/speed frame; its heading
+    // variance is capped at (π/2)² (a target barely moving has no heading yet), which
+    // scales the heading's row and column and keeps P positive semi-definite.
     let heading_sigma = if speed > 0.0 {
         (v_var.sqrt() / speed).min(FRAC_PI_2)
     } else {
@@ -603,14 +632,8 @@ fn fit_ctra(
     };
     let along = Vector2::new(heading.cos(), heading.sin());
     let across = Vector2::new(-heading.sin(), heading.cos());
-    let x0 = SVector::<Real, { ctra::DIM }>::from([
-        o1.position.x,
-        o1.position.y,
-        heading,
-        speed,
-        0.0,
-        0.0,
-    ]);
+    let x0 =
+        SVector::<Real, { ctra::DIM }>::from([position.x, position.y, heading, speed, 0.0, 0.0]);
     let mut p0 = SMatrix::<Real, { ctra::DIM }, { ctra::DIM }>::zeros();
     p0[(0, 0)] = r[1];
     p0[(1, 1)] = r[1];
@@ -631,13 +654,10 @@ fn fit_ctra(
     p0[(4, 4)] = TURN_RATE_PRIOR * TURN_RATE_PRIOR;
     p0[(5, 5)] = ACCELERATION_PRIOR * ACCELERATION_PRIOR;
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA).with_angles(ctra::ANGLES, [false, false]);
-    let (q_jerk, q_yaw) = params
-        .process_noise
-        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
     let log_likelihood = filter_track(&mut ukf, obs, r, ctra::transition, |s, dt| {
         ctra::process_noise(s, dt, q_jerk, q_yaw)
     })?;
-    Ok((ukf, q_jerk, q_yaw, log_likelihood))
+    Ok((ukf, log_likelihood))
 }
 
 /// Runs `ukf` (initialised at the second fix) over the rest of the track, each fix with its
@@ -662,25 +682,29 @@ fn filter_track<const N: usize>(
     Ok(log_likelihood)
 }
 
-/// Runs the constant-acceleration UKF over a track of ≥ 3 observations: position and
-/// velocity from the first two fixes with their exact covariance, acceleration from its
-/// prior. Returns the filter, its jerk density and the track's log-likelihood under it.
+/// Runs the constant-acceleration UKF over a track of ≥ 3 observations with the turn-rate
+/// model's densities `q` (see [`ca_noise`]): position and velocity from the first two
+/// fixes with their exact covariance, acceleration from its prior. Returns the filter and
+/// the track's log-likelihood under it.
 fn fit_ca(
     obs: &[Observation],
     noise: &MeasurementNoise,
-    params: &TrackingParams,
-) -> Result<(Ukf<{ ca::DIM }, 2>, Real, Real, Real), ukf::UkfError> {
-    let (o0, o1) = (obs[0], obs[1]);
+    (q_jerk, q_yaw): (Real, Real),
+) -> Result<(Ukf<{ ca::DIM }, 2>, Real), ukf::UkfError> {
     let r = &noise.variances;
-    let dt = o1.t - o0.t;
-    let v = (o1.position - o0.position) / dt;
-    let x0 = SVector::<Real, { ca::DIM }>::from([o1.position.x, o1.position.y, v.x, v.y, 0.0, 0.0]);
+    let TwoPoint {
+        position,
+        velocity: v,
+        dt,
+        velocity_var,
+    } = TwoPoint::new(obs, r);
+    let x0 = SVector::<Real, { ca::DIM }>::from([position.x, position.y, v.x, v.y, 0.0, 0.0]);
     let mut p0 = SMatrix::<Real, { ca::DIM }, { ca::DIM }>::zeros();
     for axis in 0..2 {
         p0[(axis, axis)] = r[1];
         p0[(axis, axis + 2)] = r[1] / dt;
         p0[(axis + 2, axis)] = r[1] / dt;
-        p0[(axis + 2, axis + 2)] = (r[0] + r[1]) / (dt * dt);
+        p0[(axis + 2, axis + 2)] = velocity_var;
     }
     // The same prior as the turn-rate model's: ACCELERATION_PRIOR along the motion, and
     // across it what TURN_RATE_PRIOR implies at this speed (a = ω v), so that neither model
@@ -697,13 +721,10 @@ fn fit_ca(
         + across * across.transpose() * lateral;
     p0.fixed_view_mut::<2, 2>(4, 4).copy_from(&a_prior);
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA);
-    let (q_jerk, q_yaw) = params
-        .process_noise
-        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
     let log_likelihood = filter_track(&mut ukf, obs, r, ca::transition, |s, dt| {
         ca_noise(s, dt, q_jerk, q_yaw)
     })?;
-    Ok((ukf, q_jerk, q_yaw, log_likelihood))
+    Ok((ukf, log_likelihood))
 }
 
 /// The constant-acceleration process noise with the turn-rate model's densities: jerk
@@ -736,9 +757,12 @@ fn maneuvering(
     params: &TrackingParams,
 ) -> Result<(Model, String, Vec<String>), ukf::UkfError> {
     let t = obs[obs.len() - 1].t;
-    let turn = fit_ctra(obs, noise, params);
-    let line = fit_ca(obs, noise, params);
-    let turn_model = |(ukf, q_jerk, q_yaw, _): (Ukf<{ ctra::DIM }, 2>, Real, Real, Real)| {
+    let (q_jerk, q_yaw) = params
+        .process_noise
+        .map_or_else(|| maneuver_noise(obs, noise), |q| (q, q));
+    let turn = fit_ctra(obs, noise, (q_jerk, q_yaw));
+    let line = fit_ca(obs, noise, (q_jerk, q_yaw));
+    let turn_model = |ukf: Ukf<{ ctra::DIM }, 2>| {
         let warnings = repair_warnings(&ukf);
         let model = Model::Maneuvering {
             ukf: Box::new(ukf),
@@ -748,40 +772,36 @@ fn maneuvering(
         };
         (model, warnings)
     };
+    let line_model = |ukf: Ukf<{ ca::DIM }, 2>| {
+        let warnings = repair_warnings(&ukf);
+        let model = Model::Accelerating {
+            ukf: Box::new(ukf),
+            t,
+            q_jerk,
+            q_yaw,
+        };
+        (model, warnings)
+    };
     match (turn, line) {
-        (Ok(turn), Ok((ukf, q_jerk, q_yaw, ll_line))) if ll_line > turn.3 => {
+        (Ok((_, ll_turn)), Ok((ukf, ll_line))) if ll_line > ll_turn => {
             let why = format!(
-                "constant acceleration (ln L {ll_line:.2}) over constant turn (ln L {:.2})",
-                turn.3
+                "constant acceleration (ln L {ll_line:.2}) over constant turn (ln L {ll_turn:.2})"
             );
-            let warnings = repair_warnings(&ukf);
-            let model = Model::Accelerating {
-                ukf: Box::new(ukf),
-                t,
-                q_jerk,
-                q_yaw,
-            };
+            let (model, warnings) = line_model(ukf);
             Ok((model, why, warnings))
         }
-        (Ok(turn), line) => {
+        (Ok((ukf, ll_turn)), line) => {
             let why = match &line {
-                Ok((_, _, _, ll_line)) => format!(
-                    "constant turn (ln L {:.2}) over constant acceleration (ln L {ll_line:.2})",
-                    turn.3
+                Ok((_, ll_line)) => format!(
+                    "constant turn (ln L {ll_turn:.2}) over constant acceleration (ln L {ll_line:.2})"
                 ),
                 Err(_) => "constant turn".to_string(),
             };
-            let (model, warnings) = turn_model(turn);
+            let (model, warnings) = turn_model(ukf);
             Ok((model, why, warnings))
         }
-        (Err(_), Ok((ukf, q_jerk, q_yaw, _))) => {
-            let warnings = repair_warnings(&ukf);
-            let model = Model::Accelerating {
-                ukf: Box::new(ukf),
-                t,
-                q_jerk,
-                q_yaw,
-            };
+        (Err(_), Ok((ukf, _))) => {
+            let (model, warnings) = line_model(ukf);
             Ok((model, "constant acceleration".to_string(), warnings))
         }
         (Err(e), Err(_)) => Err(e),
