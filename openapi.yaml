@@ -321,7 +321,8 @@ components:
           maximum: 10000
           description: >-
             The sensor's 1-σ position error of this fix, metres per axis. Overrides
-            tracking.measurement_noise for this fix.
+            tracking.measurement_noise for this fix. Below 1e-4 m it is taken as 1e-4 m,
+            with a warning.
     Motion:
       type: string
       enum: [auto, static, linear, maneuvering]
@@ -391,7 +392,8 @@ components:
           description: >-
             r, the position variance (m²) of every fix without its own sigma. Absent: estimated
             from each track's residuals (3 m for tracks of fewer than 4 fixes, with a warning).
-            Residuals far above it replace it with the estimate, with a warning.
+            Residuals far above it replace it with the estimate, with a warning. Below 1e-8 m²
+            it is taken as 1e-8 m², with a warning.
         initial_velocity_variance:
           type: number
           exclusiveMinimum: 0
@@ -696,8 +698,9 @@ components:
         labels:
           description: >-
             Names of the state components: [x, y] static; [x, y, vx, vy] linear;
-            [x, y, heading, speed, turn_rate, acceleration] maneuvering with the turn-rate
-            model; [x, y, vx, vy, ax, ay] maneuvering with the constant-acceleration model
+            [x, y, heading, speed, turn_rate, acceleration] maneuvering, when the turn-rate
+            model is the likelier of the two the prediction mixes; [x, y, vx, vy, ax, ay]
+            maneuvering, when the constant-acceleration model is
           type: array
           items:
             type: string

@@ -217,3 +217,55 @@ fn non_positive_definite_covariance_is_repaired_not_fatal() {
         UkfError::NoPrediction
     );
 }
+
+/// A maneuvering target tracked to 1 cm (the noise given): `position(t)` for t ≤ 0 gives
+/// ten fixes 0.5 s apart, the last at t = 0. Returns the error of the prediction at `h`
+/// and its σ.
+fn precise_maneuver(position: impl Fn(f64) -> Vector2<f64>, h: f64) -> (f64, f64) {
+    use veer::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
+    let track = Track::new(
+        (0..10)
+            .map(|i| {
+                let t = -0.5 * (9 - i) as f64;
+                // Deterministic ±1 cm residuals.
+                let j = if i % 2 == 0 { 0.01 } else { -0.01 };
+                Observation::at(t, position(t) + Vector2::new(j, -j))
+            })
+            .collect(),
+    )
+    .expect("a valid track");
+    let params = TrackingParams {
+        measurement_noise: Some(1e-4),
+        ..TrackingParams::default()
+    };
+    let at = Prediction::from_track(&track, Motion::Maneuvering, &params).at(h);
+    ((at.position - position(h)).norm(), at.sigma)
+}
+
+#[test]
+fn a_precise_accelerating_track_stays_inside_its_margin() {
+    // 8 m/s east, 1 m/s² north (across the heading). The two-point start must carry the
+    // acceleration's effect on the first velocity (DESIGN §3.3): without it the filter
+    // began 0.25 m/s off with a velocity σ of 2 cm/s, and its prediction fell outside 2σ.
+    for h in [5.0, 10.0] {
+        let (err, sigma) = precise_maneuver(|t| Vector2::new(8.0 * t, 0.5 * t * t), h);
+        assert!(err <= 2.0 * sigma, "at {h} s: error {err} m, σ {sigma} m");
+        assert!(sigma < 0.1 * h * h, "at {h} s: σ {sigma} m");
+    }
+}
+
+#[test]
+fn a_precise_turning_track_stays_inside_its_margin() {
+    // 8 m/s turning at 10°/s: the constant-acceleration model alone is metres off at 10 s;
+    // the mixture has to follow the turn or widen to cover it (DESIGN §3.2).
+    let w = 10f64.to_radians();
+    let r = 8.0 / w;
+    for h in [5.0, 10.0] {
+        let (err, sigma) = precise_maneuver(
+            |t| Vector2::new(r * (w * t).sin(), r * (1.0 - (w * t).cos())),
+            h,
+        );
+        assert!(err <= 2.0 * sigma, "at {h} s: error {err} m, σ {sigma} m");
+        assert!(sigma < 0.1 * h * h, "at {h} s: σ {sigma} m");
+    }
+}

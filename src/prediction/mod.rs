@@ -86,8 +86,9 @@ pub const LINEAR_PROCESS_NOISE: Real = 1e-3;
 pub const CTRA_JERK_NOISE: Real = 0.01;
 /// ω₀² of the CTRA yaw-acceleration density ((rad/s)²).
 pub const CTRA_YAW_NOISE: Real = 4e-4;
-/// τ (s): how long a maneuver takes to change by its own size.
-pub const MANEUVER_MEMORY: Real = 10.0;
+/// τ (s): how long a maneuver takes to change by its own size (DESIGN §3.4: chosen on the
+/// truth battery, whose maneuvers are constant).
+pub const MANEUVER_MEMORY: Real = 300.0;
 /// Prior 1-σ of a maneuvering target's turn rate (rad/s) before its track is seen.
 pub const TURN_RATE_PRIOR: Real = 0.2;
 /// Prior 1-σ of a maneuvering target's longitudinal acceleration (m/s²).
@@ -176,6 +177,13 @@ enum Model {
         q_jerk: Real,
         q_yaw: Real,
     },
+    /// Both maneuvering models, predicting as their mixture: `turn` with probability
+    /// `w_turn`, `line` with the rest (DESIGN §3.2).
+    Mixture {
+        turn: Box<Model>,
+        line: Box<Model>,
+        w_turn: Real,
+    },
 }
 
 /// An obstacle's motion model fitted to its track, able to predict any future time.
@@ -262,9 +270,10 @@ impl Prediction {
         };
         let (class, model) = match model {
             Some(m @ Model::Linear { .. }) => (MotionClass::Linear, m),
-            Some(m @ (Model::Maneuvering { .. } | Model::Accelerating { .. })) => {
-                (MotionClass::Maneuvering, m)
-            }
+            Some(
+                m
+                @ (Model::Maneuvering { .. } | Model::Accelerating { .. } | Model::Mixture { .. }),
+            ) => (MotionClass::Maneuvering, m),
             Some(m @ Model::Static { .. }) => (MotionClass::Static, m),
             None => (MotionClass::Static, stationary(obs, &noise)),
         };
@@ -278,10 +287,31 @@ impl Prediction {
     }
 
     /// The predicted reference-point position and its uncertainty at time `t` (DESIGN §3.4):
-    /// closed form for the linear model, the UKF's prediction step for the CTRA model.
+    /// closed form for the linear model, the UKF's prediction step for the maneuvering ones.
     #[must_use]
     pub fn at(&self, t: Seconds) -> PredictedPosition {
-        match &self.model {
+        self.model.at(t)
+    }
+
+    /// Whether the prediction is the same at every time: a static obstacle with no velocity
+    /// left to rule out (no track, or one precise enough).
+    #[must_use]
+    pub fn is_fixed(&self) -> bool {
+        matches!(&self.model, Model::Static { drift, .. } if drift.iter().all(|d| *d == 0.0))
+    }
+
+    /// The filter's state estimate after the last observation.
+    #[must_use]
+    pub fn estimate(&self) -> Estimate {
+        self.model.estimate()
+    }
+}
+
+impl Model {
+    /// The predicted reference-point position and its uncertainty at time `t` (DESIGN §3.4):
+    /// closed form for the linear model, the UKF's prediction step for the CTRA model.
+    fn at(&self, t: Seconds) -> PredictedPosition {
+        match self {
             Model::Static {
                 position,
                 covariance,
@@ -369,20 +399,13 @@ impl Prediction {
                     }
                 }
             }
+            Model::Mixture { turn, line, w_turn } => mix(turn.at(t), line.at(t), *w_turn),
         }
     }
 
-    /// Whether the prediction is the same at every time: a static obstacle with no velocity
-    /// left to rule out (no track, or one precise enough).
-    #[must_use]
-    pub fn is_fixed(&self) -> bool {
-        matches!(&self.model, Model::Static { drift, .. } if drift.iter().all(|d| *d == 0.0))
-    }
-
     /// The filter's state estimate after the last observation.
-    #[must_use]
-    pub fn estimate(&self) -> Estimate {
-        match &self.model {
+    fn estimate(&self) -> Estimate {
+        match self {
             Model::Static {
                 position,
                 covariance,
@@ -411,7 +434,45 @@ impl Prediction {
                 state: ukf.x.iter().copied().collect(),
                 covariance: rows(&ukf.p),
             },
+            // A state vector cannot be mixed across two parameterisations: the likelier
+            // model's.
+            Model::Mixture { turn, line, w_turn } => {
+                if *w_turn >= 0.5 {
+                    turn.estimate()
+                } else {
+                    line.estimate()
+                }
+            }
         }
+    }
+}
+
+/// The two-component Gaussian mixture `w·a + (1 − w)·b` collapsed to its mean and
+/// covariance: Σ wᵢ (Pᵢ + (mᵢ − m)(mᵢ − m)ᵀ). The spread term is what covers the truth
+/// when the likelihoods cannot tell the models apart. Headings mix the same way, on the
+/// circle about `a`'s.
+fn mix(a: PredictedPosition, b: PredictedPosition, w: Real) -> PredictedPosition {
+    if w >= 1.0 {
+        return a;
+    }
+    if w <= 0.0 {
+        return b;
+    }
+    let position = a.position * w + b.position * (1.0 - w);
+    let (da, db) = (a.position - position, b.position - position);
+    let covariance =
+        (a.covariance + da * da.transpose()) * w + (b.covariance + db * db.transpose()) * (1.0 - w);
+    let b_rotation = a.rotation + wrap_angle(b.rotation - a.rotation);
+    let rotation = a.rotation * w + b_rotation * (1.0 - w);
+    let rotation_var = (a.rotation_sigma.powi(2) + (a.rotation - rotation).powi(2)) * w
+        + (b.rotation_sigma.powi(2) + (b_rotation - rotation).powi(2)) * (1.0 - w);
+    PredictedPosition {
+        t: a.t,
+        position,
+        covariance,
+        sigma: largest_sigma(&covariance),
+        rotation: wrap_angle(rotation),
+        rotation_sigma: rotation_var.sqrt(),
     }
 }
 
@@ -481,14 +542,7 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
         .and_then(|f| f.derivative(1))
         .filter(|(_, c)| c.is_finite() && *c > 0.0)
         .map_or(Matrix2::zeros(), |(v, c)| {
-            let prior = STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR;
-            let chi2 = v.norm_squared() / c;
-            // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
-            let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
-            let moving = 1.0 / (1.0 + (-ln_bf).exp());
-            let shrink = prior / (c + prior);
-            let mean = v * shrink;
-            (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving
+            weighed_moment(v, c, STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR)
         });
     Model::Static {
         position: sum / weight,
@@ -496,6 +550,22 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
         t_ref,
         drift,
     }
+}
+
+/// A rate (velocity or acceleration) the track's fit puts at `estimate` with covariance
+/// c·I, against the hypothesis that it is zero: the odds of "present, ~ N(0, s₀²I)" against
+/// "absent" are N(x̂; 0, (c + s₀²)I) / N(x̂; 0, cI) with even prior odds, and the result is
+/// the present branch's posterior second moment E[x xᵀ] times its probability
+/// (DESIGN §3.5). A precise fit that finds nothing makes the odds vanish; a noisy one keeps
+/// them near even.
+fn weighed_moment(estimate: Vec2, c: Real, prior: Real) -> Matrix2<Real> {
+    let chi2 = estimate.norm_squared() / c;
+    // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
+    let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
+    let present = 1.0 / (1.0 + (-ln_bf).exp());
+    let shrink = prior / (c + prior);
+    let mean = estimate * shrink;
+    (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * present
 }
 
 /// The constant-velocity filter from two-point differencing over the rest of the track,
@@ -523,7 +593,9 @@ fn linear(obs: &[Observation], noise: &MeasurementNoise, params: &TrackingParams
         .and_then(|f| f.derivative(2))
         .map_or(0.0, |(a, var)| {
             // The quadratic fit's estimate combined with a prior N(0, A²) per axis: a short
-            // noisy track cannot imply an absurd acceleration.
+            // noisy track cannot imply an absurd acceleration. Not weighed by the odds that
+            // there is any (as a static track's velocity is): the track is here because the
+            // F-test found its acceleration insignificant, which biases those odds low.
             let prior = LINEAR_ACCELERATION_PRIOR * LINEAR_ACCELERATION_PRIOR;
             let post_var = 1.0 / (1.0 / var + 1.0 / prior);
             let shrink = prior / (prior + var);
@@ -653,6 +725,14 @@ fn fit_ctra(
     p0[(3, 3)] = v_var;
     p0[(4, 4)] = TURN_RATE_PRIOR * TURN_RATE_PRIOR;
     p0[(5, 5)] = ACCELERATION_PRIOR * ACCELERATION_PRIOR;
+    // The chord gives heading and speed at the middle of the first interval; at the second
+    // fix they are off by ω·Δt/2 and a·Δt/2, with ω and a still unknown.
+    for (state, rate) in [(2, 4), (3, 5)] {
+        let prior = p0[(rate, rate)];
+        p0[(state, rate)] = 0.5 * dt * prior;
+        p0[(rate, state)] = 0.5 * dt * prior;
+        p0[(state, state)] += 0.25 * dt * dt * prior;
+    }
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA).with_angles(ctra::ANGLES, [false, false]);
     let log_likelihood = filter_track(&mut ukf, obs, r, ctra::transition, |s, dt| {
         ctra::process_noise(s, dt, q_jerk, q_yaw)
@@ -720,6 +800,14 @@ fn fit_ca(
     let a_prior = along * along.transpose() * ACCELERATION_PRIOR.powi(2)
         + across * across.transpose() * lateral;
     p0.fixed_view_mut::<2, 2>(4, 4).copy_from(&a_prior);
+    // The chord gives the velocity at the middle of the first interval; at the second fix it
+    // is off by a·Δt/2, with a still unknown.
+    p0.fixed_view_mut::<2, 2>(2, 4)
+        .copy_from(&(a_prior * (0.5 * dt)));
+    p0.fixed_view_mut::<2, 2>(4, 2)
+        .copy_from(&(a_prior * (0.5 * dt)));
+    let v_block = p0.fixed_view::<2, 2>(2, 2).into_owned() + a_prior * (0.25 * dt * dt);
+    p0.fixed_view_mut::<2, 2>(2, 2).copy_from(&v_block);
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA);
     let log_likelihood = filter_track(&mut ukf, obs, r, ca::transition, |s, dt| {
         ca_noise(s, dt, q_jerk, q_yaw)
@@ -747,10 +835,10 @@ fn ca_noise(
     ca::process_noise(dt, q_jerk, q_yaw * speed * speed, along)
 }
 
-/// The maneuvering model that explains the track better (DESIGN §3.2): the turn-rate
-/// model or the constant-acceleration one, by the likelihood of their innovations (both
-/// have six states, so the likelihoods compare directly). Returns the model, the reason and
-/// the chosen filter's warnings.
+/// The maneuvering model (DESIGN §3.2): the turn-rate and the constant-acceleration
+/// filters mixed by the likelihood of their innovations (both have six states, so the
+/// likelihoods compare directly), or the one that ran when the other failed. Returns the
+/// model, the reason and the filters' warnings.
 fn maneuvering(
     obs: &[Observation],
     noise: &MeasurementNoise,
@@ -783,22 +871,30 @@ fn maneuvering(
         (model, warnings)
     };
     match (turn, line) {
-        (Ok((_, ll_turn)), Ok((ukf, ll_line))) if ll_line > ll_turn => {
+        (Ok((turn, ll_turn)), Ok((line, ll_line))) => {
+            // Equal prior odds: P(turn | track) = 1 / (1 + L_line / L_turn).
+            let w_turn = 1.0 / (1.0 + (ll_line - ll_turn).exp());
+            // Likelihoods that are not numbers say nothing about which model fits better.
+            let w_turn = if w_turn.is_nan() { 0.5 } else { w_turn };
             let why = format!(
-                "constant acceleration (ln L {ll_line:.2}) over constant turn (ln L {ll_turn:.2})"
+                "constant turn (ln L {ll_turn:.2}) and constant acceleration (ln L {ll_line:.2}) \
+                 mixed {:.0} % / {:.0} %",
+                100.0 * w_turn,
+                100.0 * (1.0 - w_turn)
             );
-            let (model, warnings) = line_model(ukf);
+            let (turn, mut warnings) = turn_model(turn);
+            let (line, line_warnings) = line_model(line);
+            warnings.extend(line_warnings);
+            let model = Model::Mixture {
+                turn: Box::new(turn),
+                line: Box::new(line),
+                w_turn,
+            };
             Ok((model, why, warnings))
         }
-        (Ok((ukf, ll_turn)), line) => {
-            let why = match &line {
-                Ok((_, ll_line)) => format!(
-                    "constant turn (ln L {ll_turn:.2}) over constant acceleration (ln L {ll_line:.2})"
-                ),
-                Err(_) => "constant turn".to_string(),
-            };
+        (Ok((ukf, _)), Err(_)) => {
             let (model, warnings) = turn_model(ukf);
-            Ok((model, why, warnings))
+            Ok((model, "constant turn".to_string(), warnings))
         }
         (Err(_), Ok((ukf, _))) => {
             let (model, warnings) = line_model(ukf);
@@ -850,4 +946,51 @@ fn ca_rotation(
     let var = (jacobian.transpose() * ca::velocity_covariance(p) * jacobian)[(0, 0)];
     let rotation = wrap_angle(v1.y.atan2(v1.x) - v0.y.atan2(v0.x));
     Some((rotation, var.max(0.0).sqrt()))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::PI;
+
+    use super::*;
+
+    fn at(x: Real, rotation: Real, rotation_sigma: Real) -> PredictedPosition {
+        PredictedPosition {
+            t: 3.0,
+            position: Vec2::new(x, 0.0),
+            covariance: Matrix2::identity(),
+            sigma: 1.0,
+            rotation,
+            rotation_sigma,
+        }
+    }
+
+    #[test]
+    fn mixture_moments_match_hand_derivation() {
+        // Means 0 and 4 with weights ¾ and ¼: mean 1; covariance
+        // ¾(I + 1·e₁e₁ᵀ) + ¼(I + 9·e₁e₁ᵀ) = diag(4, 1), so σ = 2. Headings 0.1 and −0.1:
+        // mean 0.05, variance ¾·0.05² + ¼·0.15² = 0.0075.
+        let m = mix(at(0.0, 0.1, 0.0), at(4.0, -0.1, 0.0), 0.75);
+        assert!((m.position - Vec2::new(1.0, 0.0)).norm() < 1e-12);
+        assert!((m.covariance - Matrix2::new(4.0, 0.0, 0.0, 1.0)).norm() < 1e-12);
+        assert!((m.sigma - 2.0).abs() < 1e-12);
+        assert!((m.rotation - 0.05).abs() < 1e-12);
+        assert!((m.rotation_sigma - 0.0075_f64.sqrt()).abs() < 1e-12);
+        assert_eq!(m.t, 3.0);
+    }
+
+    #[test]
+    fn mixture_headings_average_on_the_circle() {
+        // 3.1 and −3.1 rad are 0.083 rad apart across ±π, not 6.2 apart through 0.
+        let m = mix(at(0.0, 3.1, 0.0), at(0.0, -3.1, 0.0), 0.5);
+        assert!((m.rotation.abs() - PI).abs() < 1e-9, "{}", m.rotation);
+        assert!((m.rotation_sigma - (PI - 3.1)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_certain_component_is_returned_unchanged() {
+        let (a, b) = (at(0.0, 0.1, 0.2), at(4.0, -0.1, 0.3));
+        assert_eq!(mix(a, b, 1.0), a);
+        assert_eq!(mix(a, b, 0.0), b);
+    }
 }

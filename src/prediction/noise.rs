@@ -44,6 +44,9 @@ pub const DEFAULT_SIGMA: Metres = 3.0;
 /// The smallest estimated noise: no position source is better than a centimetre, and a
 /// synthetic track with exact positions must not give a filter infinite confidence.
 pub const MIN_SIGMA: Metres = 0.01;
+/// The smallest noise a caller's figure is taken at (0.1 mm): below it a variance rounds
+/// to zero or its inverse overflows, and no sensor tracks an obstacle that well.
+pub const MIN_GIVEN_SIGMA: Metres = 1e-4;
 /// Fixes needed for an estimate: a quadratic fit then leaves 2 degrees of freedom.
 pub const MIN_ESTIMATE_FIXES: usize = 4;
 /// Residuals above this χ² quantile of the given noise mean the given noise is wrong.
@@ -77,16 +80,21 @@ pub fn resolve(obs: &[Observation], given: Option<Real>) -> (MeasurementNoise, O
         // A fix without its own sigma takes the request's figure, else the worst one given.
         let worst = obs.iter().filter_map(|o| o.sigma).fold(0.0, Real::max);
         let fallback = given.unwrap_or(worst * worst);
+        let floor = MIN_GIVEN_SIGMA * MIN_GIVEN_SIGMA;
         let variances: Vec<Real> = obs
             .iter()
             .map(|o| o.sigma.map_or(fallback, |s| s * s))
             .collect();
+        let raised = variances.iter().any(|v| *v < floor);
+        let variances = variances.into_iter().map(|v| v.max(floor)).collect();
         let source = if any_own {
             NoiseSource::PerObservation
         } else {
             NoiseSource::Given
         };
         let noise = summarise(variances, source, None);
+        let floor_warning =
+            raised.then(|| format!("a given noise below σ {MIN_GIVEN_SIGMA} m was raised to it"));
         return match check_consistency(obs, &noise) {
             Some((scale, dof)) => {
                 let estimate = summarise(
@@ -101,7 +109,7 @@ pub fn resolve(obs: &[Observation], given: Option<Real>) -> (MeasurementNoise, O
                 );
                 (estimate, Some(warning))
             }
-            None => (noise, None),
+            None => (noise, floor_warning),
         };
     }
     match estimate(obs) {
@@ -230,5 +238,18 @@ mod tests {
         assert_eq!(noise.variances, vec![0.25, 100.0, 4.0]);
         let (noise, _) = resolve(&obs, None);
         assert_eq!(noise.variances, vec![0.25, 4.0, 4.0]);
+    }
+
+    #[test]
+    fn a_given_noise_too_small_to_invert_is_raised_to_the_floor() {
+        // 5e-324² rounds to 0: its inverse weight would make every estimate NaN.
+        let mut obs = zigzag(1, 0.0);
+        obs[0].sigma = Some(5e-324);
+        let (noise, warning) = resolve(&obs, None);
+        assert_eq!(noise.variances, vec![MIN_GIVEN_SIGMA * MIN_GIVEN_SIGMA]);
+        assert!(warning.is_some_and(|w| w.contains("raised")));
+        let (noise, warning) = resolve(&zigzag(3, 0.0), Some(1e-300));
+        assert!((noise.sigma - MIN_GIVEN_SIGMA).abs() < 1e-18);
+        assert!(warning.is_some());
     }
 }
