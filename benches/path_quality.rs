@@ -169,9 +169,9 @@ fn main() {
 
     println!("\n## {cases} random static cases (seed 4242, 1–5 convex or concave obstacles)\n");
     println!(
-        "| preset | success | replanned | median ratio | p95 ratio | worst | median converged_at | median generations | median ms | p95 ms |"
+        "| preset | success | replanned | median ratio | p95 ratio | worst | whole path median / p95 / worst | median converged_at | median generations | median ms | p95 ms |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (label, preset) in [("paper", PresetMsg::Paper), ("default", PresetMsg::Default)] {
         let mut rng = ChaCha8Rng::seed_from_u64(4242);
         let (mut ok, mut ratios, mut conv, mut gens, mut ms) =

@@ -201,6 +201,44 @@ fn request() -> impl Strategy<Value = PlanRequest> {
         })
 }
 
+/// Arc length along `path` of the first point at or after arc length `from` that lies on
+/// the path within 1e-6 m of `x`.
+fn arc_length_of(path: &[P], x: P, from: f64) -> Option<f64> {
+    let mut s = 0.0;
+    for w in path.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let d = (b.0 - a.0, b.1 - a.1);
+        let len = (d.0 * d.0 + d.1 * d.1).sqrt();
+        let u = if len > 0.0 {
+            (((x.0 - a.0) * d.0 + (x.1 - a.1) * d.1) / (len * len)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let on = (a.0 + u * d.0 - x.0).hypot(a.1 + u * d.1 - x.1);
+        if on <= 1e-6 && s + u * len >= from - 1e-9 {
+            return Some(s + u * len);
+        }
+        s += len;
+    }
+    None
+}
+
+/// Whether every window's entry and exit lie on the returned path, each window ending
+/// before the next one begins.
+fn windows_in_path_order(path: &[P], windows: &[veer::model::WindowResult]) -> bool {
+    let mut cursor = 0.0;
+    for w in windows {
+        let Some(entry) = arc_length_of(path, (w.entry.x, w.entry.y), cursor) else {
+            return false;
+        };
+        let Some(exit) = arc_length_of(path, (w.exit.x, w.exit.y), entry) else {
+            return false;
+        };
+        cursor = exit;
+    }
+    true
+}
+
 fn cases() -> u32 {
     std::env::var("VEER_SAFETY_CASES")
         .ok()
@@ -238,6 +276,12 @@ proptest! {
                 prop_assert_eq!((first.x, first.y), (g[0].x, g[0].y));
                 prop_assert_eq!((last.x, last.y), (g[g.len() - 1].x, g[g.len() - 1].y));
                 prop_assert!(resp.path.windows(2).all(|w| w[1].t >= w[0].t));
+                let path: Vec<P> = resp.path.iter().map(|p| (p.x, p.y)).collect();
+                prop_assert!(
+                    windows_in_path_order(&path, &resp.windows),
+                    "windows overlap or are out of order: {:?}",
+                    resp.windows.iter().map(|w| ((w.entry.x, w.entry.y), (w.exit.x, w.exit.y))).collect::<Vec<_>>()
+                );
             }
             StatusMsg::Infeasible => {
                 prop_assert!(resp.reason.as_deref().is_some_and(|r| !r.is_empty()));

@@ -14,7 +14,7 @@ use super::report::{Infeasible, PlanOutput, Report, Spliced, TimedWaypoint, Wind
 use super::splice::{LabeledPoint, Source, simplify, splice};
 use super::window::{TimedPath, WindowPlanner, WindowResult};
 use crate::geometry::polyline_length;
-use crate::math::{Seconds, Vec2};
+use crate::math::{Metres, Seconds, Vec2};
 use crate::prediction::{ObstaclePredictions, predict_obstacles};
 
 /// Conflict-window rounds before giving up (each round plans one window).
@@ -92,51 +92,107 @@ fn replan(
             .collect::<Vec<_>>()
     };
     let mut working: Vec<LabeledPoint> = simplify(labeled(global, Source::Global));
-    let mut windows = Vec::new();
+    // Every planned window with its span on the current working path: a later window that
+    // reaches into one replaces it with their union, so that windows never overlap.
+    let mut done: Vec<DoneWindow> = Vec::new();
     let mut decision = global_decision.clone();
     let mut times = global_times.clone();
     let mut rounds = 0;
-    while let Some(window) = decision.windows.first().cloned() {
-        rounds += 1;
-        let fail = |reason: String, windows: Vec<_>| Infeasible {
-            reason,
-            conflicting: ids(&window),
-            windows,
-        };
-        if rounds > MAX_ROUNDS {
-            let reason = "conflicts kept reappearing after replanning".to_string();
-            return Ok(Err(fail(reason, windows)));
-        }
-        let positions = positions_of(&working);
-        let path = TimedPath {
-            positions: &positions,
-            times: &times,
-        };
-        match planner.plan(path, &window, rng)? {
-            WindowResult::Planned(planned) => {
-                working = splice(&working, planned.s_entry, planned.s_exit, &planned.interior);
-                windows.push(WindowReport {
-                    obstacle_ids: ids(&window),
-                    ..planned.report
-                });
+    while let Some(first) = decision.windows.first().cloned() {
+        let mut window = first;
+        let planned = loop {
+            rounds += 1;
+            let fail = |reason: String, done: &[DoneWindow]| Infeasible {
+                reason,
+                conflicting: ids(&window),
+                windows: reports(done),
+            };
+            if rounds > MAX_ROUNDS {
+                let reason = "conflicts kept reappearing after replanning".to_string();
+                return Ok(Err(fail(reason, &done)));
             }
-            WindowResult::Failed { reason, report } => {
-                if let Some(r) = report {
-                    windows.push(WindowReport {
-                        obstacle_ids: ids(&window),
-                        ..r
-                    });
+            let positions = positions_of(&working);
+            let path = TimedPath {
+                positions: &positions,
+                times: &times,
+            };
+            match planner.plan(path, &window, rng)? {
+                WindowResult::Planned(planned) => {
+                    let overlapping =
+                        |d: &DoneWindow| d.s_entry < planned.s_exit && planned.s_entry < d.s_exit;
+                    if !done.iter().any(overlapping) {
+                        break planned;
+                    }
+                    // Plan the union again: its obstacles, from the earliest entry to the
+                    // latest exit; the windows it covers are superseded.
+                    let mut obstacles = window.obstacles.clone();
+                    let (mut s_entry, mut s_exit) = (planned.s_entry, planned.s_exit);
+                    for d in done.iter().filter(|d| overlapping(d)) {
+                        obstacles.extend_from_slice(&d.obstacles);
+                        s_entry = s_entry.min(d.s_entry);
+                        s_exit = s_exit.max(d.s_exit);
+                    }
+                    obstacles.sort_unstable();
+                    obstacles.dedup();
+                    done.retain(|d| !overlapping(d));
+                    window = ConflictWindow {
+                        s_entry,
+                        s_exit,
+                        obstacles,
+                    };
                 }
-                return Ok(Err(fail(reason, windows)));
+                WindowResult::Failed { reason, report } => {
+                    let mut windows = reports(&done);
+                    if let Some(r) = report {
+                        windows.push(WindowReport {
+                            obstacle_ids: ids(&window),
+                            ..r
+                        });
+                    }
+                    return Ok(Err(Infeasible {
+                        reason,
+                        conflicting: ids(&window),
+                        windows,
+                    }));
+                }
+            }
+        };
+        let mut detour = vec![planned.report.entry];
+        detour.extend_from_slice(&planned.interior);
+        detour.push(planned.report.exit);
+        let detour_length = polyline_length(&detour);
+        let shift = detour_length - (planned.s_exit - planned.s_entry);
+        for d in &mut done {
+            if d.s_entry >= planned.s_exit {
+                d.s_entry += shift;
+                d.s_exit += shift;
             }
         }
+        working = splice(&working, planned.s_entry, planned.s_exit, &planned.interior);
+        done.push(DoneWindow {
+            s_entry: planned.s_entry,
+            s_exit: planned.s_entry + detour_length,
+            obstacles: window.obstacles.clone(),
+            report: WindowReport {
+                obstacle_ids: ids(&window),
+                ..planned.report
+            },
+        });
+        done.sort_by(|a, b| a.s_entry.total_cmp(&b.s_entry));
         let positions = positions_of(&working);
         times = match input.flight.arrival_times(&positions, input.start_time) {
             Ok(t) => t,
-            Err(e) => return Ok(Err(fail(format!("replanned path {e}"), windows))),
+            Err(e) => {
+                return Ok(Err(Infeasible {
+                    reason: format!("replanned path {e}"),
+                    conflicting: ids(&window),
+                    windows: reports(&done),
+                }));
+            }
         };
         decision = decide(&positions, &times, planner.field, input.safety_distance);
     }
+    let windows = reports(&done);
 
     if windows.is_empty() {
         // `clear` answers the caller's own path, vertex for vertex (found by the
@@ -165,6 +221,19 @@ fn replan(
         decision,
         windows,
     }))
+}
+
+/// A planned window and the span its detour takes on the working path.
+struct DoneWindow {
+    s_entry: Metres,
+    s_exit: Metres,
+    obstacles: Vec<usize>,
+    report: WindowReport,
+}
+
+/// The reports of the planned windows, in path order.
+fn reports(done: &[DoneWindow]) -> Vec<WindowReport> {
+    done.iter().map(|d| d.report.clone()).collect()
 }
 
 fn labeled(points: &[Vec2], source: Source) -> Vec<LabeledPoint> {
