@@ -13,4 +13,5 @@ pub(crate) mod planner;
 pub(crate) mod report;
 pub(crate) mod splice;
 pub(crate) mod timing;
+pub(crate) mod visibility;
 mod window;

@@ -14,6 +14,7 @@ use super::ga::{self, StopReason};
 use super::input::{Control, Interrupt, PlanInput};
 use super::operator::{avoidance_detours, refine};
 use super::report::WindowReport;
+use super::visibility;
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{
     locate_arc_length, polyline_length, resample, segment_direction, vertices_between,
@@ -242,11 +243,17 @@ impl WindowPlanner<'_> {
             turn_weight: (q - p).norm() / input.flight.speed,
         };
         let (detours, operator_evals) = avoidance_detours(&problem);
+        // Among static obstacles the visibility graph's shortest path is nearly the answer
+        // (DESIGN §5.1): a seed beside the operator's, and a candidate after the GA.
+        let shortest = visibility::shortest_detour(&problem, &window.obstacles);
         // The bounding box must hold the seeds, or the GA could not represent them.
         problem.bounds = detours
             .iter()
             .flat_map(|d| d.waypoints.iter())
+            .chain(shortest.iter().flatten())
             .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
+        // The shortest path's many arc corners do not set the chromosome's length: it is
+        // resampled like the others, and kept whole as the candidate after the GA.
         let n = detours
             .iter()
             .map(|d| d.waypoints.len())
@@ -255,7 +262,9 @@ impl WindowPlanner<'_> {
             .max(input.planner.waypoints);
         let seeds: Vec<Vec<Vec2>> = detours
             .iter()
-            .map(|d| resample(&d.waypoints, p, q, n))
+            .map(|d| d.waypoints.as_slice())
+            .chain(shortest.as_deref())
+            .map(|w| resample(w, p, q, n))
             .collect();
         let best_detour = detours
             .iter()
@@ -287,6 +296,15 @@ impl WindowPlanner<'_> {
             outcome.waypoints = d.waypoints.clone();
             outcome.evaluation = d.evaluation;
         }
+        let mut shortest_evals = 0;
+        if let Some(w) = shortest.filter(|w| !doubles_back(p, q, w)) {
+            shortest_evals = 1;
+            let evaluation = problem.evaluate(&w);
+            if evaluation.cost < outcome.evaluation.cost {
+                outcome.waypoints = w;
+                outcome.evaluation = evaluation;
+            }
+        }
         let report = WindowReport {
             obstacle_ids: Vec::new(),
             entry: p,
@@ -295,7 +313,7 @@ impl WindowPlanner<'_> {
             generations: outcome.curve.len() as u32,
             converged_at: outcome.converged_at,
             stop_reason: outcome.stop_reason,
-            evaluations: outcome.evaluations + operator_evals + polish_evals,
+            evaluations: outcome.evaluations + operator_evals + polish_evals + shortest_evals,
             convergence: outcome.curve,
         };
         Ok(Attempt::Searched(Box::new(Search {
