@@ -91,6 +91,11 @@ fn replan(
             .map(|i| input.obstacles[*i].id.clone())
             .collect::<Vec<_>>()
     };
+    let fail = |reason: String, window: &ConflictWindow, windows: Vec<WindowReport>| Infeasible {
+        reason,
+        conflicting: ids(window),
+        windows,
+    };
     let mut working: Vec<LabeledPoint> = simplify(labeled(global, Source::Global));
     // Every planned window with its span on the current working path: a later window that
     // reaches into one replaces it with their union, so that windows never overlap.
@@ -102,14 +107,9 @@ fn replan(
         let mut window = first;
         let planned = loop {
             rounds += 1;
-            let fail = |reason: String, done: &[DoneWindow]| Infeasible {
-                reason,
-                conflicting: ids(&window),
-                windows: reports(done),
-            };
             if rounds > MAX_ROUNDS {
                 let reason = "conflicts kept reappearing after replanning".to_string();
-                return Ok(Err(fail(reason, &done)));
+                return Ok(Err(fail(reason, &window, reports(&done))));
             }
             let positions = positions_of(&working);
             let path = TimedPath {
@@ -149,11 +149,7 @@ fn replan(
                             ..r
                         });
                     }
-                    return Ok(Err(Infeasible {
-                        reason,
-                        conflicting: ids(&window),
-                        windows,
-                    }));
+                    return Ok(Err(fail(reason, &window, windows)));
                 }
             }
         };
@@ -183,11 +179,8 @@ fn replan(
         times = match input.flight.arrival_times(&positions, input.start_time) {
             Ok(t) => t,
             Err(e) => {
-                return Ok(Err(Infeasible {
-                    reason: format!("replanned path {e}"),
-                    conflicting: ids(&window),
-                    windows: reports(&done),
-                }));
+                let reason = format!("replanned path {e}");
+                return Ok(Err(fail(reason, &window, reports(&done))));
             }
         };
         decision = decide(&positions, &times, planner.field, input.safety_distance);

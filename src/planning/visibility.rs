@@ -49,28 +49,20 @@ pub fn shortest_detour(problem: &LocalProblem<'_>, obstacles: &[usize]) -> Optio
         return None;
     }
     let (p, q, t) = (problem.p, problem.q, problem.t_p);
-    let mut nodes = vec![p, q];
+    let clear = |a: Vec2, b: Vec2| field.penetration(a, t, b, t) <= 0.0;
+    let mut corners = Vec::new();
     for o in field.obstacles.iter().filter(|o| !o.is_moving()) {
         let margin = o.max_margin() * MARGIN_SPARE;
         if o.polygon.aabb().distance_to(&problem.bounds) > margin {
             continue;
         }
-        corner_nodes(o.polygon.vertices(), margin, &mut nodes);
+        corner_nodes(o.polygon.vertices(), margin, &mut corners);
     }
-    // Waypoints must stay inside the bounds (the GA cannot represent others).
+    // Waypoints must stay inside the bounds (the GA cannot represent others), and a corner
+    // inside another obstacle's margin can never be on a safe path.
     let inside = |n: Vec2| Aabb::of_segment(n, n).distance_to(&problem.bounds) == 0.0;
-    let mut index = 0;
-    nodes.retain(|n| {
-        index += 1;
-        index <= 2 || inside(*n)
-    });
-    let clear = |a: Vec2, b: Vec2| field.penetration(a, t, b, t) <= 0.0;
-    // The nodes inside a margin can never be on a safe path.
-    let usable: Vec<bool> = nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| i < 2 || clear(*n, *n))
-        .collect();
+    let mut nodes = vec![p, q];
+    nodes.extend(corners.into_iter().filter(|n| inside(*n) && clear(*n, *n)));
 
     let count = nodes.len();
     let mut dist = vec![Real::INFINITY; count];
@@ -88,7 +80,7 @@ pub fn shortest_detour(problem: &LocalProblem<'_>, obstacles: &[usize]) -> Optio
         }
         closed[u] = true;
         for v in 0..count {
-            if closed[v] || !usable[v] {
+            if closed[v] {
                 continue;
             }
             let d = dist[u] + (nodes[v] - nodes[u]).norm();

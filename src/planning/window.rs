@@ -296,9 +296,9 @@ impl WindowPlanner<'_> {
             outcome.waypoints = d.waypoints.clone();
             outcome.evaluation = d.evaluation;
         }
-        let mut shortest_evals = 0;
-        if let Some(w) = shortest.filter(|w| !doubles_back(p, q, w)) {
-            shortest_evals = 1;
+        let shortest = shortest.filter(|w| !doubles_back(p, q, w));
+        let shortest_evals = u64::from(shortest.is_some());
+        if let Some(w) = shortest {
             let evaluation = problem.evaluate(&w);
             if evaluation.cost < outcome.evaluation.cost {
                 outcome.waypoints = w;

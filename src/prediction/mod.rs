@@ -308,8 +308,7 @@ impl Prediction {
 }
 
 impl Model {
-    /// The predicted reference-point position and its uncertainty at time `t` (DESIGN §3.4):
-    /// closed form for the linear model, the UKF's prediction step for the CTRA model.
+    /// See [`Prediction::at`].
     fn at(&self, t: Seconds) -> PredictedPosition {
         match self {
             Model::Static {
@@ -403,7 +402,7 @@ impl Model {
         }
     }
 
-    /// The filter's state estimate after the last observation.
+    /// See [`Prediction::estimate`].
     fn estimate(&self) -> Estimate {
         match self {
             Model::Static {
@@ -542,7 +541,14 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
         .and_then(|f| f.derivative(1))
         .filter(|(_, c)| c.is_finite() && *c > 0.0)
         .map_or(Matrix2::zeros(), |(v, c)| {
-            weighed_moment(v, c, STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR)
+            let prior = STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR;
+            let chi2 = v.norm_squared() / c;
+            // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
+            let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
+            let moving = 1.0 / (1.0 + (-ln_bf).exp());
+            let shrink = prior / (c + prior);
+            let mean = v * shrink;
+            (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving
         });
     Model::Static {
         position: sum / weight,
@@ -550,22 +556,6 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
         t_ref,
         drift,
     }
-}
-
-/// A rate (velocity or acceleration) the track's fit puts at `estimate` with covariance
-/// c·I, against the hypothesis that it is zero: the odds of "present, ~ N(0, s₀²I)" against
-/// "absent" are N(x̂; 0, (c + s₀²)I) / N(x̂; 0, cI) with even prior odds, and the result is
-/// the present branch's posterior second moment E[x xᵀ] times its probability
-/// (DESIGN §3.5). A precise fit that finds nothing makes the odds vanish; a noisy one keeps
-/// them near even.
-fn weighed_moment(estimate: Vec2, c: Real, prior: Real) -> Matrix2<Real> {
-    let chi2 = estimate.norm_squared() / c;
-    // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
-    let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
-    let present = 1.0 / (1.0 + (-ln_bf).exp());
-    let shrink = prior / (c + prior);
-    let mean = estimate * shrink;
-    (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * present
 }
 
 /// The constant-velocity filter from two-point differencing over the rest of the track,
@@ -802,10 +792,11 @@ fn fit_ca(
     p0.fixed_view_mut::<2, 2>(4, 4).copy_from(&a_prior);
     // The chord gives the velocity at the middle of the first interval; at the second fix it
     // is off by a·Δt/2, with a still unknown.
+    let velocity_acceleration = a_prior * (0.5 * dt);
     p0.fixed_view_mut::<2, 2>(2, 4)
-        .copy_from(&(a_prior * (0.5 * dt)));
+        .copy_from(&velocity_acceleration);
     p0.fixed_view_mut::<2, 2>(4, 2)
-        .copy_from(&(a_prior * (0.5 * dt)));
+        .copy_from(&velocity_acceleration);
     let v_block = p0.fixed_view::<2, 2>(2, 2).into_owned() + a_prior * (0.25 * dt * dt);
     p0.fixed_view_mut::<2, 2>(2, 2).copy_from(&v_block);
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA);
