@@ -1,6 +1,7 @@
 //! Path quality against the exact shortest safe path: the article's static
-//! scenarios without wind and a seeded set of random static cases (convex and concave
-//! polygons, 1–5 obstacles), planned with the `paper` and the `default` preset.
+//! scenarios without wind and two seeded sets of random static cases (convex and concave
+//! polygons, 1–5 obstacles; straight and bent global paths), planned with the `paper` and
+//! the `default` preset.
 //!
 //! Reports, per preset: success rate (a safe `clear` or `replanned` answer wherever the
 //! visibility graph finds a safe path), the median and 95th percentile of detour length /
@@ -23,8 +24,8 @@ use veer::validate::Limits;
 struct Outcome {
     success: bool,
     ratio: Option<f64>,
-    /// The whole path's length over the shortest safe path from start to goal: unlike the
-    /// window ratio, it does not depend on where the windows were put.
+    /// The whole path's length over the shortest safe path that visits every waypoint
+    /// (per leg): unlike the window ratio, it does not depend on where the windows were put.
     whole: Option<f64>,
     converged_at: Vec<u32>,
     generations: Vec<u32>,
@@ -39,9 +40,12 @@ fn run(req: &PlanRequest) -> Outcome {
         .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
         .collect();
     let margin = req.uav.safety_distance;
-    let start = (req.global_path[0].x, req.global_path[0].y);
-    let goal = req.global_path.last().map(|p| (p.x, p.y)).unwrap_or(start);
-    let shortest = shortest_safe_path(start, goal, &polygons, margin);
+    // The best path that still visits every waypoint: the shortest safe path per leg.
+    let shortest: Option<f64> = req
+        .global_path
+        .windows(2)
+        .map(|l| shortest_safe_path((l[0].x, l[0].y), (l[1].x, l[1].y), &polygons, margin))
+        .sum();
     let exists = shortest.is_some();
     let t0 = Instant::now();
     let resp = engine::plan(req, &Limits::default(), Control::none()).expect("valid request");
@@ -83,14 +87,32 @@ fn run(req: &PlanRequest) -> Outcome {
     }
 }
 
-fn random_case(rng: &mut ChaCha8Rng, seed: u64) -> PlanRequest {
+/// A random case: a straight global path from (0, 0) to (20, 0), or with `bent` 3–5
+/// waypoints up to 3 m off that line, and 1–5 obstacles near it.
+fn random_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
+    let global_path = if bent {
+        let n = rng.random_range(3..=5);
+        (0..n)
+            .map(|i| {
+                let end = i == 0 || i == n - 1;
+                Point {
+                    x: 20.0 * i as f64 / (n - 1) as f64,
+                    y: if end {
+                        0.0
+                    } else {
+                        -3.0 + 6.0 * rng.random::<f64>()
+                    },
+                }
+            })
+            .collect()
+    } else {
+        vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }]
+    };
     let n_obs = rng.random_range(1..=5);
     let mut obstacles = Vec::new();
     for k in 0..n_obs {
-        let c = (
-            4.0 + 12.0 * rng.random::<f64>(),
-            -2.0 + 4.0 * rng.random::<f64>(),
-        );
+        let x = 4.0 + 12.0 * rng.random::<f64>();
+        let c = (x, y_on(&global_path, x) - 2.0 + 4.0 * rng.random::<f64>());
         let poly = if rng.random_bool(0.5) {
             convex_polygon(
                 c,
@@ -111,14 +133,15 @@ fn random_case(rng: &mut ChaCha8Rng, seed: u64) -> PlanRequest {
         obstacles.push(static_obstacle(&format!("o{k}"), &poly));
     }
     PlanRequest {
-        global_path: vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }],
+        global_path,
         obstacles,
         wind: None,
         uav: UavMsg {
             speed: 1.0,
             safety_distance: 0.1,
             start_time: None,
-            max_turn_deg: None,
+            // The exact optimum it is compared with knows no turn limit.
+            max_turn_deg: Some(180.0),
         },
         tracking: None,
         planner: Some(PlannerMsg {
@@ -126,6 +149,13 @@ fn random_case(rng: &mut ChaCha8Rng, seed: u64) -> PlanRequest {
             ..Default::default()
         }),
     }
+}
+
+/// The path's y at `x`, for a path whose x only grows.
+fn y_on(path: &[Point], x: f64) -> f64 {
+    path.windows(2).find(|l| l[1].x >= x).map_or(0.0, |l| {
+        l[0].y + (l[1].y - l[0].y) * (x - l[0].x) / (l[1].x - l[0].x)
+    })
 }
 
 fn with_preset(mut req: PlanRequest, preset: PresetMsg) -> PlanRequest {
@@ -167,29 +197,34 @@ fn main() {
         }
     }
 
-    println!("\n## {cases} random static cases (seed 4242, 1–5 convex or concave obstacles)\n");
+    println!("\n## {cases} random static cases per path shape (1–5 convex or concave obstacles)\n");
     println!(
-        "| preset | success | replanned | median ratio | p95 ratio | worst | whole path median / p95 / worst | median converged_at | median generations | median ms | p95 ms |"
+        "| path | preset | success | replanned | median ratio | p95 ratio | worst | whole path median / p95 / worst | median converged_at | median generations | median ms | p95 ms |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for (label, preset) in [("paper", PresetMsg::Paper), ("default", PresetMsg::Default)] {
-        let mut rng = ChaCha8Rng::seed_from_u64(4242);
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let sets = [("straight", false, 4242), ("bent", true, 4343)];
+    for ((shape, bent, seed), (label, preset)) in sets.iter().flat_map(|s| {
+        [("paper", PresetMsg::Paper), ("default", PresetMsg::Default)].map(|p| (*s, p))
+    }) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (mut ok, mut ratios, mut conv, mut gens, mut ms) =
             (0, Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut failures = Vec::new();
         let mut wholes = Vec::new();
         for case in 0..cases {
-            let req = with_preset(random_case(&mut rng, case), preset);
+            let req = with_preset(random_case(&mut rng, case, bent), preset);
             let o = run(&req);
             if o.success {
                 ok += 1;
             } else {
                 failures.push(case);
             }
-            if std::env::var("VEER_SHOW_BAD").is_ok() && o.ratio.is_some_and(|r| r > 1.03) {
+            let bad = o.ratio.is_some_and(|r| r > 1.03) || o.whole.is_some_and(|r| r > 1.01);
+            if std::env::var("VEER_SHOW_BAD").is_ok() && bad {
                 println!(
-                    "case {case}: ratio {:.4} {}",
+                    "case {shape} {case}: ratio {:.4} whole {:.4} {}",
                     o.ratio.unwrap_or(0.0),
+                    o.whole.unwrap_or(0.0),
                     serde_json::to_string(&req).unwrap_or_default()
                 );
             }
@@ -203,7 +238,7 @@ fn main() {
             v.sort_by(f64::total_cmp);
         }
         println!(
-            "| {label} | {ok}/{cases} ({:.1} %) | {} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} / {:.4} | {} | {} | {:.2} | {:.2} |",
+            "| {shape} | {label} | {ok}/{cases} ({:.1} %) | {} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} / {:.4} | {} | {} | {:.2} | {:.2} |",
             100.0 * ok as f64 / cases as f64,
             ratios.len(),
             percentile(&ratios, 0.5),
@@ -218,7 +253,7 @@ fn main() {
             percentile(&ms, 0.95),
         );
         if !failures.is_empty() {
-            println!("\n{label}: failed cases {failures:?}\n");
+            println!("\n{shape} {label}: failed cases {failures:?}\n");
         }
     }
 }

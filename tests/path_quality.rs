@@ -121,3 +121,115 @@ fn random_static_obstacles_are_near_optimal() {
     let median = ratios[ratios.len() / 2];
     assert!(median <= 1.01, "median ratio {median}");
 }
+
+fn one_leg(obstacles: Vec<veer::model::ObstacleMsg>, path: Vec<Point>, margin: f64) -> PlanRequest {
+    PlanRequest {
+        global_path: path,
+        obstacles,
+        wind: None,
+        uav: UavMsg {
+            speed: 1.0,
+            safety_distance: margin,
+            start_time: None,
+            // The optimum below knows no turn limit.
+            max_turn_deg: Some(180.0),
+        },
+        tracking: None,
+        planner: Some(PlannerMsg {
+            seed: Some(7),
+            ..Default::default()
+        }),
+    }
+}
+
+#[test]
+fn a_detour_leaves_the_path_at_the_waypoint_before_the_obstacle() {
+    // A 2 m square centred on a 20 m leg, 0.5 m margin. The shortest safe path runs from
+    // (0, 0) tangent to the margin's arc around the corner (9, 1), along y = 1.5 and back
+    // down symmetrically: d = |(9, 1)|, tangent √(d² − r²), and the arc turns through the
+    // tangent's heading atan2(1, 9) + asin(r/d).
+    let square = [(9.0, -1.0), (11.0, -1.0), (11.0, 1.0), (9.0, 1.0)];
+    let req = one_leg(
+        vec![static_obstacle("square", &square)],
+        vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }],
+        0.5,
+    );
+    let (r, d) = (0.5_f64, 82.0_f64.sqrt());
+    let heading = 1.0_f64.atan2(9.0) + (r / d).asin();
+    let shortest = 2.0 * ((d * d - r * r).sqrt() + r * heading) + 2.0;
+    assert!((shortest - 20.2491).abs() < 1e-4, "{shortest}");
+    let resp = engine::plan(&req, &Limits::default(), engine::Control::none()).expect("plan");
+    assert_eq!(resp.status, StatusMsg::Replanned);
+    assert!(worst_excess(&req, &resp) >= -1e-7, "unsafe detour");
+    // The 15° polygon standing in for each arc adds well under 0.1 %.
+    assert!(
+        resp.length >= shortest - 1e-6 && resp.length <= shortest * 1.001,
+        "length {} against {shortest}",
+        resp.length
+    );
+    let w = &resp.windows[0];
+    assert_eq!(
+        (w.entry.x, w.entry.y, w.exit.x, w.exit.y),
+        (0.0, 0.0, 20.0, 0.0)
+    );
+}
+
+#[test]
+fn bent_paths_visit_every_waypoint_within_half_a_percent_of_the_per_leg_optimum() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let mut checked = 0;
+    for case in 0..30 {
+        let n = rng.random_range(3..=5);
+        let path: Vec<Point> = (0..n)
+            .map(|i| Point {
+                x: 20.0 * f64::from(i) / f64::from(n - 1),
+                y: if i == 0 || i == n - 1 {
+                    0.0
+                } else {
+                    -3.0 + 6.0 * rng.random::<f64>()
+                },
+            })
+            .collect();
+        let obstacles = (0..rng.random_range(1..=4))
+            .map(|k| {
+                let c = (
+                    4.0 + 12.0 * rng.random::<f64>(),
+                    -2.0 + 4.0 * rng.random::<f64>(),
+                );
+                let poly =
+                    convex_polygon(c, 0.6 + rng.random::<f64>(), 0.6, 5, rng.random::<f64>());
+                static_obstacle(&format!("o{k}"), &poly)
+            })
+            .collect::<Vec<_>>();
+        let polygons: Vec<Vec<P>> = obstacles
+            .iter()
+            .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
+            .collect();
+        let req = one_leg(obstacles, path.clone(), 0.1);
+        let Some(best) = path
+            .windows(2)
+            .map(|l| shortest_safe_path((l[0].x, l[0].y), (l[1].x, l[1].y), &polygons, 0.1))
+            .sum::<Option<f64>>()
+        else {
+            continue; // a waypoint inside a margin: the per-leg optimum does not exist
+        };
+        let resp = engine::plan(&req, &Limits::default(), engine::Control::none()).expect("plan");
+        assert_ne!(resp.status, StatusMsg::Infeasible, "case {case}");
+        assert!(worst_excess(&req, &resp) >= -1e-7, "case {case}: unsafe");
+        for w in &path {
+            assert!(
+                resp.path.iter().any(|p| p.x == w.x && p.y == w.y),
+                "case {case}: waypoint ({}, {}) not visited",
+                w.x,
+                w.y
+            );
+        }
+        assert!(
+            resp.length <= best * 1.005,
+            "case {case}: {} against the per-leg optimum {best}",
+            resp.length
+        );
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} cases had a per-leg optimum");
+}

@@ -103,15 +103,14 @@ proptest! {
                 let last = &resp.path[resp.path.len() - 1];
                 prop_assert_eq!((first.x, first.y), (g[0].x, g[0].y));
                 prop_assert_eq!((last.x, last.y), (g[2].x, g[2].y));
-                // The middle global vertex survives unless a window covers it. A second
-                // window is planned on the already spliced path, so only a single window's
-                // entry and exit bound what it replaced.
-                let covered = resp.windows.len() > 1
-                    || resp.windows.iter().any(|w| {
-                        w.entry.x.min(w.exit.x) <= 10.0 + 1e-9 && w.entry.x.max(w.exit.x) >= 10.0 - 1e-9
-                    });
-                if !covered {
-                    prop_assert!(resp.path.iter().any(|p| p.x == 10.0 && p.y == g[1].y));
+                // The middle waypoint is visited, unless the answer warns that no safe
+                // detour could visit it (DESIGN §5.3).
+                let skipped = resp.warnings.iter().any(|w| w.contains("skipped"));
+                if !skipped {
+                    prop_assert!(
+                        resp.path.iter().any(|p| p.x == 10.0 && p.y == g[1].y),
+                        "waypoint (10, {}) left out of {:?}", g[1].y, resp.path
+                    );
                 }
                 prop_assert!(resp.path.windows(2).all(|w| w[1].t >= w[0].t));
             }

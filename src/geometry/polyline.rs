@@ -82,9 +82,18 @@ pub fn point_at_arc_length(points: &[Vec2], s: Metres) -> (Vec2, usize) {
     (at.point, at.segment)
 }
 
-/// The polyline's vertices strictly between arc lengths `a` and `b`.
+/// The vertices of `points` strictly between arc lengths `a` and `b`.
 #[must_use]
 pub fn vertices_between(points: &[Vec2], a: Metres, b: Metres) -> Vec<Vec2> {
+    vertices_with_arcs(points, a, b)
+        .into_iter()
+        .map(|(v, _)| v)
+        .collect()
+}
+
+/// [`vertices_between`] with each vertex's arc length.
+#[must_use]
+pub fn vertices_with_arcs(points: &[Vec2], a: Metres, b: Metres) -> Vec<(Vec2, Metres)> {
     let mut out = Vec::new();
     let mut s = 0.0;
     for (i, v) in points.iter().enumerate() {
@@ -92,7 +101,7 @@ pub fn vertices_between(points: &[Vec2], a: Metres, b: Metres) -> Vec<Vec2> {
             s += (points[i] - points[i - 1]).norm();
         }
         if s > a && s < b {
-            out.push(*v);
+            out.push((*v, s));
         }
     }
     out

@@ -22,6 +22,46 @@ pub struct ConflictWindow {
     pub s_exit: Metres,
     /// Indices of the obstacles that cause it.
     pub obstacles: Vec<usize>,
+    /// Arc lengths of the waypoints before and after it: how far it may grow.
+    pub leg: (Metres, Metres),
+}
+
+/// The arc lengths of the waypoints a path must visit, ascending, from 0 to its length. A
+/// conflict window stays within one leg between two of them (DESIGN §5.3), so that a
+/// detour never cuts a waypoint off.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Legs(Vec<Metres>);
+
+impl Legs {
+    /// The legs of a path of length `total` with waypoints at arc lengths `arcs`.
+    #[must_use]
+    pub fn new(mut arcs: Vec<Metres>, total: Metres) -> Self {
+        arcs.retain(|s| s.is_finite() && *s > 0.0 && *s < total);
+        arcs.push(0.0);
+        arcs.push(total.max(0.0));
+        arcs.sort_by(Metres::total_cmp);
+        Self(arcs)
+    }
+
+    /// The leg holding the middle of the stretch from `a` to `b`.
+    #[must_use]
+    pub fn around(&self, a: Metres, b: Metres) -> (Metres, Metres) {
+        let mid = 0.5 * (a + b);
+        let i = self
+            .0
+            .partition_point(|s| *s <= mid)
+            .clamp(1, self.0.len() - 1);
+        (self.0[i - 1], self.0[i])
+    }
+
+    /// The stretch from `a` to `b` cut at every waypoint inside it.
+    fn split(&self, a: Metres, b: Metres) -> impl Iterator<Item = (Metres, Metres)> + '_ {
+        let cuts: Vec<Metres> = std::iter::once(a)
+            .chain(self.0.iter().copied().filter(|s| *s > a && *s < b))
+            .chain(std::iter::once(b))
+            .collect();
+        (0..cuts.len() - 1).map(move |i| (cuts[i], cuts[i + 1]))
+    }
 }
 
 /// The decision over a whole path.
@@ -38,13 +78,19 @@ pub struct Decision {
 const SUBSEGMENTS_PER_SEGMENT_MAX: usize = 2048;
 
 /// Walks the timed path and finds threats and conflict windows, each widened by `widen`
-/// on both sides (DESIGN §4 uses the safety distance).
+/// on both sides (DESIGN §4 uses the safety distance) within its leg of `legs`.
 #[must_use]
-pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Metres) -> Decision {
+pub fn decide(
+    path: &[Vec2],
+    times: &[Seconds],
+    field: &ObstacleField,
+    widen: Metres,
+    legs: &Legs,
+) -> Decision {
     let total: Metres = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     let step = (widen.max(total * 1e-4)).max(1e-6);
     let mut obstacles = Vec::with_capacity(field.obstacles.len());
-    let mut raw: Vec<ConflictWindow> = Vec::new();
+    let mut raw: Vec<(usize, Metres, Metres)> = Vec::new();
     for (i, obstacle) in field.obstacles.iter().enumerate() {
         let mut min_clearance = Real::INFINITY;
         let mut threat = false;
@@ -69,42 +115,41 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, widen: Me
                             None => (lo, hi),
                         });
                     } else if let Some((lo, hi)) = current.take() {
-                        raw.push(ConflictWindow {
-                            s_entry: lo,
-                            s_exit: hi,
-                            obstacles: vec![i],
-                        });
+                        raw.push((i, lo, hi));
                     }
                 }
             } else if let Some((lo, hi)) = current.take() {
-                raw.push(ConflictWindow {
-                    s_entry: lo,
-                    s_exit: hi,
-                    obstacles: vec![i],
-                });
+                raw.push((i, lo, hi));
             }
             s += len;
         }
         if let Some((lo, hi)) = current.take() {
-            raw.push(ConflictWindow {
-                s_entry: lo,
-                s_exit: hi,
-                obstacles: vec![i],
-            });
+            raw.push((i, lo, hi));
         }
         obstacles.push(ObstacleDecision {
             min_clearance,
             threat,
         });
     }
-    // One span per obstacle, from where the path first enters its margin to where it last
-    // leaves it: a path that crosses a concave obstacle's arms twice gets one detour around
-    // (or through) it, not two tiny windows whose detours double back.
-    let raw = coalesce_per_obstacle(raw, path);
-    let mut raw = raw;
+    // Each span cut at the waypoints it passes, each piece knowing its leg.
+    let raw: Vec<ConflictWindow> = raw
+        .into_iter()
+        .flat_map(|(i, lo, hi)| {
+            legs.split(lo, hi).map(move |(a, b)| ConflictWindow {
+                s_entry: a,
+                s_exit: b,
+                obstacles: vec![i],
+                leg: legs.around(a, b),
+            })
+        })
+        .collect();
+    // One span per obstacle and leg, from where the path first enters its margin to where
+    // it last leaves it: a path that crosses a concave obstacle's arms twice gets one detour
+    // around (or through) it, not two tiny windows whose detours double back.
+    let mut raw = coalesce_per_obstacle(raw, path);
     for w in &mut raw {
-        w.s_entry = (w.s_entry - widen).max(0.0);
-        w.s_exit = (w.s_exit + widen).min(total);
+        w.s_entry = (w.s_entry - widen).max(w.leg.0);
+        w.s_exit = (w.s_exit + widen).min(w.leg.1);
     }
     Decision {
         obstacles,
@@ -125,10 +170,9 @@ fn coalesce_per_obstacle(raw: Vec<ConflictWindow>, path: &[Vec2]) -> Vec<Conflic
     };
     let mut out: Vec<ConflictWindow> = Vec::with_capacity(raw.len());
     for w in raw {
-        match out
-            .iter_mut()
-            .find(|o| o.obstacles == w.obstacles && stays_near(o.s_exit, w.s_entry))
-        {
+        match out.iter_mut().find(|o| {
+            o.obstacles == w.obstacles && o.leg == w.leg && stays_near(o.s_exit, w.s_entry)
+        }) {
             Some(o) => {
                 o.s_entry = o.s_entry.min(w.s_entry);
                 o.s_exit = o.s_exit.max(w.s_exit);
@@ -139,14 +183,14 @@ fn coalesce_per_obstacle(raw: Vec<ConflictWindow>, path: &[Vec2]) -> Vec<Conflic
     out
 }
 
-/// Merges overlapping (or touching) windows, uniting their obstacle lists.
+/// Merges overlapping (or touching) windows of one leg, uniting their obstacle lists.
 #[must_use]
 pub fn merge(mut windows: Vec<ConflictWindow>) -> Vec<ConflictWindow> {
     windows.sort_by(|a, b| a.s_entry.total_cmp(&b.s_entry));
     let mut out: Vec<ConflictWindow> = Vec::with_capacity(windows.len());
     for w in windows {
         match out.last_mut() {
-            Some(last) if w.s_entry <= last.s_exit => {
+            Some(last) if w.leg == last.leg && w.s_entry <= last.s_exit => {
                 last.s_exit = last.s_exit.max(w.s_exit);
                 for o in w.obstacles {
                     if !last.obstacles.contains(&o) {
@@ -171,6 +215,7 @@ mod tests {
             s_entry: a,
             s_exit: b,
             obstacles: vec![o],
+            leg: (0.0, 20.0),
         };
         let straight = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)];
         let raw = vec![w(1.0, 2.0, 0), w(6.0, 7.0, 1), w(3.0, 4.0, 0)];
@@ -194,6 +239,7 @@ mod tests {
             s_entry: a,
             s_exit: b,
             obstacles: vec![o],
+            leg: (0.0, 20.0),
         };
         let merged = merge(vec![w(5.0, 7.0, 1), w(1.0, 3.0, 0), w(2.5, 4.0, 2)]);
         assert_eq!(merged.len(), 2);
@@ -202,9 +248,28 @@ mod tests {
             ConflictWindow {
                 s_entry: 1.0,
                 s_exit: 4.0,
-                obstacles: vec![0, 2]
+                obstacles: vec![0, 2],
+                leg: (0.0, 20.0),
             }
         );
         assert_eq!(merged[1].obstacles, vec![1]);
+    }
+
+    #[test]
+    fn windows_stop_at_waypoints() {
+        let legs = Legs::new(vec![0.0, 5.0, 12.0, 20.0], 20.0);
+        assert_eq!(legs.around(5.0, 12.0), (5.0, 12.0));
+        assert_eq!(legs.around(11.0, 14.0), (12.0, 20.0));
+        let pieces: Vec<_> = legs.split(3.0, 14.0).collect();
+        assert_eq!(pieces, vec![(3.0, 5.0), (5.0, 12.0), (12.0, 14.0)]);
+        let w = |a, b, leg| ConflictWindow {
+            s_entry: a,
+            s_exit: b,
+            obstacles: vec![0],
+            leg,
+        };
+        // Touching at the waypoint s = 5: two legs, two windows.
+        let merged = merge(vec![w(3.0, 5.0, (0.0, 5.0)), w(5.0, 7.0, (5.0, 12.0))]);
+        assert_eq!(merged.len(), 2);
     }
 }

@@ -7,7 +7,7 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::decision::{ConflictWindow, Decision, decide};
+use super::decision::{ConflictWindow, Decision, Legs, decide};
 use super::field::{FieldInput, ObstacleField};
 use super::input::{Control, Interrupt, PlanInput};
 use super::report::{Infeasible, PlanOutput, Report, Spliced, TimedWaypoint, WindowReport};
@@ -61,7 +61,13 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         input.start_time,
         input.start_time + horizon,
     );
-    let global_decision = decide(global, &global_times, &field, input.safety_distance);
+    let global_decision = decide(
+        global,
+        &global_times,
+        &field,
+        input.safety_distance,
+        &legs_of(&caller_path(global)),
+    );
     let windows = WindowPlanner {
         input,
         field: &field,
@@ -96,14 +102,23 @@ fn replan(
         conflicting: ids(window),
         windows,
     };
-    let mut working: Vec<LabeledPoint> = simplify(labeled(global, Source::Global));
+    let mut working: Vec<LabeledPoint> = simplify(caller_path(global));
     // Every planned window with its span on the current working path: a later window that
     // reaches into one replaces it with their union, so that windows never overlap.
     let mut done: Vec<DoneWindow> = Vec::new();
+    // Waypoints a detour had to leave out: no safe detour visited them.
+    let mut skipped: Vec<Vec2> = Vec::new();
     let mut decision = global_decision.clone();
     let mut times = global_times.clone();
     let mut rounds = 0;
+    if let (Some(first), Some(start), Some(end)) =
+        (decision.windows.first(), global.first(), global.last())
+        && let Some(reason) = planner.hopeless(*start, input.start_time, *end)
+    {
+        return Ok(Err(fail(reason, first, Vec::new())));
+    }
     while let Some(first) = decision.windows.first().cloned() {
+        let later = &decision.windows[1..];
         let mut window = first;
         let planned = loop {
             rounds += 1;
@@ -116,7 +131,7 @@ fn replan(
                 positions: &positions,
                 times: &times,
             };
-            match planner.plan(path, &window, rng)? {
+            match planner.plan(path, &window, later, rng)? {
                 WindowResult::Planned(planned) => {
                     let overlapping =
                         |d: &DoneWindow| d.s_entry < planned.s_exit && planned.s_entry < d.s_exit;
@@ -139,9 +154,10 @@ fn replan(
                         s_entry,
                         s_exit,
                         obstacles,
+                        leg: window.leg,
                     };
                 }
-                WindowResult::Failed { reason, report } => {
+                WindowResult::Failed { reason, report, .. } => {
                     let mut windows = reports(&done);
                     if let Some(r) = report {
                         windows.push(WindowReport {
@@ -153,6 +169,12 @@ fn replan(
                 }
             }
         };
+        // Later conflicts the detour took in on its way are its obstacles too.
+        for n in later.iter().filter(|n| n.s_entry < planned.s_exit) {
+            window.obstacles.extend_from_slice(&n.obstacles);
+        }
+        window.obstacles.sort_unstable();
+        window.obstacles.dedup();
         let mut detour = vec![planned.report.entry];
         detour.extend_from_slice(&planned.interior);
         detour.push(planned.report.exit);
@@ -164,6 +186,7 @@ fn replan(
                 d.s_exit += shift;
             }
         }
+        skipped.extend(waypoints_between(&working, planned.s_entry, planned.s_exit));
         working = splice(&working, planned.s_entry, planned.s_exit, &planned.interior);
         done.push(DoneWindow {
             s_entry: planned.s_entry,
@@ -183,14 +206,20 @@ fn replan(
                 return Ok(Err(fail(reason, &window, reports(&done))));
             }
         };
-        decision = decide(&positions, &times, planner.field, input.safety_distance);
+        decision = decide(
+            &positions,
+            &times,
+            planner.field,
+            input.safety_distance,
+            &legs_of(&working),
+        );
     }
     let windows = reports(&done);
 
     if windows.is_empty() {
         // `clear` answers the caller's own path, vertex for vertex (found by the
         // `grpc_decode` fuzz target: a nearly straight middle waypoint was dropped).
-        working = labeled(global, Source::Global);
+        working = caller_path(global);
         times = global_times;
     } else if working.len() < 2 {
         // Never answer a degenerate plan, whatever led to it.
@@ -213,6 +242,7 @@ fn replan(
         path,
         decision,
         windows,
+        skipped,
     }))
 }
 
@@ -229,14 +259,46 @@ fn reports(done: &[DoneWindow]) -> Vec<WindowReport> {
     done.iter().map(|d| d.report.clone()).collect()
 }
 
-fn labeled(points: &[Vec2], source: Source) -> Vec<LabeledPoint> {
+/// The caller's path as a working path: every vertex one of its waypoints.
+fn caller_path(points: &[Vec2]) -> Vec<LabeledPoint> {
     points
         .iter()
         .map(|p| LabeledPoint {
             position: *p,
-            source,
+            source: Source::Global,
+            waypoint: true,
         })
         .collect()
+}
+
+/// The caller's waypoints strictly between arc lengths `a` and `b` of the working path.
+fn waypoints_between(points: &[LabeledPoint], a: Metres, b: Metres) -> Vec<Vec2> {
+    let mut s = 0.0;
+    let mut out = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        if i > 0 {
+            s += (p.position - points[i - 1].position).norm();
+        }
+        if p.waypoint && s > a && s < b {
+            out.push(p.position);
+        }
+    }
+    out
+}
+
+/// Where the caller's waypoints lie along the working path.
+fn legs_of(points: &[LabeledPoint]) -> Legs {
+    let mut s = 0.0;
+    let mut arcs = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        if i > 0 {
+            s += (p.position - points[i - 1].position).norm();
+        }
+        if p.waypoint {
+            arcs.push(s);
+        }
+    }
+    Legs::new(arcs, s)
 }
 
 fn positions_of(points: &[LabeledPoint]) -> Vec<Vec2> {

@@ -135,6 +135,8 @@ pub(super) struct Spliced {
     pub decision: Decision,
     /// The planned windows (empty: the global path was clear).
     pub windows: Vec<WindowReport>,
+    /// The caller's waypoints that no safe detour could visit.
+    pub skipped: Vec<Vec2>,
 }
 
 /// What every answer of one plan shares.
@@ -158,7 +160,15 @@ impl Report<'_> {
             path,
             decision,
             windows,
+            skipped,
         } = spliced;
+        let mut warnings = self.warnings.clone();
+        warnings.extend(skipped.iter().map(|w| {
+            format!(
+                "waypoint ({:.3}, {:.3}) skipped: no safe detour visits it",
+                w.x, w.y
+            )
+        }));
         let t0 = self.input.start_time;
         let flight_time = path.last().map_or(t0, |w| w.t) - t0;
         let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();
@@ -183,7 +193,7 @@ impl Report<'_> {
             seed: self.seed,
             reason: None,
             conflicting_obstacles: Vec::new(),
-            warnings: self.warnings,
+            warnings,
         }
     }
 

@@ -19,10 +19,13 @@ pub struct LabeledPoint {
     pub position: Vec2,
     /// Origin.
     pub source: Source,
+    /// One of the caller's waypoints, which the path must keep visiting (DESIGN §5.3).
+    pub waypoint: bool,
 }
 
 /// Replaces the stretch between arc lengths `s_entry` and `s_exit` of `path` by
-/// P → `interior` → Q, where P and Q are the path's points at those arc lengths.
+/// P → `interior` → Q, where P and Q are the path's points at those arc lengths. A vertex
+/// at P or Q itself is kept (and merged with it), so a caller's waypoint there stays one.
 #[must_use]
 pub fn splice(
     path: &[LabeledPoint],
@@ -43,24 +46,27 @@ pub fn splice(
         arc.push(s);
     }
     for (pt, s) in path.iter().zip(&arc) {
-        if *s < s_entry {
+        if *s <= s_entry {
             out.push(*pt);
         }
     }
     out.push(LabeledPoint {
         position: p,
         source: Source::Global,
+        waypoint: false,
     });
     out.extend(interior.iter().map(|w| LabeledPoint {
         position: *w,
         source: Source::Local,
+        waypoint: false,
     }));
     out.push(LabeledPoint {
         position: q,
         source: Source::Global,
+        waypoint: false,
     });
     for (pt, s) in path.iter().zip(&arc) {
-        if *s > s_exit {
+        if *s >= s_exit {
             out.push(*pt);
         }
     }
@@ -68,7 +74,8 @@ pub fn splice(
 }
 
 /// Removes duplicate consecutive points and points where the path goes straight on; neither
-/// changes the path flown nor its timing. A global label wins over a local one on a duplicate.
+/// changes the path flown nor its timing. A global label wins over a local one on a
+/// duplicate, and a caller's waypoint is never removed, even where the path runs straight.
 #[must_use]
 pub fn simplify(points: Vec<LabeledPoint>) -> Vec<LabeledPoint> {
     let mut dedup: Vec<LabeledPoint> = Vec::with_capacity(points.len());
@@ -78,6 +85,10 @@ pub fn simplify(points: Vec<LabeledPoint>) -> Vec<LabeledPoint> {
             Some(last) if (last.position - p.position).norm() <= 0.1 * SAFETY_SLACK => {
                 if p.source == Source::Global {
                     last.source = Source::Global;
+                }
+                if p.waypoint {
+                    last.waypoint = true;
+                    last.position = p.position;
                 }
             }
             _ => dedup.push(p),
@@ -93,7 +104,7 @@ pub fn simplify(points: Vec<LabeledPoint>) -> Vec<LabeledPoint> {
         let u = dedup[i].position - prev;
         let v = dedup[i + 1].position - dedup[i].position;
         let straight = cross(u, v).abs() <= 1e-9 * u.norm() * v.norm() && u.dot(&v) > 0.0;
-        if !straight {
+        if !straight || dedup[i].waypoint {
             out.push(dedup[i]);
         }
     }
@@ -109,6 +120,7 @@ mod tests {
         LabeledPoint {
             position: Vec2::new(x, y),
             source: Source::Global,
+            waypoint: false,
         }
     }
 
@@ -138,6 +150,30 @@ mod tests {
         assert_eq!(
             pos,
             vec![Vec2::new(0., 0.), Vec2::new(2., 0.), Vec2::new(2., 1.)]
+        );
+    }
+
+    #[test]
+    fn waypoints_survive_splicing_and_simplifying() {
+        let w = |x, y| LabeledPoint {
+            waypoint: true,
+            ..g(x, y)
+        };
+        // A caller's waypoint on a straight stretch stays, and one at P stays a waypoint.
+        let path = [w(0., 0.), w(5., 0.), w(10., 0.), w(20., 0.)];
+        assert_eq!(simplify(path.to_vec()).len(), 4);
+        let out = splice(&path, 10.0, 16.0, &[Vec2::new(13., 3.)]);
+        let kept: Vec<(f64, bool)> = out.iter().map(|p| (p.position.x, p.waypoint)).collect();
+        assert_eq!(
+            kept,
+            vec![
+                (0., true),
+                (5., true),
+                (10., true),
+                (13., false),
+                (16., false),
+                (20., true)
+            ]
         );
     }
 }

@@ -18,6 +18,7 @@ use super::visibility;
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{
     locate_arc_length, polyline_length, resample, segment_direction, vertices_between,
+    vertices_with_arcs,
 };
 use crate::math::{Metres, Real, Seconds, Vec2};
 
@@ -52,6 +53,9 @@ pub(super) enum WindowResult {
         reason: String,
         /// The last search, if any ran.
         report: Option<WindowReport>,
+        /// The first attempt whose P or Q sat at a waypoint inside the path, if any did:
+        /// attempts past the waypoints start there.
+        held_back_from: Option<usize>,
     },
 }
 
@@ -78,8 +82,9 @@ pub(super) struct WindowPlanner<'a> {
 
 /// One attempt over one choice of P and Q.
 enum Attempt<'a> {
-    /// The start or the end of the path is blocked: no wider window can help.
-    Hopeless(String),
+    /// A waypoint at P or Q lies in a static obstacle's margin: no window within the leg
+    /// can help.
+    WaypointBlocked(String),
     /// P and Q coincide: the path loops back across the window.
     Loop,
     /// The GA ran.
@@ -96,31 +101,83 @@ struct Search<'a> {
 }
 
 impl WindowPlanner<'_> {
-    /// Plans `window` of `path`. A safe detour that doubles back behind P or beyond Q is
-    /// kept while a wider window is tried: its window began too close to the obstacles.
+    /// Plans `window` of `path` within its leg, then lets its detour leave and rejoin the
+    /// path anywhere in the leg before the next of the `later` conflicts that it does not
+    /// already cover, where that makes it cheaper. Only when no detour within the leg is
+    /// safe may the window grow past its waypoints (DESIGN §5.3): the caller then skips them.
     pub fn plan(
         &self,
         path: TimedPath<'_>,
         window: &ConflictWindow,
+        later: &[ConflictWindow],
+        rng: &mut ChaCha8Rng,
+    ) -> Result<WindowResult, Interrupt> {
+        let result = match self.plan_span(path, window, 0, rng)? {
+            WindowResult::Planned(planned) => {
+                // Not into a conflict of its own: that one merges with this if it reaches in.
+                let end = later
+                    .iter()
+                    .filter(|n| n.leg == window.leg && n.s_entry >= planned.s_exit)
+                    .map(|n| n.s_entry)
+                    .fold(window.leg.1, Metres::min);
+                let room = (window.leg.0, end);
+                return Ok(WindowResult::Planned(
+                    self.open_out(path, window, room, planned),
+                ));
+            }
+            failed => failed,
+        };
+        // Only the attempts a waypoint held back are worth repeating without the waypoints.
+        let WindowResult::Failed {
+            held_back_from: Some(first),
+            ..
+        } = result
+        else {
+            return Ok(result);
+        };
+        let across = ConflictWindow {
+            leg: (0.0, polyline_length(path.positions)),
+            ..window.clone()
+        };
+        Ok(match self.plan_span(path, &across, first, rng)? {
+            planned @ WindowResult::Planned(_) => planned,
+            WindowResult::Failed { .. } => result,
+        })
+    }
+
+    /// Plans `window` of `path` between P and Q on it, from attempt `first_attempt` on. A
+    /// safe detour that doubles back behind P or beyond Q is kept while a wider window
+    /// (within the window's leg) is tried: its window began too close to the obstacles.
+    fn plan_span(
+        &self,
+        path: TimedPath<'_>,
+        window: &ConflictWindow,
+        first_attempt: usize,
         rng: &mut ChaCha8Rng,
     ) -> Result<WindowResult, Interrupt> {
         let total = polyline_length(path.positions);
         let margin = self.input.safety_distance;
         let span = window.s_exit - window.s_entry;
+        let (leg_start, leg_end) = window.leg;
         let mut last_report = None;
         let mut last_reason = String::from("no safe detour found");
         let mut narrow: Option<PlannedWindow> = None;
-        for attempt in 0..WIDENINGS {
+        let mut held_back_from = None;
+        for attempt in first_attempt..WIDENINGS {
             let widen = attempt as Real * (0.5 * span + 4.0 * margin + 0.02 * total);
-            let s_entry = (window.s_entry - widen).max(0.0);
-            let s_exit = (window.s_exit + widen).min(total);
-            let whole = s_entry <= 0.0 && s_exit >= total;
+            let s_entry = (window.s_entry - widen).max(leg_start);
+            let s_exit = (window.s_exit + widen).min(leg_end);
+            let whole = s_entry <= leg_start && s_exit >= leg_end;
+            // P or Q at a waypoint inside the path: past it the attempt would differ.
+            let held_back =
+                (s_entry <= leg_start && leg_start > 0.0) || (s_exit >= leg_end && leg_end < total);
+            if held_back && held_back_from.is_none() {
+                held_back_from = Some(attempt);
+            }
             let search = match self.attempt(path, window, s_entry, s_exit, rng)? {
-                Attempt::Hopeless(reason) => {
-                    return Ok(WindowResult::Failed {
-                        reason,
-                        report: None,
-                    });
+                Attempt::WaypointBlocked(reason) => {
+                    last_reason = reason;
+                    break;
                 }
                 Attempt::Loop => {
                     last_reason =
@@ -171,7 +228,46 @@ impl WindowPlanner<'_> {
         Ok(WindowResult::Failed {
             reason: last_reason,
             report: last_report,
+            held_back_from,
         })
+    }
+
+    /// The local problem from P to Q at arc lengths `s_entry` and `s_exit` of `path`, its box
+    /// sized for the obstacles `obstacles`.
+    fn problem(
+        &self,
+        path: TimedPath<'_>,
+        obstacles: &[usize],
+        s_entry: Metres,
+        s_exit: Metres,
+    ) -> LocalProblem<'_> {
+        let input = self.input;
+        let total = polyline_length(path.positions);
+        let entry = locate_arc_length(path.positions, s_entry);
+        let exit = locate_arc_length(path.positions, s_exit);
+        let (p, q) = (entry.point, exit.point);
+        let t_p = entry.interpolate(path.times);
+        let dir_in = (s_entry > 0.0)
+            .then(|| segment_direction(path.positions, entry.segment))
+            .flatten();
+        // At a vertex the location names the segment that ends there; the path goes on
+        // along the next one.
+        let out_segment = exit.segment + usize::from(exit.fraction >= 1.0);
+        let dir_out = (s_exit < total)
+            .then(|| segment_direction(path.positions, out_segment))
+            .flatten();
+        LocalProblem {
+            p,
+            q,
+            t_p,
+            dir_in,
+            dir_out,
+            flight: input.flight,
+            max_turn: input.max_turn_deg.to_radians(),
+            field: self.field,
+            bounds: self.bounds(obstacles, p, q, t_p, (s_exit - s_entry).max(1e-3)),
+            turn_weight: (q - p).norm() / input.flight.speed,
+        }
     }
 
     /// Seeds with the operator, runs the GA and polishes its best, over P and Q at arc
@@ -185,63 +281,31 @@ impl WindowPlanner<'_> {
         rng: &mut ChaCha8Rng,
     ) -> Result<Attempt<'_>, Interrupt> {
         let input = self.input;
-        let field = self.field;
         let total = polyline_length(path.positions);
-        let entry = locate_arc_length(path.positions, s_entry);
-        let exit = locate_arc_length(path.positions, s_exit);
-        let (p, q) = (entry.point, exit.point);
-        let t_p = entry.interpolate(path.times);
-        let dir_in = (s_entry > 0.0)
-            .then(|| segment_direction(path.positions, entry.segment))
-            .flatten();
-        let dir_out = (s_exit < total)
-            .then(|| segment_direction(path.positions, exit.segment))
-            .flatten();
+        let mut problem = self.problem(path, &window.obstacles, s_entry, s_exit);
+        let (p, q) = (problem.p, problem.q);
 
-        if s_entry <= 0.0 && field.penetration(p, t_p, p, t_p) > 0.0 {
-            return Ok(Attempt::Hopeless(
-                "the start of the path is within the safety margin of an obstacle".into(),
-            ));
-        }
         // The path comes back to where the window began (a loop): a detour from P to Q
         // would drop the loop, which is no detour (found by the `grpc_decode` fuzz target:
         // a replanned "path" of one point).
         if (q - p).norm() <= 1e-6 * total.max(1.0) {
             return Ok(Attempt::Loop);
         }
-        let static_end_blocked = field
-            .obstacles
-            .iter()
-            .filter(|o| !o.is_moving())
-            .any(|o| o.polygon.distance_to_point(q) < o.max_margin());
-        if s_exit >= total && static_end_blocked {
-            return Ok(Attempt::Hopeless(
-                "the end of the path is within the safety margin of an obstacle".into(),
-            ));
-        }
-        if s_exit >= total && self.end_blocked_until_horizon(path.positions[0], path.times[0], q) {
-            return Ok(Attempt::Hopeless(
-                "the end of the path stays within the required margin (safety distance + k·σ) \
-                 of a moving obstacle from the earliest possible arrival to the prediction \
-                 horizon: the track cannot tell where the obstacle will be; ask again with \
-                 more observations"
-                    .into(),
-            ));
+        // A waypoint inside a static obstacle's margin: no detour that visits it helps (the
+        // path's own start and end are `hopeless` before any window).
+        let (leg_start, leg_end) = window.leg;
+        for (at_waypoint, w) in [
+            (s_entry <= leg_start && leg_start > 0.0, p),
+            (s_exit >= leg_end && leg_end < total, q),
+        ] {
+            if at_waypoint && self.statically_blocked(w) {
+                return Ok(Attempt::WaypointBlocked(format!(
+                    "the waypoint at ({:.3}, {:.3}) is within the safety margin of an obstacle",
+                    w.x, w.y
+                )));
+            }
         }
 
-        let bounds = self.bounds(&window.obstacles, p, q, t_p, (s_exit - s_entry).max(1e-3));
-        let mut problem = LocalProblem {
-            p,
-            q,
-            t_p,
-            dir_in,
-            dir_out,
-            flight: input.flight,
-            max_turn: input.max_turn_deg.to_radians(),
-            field,
-            bounds,
-            turn_weight: (q - p).norm() / input.flight.speed,
-        };
         let (detours, operator_evals) = avoidance_detours(&problem);
         // Among static obstacles the visibility graph's shortest path is nearly the answer
         // (DESIGN §5.1): a seed beside the operator's, and a candidate after the GA.
@@ -327,6 +391,121 @@ impl WindowPlanner<'_> {
             },
             problem,
         })))
+    }
+
+    /// Lets a planned detour leave and rejoin the working path anywhere within `room`
+    /// (DESIGN §5.1): the detour, flown as part of the whole room, polished by the minimum
+    /// search with its entry and exit free, and (among static obstacles) the room's
+    /// visibility-graph shortest path; the cheapest safe one, with the working path kept
+    /// wherever it still follows it.
+    fn open_out(
+        &self,
+        path: TimedPath<'_>,
+        window: &ConflictWindow,
+        room: (Metres, Metres),
+        planned: PlannedWindow,
+    ) -> PlannedWindow {
+        let lo = room.0.min(planned.s_entry);
+        let hi = room.1.max(planned.s_exit);
+        let mut problem = self.problem(path, &window.obstacles, lo, hi);
+        // Every point of the detour flown over the room, with its arc length on the working
+        // path where it lies on it.
+        let before = vertices_with_arcs(path.positions, lo, planned.s_entry);
+        let after = vertices_with_arcs(path.positions, planned.s_exit, hi);
+        let flown: Vec<(Vec2, Option<Metres>)> = before
+            .iter()
+            .map(|&(v, s)| (v, Some(s)))
+            .chain(std::iter::once((
+                planned.report.entry,
+                Some(planned.s_entry),
+            )))
+            .chain(planned.interior.iter().map(|&v| (v, None)))
+            .chain(std::iter::once((planned.report.exit, Some(planned.s_exit))))
+            .chain(after.iter().map(|&(v, s)| (v, Some(s))))
+            .collect();
+        let as_planned: Vec<Vec2> = flown.iter().map(|(v, _)| *v).collect();
+        problem.bounds = as_planned
+            .iter()
+            .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
+        let base = problem.evaluate(&as_planned);
+        if !base.is_safe() {
+            return planned;
+        }
+        let mut best = (base.cost, as_planned.clone());
+        let mut polished = as_planned.clone();
+        let mut evaluations = 1 + refine(&problem, &mut polished);
+        let shortest = visibility::shortest_detour(&problem, &window.obstacles);
+        for candidate in std::iter::once(polished).chain(shortest) {
+            let e = problem.evaluate(&candidate);
+            evaluations += 1;
+            if e.is_safe() && e.cost < best.0 {
+                best = (e.cost, candidate);
+            }
+        }
+        let opened = best.1;
+        // Keep the working path where the answer still follows it: P and Q move only as far
+        // out as the answer leaves the path.
+        let n = opened.len();
+        let head = opened
+            .iter()
+            .zip(&as_planned)
+            .take(before.len() + 1)
+            .take_while(|(a, b)| a == b)
+            .count();
+        let tail = opened
+            .iter()
+            .rev()
+            .zip(as_planned.iter().rev())
+            .take(after.len() + 1)
+            .take_while(|(a, b)| a == b)
+            .count()
+            .min(n - head);
+        let (entry, s_entry) = match head.checked_sub(1).and_then(|i| flown.get(i)) {
+            Some(&(v, Some(s))) => (v, s),
+            _ => (problem.p, lo),
+        };
+        let (exit, s_exit) = match flown.len().checked_sub(tail).and_then(|i| flown.get(i)) {
+            Some(&(v, Some(s))) if tail > 0 => (v, s),
+            _ => (problem.q, hi),
+        };
+        PlannedWindow {
+            s_entry,
+            s_exit,
+            interior: opened[head..n - tail].to_vec(),
+            report: WindowReport {
+                entry,
+                exit,
+                evaluations: planned.report.evaluations + evaluations,
+                ..planned.report
+            },
+        }
+    }
+
+    /// Why no detour of any window can make the path from `start` (left at `t0`) to `end`
+    /// safe, if that is so: checked once, before any window is planned.
+    pub fn hopeless(&self, start: Vec2, t0: Seconds, end: Vec2) -> Option<String> {
+        if self.field.penetration(start, t0, start, t0) > 0.0 {
+            return Some("the start of the path is within the safety margin of an obstacle".into());
+        }
+        if self.statically_blocked(end) {
+            return Some("the end of the path is within the safety margin of an obstacle".into());
+        }
+        self.end_blocked_until_horizon(start, t0, end).then(|| {
+            "the end of the path stays within the required margin (safety distance + k·σ) \
+             of a moving obstacle from the earliest possible arrival to the prediction \
+             horizon: the track cannot tell where the obstacle will be; ask again with \
+             more observations"
+                .into()
+        })
+    }
+
+    /// Whether `w` lies within a static obstacle's margin, where no timing makes it safe.
+    fn statically_blocked(&self, w: Vec2) -> bool {
+        self.field
+            .obstacles
+            .iter()
+            .filter(|o| !o.is_moving())
+            .any(|o| o.polygon.distance_to_point(w) < o.max_margin())
     }
 
     /// Whether every arrival at the path's end `q`, from the earliest the UAV can make
