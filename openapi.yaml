@@ -463,6 +463,9 @@ components:
       properties:
         global_path:
           type: array
+          description: >-
+            Waypoints the UAV flies through in order; a detour stays between two of them
+            and only leaves one out (with a warning) when no safe detour visits it
           minItems: 2
           items:
             $ref: '#/components/schemas/Point'
@@ -666,7 +669,10 @@ components:
             type: string
         warnings:
           type: array
-          description: Numerical trouble that was worked around
+          description: >-
+            Numerical trouble that was worked around, and every global waypoint the path
+            had to leave out ("waypoint (x, y) skipped: no safe detour visits it"); otherwise
+            a replanned path visits every global waypoint
           items:
             type: string
     PredictRequest:
