@@ -25,6 +25,9 @@ use crate::math::{Metres, Real, Seconds, Vec2};
 /// Attempts per window, each with P and Q moved further out.
 pub(super) const WIDENINGS: usize = 4;
 
+/// Stall limit (generations) of a GA seeded with the visibility graph's shortest path.
+const SEEDED_STALL: u32 = 10;
+
 /// Time step (s) of the check that the path's end is blocked until the horizon: a gap
 /// shorter than this is no arrival a detour could aim for.
 const END_CHECK_STEP: Seconds = 0.02;
@@ -334,8 +337,14 @@ impl WindowPlanner<'_> {
             .iter()
             .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost));
 
+        // Among static obstacles the visibility seed is the answer up to its arc polygons
+        // and the turn penalty: the GA only has to confirm it, so a stall ends it sooner.
+        let mut params = input.planner.ga;
+        if shortest.is_some() {
+            params.stall_generations = params.stall_generations.map(|s| s.min(SEEDED_STALL));
+        }
         let mut interrupted = None;
-        let mut outcome = ga::run(&problem, &seeds, n, &input.planner.ga, rng, || {
+        let mut outcome = ga::run(&problem, &seeds, n, &params, rng, || {
             if let Some(i) = self.control.interrupt() {
                 interrupted = Some(i);
                 return Some(StopReason::Deadline);
@@ -348,10 +357,24 @@ impl WindowPlanner<'_> {
         if let Some(i) = interrupted {
             return Err(i);
         }
+        let shortest = shortest
+            .filter(|w| !doubles_back(p, q, w))
+            .map(|w| (problem.evaluate(&w), w));
+        let shortest_evals = u64::from(shortest.is_some());
         // Polish the GA's best with the minimum search: the GA finds the basin, the
         // parabolic search finds its bottom (and drops waypoints the GA left redundant).
-        let polish_evals = refine(&problem, &mut outcome.waypoints);
-        outcome.evaluation = problem.evaluate(&outcome.waypoints);
+        // Not when the shortest path beats it anyway: safe and without a turn penalty, that
+        // is the answer up to its arc polygons.
+        let polish_evals = if shortest
+            .as_ref()
+            .is_some_and(|(e, _)| is_exact(e) && e.cost <= outcome.evaluation.cost)
+        {
+            0
+        } else {
+            let evals = refine(&problem, &mut outcome.waypoints);
+            outcome.evaluation = problem.evaluate(&outcome.waypoints);
+            evals
+        };
         // The answer is never worse than the operator's own detour: the binary coding can
         // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
         if let Some(d) = best_detour
@@ -360,14 +383,11 @@ impl WindowPlanner<'_> {
             outcome.waypoints = d.waypoints.clone();
             outcome.evaluation = d.evaluation;
         }
-        let shortest = shortest.filter(|w| !doubles_back(p, q, w));
-        let shortest_evals = u64::from(shortest.is_some());
-        if let Some(w) = shortest {
-            let evaluation = problem.evaluate(&w);
-            if evaluation.cost < outcome.evaluation.cost {
-                outcome.waypoints = w;
-                outcome.evaluation = evaluation;
-            }
+        if let Some((evaluation, w)) = shortest
+            && evaluation.cost < outcome.evaluation.cost
+        {
+            outcome.waypoints = w;
+            outcome.evaluation = evaluation;
         }
         let report = WindowReport {
             obstacle_ids: Vec::new(),
@@ -432,14 +452,23 @@ impl WindowPlanner<'_> {
             return planned;
         }
         let mut best = (base.cost, as_planned.clone());
-        let mut polished = as_planned.clone();
-        let mut evaluations = 1 + refine(&problem, &mut polished);
-        let shortest = visibility::shortest_detour(&problem, &window.obstacles);
-        for candidate in std::iter::once(polished).chain(shortest) {
-            let e = problem.evaluate(&candidate);
+        let mut evaluations = 1;
+        let mut exact = false;
+        if let Some(w) = visibility::shortest_detour(&problem, &window.obstacles) {
+            let e = problem.evaluate(&w);
             evaluations += 1;
+            exact = is_exact(&e);
             if e.is_safe() && e.cost < best.0 {
-                best = (e.cost, candidate);
+                best = (e.cost, w);
+            }
+        }
+        // The minimum search cannot beat an exact shortest path (see `attempt`).
+        if !exact {
+            let mut polished = as_planned.clone();
+            evaluations += refine(&problem, &mut polished) + 1;
+            let e = problem.evaluate(&polished);
+            if e.is_safe() && e.cost < best.0 {
+                best = (e.cost, polished);
             }
         }
         let opened = best.1;
@@ -565,6 +594,12 @@ impl Search<'_> {
         as_wide.extend(vertices_between(path, narrow.s_exit, self.planned.s_exit));
         self.problem.evaluate(&as_wide).cost <= self.cost
     }
+}
+
+/// Whether a shortest path's evaluation leaves nothing to polish: safe, and its cost is its
+/// flight time (no turn penalty).
+fn is_exact(e: &super::cost::Evaluation) -> bool {
+    e.is_safe() && e.cost <= e.time
 }
 
 /// Whether a local path looks like its window began too close to the obstacles: it goes
