@@ -14,11 +14,11 @@ mod support;
 
 use std::time::Instant;
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use support::*;
 use veer::engine::{self, Control};
-use veer::model::{PlanRequest, PlannerMsg, Point, PresetMsg, StatusMsg, UavMsg};
+use veer::model::{PlanRequest, PresetMsg, StatusMsg};
 use veer::validate::Limits;
 
 struct Outcome {
@@ -87,77 +87,6 @@ fn run(req: &PlanRequest) -> Outcome {
     }
 }
 
-/// A random case: a straight global path from (0, 0) to (20, 0), or with `bent` 3–5
-/// waypoints up to 3 m off that line, and 1–5 obstacles near it.
-fn random_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
-    let global_path = if bent {
-        let n = rng.random_range(3..=5);
-        (0..n)
-            .map(|i| {
-                let end = i == 0 || i == n - 1;
-                Point {
-                    x: 20.0 * i as f64 / (n - 1) as f64,
-                    y: if end {
-                        0.0
-                    } else {
-                        -3.0 + 6.0 * rng.random::<f64>()
-                    },
-                }
-            })
-            .collect()
-    } else {
-        vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }]
-    };
-    let n_obs = rng.random_range(1..=5);
-    let mut obstacles = Vec::new();
-    for k in 0..n_obs {
-        let x = 4.0 + 12.0 * rng.random::<f64>();
-        let c = (x, y_on(&global_path, x) - 2.0 + 4.0 * rng.random::<f64>());
-        let poly = if rng.random_bool(0.5) {
-            convex_polygon(
-                c,
-                0.5 + rng.random::<f64>(),
-                0.5 + rng.random::<f64>(),
-                rng.random_range(3..=7),
-                rng.random::<f64>() * 6.0,
-            )
-        } else {
-            star_polygon(
-                c,
-                1.0 + rng.random::<f64>(),
-                0.45,
-                rng.random_range(3..=6),
-                rng.random::<f64>() * 6.0,
-            )
-        };
-        obstacles.push(static_obstacle(&format!("o{k}"), &poly));
-    }
-    PlanRequest {
-        global_path,
-        obstacles,
-        wind: None,
-        uav: UavMsg {
-            speed: 1.0,
-            safety_distance: 0.1,
-            start_time: None,
-            // The exact optimum it is compared with knows no turn limit.
-            max_turn_deg: Some(180.0),
-        },
-        tracking: None,
-        planner: Some(PlannerMsg {
-            seed: Some(seed),
-            ..Default::default()
-        }),
-    }
-}
-
-/// The path's y at `x`, for a path whose x only grows.
-fn y_on(path: &[Point], x: f64) -> f64 {
-    path.windows(2).find(|l| l[1].x >= x).map_or(0.0, |l| {
-        l[0].y + (l[1].y - l[0].y) * (x - l[0].x) / (l[1].x - l[0].x)
-    })
-}
-
 fn with_preset(mut req: PlanRequest, preset: PresetMsg) -> PlanRequest {
     req.planner.get_or_insert_with(Default::default).preset = Some(preset);
     req
@@ -212,7 +141,7 @@ fn main() {
         let mut failures = Vec::new();
         let mut wholes = Vec::new();
         for case in 0..cases {
-            let req = with_preset(random_case(&mut rng, case, bent), preset);
+            let req = with_preset(static_case(&mut rng, case, bent), preset);
             let o = run(&req);
             if o.success {
                 ok += 1;

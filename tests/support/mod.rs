@@ -2,7 +2,11 @@
 //! point–polygon distance, a visibility-graph shortest path, and request generators.
 #![allow(dead_code)]
 
-use veer::model::{ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use veer::model::{
+    ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, PlannerMsg, Point, UavMsg,
+};
 use veer::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
 
 pub mod truth;
@@ -385,4 +389,75 @@ pub fn veer_command() -> std::process::Command {
         }
     }
     cmd
+}
+
+/// A random static case (`benches/path_quality.rs`, `benches/peers.rs`): a straight global path from (0, 0) to (20, 0), or with `bent` 3–5
+/// waypoints up to 3 m off that line, and 1–5 obstacles near it.
+pub fn static_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
+    let global_path = if bent {
+        let n = rng.random_range(3..=5);
+        (0..n)
+            .map(|i| {
+                let end = i == 0 || i == n - 1;
+                Point {
+                    x: 20.0 * i as f64 / (n - 1) as f64,
+                    y: if end {
+                        0.0
+                    } else {
+                        -3.0 + 6.0 * rng.random::<f64>()
+                    },
+                }
+            })
+            .collect()
+    } else {
+        vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }]
+    };
+    let n_obs = rng.random_range(1..=5);
+    let mut obstacles = Vec::new();
+    for k in 0..n_obs {
+        let x = 4.0 + 12.0 * rng.random::<f64>();
+        let c = (x, y_on(&global_path, x) - 2.0 + 4.0 * rng.random::<f64>());
+        let poly = if rng.random_bool(0.5) {
+            convex_polygon(
+                c,
+                0.5 + rng.random::<f64>(),
+                0.5 + rng.random::<f64>(),
+                rng.random_range(3..=7),
+                rng.random::<f64>() * 6.0,
+            )
+        } else {
+            star_polygon(
+                c,
+                1.0 + rng.random::<f64>(),
+                0.45,
+                rng.random_range(3..=6),
+                rng.random::<f64>() * 6.0,
+            )
+        };
+        obstacles.push(static_obstacle(&format!("o{k}"), &poly));
+    }
+    PlanRequest {
+        global_path,
+        obstacles,
+        wind: None,
+        uav: UavMsg {
+            speed: 1.0,
+            safety_distance: 0.1,
+            start_time: None,
+            // The exact optimum it is compared with knows no turn limit.
+            max_turn_deg: Some(180.0),
+        },
+        tracking: None,
+        planner: Some(PlannerMsg {
+            seed: Some(seed),
+            ..Default::default()
+        }),
+    }
+}
+
+/// The path's y at `x`, for a path whose x only grows.
+pub fn y_on(path: &[Point], x: f64) -> f64 {
+    path.windows(2).find(|l| l[1].x >= x).map_or(0.0, |l| {
+        l[0].y + (l[1].y - l[0].y) * (x - l[0].x) / (l[1].x - l[0].x)
+    })
 }
