@@ -174,7 +174,9 @@ def main():
                 ratio = v["length"] / c["optimum"] if v["ok"] and c["optimum"] else None
                 res.append((v["ok"] or c["optimum"] is None, ratio, v["ms"]))
             print(row(f"veer `{preset}`", res))
-        exact = [(c["optimum"] is not None, 1.0 if c["optimum"] else None, c["optimum_ms"]) for c in subset]
+        # The exact graph answers every case: with a path, or with the proof that a waypoint
+        # lies in a margin (then no path visits every waypoint).
+        exact = [(True, 1.0 if c["optimum"] else None, c["optimum_ms"]) for c in subset]
         print(row("exact visibility graph (tests/support, 96-gon arcs)", exact))
         for name, planner in PLANNERS.items():
             for budget in BUDGETS_MS:
