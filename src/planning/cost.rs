@@ -61,6 +61,7 @@ impl Evaluation {
 }
 
 /// What the path costs before obstacles are looked at.
+#[derive(Debug, Clone, Copy)]
 struct Flown {
     /// Arrival time at Q.
     t_end: Seconds,
@@ -87,16 +88,8 @@ impl LocalProblem<'_> {
         interior: &[Vec2],
         mut segment: impl FnMut(usize, Vec2, Seconds, Vec2, Seconds),
     ) -> Flown {
-        // Turns within the limit (cosine test) need no angle, which saves an atan2 per
-        // waypoint in the GA's inner loop.
         let cos_limit = self.max_turn.cos();
-        let excess = |u: Vec2, v: Vec2| {
-            if u.dot(&v) >= cos_limit {
-                0.0
-            } else {
-                (turn_angle(u, v) - self.max_turn).max(0.0)
-            }
-        };
+        let excess = |u: Vec2, v: Vec2| excess_turn(u, v, cos_limit, self.max_turn);
         let mut t = self.t_p;
         let mut unflyable = 0u32;
         let mut turn_excess = 0.0;
@@ -105,13 +98,8 @@ impl LocalProblem<'_> {
             let (a, b) = (self.point(interior, i), self.point(interior, i + 1));
             let d = b - a;
             let len = d.norm();
-            let dt = match self.flight.segment_time(a, b) {
-                Some(dt) => dt,
-                None => {
-                    unflyable += 1;
-                    len / self.flight.speed
-                }
-            };
+            let (dt, bad) = self.segment_time_or_penalised(a, b, len);
+            unflyable += u32::from(bad);
             segment(i, a, t, b, t + dt);
             t += dt;
             if len > LENGTH_EPS {
@@ -167,76 +155,300 @@ impl LocalProblem<'_> {
         }
     }
 
-    /// Each segment's penetration for the path P → `interior` → Q, into `out` (cleared
-    /// first): the cache [`cost_below`](Self::cost_below) reuses.
-    pub fn segment_penetrations(&self, interior: &[Vec2], out: &mut Vec<Metres>) {
-        out.clear();
-        self.fly(interior, |_, a, ta, b, tb| {
-            out.push(self.field.penetration(a, ta, b, tb));
+    /// Scores P → `interior` → Q segment by segment into `out`: the cache
+    /// [`cost_below`](Self::cost_below) reuses when a probe moves one waypoint.
+    pub fn fill_probe_cache(&self, interior: &[Vec2], out: &mut ProbeCache) {
+        out.segments.clear();
+        out.turns.clear();
+        out.degenerate = false;
+        let mut dirs: Vec<Option<Vec2>> = Vec::with_capacity(interior.len() + 1);
+        let flown = self.fly(interior, |_, a, ta, b, tb| {
+            let d = b - a;
+            let len = d.norm();
+            out.degenerate |= len <= LENGTH_EPS;
+            dirs.push((len > LENGTH_EPS).then(|| d / len));
+            let (dt, unflyable) = self.segment_time_or_penalised(a, b, len);
+            out.segments.push(SegmentScore {
+                dt,
+                unflyable,
+                penetration: self.field.penetration(a, ta, b, tb),
+                start: ta,
+            });
         });
+        if !out.degenerate {
+            for v in 0..=dirs.len() {
+                let before = if v == 0 { self.dir_in } else { dirs[v - 1] };
+                let after = dirs.get(v).copied().unwrap_or(self.dir_out);
+                out.turns.push(self.turn_excess(before, after));
+            }
+        }
+        out.flown = flown;
+        out.penetration = out.segments.iter().map(|s| s.penetration).sum();
     }
 
-    /// The cost of P → `interior` → Q, exactly, when it is below `bound`; otherwise some value
-    /// ≥ `bound`. Equal to [`evaluate`](Self::evaluate)`.cost` below the bound.
+    /// A segment's flight time and whether it cannot be flown against the wind (then it
+    /// counts at airspeed, as [`fly`](Self::fly) does).
+    fn segment_time_or_penalised(&self, a: Vec2, b: Vec2, len: Metres) -> (Seconds, bool) {
+        match self.flight.segment_time(a, b) {
+            Some(dt) => (dt, false),
+            None => (len / self.flight.speed, true),
+        }
+    }
+
+    /// Radians of turn beyond the limit from direction `u` to `v` (0 if either is absent).
+    fn turn_excess(&self, u: Option<Vec2>, v: Option<Vec2>) -> Real {
+        match (u, v) {
+            (Some(u), Some(v)) => excess_turn(u, v, self.max_turn.cos(), self.max_turn),
+            _ => 0.0,
+        }
+    }
+
+    /// The cost of P → `interior` → Q when it is below `bound`; otherwise some value
+    /// ≥ `bound`. Equal to [`evaluate`](Self::evaluate)`.cost` below the bound, up to the
+    /// rounding of sums taken in another order.
     ///
     /// The minimum search only needs to know whether a probe beats the best so far, and
     /// flight time and turns (no obstacle queries) already rule most probes out. With
-    /// `moved = Some((j, cache))`, `interior` differs from the path `cache` was computed for
-    /// only in waypoint `j`, and segments that did not change are not checked again: those
-    /// before the waypoint always, those after it too when no obstacle moves.
+    /// `moved = Some((j, cache))`, `interior` differs from the path `cache` was filled for
+    /// only in waypoint `j`: then only the two segments and three turns around it are
+    /// scored again, whatever the path's length, and obstacles are queried for those two
+    /// segments alone when none moves (after them too when one does: the UAV reaches them
+    /// at other times).
     #[must_use]
     pub fn cost_below(
         &self,
         interior: &[Vec2],
         bound: Real,
-        moved: Option<(usize, &[Metres])>,
+        moved: Option<(usize, &ProbeCache)>,
     ) -> Real {
         let n = interior.len();
-        if n + 2 > MAX_PROBE_POINTS {
+        let Some((j, cache)) = moved.filter(|(j, c)| {
+            !c.degenerate && c.segments.len() == n + 1 && c.turns.len() == n + 2 && *j < n
+        }) else {
+            return self.evaluate(interior).cost;
+        };
+        // Segments j (into waypoint j) and j + 1 (out of it) change.
+        let (a, w, b) = (
+            self.point(interior, j),
+            interior[j],
+            self.point(interior, j + 2),
+        );
+        let (d_in, d_out) = (w - a, b - w);
+        let (l_in, l_out) = (d_in.norm(), d_out.norm());
+        if l_in <= LENGTH_EPS || l_out <= LENGTH_EPS {
             return self.evaluate(interior).cost;
         }
-        // Pass 1, no obstacle queries.
-        let mut times = [0.0; MAX_PROBE_POINTS];
-        times[0] = self.t_p;
-        let flown = self.fly(interior, |i, _, _, _, tb| times[i + 1] = tb);
+        let (dt_in, bad_in) = self.segment_time_or_penalised(a, w, l_in);
+        let (dt_out, bad_out) = self.segment_time_or_penalised(w, b, l_out);
+        let (old_in, old_out) = (&cache.segments[j], &cache.segments[j + 1]);
+        let t_end = cache.flown.t_end - old_in.dt - old_out.dt + dt_in + dt_out;
+        let unflyable = cache.flown.unflyable + u32::from(bad_in) + u32::from(bad_out)
+            - u32::from(old_in.unflyable)
+            - u32::from(old_out.unflyable);
+        // Turns at waypoint j's neighbours and at itself.
+        let dir_before = if j == 0 {
+            self.dir_in
+        } else {
+            let prev = self.point(interior, j - 1);
+            Some((a - prev) / (a - prev).norm())
+        };
+        let dir_after = if j + 2 > n {
+            self.dir_out
+        } else {
+            let next = self.point(interior, j + 3);
+            Some((next - b) / (next - b).norm())
+        };
+        let (u_in, u_out) = (Some(d_in / l_in), Some(d_out / l_out));
+        let turn_excess =
+            cache.flown.turn_excess - cache.turns[j] - cache.turns[j + 1] - cache.turns[j + 2]
+                + self.turn_excess(dir_before, u_in)
+                + self.turn_excess(u_in, u_out)
+                + self.turn_excess(u_out, dir_after);
+        let flown = Flown {
+            t_end,
+            turn_excess: turn_excess.max(0.0),
+            unflyable,
+        };
         // A lower bound: penetration only adds.
         let floor = self.total_cost(&flown, 0.0);
         if floor >= bound {
             return floor;
         }
-        // Pass 2: penetration, reusing what did not change.
-        let reuse_after = self.field.is_static();
-        let mut penetration = 0.0;
-        for i in 0..=n {
-            let cached = moved.and_then(|(j, cache)| {
-                let unchanged = i < j || (reuse_after && i > j + 1);
-                if unchanged {
-                    cache.get(i).copied()
-                } else {
-                    None
-                }
-            });
-            penetration += match cached {
-                Some(pen) => pen,
-                None => self.field.penetration(
-                    self.point(interior, i),
-                    times[i],
-                    self.point(interior, i + 1),
-                    times[i + 1],
-                ),
-            };
-        }
-        self.total_cost(&flown, penetration)
+        let penetration = if self.field.is_static() {
+            cache.penetration - old_in.penetration - old_out.penetration
+                + self.field.penetration(a, 0.0, w, 0.0)
+                + self.field.penetration(w, 0.0, b, 0.0)
+        } else {
+            // Before waypoint j nothing changed; from it on, the times did.
+            let mut pen: Metres = cache.segments[..j].iter().map(|s| s.penetration).sum();
+            let mut t = old_in.start;
+            for i in j..=n {
+                let (p0, p1) = (self.point(interior, i), self.point(interior, i + 1));
+                let dt = match i {
+                    i if i == j => dt_in,
+                    i if i == j + 1 => dt_out,
+                    i => cache.segments[i].dt,
+                };
+                pen += self.field.penetration(p0, t, p1, t + dt);
+                t += dt;
+            }
+            pen
+        };
+        self.total_cost(&flown, penetration.max(0.0))
     }
 }
 
-/// Longest path [`LocalProblem::cost_below`] scores on the stack; longer ones fall back to
-/// [`LocalProblem::evaluate`].
-const MAX_PROBE_POINTS: usize = 48;
+/// One segment of a path as [`LocalProblem::fill_probe_cache`] scored it.
+#[derive(Debug, Clone, Copy)]
+struct SegmentScore {
+    /// Flight time (at airspeed when it cannot be flown against the wind).
+    dt: Seconds,
+    /// Whether it cannot be flown against the wind.
+    unflyable: bool,
+    /// Clearance shortfall.
+    penetration: Metres,
+    /// When the UAV starts it.
+    start: Seconds,
+}
+
+/// A path scored once, for probes that move one of its waypoints
+/// ([`LocalProblem::cost_below`]).
+#[derive(Debug, Clone)]
+pub struct ProbeCache {
+    segments: Vec<SegmentScore>,
+    /// Turn excess at every vertex, P and Q included.
+    turns: Vec<Real>,
+    flown: Flown,
+    penetration: Metres,
+    /// A segment shorter than [`LENGTH_EPS`]: turns carry over it, and probes score the
+    /// whole path.
+    degenerate: bool,
+}
+
+impl Default for ProbeCache {
+    fn default() -> Self {
+        ProbeCache {
+            segments: Vec::new(),
+            turns: Vec::new(),
+            flown: Flown {
+                t_end: 0.0,
+                turn_excess: 0.0,
+                unflyable: 0,
+            },
+            penetration: 0.0,
+            degenerate: true,
+        }
+    }
+}
+
+/// Radians by which the turn from unit direction `u` to `v` exceeds `max_turn` (whose
+/// cosine is `cos_limit`): within the limit a cosine test suffices, which saves an atan2
+/// per waypoint in the GA's inner loop.
+#[inline]
+fn excess_turn(u: Vec2, v: Vec2, cos_limit: Real, max_turn: Real) -> Real {
+    if u.dot(&v) >= cos_limit {
+        0.0
+    } else {
+        (turn_angle(u, v) - max_turn).max(0.0)
+    }
+}
 
 /// The heading change between two unit directions, radians in [0, π].
 #[inline]
 #[must_use]
 pub fn turn_angle(u: Vec2, v: Vec2) -> Real {
     crate::math::cross(u, v).atan2(u.dot(&v)).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::geometry::Polygon;
+    use crate::planning::field::FieldInput;
+    use crate::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
+
+    /// A probe scored from the cache costs what scoring the whole path costs, to rounding,
+    /// below the bound (and never less above it), with static and with moving obstacles,
+    /// wind and a turn limit, whichever waypoint moves.
+    #[test]
+    fn probe_from_the_cache_twins_the_full_evaluation() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let square = Polygon::new(&[
+            Vec2::new(-1.0, -1.0),
+            Vec2::new(1.0, -1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(-1.0, 1.0),
+        ])
+        .expect("a square");
+        let fixed = Prediction::fixed(Vec2::zeros(), "no track");
+        let track = Track::new(
+            (0..4)
+                .map(|k| {
+                    let t = Real::from(k) - 3.0;
+                    Observation::at(t, Vec2::new(12.0 + 0.5 * t, 1.0 - 0.3 * t))
+                })
+                .collect(),
+        )
+        .expect("a track");
+        let moving = Prediction::from_track(&track, Motion::Linear, &TrackingParams::default());
+        let placed = square.translated(Vec2::new(6.0, 0.5));
+        for with_mover in [false, true] {
+            let mut inputs = vec![FieldInput {
+                polygon: &placed,
+                prediction: &fixed,
+                relative: false,
+            }];
+            if with_mover {
+                inputs.push(FieldInput {
+                    polygon: &square,
+                    prediction: &moving,
+                    relative: true,
+                });
+            }
+            let field = ObstacleField::new(&inputs, 0.5, 2.0, 0.0, 200.0);
+            let problem = LocalProblem {
+                p: Vec2::new(0.0, 0.0),
+                q: Vec2::new(20.0, 0.0),
+                t_p: 0.0,
+                dir_in: Some(Vec2::new(1.0, 0.0)),
+                dir_out: Some(Vec2::new(0.0, 1.0)),
+                flight: Flight {
+                    speed: 2.0,
+                    wind: Vec2::new(0.3, -0.4),
+                },
+                max_turn: 1.2,
+                field: &field,
+                bounds: Aabb::of_segment(Vec2::new(-5.0, -8.0), Vec2::new(25.0, 8.0)),
+                turn_weight: 10.0,
+            };
+            let mut cache = ProbeCache::default();
+            for _ in 0..300 {
+                let n = rng.random_range(1..8);
+                let mut path: Vec<Vec2> = (0..n)
+                    .map(|i| {
+                        Vec2::new(
+                            20.0 * (Real::from(i as u8) + rng.random::<Real>()) / n as Real,
+                            rng.random_range(-4.0..4.0),
+                        )
+                    })
+                    .collect();
+                problem.fill_probe_cache(&path, &mut cache);
+                let j = rng.random_range(0..n);
+                path[j] += Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+                let exact = problem.evaluate(&path).cost;
+                let probe = problem.cost_below(&path, Real::INFINITY, Some((j, &cache)));
+                assert!(
+                    (probe - exact).abs() <= 1e-9 * exact.abs().max(1.0),
+                    "mover {with_mover}, waypoint {j} of {n}: {probe} vs {exact}"
+                );
+                let bound = exact * 0.5;
+                assert!(
+                    problem.cost_below(&path, bound, Some((j, &cache))) >= bound * (1.0 - 1e-12)
+                );
+            }
+        }
+    }
 }

@@ -6,7 +6,7 @@
 //! polygon), the operator is applied again to that leg, so it may insert more than one R.
 //! Every R is then refined by the parabolic minimum search (eq. 34) on the path cost.
 
-use super::cost::{Evaluation, LocalProblem};
+use super::cost::{Evaluation, LocalProblem, ProbeCache};
 use crate::math::{Metres, Real, Seconds, Vec2, cross};
 
 /// Which side of the directed line P → Q a detour passes.
@@ -220,7 +220,7 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
     let mut evaluations = shortcut(problem, waypoints);
     let mut delta0 = (scale * 0.05).max(1e-3);
     let mut cost = problem.evaluate(waypoints).cost;
-    let mut cache = Vec::with_capacity(waypoints.len() + 1);
+    let mut cache = ProbeCache::default();
     let mut buf = Vec::with_capacity(waypoints.len());
     for _ in 0..MAX_REFINE_PASSES {
         let before = cost;
@@ -245,7 +245,7 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
             }
             buf.clear();
             buf.extend_from_slice(waypoints);
-            problem.segment_penetrations(waypoints, &mut cache);
+            problem.fill_probe_cache(waypoints, &mut cache);
             // Probes only need exact costs when they beat the best so far (`cost_below`).
             let mut best_so_far = cost;
             let (best, c, evals) = minimize_along(
