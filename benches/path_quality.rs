@@ -34,11 +34,7 @@ struct Outcome {
 
 /// Plans `req` and compares each window's detour with the shortest safe path.
 fn run(req: &PlanRequest) -> Outcome {
-    let polygons: Vec<Vec<P>> = req
-        .obstacles
-        .iter()
-        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
-        .collect();
+    let polygons = polygons_of(&req.obstacles);
     let margin = req.uav.safety_distance;
     // The best path that still visits every waypoint: the shortest safe path per leg.
     let shortest: Option<f64> = req
@@ -85,18 +81,6 @@ fn run(req: &PlanRequest) -> Outcome {
         generations: resp.windows.iter().map(|w| w.generations).collect(),
         ms,
     }
-}
-
-fn with_preset(mut req: PlanRequest, preset: PresetMsg) -> PlanRequest {
-    req.planner.get_or_insert_with(Default::default).preset = Some(preset);
-    req
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
 fn main() {

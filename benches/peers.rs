@@ -23,8 +23,7 @@ use veer::validate::Limits;
 /// Plans `req` with `preset`: its status, length, plan time (ms) and whether the answer is
 /// safe by the independent checker.
 fn plan(req: &PlanRequest, preset: PresetMsg) -> serde_json::Value {
-    let mut req = req.clone();
-    req.planner.get_or_insert_with(Default::default).preset = Some(preset);
+    let req = with_preset(req.clone(), preset);
     let t0 = Instant::now();
     let resp = engine::plan(&req, &Limits::default(), Control::none()).expect("valid request");
     let ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -37,13 +36,6 @@ fn arg(args: &[String], name: &str) -> Option<String> {
         .position(|a| a == name)
         .and_then(|i| args.get(i + 1))
         .cloned()
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
 fn main() {
@@ -63,11 +55,7 @@ fn main() {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         for case in 0..cases {
             let req = static_case(&mut rng, case, bent);
-            let polygons: Vec<Vec<P>> = req
-                .obstacles
-                .iter()
-                .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
-                .collect();
+            let polygons = polygons_of(&req.obstacles);
             let margin = req.uav.safety_distance;
             let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
             let t0 = Instant::now();

@@ -16,11 +16,7 @@ fn detour_ratio(req: &PlanRequest) -> Option<(f64, f64)> {
         return None;
     }
     assert!(worst_excess(req, &resp) >= -1e-7, "unsafe detour");
-    let polygons: Vec<Vec<P>> = req
-        .obstacles
-        .iter()
-        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
-        .collect();
+    let polygons = polygons_of(&req.obstacles);
     let path: Vec<P> = resp.path.iter().map(|p| (p.x, p.y)).collect();
     let mut worst: Option<(f64, f64)> = None;
     for w in &resp.windows {
@@ -201,10 +197,7 @@ fn bent_paths_visit_every_waypoint_within_half_a_percent_of_the_per_leg_optimum(
                 static_obstacle(&format!("o{k}"), &poly)
             })
             .collect::<Vec<_>>();
-        let polygons: Vec<Vec<P>> = obstacles
-            .iter()
-            .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
-            .collect();
+        let polygons = polygons_of(&obstacles);
         let req = one_leg(obstacles, path.clone(), 0.1);
         let Some(best) = path
             .windows(2)

@@ -291,11 +291,7 @@ proptest! {
                 // visibility-graph search (with 2 % to spare) must fail too. Only without a
                 // turn limit, which that search does not know.
                 if req.obstacles.iter().all(|o| o.track.is_empty()) && req.uav.max_turn_deg.is_none() {
-                    let polygons: Vec<Vec<P>> = req
-                        .obstacles
-                        .iter()
-                        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
-                        .collect();
+                    let polygons = polygons_of(&req.obstacles);
                     let (s, e) = (g[0], &g[g.len() - 1]);
                     let margin = req.uav.safety_distance * 1.02 + 1e-3;
                     let route = shortest_safe_route((s.x, s.y), (e.x, e.y), &polygons, margin);

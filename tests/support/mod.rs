@@ -461,3 +461,25 @@ pub fn y_on(path: &[Point], x: f64) -> f64 {
         l[0].y + (l[1].y - l[0].y) * (x - l[0].x) / (l[1].x - l[0].x)
     })
 }
+
+/// `req` with the planner preset `preset`.
+pub fn with_preset(mut req: PlanRequest, preset: veer::model::PresetMsg) -> PlanRequest {
+    req.planner.get_or_insert_with(Default::default).preset = Some(preset);
+    req
+}
+
+/// The `p` quantile (0-1) of ascending `sorted` values, by the nearest rank; NaN if empty.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+/// The polygons of `obstacles` as plain points.
+pub fn polygons_of(obstacles: &[ObstacleMsg]) -> Vec<Vec<P>> {
+    obstacles
+        .iter()
+        .map(|o| o.polygon.iter().map(|p| (p.x, p.y)).collect())
+        .collect()
+}
