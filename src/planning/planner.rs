@@ -273,32 +273,33 @@ fn caller_path(points: &[Vec2]) -> Vec<LabeledPoint> {
 
 /// The caller's waypoints strictly between arc lengths `a` and `b` of the working path.
 fn waypoints_between(points: &[LabeledPoint], a: Metres, b: Metres) -> Vec<Vec2> {
+    let (waypoints, _) = waypoint_arcs(points);
+    waypoints
+        .into_iter()
+        .filter(|(_, s)| *s > a && *s < b)
+        .map(|(w, _)| w)
+        .collect()
+}
+
+/// Where the caller's waypoints lie along the working path.
+fn legs_of(points: &[LabeledPoint]) -> Legs {
+    let (waypoints, total) = waypoint_arcs(points);
+    Legs::new(waypoints.into_iter().map(|(_, s)| s).collect(), total)
+}
+
+/// The caller's waypoints on the working path with their arc lengths, and its length.
+fn waypoint_arcs(points: &[LabeledPoint]) -> (Vec<(Vec2, Metres)>, Metres) {
     let mut s = 0.0;
     let mut out = Vec::new();
     for (i, p) in points.iter().enumerate() {
         if i > 0 {
             s += (p.position - points[i - 1].position).norm();
         }
-        if p.waypoint && s > a && s < b {
-            out.push(p.position);
-        }
-    }
-    out
-}
-
-/// Where the caller's waypoints lie along the working path.
-fn legs_of(points: &[LabeledPoint]) -> Legs {
-    let mut s = 0.0;
-    let mut arcs = Vec::new();
-    for (i, p) in points.iter().enumerate() {
-        if i > 0 {
-            s += (p.position - points[i - 1].position).norm();
-        }
         if p.waypoint {
-            arcs.push(s);
+            out.push((p.position, s));
         }
     }
-    Legs::new(arcs, s)
+    (out, s)
 }
 
 fn positions_of(points: &[LabeledPoint]) -> Vec<Vec2> {

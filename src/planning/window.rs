@@ -172,9 +172,8 @@ impl WindowPlanner<'_> {
             let s_exit = (window.s_exit + widen).min(leg_end);
             let whole = s_entry <= leg_start && s_exit >= leg_end;
             // P or Q at a waypoint inside the path: past it the attempt would differ.
-            let held_back =
-                (s_entry <= leg_start && leg_start > 0.0) || (s_exit >= leg_end && leg_end < total);
-            if held_back && held_back_from.is_none() {
+            let (entry_held, exit_held) = at_inner_waypoints(window.leg, s_entry, s_exit, total);
+            if (entry_held || exit_held) && held_back_from.is_none() {
                 held_back_from = Some(attempt);
             }
             let search = match self.attempt(path, window, s_entry, s_exit, rng)? {
@@ -296,11 +295,8 @@ impl WindowPlanner<'_> {
         }
         // A waypoint inside a static obstacle's margin: no detour that visits it helps (the
         // path's own start and end are `hopeless` before any window).
-        let (leg_start, leg_end) = window.leg;
-        for (at_waypoint, w) in [
-            (s_entry <= leg_start && leg_start > 0.0, p),
-            (s_exit >= leg_end && leg_end < total, q),
-        ] {
+        let (entry_held, exit_held) = at_inner_waypoints(window.leg, s_entry, s_exit, total);
+        for (at_waypoint, w) in [(entry_held, p), (exit_held, q)] {
             if at_waypoint && self.statically_blocked(w) {
                 return Ok(Attempt::WaypointBlocked(format!(
                     "the waypoint at ({:.3}, {:.3}) is within the safety margin of an obstacle",
@@ -594,6 +590,20 @@ impl Search<'_> {
         as_wide.extend(vertices_between(path, narrow.s_exit, self.planned.s_exit));
         self.problem.evaluate(&as_wide).cost <= self.cost
     }
+}
+
+/// Whether P (at arc length `s_entry`) and Q (at `s_exit`) sit at the ends of their `leg`
+/// where those are waypoints inside a path of length `total`, not its start or end.
+fn at_inner_waypoints(
+    leg: (Metres, Metres),
+    s_entry: Metres,
+    s_exit: Metres,
+    total: Metres,
+) -> (bool, bool) {
+    (
+        s_entry <= leg.0 && leg.0 > 0.0,
+        s_exit >= leg.1 && leg.1 < total,
+    )
 }
 
 /// Whether a shortest path's evaluation leaves nothing to polish: safe, and its cost is its
