@@ -148,6 +148,22 @@ impl ObstacleField {
             }
         }
     }
+
+    /// Whether the segment keeps every obstacle's margin: [`ObstacleField::penetration`] is
+    /// 0, found without measuring past the first obstacle it violates.
+    #[must_use]
+    pub fn is_clear(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> bool {
+        let clear = |o: &FieldObstacle| o.check(a, ta, b, tb, self.t_end).penetration <= 0.0;
+        match &self.broad_phase {
+            None => self.obstacles.iter().all(clear),
+            Some(tree) => {
+                let segment = Aabb::of_segment(a, b);
+                let query = to_parry_box(segment.min, segment.max);
+                tree.intersect_aabb(&query)
+                    .all(|i| clear(&self.obstacles[i as usize]))
+            }
+        }
+    }
 }
 
 impl FieldObstacle {

@@ -199,7 +199,7 @@ pub fn avoidance_detours(problem: &LocalProblem<'_>) -> (Vec<Detour>, u64) {
             continue;
         }
         let raw = waypoints.clone();
-        evaluations += refine(problem, &mut waypoints);
+        evaluations += refine_to(problem, &mut waypoints, Precision::SEED);
         let evaluation = problem.evaluate(&waypoints);
         evaluations += 1;
         out.push(Detour {
@@ -216,13 +216,40 @@ pub fn avoidance_detours(problem: &LocalProblem<'_>) -> (Vec<Detour>, u64) {
 /// waypoint in turn with the others held fixed (eq. 34 along x, then y), drop again.
 /// Returns the evaluations spent.
 pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
+    refine_to(problem, waypoints, Precision::ANSWER)
+}
+
+/// How far the minimum search in [`refine`] goes (DESIGN §5.1).
+#[derive(Debug, Clone, Copy)]
+struct Precision {
+    /// The smallest step, relative to |PQ|.
+    step: Real,
+    /// Passes over all waypoints before it settles for what it has.
+    passes: usize,
+}
+
+impl Precision {
+    /// For a detour that may be the answer: steps down to 10⁻⁵ |PQ| (1 mm on 100 m).
+    const ANSWER: Precision = Precision {
+        step: 1e-5,
+        passes: 6,
+    };
+    /// For the operator's detours, which only seed the GA and are polished again if one of
+    /// them wins: 1 % of |PQ| finds the basin at a fraction of the evaluations.
+    const SEED: Precision = Precision {
+        step: 1e-2,
+        passes: 2,
+    };
+}
+
+fn refine_to(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>, precision: Precision) -> u64 {
     let scale = (problem.q - problem.p).norm().max(1e-3);
     let mut evaluations = shortcut(problem, waypoints);
     let mut delta0 = (scale * 0.05).max(1e-3);
     let mut cost = problem.evaluate(waypoints).cost;
     let mut cache = ProbeCache::default();
     let mut buf = Vec::with_capacity(waypoints.len());
-    for _ in 0..MAX_REFINE_PASSES {
+    for _ in 0..precision.passes {
         let before = cost;
         for j in 0..waypoints.len() {
             // Besides x and y, search along the chord between the neighbours (a waypoint
@@ -258,7 +285,7 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
                 waypoints[j],
                 &directions[..n_directions],
                 delta0,
-                scale * 1e-7,
+                scale * precision.step,
                 REFINE_SWEEPS,
             );
             evaluations += u64::from(evals);
@@ -276,8 +303,6 @@ pub fn refine(problem: &LocalProblem<'_>, waypoints: &mut Vec<Vec2>) -> u64 {
     evaluations + shortcut(problem, waypoints)
 }
 
-/// Passes over all waypoints in [`refine`] before it settles for what it has.
-const MAX_REFINE_PASSES: usize = 6;
 /// Direction sweeps per waypoint and pass in [`refine`]; the passes revisit it anyway.
 const REFINE_SWEEPS: u32 = 3;
 

@@ -12,6 +12,7 @@ use super::field::{FieldInput, ObstacleField};
 use super::input::{Control, Interrupt, PlanInput};
 use super::report::{Infeasible, PlanOutput, Report, Spliced, TimedWaypoint, WindowReport};
 use super::splice::{LabeledPoint, Source, simplify, splice};
+use super::visibility::Visibility;
 use super::window::{TimedPath, WindowPlanner, WindowResult};
 use crate::geometry::polyline_length;
 use crate::math::{Metres, Seconds, Vec2};
@@ -71,6 +72,7 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
     let windows = WindowPlanner {
         input,
         field: &field,
+        visibility: Visibility::new(&field),
         search_end: input.planner.search_end(started, control.deadline),
         control,
     };

@@ -3,10 +3,12 @@
 //! obstacles are all static it is close to the exact answer, and it seeds the GA beside the
 //! operator's detours; the GA and the cost function still decide.
 
+use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::cost::LocalProblem;
+use super::field::ObstacleField;
 use crate::geometry::Aabb;
 use crate::math::{Metres, Real, Vec2};
 
@@ -36,73 +38,137 @@ impl PartialOrd for Queued {
     }
 }
 
-/// The shortest P → Q path around the field's static obstacles within the problem's
-/// bounds whose every segment keeps the margin at the window's start time, as interior
-/// waypoints; `None` when the window has a moving obstacle or no such path exists.
-#[must_use]
-pub fn shortest_detour(problem: &LocalProblem<'_>, obstacles: &[usize]) -> Option<Vec<Vec2>> {
-    let field = problem.field;
-    if obstacles
-        .iter()
-        .any(|&i| field.obstacles.get(i).is_none_or(|o| o.is_moving()))
-    {
-        return None;
-    }
-    let (p, q, t) = (problem.p, problem.q, problem.t_p);
-    let clear = |a: Vec2, b: Vec2| field.penetration(a, t, b, t) <= 0.0;
-    let mut corners = Vec::new();
-    for o in field.obstacles.iter().filter(|o| !o.is_moving()) {
-        let margin = o.max_margin() * MARGIN_SPARE;
-        if o.polygon.aabb().distance_to(&problem.bounds) > margin {
-            continue;
-        }
-        corner_nodes(o.polygon.vertices(), margin, &mut corners);
-    }
-    // Waypoints must stay inside the bounds (the GA cannot represent others), and a corner
-    // inside another obstacle's margin can never be on a safe path.
-    let inside = |n: Vec2| Aabb::of_segment(n, n).distance_to(&problem.bounds) == 0.0;
-    let mut nodes = vec![p, q];
-    nodes.extend(corners.into_iter().filter(|n| inside(*n) && clear(*n, *n)));
+/// The corners of every static obstacle's inflated polygon, shared by all the shortest-path
+/// queries of one plan. When no obstacle of the field moves, whether two corners see each
+/// other does not depend on the query, so each corner-to-corner test is made once per plan
+/// (a window's attempts and its opening out ask about the same corners again and again).
+#[derive(Debug)]
+pub struct Visibility<'f> {
+    field: &'f ObstacleField,
+    corners: Vec<Vec2>,
+    /// Corner-to-corner test results (0 not yet tested, 1 clear, 2 blocked), row-major;
+    /// `None` when an obstacle moves (the tests are made at each query's time) or the
+    /// corners are too many for a table.
+    memo: Option<RefCell<Vec<u8>>>,
+}
 
-    let count = nodes.len();
-    let mut dist = vec![Real::INFINITY; count];
-    let mut from = vec![usize::MAX; count];
-    let mut closed = vec![false; count];
-    let mut queue = BinaryHeap::new();
-    dist[0] = 0.0;
-    queue.push(Queued((q - p).norm(), 0));
-    while let Some(Queued(_, u)) = queue.pop() {
-        if closed[u] {
-            continue;
+/// Corner count up to which [`Visibility`] keeps its table (16 MiB at most).
+const MEMO_MAX_CORNERS: usize = 4096;
+
+impl<'f> Visibility<'f> {
+    /// The corners of `field`'s static obstacles, inflated by their margins.
+    #[must_use]
+    pub fn new(field: &'f ObstacleField) -> Self {
+        let mut corners = Vec::new();
+        for o in field.obstacles.iter().filter(|o| !o.is_moving()) {
+            corner_nodes(
+                o.polygon.vertices(),
+                o.max_margin() * MARGIN_SPARE,
+                &mut corners,
+            );
         }
-        if u == 1 {
-            break;
+        let n = corners.len();
+        let memo =
+            (field.is_static() && n <= MEMO_MAX_CORNERS).then(|| RefCell::new(vec![0; n * n]));
+        Visibility {
+            field,
+            corners,
+            memo,
         }
-        closed[u] = true;
-        for v in 0..count {
-            if closed[v] {
+    }
+
+    /// The box of all the corners (inverted when there are none).
+    #[must_use]
+    pub fn extent(&self) -> Aabb {
+        Aabb::from_points(&self.corners)
+    }
+
+    /// The shortest P → Q path around the field's static obstacles within the problem's
+    /// bounds whose every segment keeps the margin at the window's start time, as interior
+    /// waypoints; `None` when the window has a moving obstacle or no such path exists.
+    /// `problem.field` must be the field this graph was built for.
+    #[must_use]
+    pub fn shortest_detour(
+        &self,
+        problem: &LocalProblem<'_>,
+        obstacles: &[usize],
+    ) -> Option<Vec<Vec2>> {
+        let field = self.field;
+        debug_assert!(std::ptr::eq(field, problem.field));
+        if obstacles
+            .iter()
+            .any(|&i| field.obstacles.get(i).is_none_or(|o| o.is_moving()))
+        {
+            return None;
+        }
+        let (p, q, t) = (problem.p, problem.q, problem.t_p);
+        let clear = |a: Vec2, b: Vec2| field.is_clear(a, t, b, t);
+        let mut memo = self.memo.as_ref().map(RefCell::borrow_mut);
+        let width = self.corners.len();
+        // The test between two corners (by corner index) goes through the table.
+        let mut clear_between = |corners: Option<(usize, usize)>, a: Vec2, b: Vec2| {
+            let (Some(m), Some((i, j))) = (memo.as_deref_mut(), corners) else {
+                return clear(a, b);
+            };
+            let cell = i.min(j) * width + i.max(j);
+            if m[cell] == 0 {
+                m[cell] = if clear(a, b) { 1 } else { 2 };
+            }
+            m[cell] == 1
+        };
+        // Waypoints must stay inside the bounds (the GA cannot represent others), and a
+        // corner inside another obstacle's margin can never be on a safe path.
+        let inside = |n: Vec2| Aabb::of_segment(n, n).distance_to(&problem.bounds) == 0.0;
+        let mut nodes = vec![p, q];
+        // The corner index of node k + 2.
+        let mut corner_of = Vec::new();
+        for (i, &c) in self.corners.iter().enumerate() {
+            if inside(c) && clear_between(Some((i, i)), c, c) {
+                nodes.push(c);
+                corner_of.push(i);
+            }
+        }
+        let count = nodes.len();
+        let mut dist = vec![Real::INFINITY; count];
+        let mut from = vec![usize::MAX; count];
+        let mut closed = vec![false; count];
+        let mut queue = BinaryHeap::new();
+        dist[0] = 0.0;
+        queue.push(Queued((q - p).norm(), 0));
+        while let Some(Queued(_, u)) = queue.pop() {
+            if closed[u] {
                 continue;
             }
-            let d = dist[u] + (nodes[v] - nodes[u]).norm();
-            // The segment test is the expensive part: only for an edge that would improve.
-            if d < dist[v] && clear(nodes[u], nodes[v]) {
-                dist[v] = d;
-                from[v] = u;
-                queue.push(Queued(d + (q - nodes[v]).norm(), v));
+            if u == 1 {
+                break;
+            }
+            closed[u] = true;
+            for v in 0..count {
+                if closed[v] {
+                    continue;
+                }
+                let d = dist[u] + (nodes[v] - nodes[u]).norm();
+                let corners = (u >= 2 && v >= 2).then(|| (corner_of[u - 2], corner_of[v - 2]));
+                // The segment test is the expensive part: only for an edge that would improve.
+                if d < dist[v] && clear_between(corners, nodes[u], nodes[v]) {
+                    dist[v] = d;
+                    from[v] = u;
+                    queue.push(Queued(d + (q - nodes[v]).norm(), v));
+                }
             }
         }
+        if !dist[1].is_finite() {
+            return None;
+        }
+        let mut interior = Vec::new();
+        let mut at = from[1];
+        while at != 0 {
+            interior.push(nodes[at]);
+            at = from[at];
+        }
+        interior.reverse();
+        Some(interior)
     }
-    if !dist[1].is_finite() {
-        return None;
-    }
-    let mut interior = Vec::new();
-    let mut at = from[1];
-    while at != 0 {
-        interior.push(nodes[at]);
-        at = from[at];
-    }
-    interior.reverse();
-    Some(interior)
 }
 
 /// Pushes, for every convex corner of the counter-clockwise `ring`, the corners of the
@@ -142,6 +208,11 @@ mod tests {
     use crate::planning::field::{FieldInput, ObstacleField};
     use crate::planning::timing::Flight;
     use crate::prediction::Prediction;
+
+    /// [`Visibility::shortest_detour`] on a graph built for this one query.
+    fn shortest_detour(problem: &LocalProblem<'_>, obstacles: &[usize]) -> Option<Vec<Vec2>> {
+        Visibility::new(problem.field).shortest_detour(problem, obstacles)
+    }
 
     /// The window (0, 0) → (10, 0) at 5 m/s in still air, with room 5 m around.
     fn across(field: &ObstacleField) -> LocalProblem<'_> {
@@ -204,6 +275,52 @@ mod tests {
             path.windows(2)
                 .all(|w| field.penetration(w[0], 0.0, w[1], 0.0) <= 0.0)
         );
+    }
+
+    #[test]
+    fn a_graph_shared_by_many_queries_answers_each_as_a_fresh_one() {
+        // Three squares in a row; queries between different P and Q reuse the corner
+        // tests of earlier ones and must find the same paths as a graph built for each.
+        let squares: Vec<Polygon> = [3.0, 7.0, 11.0]
+            .iter()
+            .map(|&x| {
+                Polygon::new(&[
+                    Vec2::new(x, -1.0),
+                    Vec2::new(x + 1.5, -1.0),
+                    Vec2::new(x + 1.5, 1.0 + 0.3 * x),
+                    Vec2::new(x, 1.0),
+                ])
+                .expect("a quadrilateral")
+            })
+            .collect();
+        let prediction = Prediction::fixed(Vec2::zeros(), "no track");
+        let inputs: Vec<FieldInput<'_>> = squares
+            .iter()
+            .map(|polygon| FieldInput {
+                polygon,
+                prediction: &prediction,
+                relative: false,
+            })
+            .collect();
+        let field = ObstacleField::new(&inputs, 0.4, 2.0, 0.0, 100.0);
+        let shared = Visibility::new(&field);
+        assert!(shared.memo.is_some());
+        let mut found = 0;
+        for (px, qx, qy) in [
+            (0.0, 16.0, 0.0),
+            (1.0, 10.0, -0.2),
+            (0.0, 16.0, 0.0),
+            (2.0, 15.0, 0.5),
+        ] {
+            let mut problem = across(&field);
+            problem.p = Vec2::new(px, 0.0);
+            problem.q = Vec2::new(qx, qy);
+            problem.bounds = Aabb::of_segment(Vec2::new(-5.0, -6.0), Vec2::new(20.0, 10.0));
+            let fresh = shortest_detour(&problem, &[0, 1, 2]);
+            assert_eq!(shared.shortest_detour(&problem, &[0, 1, 2]), fresh);
+            found += usize::from(fresh.is_some_and(|w| !w.is_empty()));
+        }
+        assert_eq!(found, 4);
     }
 
     #[test]

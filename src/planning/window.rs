@@ -14,7 +14,7 @@ use super::ga::{self, StopReason};
 use super::input::{Control, Interrupt, PlanInput};
 use super::operator::{avoidance_detours, refine};
 use super::report::WindowReport;
-use super::visibility;
+use super::visibility::Visibility;
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{
     locate_arc_length, polyline_length, resample, segment_direction, vertices_between,
@@ -77,6 +77,8 @@ pub(super) struct WindowPlanner<'a> {
     pub input: &'a PlanInput,
     /// The obstacles, prepared.
     pub field: &'a ObstacleField,
+    /// The static obstacles' corners, shared by every shortest-path query of the plan.
+    pub visibility: Visibility<'a>,
     /// When the search must stop (the time budget, or best effort before the deadline).
     pub search_end: Instant,
     /// The caller's deadline and cancellation.
@@ -90,6 +92,9 @@ enum Attempt<'a> {
     WaypointBlocked(String),
     /// P and Q coincide: the path loops back across the window.
     Loop,
+    /// P or Q (not at a waypoint) lies in a static obstacle's margin: the window ended on
+    /// a neighbouring conflict, and only a wider one can help.
+    EndBlocked,
     /// The GA ran.
     Searched(Box<Search<'a>>),
 }
@@ -101,6 +106,9 @@ struct Search<'a> {
     problem: LocalProblem<'a>,
     cost: Real,
     safe: bool,
+    /// The window's obstacles are static and the visibility graph found a way round: then
+    /// opening out over the room finds the best entry and exit.
+    static_window: bool,
 }
 
 impl WindowPlanner<'_> {
@@ -115,7 +123,7 @@ impl WindowPlanner<'_> {
         later: &[ConflictWindow],
         rng: &mut ChaCha8Rng,
     ) -> Result<WindowResult, Interrupt> {
-        let result = match self.plan_span(path, window, 0, rng)? {
+        let result = match self.plan_span(path, window, 0, true, rng)? {
             WindowResult::Planned(planned) => {
                 // Not into a conflict of its own: that one merges with this if it reaches in.
                 let end = later
@@ -142,7 +150,7 @@ impl WindowPlanner<'_> {
             leg: (0.0, polyline_length(path.positions)),
             ..window.clone()
         };
-        Ok(match self.plan_span(path, &across, first, rng)? {
+        Ok(match self.plan_span(path, &across, first, false, rng)? {
             planned @ WindowResult::Planned(_) => planned,
             WindowResult::Failed { .. } => result,
         })
@@ -150,12 +158,15 @@ impl WindowPlanner<'_> {
 
     /// Plans `window` of `path` between P and Q on it, from attempt `first_attempt` on. A
     /// safe detour that doubles back behind P or beyond Q is kept while a wider window
-    /// (within the window's leg) is tried: its window began too close to the obstacles.
+    /// (within the window's leg) is tried: its window began too close to the obstacles;
+    /// not among static obstacles when the answer `opens_out` afterwards, which finds the
+    /// entry and exit over the whole room.
     fn plan_span(
         &self,
         path: TimedPath<'_>,
         window: &ConflictWindow,
         first_attempt: usize,
+        opens_out: bool,
         rng: &mut ChaCha8Rng,
     ) -> Result<WindowResult, Interrupt> {
         let total = polyline_length(path.positions);
@@ -190,12 +201,19 @@ impl WindowPlanner<'_> {
                     }
                     continue;
                 }
+                Attempt::EndBlocked => {
+                    if whole {
+                        break;
+                    }
+                    continue;
+                }
                 Attempt::Searched(search) => *search,
             };
             let stop_reason = search.planned.report.stop_reason;
             if search.safe {
                 let planned = &search.planned;
                 if narrow.is_none()
+                    && !(opens_out && search.static_window)
                     && attempt + 1 < WIDENINGS
                     && !whole
                     && stop_reason != StopReason::TimeBudget
@@ -305,10 +323,24 @@ impl WindowPlanner<'_> {
             }
         }
 
+        if self.statically_blocked(p) || self.statically_blocked(q) {
+            return Ok(Attempt::EndBlocked);
+        }
         let (detours, operator_evals) = avoidance_detours(&problem);
         // Among static obstacles the visibility graph's shortest path is nearly the answer
         // (DESIGN §5.1): a seed beside the operator's, and a candidate after the GA.
-        let shortest = visibility::shortest_detour(&problem, &window.obstacles);
+        // Obstacles outside the window's box can close every way round inside it: the graph
+        // then looks over all the static corners, and the box grows to hold what it finds
+        // (else the window would be widened until its box reaches round them).
+        let shortest = self
+            .visibility
+            .shortest_detour(&problem, &window.obstacles)
+            .or_else(|| {
+                let mut anywhere = problem.clone();
+                anywhere.bounds = problem.bounds.union(&self.visibility.extent());
+                self.visibility
+                    .shortest_detour(&anywhere, &window.obstacles)
+            });
         // The bounding box must hold the seeds, or the GA could not represent them.
         problem.bounds = detours
             .iter()
@@ -353,14 +385,23 @@ impl WindowPlanner<'_> {
         if let Some(i) = interrupted {
             return Err(i);
         }
+        let static_window = shortest.is_some();
         let shortest = shortest
             .filter(|w| !doubles_back(p, q, w))
             .map(|w| (problem.evaluate(&w), w));
         let shortest_evals = u64::from(shortest.is_some());
-        // Polish the GA's best with the minimum search: the GA finds the basin, the
-        // parabolic search finds its bottom (and drops waypoints the GA left redundant).
-        // Not when the shortest path beats it anyway: safe and without a turn penalty, that
-        // is the answer up to its arc polygons.
+        // The answer is never worse than the operator's own detour: the binary coding can
+        // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
+        if let Some(d) = best_detour
+            && d.evaluation.cost < outcome.evaluation.cost
+        {
+            outcome.waypoints = d.waypoints.clone();
+            outcome.evaluation = d.evaluation;
+        }
+        // Polish the better of the two with the minimum search: the GA (or the operator's
+        // seed-grade search) finds the basin, the parabolic search finds its bottom (and
+        // drops waypoints left redundant). Not when the shortest path beats it anyway: safe
+        // and without a turn penalty, that is the answer up to its arc polygons.
         let polish_evals = if shortest
             .as_ref()
             .is_some_and(|(e, _)| is_exact(e) && e.cost <= outcome.evaluation.cost)
@@ -371,14 +412,6 @@ impl WindowPlanner<'_> {
             outcome.evaluation = problem.evaluate(&outcome.waypoints);
             evals
         };
-        // The answer is never worse than the operator's own detour: the binary coding can
-        // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
-        if let Some(d) = best_detour
-            && d.evaluation.cost < outcome.evaluation.cost
-        {
-            outcome.waypoints = d.waypoints.clone();
-            outcome.evaluation = d.evaluation;
-        }
         if let Some((evaluation, w)) = shortest
             && evaluation.cost < outcome.evaluation.cost
         {
@@ -399,6 +432,7 @@ impl WindowPlanner<'_> {
         Ok(Attempt::Searched(Box::new(Search {
             cost: outcome.evaluation.cost,
             safe: outcome.evaluation.is_safe(),
+            static_window,
             planned: PlannedWindow {
                 s_entry,
                 s_exit,
@@ -450,7 +484,7 @@ impl WindowPlanner<'_> {
         let mut best = (base.cost, as_planned.clone());
         let mut evaluations = 1;
         let mut exact = false;
-        if let Some(w) = visibility::shortest_detour(&problem, &window.obstacles) {
+        if let Some(w) = self.visibility.shortest_detour(&problem, &window.obstacles) {
             let e = problem.evaluate(&w);
             evaluations += 1;
             exact = is_exact(&e);
