@@ -13,7 +13,7 @@
 
 use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 
-use crate::geometry::{Aabb, Polygon};
+use crate::geometry::{Aabb, Polygon, point_segment_distance2};
 use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2, to_parry_box};
 use crate::prediction::{MotionClass, Prediction};
 
@@ -43,11 +43,22 @@ enum FieldMotion {
         angles: Vec<Real>,
         /// Required clearance on the stretch from knot i to knot i + 1.
         margins: Vec<Metres>,
+        /// How far the polygon reaches from the reference point, however it turns.
+        radius: Metres,
+        /// Per [`BLOCK`] stretches: the box of their knots' reference points and their
+        /// largest clearance, to pass over a whole block the UAV stays far from.
+        blocks: Vec<(Aabb, Metres)>,
     },
 }
 
+/// Stretches per block of [`FieldMotion::Moving::blocks`].
+const BLOCK: usize = 16;
+
 /// `v` turned by `angle` radians counter-clockwise.
 fn rotate(v: Vec2, angle: Real) -> Vec2 {
+    if angle == 0.0 {
+        return v;
+    }
     let (s, c) = angle.sin_cos();
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
@@ -273,7 +284,7 @@ impl FieldObstacle {
             };
         }
         let mut worst: Metres = 0.0;
-        self.for_each_piece(a, ta, b, tb, |r0, r1, margin| {
+        self.for_each_piece(a, ta, b, tb, true, |r0, r1, margin| {
             let need = margin + SAFETY_SLACK;
             let d = self.polygon.distance_to_segment_within(r0, r1, need);
             worst = worst.max(need - d);
@@ -288,7 +299,7 @@ impl FieldObstacle {
     #[must_use]
     pub fn clearance(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
         let mut best = Real::INFINITY;
-        self.for_each_piece(a, ta, b, tb, |r0, r1, _| {
+        self.for_each_piece(a, ta, b, tb, false, |r0, r1, _| {
             let d = self.polygon.distance_to_segment(r0, r1);
             if d > 0.0 {
                 best = best.min(d);
@@ -308,13 +319,17 @@ impl FieldObstacle {
 
     /// Calls `f(r0, r1, margin)` for each stretch of the segment between prediction knots,
     /// with the UAV's positions relative to the obstacle's reference point (world positions
-    /// for static obstacles) and the clearance required on that stretch.
+    /// for static obstacles) and the clearance required on that stretch. With `only_near`,
+    /// stretches that stay farther from the reference point than the polygon's radius plus
+    /// the clearance (and the slack) are left out: they keep the clearance, however the
+    /// polygon is turned, and most stretches of most segments are such.
     fn for_each_piece(
         &self,
         a: Vec2,
         ta: Seconds,
         b: Vec2,
         tb: Seconds,
+        only_near: bool,
         mut f: impl FnMut(Vec2, Vec2, Metres),
     ) {
         match &self.motion {
@@ -325,34 +340,70 @@ impl FieldObstacle {
                 centers,
                 angles,
                 margins,
+                radius,
+                blocks,
             } => {
                 let duration = tb - ta;
                 let last = centers.len() - 1;
-                let uav_at = |t: Seconds| {
-                    if duration > 0.0 {
-                        a + (b - a) * ((t - ta) / duration)
-                    } else {
-                        a
-                    }
-                };
+                let per_second = if duration > 0.0 { 1.0 / duration } else { 0.0 };
+                let uav_at = |t: Seconds| a + (b - a) * ((t - ta) * per_second);
                 let center_at = |t: Seconds| interpolate(*t0, *step, centers, t).0;
                 let mut s0 = ta;
                 let mut k = (((ta - t0) / step).floor().max(0.0) as usize).min(last - 1);
+                let mut block_checked = usize::MAX;
+                // The UAV relative to the reference point at s0, when the last stretch ended
+                // there.
+                let mut at_s0: Option<Vec2> = None;
                 loop {
+                    let block = k / BLOCK;
+                    if only_near && block != block_checked {
+                        block_checked = block;
+                        // Where the UAV is while the obstacle is on this block's stretches
+                        // (the last one goes on to the segment's end, the obstacle at its
+                        // last knot): if that stays far from every reference point of the
+                        // block, no stretch of it can come near.
+                        let k_end = ((block + 1) * BLOCK).min(last);
+                        let s_end = if k_end >= last {
+                            tb
+                        } else {
+                            (t0 + k_end as Real * step).min(tb)
+                        };
+                        let (box_, margin) = &blocks[block];
+                        let uav = Aabb::of_segment(uav_at(s0), uav_at(s_end));
+                        if uav.distance_to(box_) > radius + margin + SAFETY_SLACK {
+                            if s_end >= tb {
+                                break;
+                            }
+                            s0 = s_end;
+                            k = k_end;
+                            at_s0 = None;
+                            continue;
+                        }
+                    }
                     let knot_end = t0 + (k + 1) as Real * step;
-                    let s1 = if k + 1 >= last { tb } else { knot_end.min(tb) };
-                    // Into the frame turned by the stretch's mid heading, where the UAV's
-                    // relative motion is still a straight segment.
-                    let turn = if angles.is_empty() {
-                        0.0
-                    } else {
-                        -0.5 * (angles[k] + angles[k + 1])
-                    };
-                    f(
-                        rotate(uav_at(s0) - center_at(s0), turn),
-                        rotate(uav_at(s1) - center_at(s1), turn),
-                        margins[k],
-                    );
+                    let at_knot = k + 1 < last && knot_end < tb;
+                    let s1 = if at_knot { knot_end } else { tb };
+                    let u0 = at_s0.unwrap_or_else(|| uav_at(s0) - center_at(s0));
+                    // At a knot the reference point is the knot's own.
+                    let u1 = uav_at(s1)
+                        - if at_knot {
+                            centers[k + 1]
+                        } else {
+                            center_at(s1)
+                        };
+                    at_s0 = Some(u1);
+                    let reach = radius + margins[k] + SAFETY_SLACK;
+                    if !only_near || point_segment_distance2(Vec2::zeros(), u0, u1) <= reach * reach
+                    {
+                        // Into the frame turned by the stretch's mid heading, where the
+                        // UAV's relative motion is still a straight segment.
+                        let turn = if angles.is_empty() {
+                            0.0
+                        } else {
+                            -0.5 * (angles[k] + angles[k + 1])
+                        };
+                        f(rotate(u0, turn), rotate(u1, turn), margins[k]);
+                    }
                     if s1 >= tb {
                         break;
                     }
@@ -464,6 +515,18 @@ fn prepare(
         Vec::new()
     };
     let max_margin = margins.iter().copied().fold(0.0, Real::max);
+    let blocks: Vec<(Aabb, Metres)> = margins
+        .chunks(BLOCK)
+        .enumerate()
+        .map(|(b, m)| {
+            let first = b * BLOCK;
+            let knots = &centers[first..=first + m.len()];
+            (
+                Aabb::from_points(knots),
+                m.iter().copied().fold(0.0, Real::max),
+            )
+        })
+        .collect();
     let swept = Aabb::from_points(&centers);
     let r = input.polygon.radius();
     let poly_box = if nonlinear {
@@ -488,6 +551,8 @@ fn prepare(
             centers,
             angles,
             margins,
+            radius,
+            blocks,
         },
         reach,
     }
@@ -568,5 +633,74 @@ mod tests {
         }
         // Both kinds of segment occur, or the twin would prove little.
         assert!(hits > 100 && hits < 1900, "{hits} of 2000 segments hit");
+    }
+
+    /// Passing over far stretches and blocks changes no penetration: the check equals the
+    /// same check made on every stretch, for straight and turning movers (CTRA, whose
+    /// polygon turns) and segments that pass near them, cross them and stay far.
+    #[test]
+    fn skipping_far_stretches_twins_checking_every_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let shape = Polygon::new(&[
+            Vec2::new(-3.0, -1.0),
+            Vec2::new(3.0, -1.0),
+            Vec2::new(3.0, 1.0),
+            Vec2::new(0.0, 2.5),
+            Vec2::new(-3.0, 1.0),
+        ])
+        .unwrap();
+        let mut predictions = Vec::new();
+        for turning in [false, true] {
+            for _ in 0..4 {
+                let c = Vec2::new(rng.random_range(20.0..80.0), rng.random_range(-20.0..20.0));
+                let v = Vec2::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+                let w: Real = if turning { 0.3 } else { 0.0 };
+                let obs = (0..8)
+                    .map(|k| {
+                        let t = 0.5 * Real::from(k) - 3.5;
+                        let turn = Vec2::new(-v.y, v.x) * (0.5 * w * t * t);
+                        Observation::at(t, c + v * t + turn)
+                    })
+                    .collect();
+                let track = Track::new(obs).unwrap();
+                let motion = if turning {
+                    Motion::Maneuvering
+                } else {
+                    Motion::Linear
+                };
+                predictions.push(Prediction::from_track(
+                    &track,
+                    motion,
+                    &TrackingParams::default(),
+                ));
+            }
+        }
+        let inputs: Vec<FieldInput<'_>> = predictions
+            .iter()
+            .map(|prediction| FieldInput {
+                polygon: &shape,
+                prediction,
+                relative: true,
+            })
+            .collect();
+        let field = ObstacleField::new(&inputs, 1.0, 2.0, 0.0, 40.0);
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let a = Vec2::new(rng.random_range(0.0..100.0), rng.random_range(-40.0..40.0));
+            let b = a + Vec2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0));
+            let ta: Real = rng.random_range(0.0..30.0);
+            let tb = (ta + rng.random_range(0.0..15.0)).min(field.t_end);
+            for o in &field.obstacles {
+                let fast = o.check(a, ta, b, tb, field.t_end).penetration;
+                let mut every: Metres = 0.0;
+                o.for_each_piece(a, ta, b, tb, false, |r0, r1, margin| {
+                    let need = margin + SAFETY_SLACK;
+                    every = every.max(need - o.polygon.distance_to_segment_within(r0, r1, need));
+                });
+                assert_eq!(fast, every.max(0.0), "{a:?} at {ta} – {b:?} at {tb}");
+                hits += usize::from(fast > 0.0);
+            }
+        }
+        assert!(hits > 100 && hits < 20000, "{hits} of 24000 checks hit");
     }
 }

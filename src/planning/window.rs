@@ -177,10 +177,19 @@ impl WindowPlanner<'_> {
         let mut last_reason = String::from("no safe detour found");
         let mut narrow: Option<PlannedWindow> = None;
         let mut held_back_from = None;
+        let mut tried: Option<(Metres, Metres)> = None;
         for attempt in first_attempt..WIDENINGS {
             let widen = attempt as Real * (0.5 * span + 4.0 * margin + 0.02 * total);
             let s_entry = (window.s_entry - widen).max(leg_start);
             let s_exit = (window.s_exit + widen).min(leg_end);
+            // A window that already (nearly) filled its leg cannot grow: the same search
+            // again would only spend the budget.
+            let same = 1e-3 * (s_exit - s_entry);
+            if tried.is_some_and(|(e, x)| (s_entry - e).abs() <= same && (s_exit - x).abs() <= same)
+            {
+                break;
+            }
+            tried = Some((s_entry, s_exit));
             let whole = s_entry <= leg_start && s_exit >= leg_end;
             // P or Q at a waypoint inside the path: past it the attempt would differ.
             let (entry_held, exit_held) = at_inner_waypoints(window.leg, s_entry, s_exit, total);
@@ -401,10 +410,13 @@ impl WindowPlanner<'_> {
         // Polish the better of the two with the minimum search: the GA (or the operator's
         // seed-grade search) finds the basin, the parabolic search finds its bottom (and
         // drops waypoints left redundant). Not when the shortest path beats it anyway: safe
-        // and without a turn penalty, that is the answer up to its arc polygons.
-        let polish_evals = if shortest
-            .as_ref()
-            .is_some_and(|(e, _)| is_exact(e) && e.cost <= outcome.evaluation.cost)
+        // and without a turn penalty, that is the answer up to its arc polygons. Nor when it
+        // is unsafe: polishing found the bottom of a colliding basin, never a way out of it
+        // (0 of 158 unsafe windows on the truth battery, at half of all polish evaluations).
+        let polish_evals = if !outcome.evaluation.is_safe()
+            || shortest
+                .as_ref()
+                .is_some_and(|(e, _)| is_exact(e) && e.cost <= outcome.evaluation.cost)
         {
             0
         } else {
