@@ -109,6 +109,91 @@ paths:
           $ref: '#/components/responses/Internal'
         '401':
           $ref: '#/components/responses/Unauthenticated'
+  /v1/geo/plan:
+    post:
+      operationId: planGeo
+      summary: Plan in WGS84 degrees and RFC 3339 times
+      description: |
+        The same plan as `/v1/plan`, for a problem given in latitude and longitude. veer
+        projects it once into an azimuthal-equidistant frame on WGS84 about `origin`
+        (default: the first waypoint), plans with the same core, and answers the path in
+        degrees with the unchanged local answer as `local`. Send the answered `origin` back
+        to keep the frame between calls. A position more than 100 km from the origin is a
+        422 naming the field; past 50 km the answer carries a warning.
+
+        Times: `epoch` (RFC 3339) is t = 0; a fix gives `time` (RFC 3339) or `t` (seconds
+        after the epoch). Without `epoch`, the latest fix's `time` is t = 0 (and said so
+        in `warnings`). Every answered point has `t`, and `time` when the epoch is known.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/GeoPlanRequest'
+      responses:
+        '200':
+          description: The plan (also when infeasible)
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GeoPlanResponse'
+        '400':
+          $ref: '#/components/responses/Malformed'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Invalid'
+        '429':
+          $ref: '#/components/responses/Overloaded'
+        '503':
+          $ref: '#/components/responses/ShuttingDown'
+        '504':
+          $ref: '#/components/responses/DeadlineExceeded'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
+  /v1/geo/predict:
+    post:
+      operationId: predictGeo
+      summary: Predict obstacle motion in WGS84 degrees
+      description: |
+        The same prediction as `/v1/predict` for tracks in latitude and longitude; the
+        predicted positions come back in degrees, the unchanged local answer as `local`.
+        The frame's origin defaults to the first obstacle's latest fix.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/GeoPredictRequest'
+      responses:
+        '200':
+          description: Predictions, one per obstacle, in request order
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GeoPredictResponse'
+        '400':
+          $ref: '#/components/responses/Malformed'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Invalid'
+        '429':
+          $ref: '#/components/responses/Overloaded'
+        '503':
+          $ref: '#/components/responses/ShuttingDown'
+        '504':
+          $ref: '#/components/responses/DeadlineExceeded'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /healthz:
     get:
       operationId: healthz
@@ -749,6 +834,236 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/ObstaclePrediction'
+        warnings:
+          type: array
+          items:
+            type: string
+    Latitude:
+      type: number
+      minimum: -90
+      maximum: 90
+      description: Degrees north (WGS84)
+    Longitude:
+      type: number
+      minimum: -180
+      maximum: 180
+      description: Degrees east (WGS84)
+    DateTime:
+      type: string
+      format: date-time
+      description: RFC 3339, with an offset (`Z` or `±hh:mm`)
+    GeoPosition:
+      type: object
+      description: A position in degrees
+      additionalProperties: false
+      required: [latitude_deg, longitude_deg]
+      properties:
+        latitude_deg:
+          $ref: '#/components/schemas/Latitude'
+        longitude_deg:
+          $ref: '#/components/schemas/Longitude'
+        altitude_m:
+          type: number
+          description: Altitude, metres (kept; planning is horizontal)
+    GeoFix:
+      type: object
+      description: >-
+        One fix of a tracked obstacle; exactly one of `time` and `t`
+      additionalProperties: false
+      required: [latitude_deg, longitude_deg]
+      properties:
+        time:
+          $ref: '#/components/schemas/DateTime'
+        t:
+          type: number
+          description: Seconds after the epoch
+        latitude_deg:
+          $ref: '#/components/schemas/Latitude'
+        longitude_deg:
+          $ref: '#/components/schemas/Longitude'
+        accuracy_h_m:
+          type: number
+          exclusiveMinimum: 0
+          description: >-
+            Horizontal accuracy, metres: the radius holding the true position with 95 %
+            probability (σ per axis = r95 / 2.448)
+    Footprint:
+      type: object
+      description: >-
+        The outline around a tracked point: exactly one of a circle radius and a polygon
+        (metres east and north of the point)
+      additionalProperties: false
+      properties:
+        radius_m:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 100000
+        polygon:
+          type: array
+          items:
+            $ref: '#/components/schemas/Point'
+    GeoObstacle:
+      type: object
+      description: >-
+        A static obstacle (`polygon` in degrees, no `track`) or a tracked one (`track` with
+        `footprint`, or with `polygon` in degrees drawn at the latest fix)
+      additionalProperties: false
+      properties:
+        id:
+          type: string
+          description: Caller's id (default `obstacle-<index>`)
+        polygon:
+          type: array
+          items:
+            $ref: '#/components/schemas/GeoPosition'
+        footprint:
+          $ref: '#/components/schemas/Footprint'
+        track:
+          type: array
+          description: Fixes, oldest first
+          items:
+            $ref: '#/components/schemas/GeoFix'
+        motion:
+          $ref: '#/components/schemas/Motion'
+    GeoWind:
+      type: object
+      description: Wind, by where it blows towards
+      additionalProperties: false
+      required: [north_m_s, east_m_s]
+      properties:
+        north_m_s:
+          type: number
+        east_m_s:
+          type: number
+    GeoPlanRequest:
+      type: object
+      additionalProperties: false
+      required: [global_path, obstacles, uav]
+      properties:
+        origin:
+          $ref: '#/components/schemas/GeoPosition'
+        epoch:
+          $ref: '#/components/schemas/DateTime'
+        global_path:
+          type: array
+          description: Waypoints flown in order, as in `PlanRequest`
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/GeoPosition'
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/GeoObstacle'
+        wind:
+          $ref: '#/components/schemas/GeoWind'
+        uav:
+          $ref: '#/components/schemas/Uav'
+        tracking:
+          $ref: '#/components/schemas/Tracking'
+        planner:
+          $ref: '#/components/schemas/Planner'
+    GeoPathPoint:
+      type: object
+      additionalProperties: false
+      required: [latitude_deg, longitude_deg, t, source]
+      properties:
+        latitude_deg:
+          type: number
+        longitude_deg:
+          type: number
+        t:
+          type: number
+          description: Arrival, seconds after the epoch
+        time:
+          $ref: '#/components/schemas/DateTime'
+        source:
+          type: string
+          enum: [global, local]
+    GeoPlanResponse:
+      type: object
+      additionalProperties: false
+      required: [origin, path, local, warnings]
+      properties:
+        origin:
+          $ref: '#/components/schemas/GeoPosition'
+        epoch:
+          $ref: '#/components/schemas/DateTime'
+        path:
+          type: array
+          description: The path to fly in degrees (empty when infeasible)
+          items:
+            $ref: '#/components/schemas/GeoPathPoint'
+        local:
+          $ref: '#/components/schemas/PlanResponse'
+        warnings:
+          type: array
+          description: What the conversion noticed (the local answer has its own)
+          items:
+            type: string
+    GeoPredictRequest:
+      type: object
+      additionalProperties: false
+      required: [obstacles, times]
+      properties:
+        origin:
+          $ref: '#/components/schemas/GeoPosition'
+        epoch:
+          $ref: '#/components/schemas/DateTime'
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/GeoObstacle'
+        tracking:
+          $ref: '#/components/schemas/Tracking'
+        times:
+          type: array
+          description: Times to predict at, seconds after the epoch
+          items:
+            type: number
+            minimum: -1000000000
+            maximum: 1000000000
+    GeoPredictedPoint:
+      type: object
+      additionalProperties: false
+      required: [t, latitude_deg, longitude_deg, sigma_m]
+      properties:
+        t:
+          type: number
+        time:
+          $ref: '#/components/schemas/DateTime'
+        latitude_deg:
+          type: number
+        longitude_deg:
+          type: number
+        sigma_m:
+          type: number
+          description: 1-σ position uncertainty per axis, metres
+    GeoObstaclePrediction:
+      type: object
+      additionalProperties: false
+      required: [id, predicted]
+      properties:
+        id:
+          type: string
+        predicted:
+          type: array
+          items:
+            $ref: '#/components/schemas/GeoPredictedPoint'
+    GeoPredictResponse:
+      type: object
+      additionalProperties: false
+      required: [origin, obstacles, local, warnings]
+      properties:
+        origin:
+          $ref: '#/components/schemas/GeoPosition'
+        epoch:
+          $ref: '#/components/schemas/DateTime'
+        obstacles:
+          type: array
+          items:
+            $ref: '#/components/schemas/GeoObstaclePrediction'
+        local:
+          $ref: '#/components/schemas/PredictResponse'
         warnings:
           type: array
           items:

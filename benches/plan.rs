@@ -136,5 +136,43 @@ fn crowded_plans(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, plans, crowded_plans);
+/// The geographic scenario through the geographic front end and, converted once, through
+/// the local API: the difference is what the conversion costs.
+fn geo_plans(c: &mut Criterion) {
+    let path = format!(
+        "{}/scenarios/geo-mast-and-survey-drone.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("scenario file"))
+            .expect("JSON");
+    let geo: veer::geo::model::GeoPlanRequest =
+        serde_json::from_value(doc["request"].clone()).expect("a geographic request");
+    let local = veer::geo::local_plan_request(&geo, &Limits::default()).expect("valid");
+    let mut group = c.benchmark_group("geo");
+    group.sample_size(20);
+    group.bench_function("plan", |b| {
+        b.iter(|| {
+            black_box(veer::geo::plan(
+                black_box(&geo),
+                &Limits::default(),
+                Control::none(),
+            ))
+            .expect("plan")
+        });
+    });
+    group.bench_function("convert", |b| {
+        b.iter(|| {
+            black_box(veer::geo::local_plan_request(
+                black_box(&geo),
+                &Limits::default(),
+            ))
+            .expect("valid")
+        });
+    });
+    bench_plan(&mut group, "local", &local);
+    group.finish();
+}
+
+criterion_group!(benches, plans, crowded_plans, geo_plans);
 criterion_main!(benches);

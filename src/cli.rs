@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 
 use crate::config::ServeConfig;
 use crate::engine;
-use crate::scenario::read_request;
+use crate::scenario::{AnyPlanRequest, read_any_request};
 use crate::validate::Limits;
 
 /// veer: UAV local obstacle-avoidance planning.
@@ -25,8 +25,8 @@ pub struct Cli {
 pub enum Command {
     /// Serve REST on :8080 and gRPC on :50051 until SIGTERM or ctrl-c.
     Serve(Box<ServeConfig>),
-    /// Plan one request (a PlanRequest, or a scenario file with a `request` field) and print
-    /// the PlanResponse JSON.
+    /// Plan one request (a PlanRequest, a geographic one in degrees, or a scenario file with
+    /// a `request` field) and print the PlanResponse (or geographic answer) JSON.
     Plan {
         /// Request file, or `-` for standard input.
         file: String,
@@ -111,30 +111,30 @@ pub fn run(command: Command) -> i32 {
             crate::healthcheck::run(http_addr, &path, &probe)
         }
         Command::Plan { file, pretty } => {
-            let req = match read_request(&file) {
+            let req = match read_any_request(&file) {
                 Ok(r) => r,
                 Err(e) => {
                     eprintln!("veer: {e}");
                     return 2;
                 }
             };
-            match engine::plan(&req, &Limits::default(), engine::Control::none()) {
-                Ok(resp) => {
-                    let json = if pretty {
-                        serde_json::to_string_pretty(&resp)
-                    } else {
-                        serde_json::to_string(&resp)
-                    };
-                    match json {
-                        Ok(s) => {
-                            println!("{s}");
-                            0
-                        }
-                        Err(e) => {
-                            eprintln!("veer: encoding the response: {e}");
-                            1
-                        }
-                    }
+            let limits = Limits::default();
+            let json = match req {
+                AnyPlanRequest::Local(req) => engine::plan(&req, &limits, engine::Control::none())
+                    .map(|resp| encode(&resp, pretty)),
+                AnyPlanRequest::Geo(req) => {
+                    crate::geo::plan(&req, &limits, engine::Control::none())
+                        .map(|resp| encode(&resp, pretty))
+                }
+            };
+            match json {
+                Ok(Ok(s)) => {
+                    println!("{s}");
+                    0
+                }
+                Ok(Err(e)) => {
+                    eprintln!("veer: encoding the response: {e}");
+                    1
                 }
                 Err(e) => {
                     eprintln!("veer: {e}");
@@ -152,5 +152,13 @@ pub fn run(command: Command) -> i32 {
                 1
             }
         },
+    }
+}
+
+fn encode<T: serde::Serialize>(value: &T, pretty: bool) -> Result<String, serde_json::Error> {
+    if pretty {
+        serde_json::to_string_pretty(value)
+    } else {
+        serde_json::to_string(value)
     }
 }

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// Reads an optional request field that, when present, must hold a value: `null` is refused
 /// (naming the field) as `openapi.yaml`'s schemas say, rather than taken for "absent".
-fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+pub(crate) fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
 where
     D: serde::Deserializer<'de>,
     T: Deserialize<'de>,

@@ -4,10 +4,43 @@
 
 use std::io::Read;
 
+use crate::geo::model::GeoPlanRequest;
 use crate::model::PlanRequest;
+
+/// A plan request in either frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyPlanRequest {
+    /// Local metres (`/v1/plan`).
+    Local(PlanRequest),
+    /// WGS84 degrees (`/v1/geo/plan`).
+    Geo(GeoPlanRequest),
+}
+
+/// Reads a plan request in either frame (a geographic one has `latitude_deg` in its
+/// waypoints) from a file, or from standard input for `-`.
+pub fn read_any_request(file: &str) -> Result<AnyPlanRequest, String> {
+    let body = request_body(&read_text(file)?)?;
+    let geographic = body
+        .get("global_path")
+        .and_then(|p| p.get(0))
+        .is_some_and(|w| w.get("latitude_deg").is_some());
+    if geographic {
+        serde_json::from_value(body)
+            .map(AnyPlanRequest::Geo)
+            .map_err(|e| format!("not a geographic plan request: {e}"))
+    } else {
+        serde_json::from_value(body)
+            .map(AnyPlanRequest::Local)
+            .map_err(|e| format!("not a PlanRequest: {e}"))
+    }
+}
 
 /// Reads a request from a file, or from standard input for `-`.
 pub fn read_request(file: &str) -> Result<PlanRequest, String> {
+    parse_request(&read_text(file)?)
+}
+
+fn read_text(file: &str) -> Result<String, String> {
     let text = if file == "-" {
         let mut s = String::new();
         std::io::stdin()
@@ -17,16 +50,21 @@ pub fn read_request(file: &str) -> Result<PlanRequest, String> {
     } else {
         std::fs::read_to_string(file).map_err(|e| format!("reading {file}: {e}"))?
     };
-    parse_request(&text)
+    Ok(text)
 }
 
 /// Parses a PlanRequest or a scenario wrapper.
 pub fn parse_request(text: &str) -> Result<PlanRequest, String> {
+    let body = request_body(text)?;
+    serde_json::from_value(body).map_err(|e| format!("not a PlanRequest: {e}"))
+}
+
+/// The request of a scenario wrapper, or the whole document.
+fn request_body(text: &str) -> Result<serde_json::Value, String> {
     let value: serde_json::Value =
         serde_json::from_str(text).map_err(|e| format!("malformed JSON: {e}"))?;
-    let body = match value.get("request") {
+    Ok(match value.get("request") {
         Some(r) if value.get("global_path").is_none() => r.clone(),
         _ => value,
-    };
-    serde_json::from_value(body).map_err(|e| format!("not a PlanRequest: {e}"))
+    })
 }

@@ -8,6 +8,10 @@ use std::time::{Duration, Instant};
 use crate::engine;
 use crate::error::Error;
 use crate::executor::Executor;
+use crate::geo::{
+    self,
+    model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse},
+};
 use crate::metrics::{Metrics, Transport, TransportLabels};
 use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
 use crate::validate::Limits;
@@ -127,15 +131,40 @@ impl Service {
             })
             .await;
         if let Ok(resp) = &answer {
-            self.metrics
-                .plan_seconds
-                .get_or_create(&TransportLabels { transport })
-                .observe(started.elapsed().as_secs_f64());
-            self.metrics.plans.inc();
-            let generations: u64 = resp.windows.iter().map(|w| u64::from(w.generations)).sum();
-            self.metrics.generations.inc_by(generations);
+            self.record_plan(transport, started, resp);
         }
         answer
+    }
+
+    /// Plans a geographic request on the pool: its conversion runs on the worker too.
+    pub async fn plan_geo(
+        &self,
+        transport: Transport,
+        req: GeoPlanRequest,
+        deadline: Instant,
+    ) -> Result<GeoPlanResponse, Error> {
+        let started = Instant::now();
+        let limits = self.limits;
+        let answer = self
+            .executor
+            .run(Some(deadline), move |control| {
+                geo::plan(&req, &limits, control)
+            })
+            .await;
+        if let Ok(resp) = &answer {
+            self.record_plan(transport, started, &resp.local);
+        }
+        answer
+    }
+
+    fn record_plan(&self, transport: Transport, started: Instant, resp: &PlanResponse) {
+        self.metrics
+            .plan_seconds
+            .get_or_create(&TransportLabels { transport })
+            .observe(started.elapsed().as_secs_f64());
+        self.metrics.plans.inc();
+        let generations: u64 = resp.windows.iter().map(|w| u64::from(w.generations)).sum();
+        self.metrics.generations.inc_by(generations);
     }
 
     /// Predicts on the pool.
@@ -148,6 +177,20 @@ impl Service {
         self.executor
             .run(Some(deadline), move |control| {
                 engine::predict(&req, &limits, control)
+            })
+            .await
+    }
+
+    /// Predicts for a geographic request on the pool.
+    pub async fn predict_geo(
+        &self,
+        req: GeoPredictRequest,
+        deadline: Instant,
+    ) -> Result<GeoPredictResponse, Error> {
+        let limits = self.limits;
+        self.executor
+            .run(Some(deadline), move |control| {
+                geo::predict(&req, &limits, control)
             })
             .await
     }

@@ -15,11 +15,12 @@ use crate::model::{
 };
 use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
+/// Violations found while reading a wire request.
 #[derive(Default)]
-struct Violations(Vec<FieldViolation>);
+pub(super) struct Violations(Vec<FieldViolation>);
 
 impl Violations {
-    fn add(&mut self, field: String, message: impl Into<String>) {
+    pub(super) fn add(&mut self, field: String, message: impl Into<String>) {
         if self.0.len() < MAX_VIOLATIONS {
             self.0.push(FieldViolation {
                 field,
@@ -28,7 +29,7 @@ impl Violations {
         }
     }
 
-    fn finish<T>(self, value: T) -> Result<T, ValidationError> {
+    pub(super) fn finish<T>(self, value: T) -> Result<T, ValidationError> {
         if self.0.is_empty() {
             Ok(value)
         } else {
@@ -38,7 +39,7 @@ impl Violations {
 }
 
 /// Reads an enum field; 0 (`*_UNSPECIFIED`) is `None`, an unknown number a violation.
-fn enum_field<E: TryFrom<i32>, T>(
+pub(super) fn enum_field<E: TryFrom<i32>, T>(
     v: &mut Violations,
     field: impl FnOnce() -> String,
     raw: i32,
@@ -56,12 +57,12 @@ fn enum_field<E: TryFrom<i32>, T>(
     }
 }
 
-fn point_in(p: pb::Point) -> Point {
+pub(super) fn point_in(p: pb::Point) -> Point {
     let pb::Point { x, y } = p;
     Point { x, y }
 }
 
-fn point_out(p: Point) -> pb::Point {
+pub(super) fn point_out(p: Point) -> pb::Point {
     let Point { x, y } = p;
     pb::Point { x, y }
 }
@@ -73,18 +74,7 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> ObstacleMsg {
         track,
         motion,
     } = o;
-    let motion = enum_field(
-        v,
-        || format!("obstacles[{i}].motion"),
-        motion,
-        |m: pb::Motion| match m {
-            pb::Motion::Unspecified => None,
-            pb::Motion::Auto => Some(MotionMsg::Auto),
-            pb::Motion::Static => Some(MotionMsg::Static),
-            pb::Motion::Linear => Some(MotionMsg::Linear),
-            pb::Motion::Maneuvering => Some(MotionMsg::Maneuvering),
-        },
-    );
+    let motion = motion_in(v, || format!("obstacles[{i}].motion"), motion);
     ObstacleMsg {
         id,
         polygon: polygon.into_iter().map(point_in).collect(),
@@ -116,17 +106,37 @@ fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
                 pb::Observation { t, x, y, sigma }
             })
             .collect(),
-        motion: match motion {
-            None => pb::Motion::Unspecified,
-            Some(MotionMsg::Auto) => pb::Motion::Auto,
-            Some(MotionMsg::Static) => pb::Motion::Static,
-            Some(MotionMsg::Linear) => pb::Motion::Linear,
-            Some(MotionMsg::Maneuvering) => pb::Motion::Maneuvering,
-        } as i32,
+        motion: motion_out(motion),
     }
 }
 
-fn tracking_in(t: pb::Tracking) -> TrackingMsg {
+/// A wire motion model (0: absent).
+pub(super) fn motion_in(
+    v: &mut Violations,
+    field: impl FnOnce() -> String,
+    raw: i32,
+) -> Option<MotionMsg> {
+    enum_field(v, field, raw, |m: pb::Motion| match m {
+        pb::Motion::Unspecified => None,
+        pb::Motion::Auto => Some(MotionMsg::Auto),
+        pb::Motion::Static => Some(MotionMsg::Static),
+        pb::Motion::Linear => Some(MotionMsg::Linear),
+        pb::Motion::Maneuvering => Some(MotionMsg::Maneuvering),
+    })
+}
+
+/// A motion model as its wire number.
+pub(super) fn motion_out(m: Option<MotionMsg>) -> i32 {
+    (match m {
+        None => pb::Motion::Unspecified,
+        Some(MotionMsg::Auto) => pb::Motion::Auto,
+        Some(MotionMsg::Static) => pb::Motion::Static,
+        Some(MotionMsg::Linear) => pb::Motion::Linear,
+        Some(MotionMsg::Maneuvering) => pb::Motion::Maneuvering,
+    }) as i32
+}
+
+pub(super) fn tracking_in(t: pb::Tracking) -> TrackingMsg {
     let pb::Tracking {
         process_noise,
         measurement_noise,
@@ -141,7 +151,7 @@ fn tracking_in(t: pb::Tracking) -> TrackingMsg {
     }
 }
 
-fn tracking_out(t: TrackingMsg) -> pb::Tracking {
+pub(super) fn tracking_out(t: TrackingMsg) -> pb::Tracking {
     let TrackingMsg {
         process_noise,
         measurement_noise,
@@ -156,7 +166,7 @@ fn tracking_out(t: TrackingMsg) -> pb::Tracking {
     }
 }
 
-fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMsg {
+pub(super) fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMsg {
     let pb::PlannerOptions {
         preset,
         seed,
@@ -216,7 +226,7 @@ fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMsg {
     }
 }
 
-fn planner_out(p: PlannerMsg) -> pb::PlannerOptions {
+pub(super) fn planner_out(p: PlannerMsg) -> pb::PlannerOptions {
     let PlannerMsg {
         preset,
         seed,
@@ -278,7 +288,20 @@ pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationErro
         .map(|(i, o)| obstacle_in(&mut v, i, o))
         .collect();
     let planner = planner.map(|p| planner_in(&mut v, p));
-    let uav = match uav {
+    let uav = uav_in(&mut v, uav);
+    v.finish(PlanRequest {
+        global_path: global_path.into_iter().map(point_in).collect(),
+        obstacles,
+        wind: wind.map(point_in),
+        uav,
+        tracking: tracking.map(tracking_in),
+        planner,
+    })
+}
+
+/// The wire UAV (required: its absence is a violation).
+pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::Uav>) -> UavMsg {
+    match uav {
         Some(u) => {
             let pb::Uav {
                 speed,
@@ -302,15 +325,40 @@ pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationErro
                 max_turn_deg: None,
             }
         }
-    };
-    v.finish(PlanRequest {
-        global_path: global_path.into_iter().map(point_in).collect(),
-        obstacles,
-        wind: wind.map(point_in),
-        uav,
-        tracking: tracking.map(tracking_in),
-        planner,
-    })
+    }
+}
+
+/// The UAV as a wire message.
+pub(super) fn uav_out(u: UavMsg) -> pb::Uav {
+    let UavMsg {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+    } = u;
+    pb::Uav {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+    }
+}
+
+/// A path point's source as its wire number.
+pub(super) fn source_out(s: SourceMsg) -> i32 {
+    (match s {
+        SourceMsg::Global => pb::Source::Global,
+        SourceMsg::Local => pb::Source::Local,
+    }) as i32
+}
+
+/// A wire source; `None` for 0 or an unknown number.
+pub(super) fn source_in(raw: i32) -> Option<SourceMsg> {
+    match pb::Source::try_from(raw) {
+        Ok(pb::Source::Global) => Some(SourceMsg::Global),
+        Ok(pb::Source::Local) => Some(SourceMsg::Local),
+        Ok(pb::Source::Unspecified) | Err(_) => None,
+    }
 }
 
 /// The core's plan request as a wire message (for clients).
@@ -324,22 +372,11 @@ pub fn plan_request_out(r: PlanRequest) -> pb::PlanRequest {
         tracking,
         planner,
     } = r;
-    let UavMsg {
-        speed,
-        safety_distance,
-        start_time,
-        max_turn_deg,
-    } = uav;
     pb::PlanRequest {
         global_path: global_path.into_iter().map(point_out).collect(),
         obstacles: obstacles.into_iter().map(obstacle_out).collect(),
         wind: wind.map(point_out),
-        uav: Some(pb::Uav {
-            speed,
-            safety_distance,
-            start_time,
-            max_turn_deg,
-        }),
+        uav: Some(uav_out(uav)),
         tracking: tracking.map(tracking_out),
         planner: planner.map(planner_out),
     }
@@ -468,10 +505,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                     x,
                     y,
                     t,
-                    source: match source {
-                        SourceMsg::Global => pb::Source::Global,
-                        SourceMsg::Local => pb::Source::Local,
-                    } as i32,
+                    source: source_out(source),
                 }
             })
             .collect(),
@@ -615,7 +649,7 @@ pub struct ResponseError {
     pub message: String,
 }
 
-fn bad(field: impl Into<String>, message: impl Into<String>) -> ResponseError {
+pub(super) fn bad(field: impl Into<String>, message: impl Into<String>) -> ResponseError {
     ResponseError {
         field: field.into(),
         message: message.into(),
@@ -680,15 +714,11 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         .enumerate()
         .map(|(i, p)| {
             let pb::PathPoint { x, y, t, source } = p;
-            let source = match pb::Source::try_from(source) {
-                Ok(pb::Source::Global) => SourceMsg::Global,
-                Ok(pb::Source::Local) => SourceMsg::Local,
-                Ok(pb::Source::Unspecified) | Err(_) => {
-                    return Err(bad(
-                        format!("path[{i}].source"),
-                        format!("enum value {source}"),
-                    ));
-                }
+            let Some(source) = source_in(source) else {
+                return Err(bad(
+                    format!("path[{i}].source"),
+                    format!("enum value {source}"),
+                ));
             };
             Ok(PathPoint { x, y, t, source })
         })

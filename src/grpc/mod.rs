@@ -9,6 +9,7 @@
 
 pub mod codec;
 pub mod convert;
+pub mod geo;
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -183,6 +184,48 @@ impl pb::planner_server::Planner for PlannerService {
             Err(v) => Err(status(&Error::Invalid(v))),
         };
         self.count("/veer.v1.Planner/Predict", &answer);
+        answer
+    }
+
+    async fn plan_geo(
+        &self,
+        request: Request<pb::GeoPlanRequest>,
+    ) -> Result<Response<pb::GeoPlanResponse>, Status> {
+        let arrived = Instant::now();
+        let deadline = self
+            .service
+            .deadline(arrived, client_timeout(request.metadata()));
+        let answer = match geo::plan_request_in(request.into_inner()) {
+            Ok(req) => self
+                .service
+                .plan_geo(Transport::Grpc, req, deadline)
+                .await
+                .map(|r| Response::new(geo::plan_response_out(r)))
+                .map_err(|e| status(&e)),
+            Err(v) => Err(status(&Error::Invalid(v))),
+        };
+        self.count("/veer.v1.Planner/PlanGeo", &answer);
+        answer
+    }
+
+    async fn predict_geo(
+        &self,
+        request: Request<pb::GeoPredictRequest>,
+    ) -> Result<Response<pb::GeoPredictResponse>, Status> {
+        let arrived = Instant::now();
+        let deadline = self
+            .service
+            .deadline(arrived, client_timeout(request.metadata()));
+        let answer = match geo::predict_request_in(request.into_inner()) {
+            Ok(req) => self
+                .service
+                .predict_geo(req, deadline)
+                .await
+                .map(|r| Response::new(geo::predict_response_out(r)))
+                .map_err(|e| status(&e)),
+            Err(v) => Err(status(&Error::Invalid(v))),
+        };
+        self.count("/veer.v1.Planner/PredictGeo", &answer);
         answer
     }
 }

@@ -21,6 +21,7 @@ use tower_http::timeout::RequestBodyTimeoutLayer;
 
 use crate::auth::{AuthPolicy, Endpoint};
 use crate::error::Error;
+use crate::geo::model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse};
 use crate::metrics::Transport;
 use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
 use crate::service::Service;
@@ -34,6 +35,8 @@ pub const OPENAPI_YAML: &str = include_str!("../../openapi.yaml");
 pub const ROUTES: &[(&str, &str)] = &[
     ("POST", "/v1/plan"),
     ("POST", "/v1/predict"),
+    ("POST", "/v1/geo/plan"),
+    ("POST", "/v1/geo/predict"),
     ("GET", "/healthz"),
     ("GET", "/readyz"),
     ("GET", "/metrics"),
@@ -68,6 +71,8 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
     let mut app = Router::new()
         .route("/v1/plan", post(plan))
         .route("/v1/predict", post(predict))
+        .route("/v1/geo/plan", post(plan_geo))
+        .route("/v1/geo/predict", post(predict_geo))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
@@ -258,6 +263,32 @@ async fn predict(
     let req: PredictRequest = decode(&headers, body, state.max_body_bytes)?;
     let deadline = state.service.deadline(arrived, None);
     Ok(Json(state.service.predict(req, deadline).await?))
+}
+
+async fn plan_geo(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<GeoPlanResponse>, Error> {
+    let arrived = Instant::now();
+    let req: GeoPlanRequest = decode(&headers, body, state.max_body_bytes)?;
+    let deadline = state.service.deadline(arrived, None);
+    let resp = state
+        .service
+        .plan_geo(Transport::Rest, req, deadline)
+        .await?;
+    Ok(Json(resp))
+}
+
+async fn predict_geo(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<GeoPredictResponse>, Error> {
+    let arrived = Instant::now();
+    let req: GeoPredictRequest = decode(&headers, body, state.max_body_bytes)?;
+    let deadline = state.service.deadline(arrived, None);
+    Ok(Json(state.service.predict_geo(req, deadline).await?))
 }
 
 async fn healthz() -> Json<serde_json::Value> {

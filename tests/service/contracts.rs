@@ -6,7 +6,8 @@ use std::collections::BTreeSet;
 
 use prost::Message;
 use serde_json::{Value, json};
-use veer::grpc::{convert, pb};
+use veer::geo::model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse};
+use veer::grpc::{convert, geo, pb};
 use veer::model::{PlanResponse, PredictRequest};
 
 use crate::common::{TestServer, config, grpc_plan, http, post_json, scenario};
@@ -125,6 +126,22 @@ async fn real_responses_validate_against_the_spec() {
     let body: Value = resp.json().await.unwrap();
     assert_matches_spec("/v1/predict", "post", 200, &body);
 
+    let geo = geo_scenario();
+    let resp = post_json(&server, "/v1/geo/plan", serde_json::to_vec(&geo).unwrap()).await;
+    assert_eq!(resp.status(), 200);
+    let body: Value = resp.json().await.unwrap();
+    assert_eq!(body["local"]["status"], "replanned", "{body}");
+    assert_matches_spec("/v1/geo/plan", "post", 200, &body);
+    let resp = post_json(
+        &server,
+        "/v1/geo/predict",
+        serde_json::to_vec(&geo_predict_request()).unwrap(),
+    )
+    .await;
+    assert_eq!(resp.status(), 200);
+    let body: Value = resp.json().await.unwrap();
+    assert_matches_spec("/v1/geo/predict", "post", 200, &body);
+
     for (path, status) in [("/healthz", 200), ("/readyz", 200)] {
         let body: Value = http()
             .get(server.url(path))
@@ -142,6 +159,80 @@ async fn real_responses_validate_against_the_spec() {
         .await
         .unwrap();
     assert_eq!(resp.text().await.unwrap(), veer::rest::OPENAPI_YAML);
+    server.shutdown().await;
+}
+
+/// The geographic scenario of `scenarios/`.
+fn geo_scenario() -> GeoPlanRequest {
+    let path = format!(
+        "{}/scenarios/geo-mast-and-survey-drone.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    serde_json::from_value(doc["request"].clone()).unwrap()
+}
+
+/// The geographic scenario's obstacles, predicted at a few times.
+fn geo_predict_request() -> GeoPredictRequest {
+    let geo = geo_scenario();
+    GeoPredictRequest {
+        origin: geo.origin,
+        epoch: geo.epoch,
+        obstacles: geo.obstacles,
+        tracking: None,
+        times: vec![0.0, 5.0, 30.0],
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_geographic_routes_answer_alike_over_rest_and_grpc() {
+    let server = TestServer::start(config()).await;
+    let mut grpc = server.grpc().await;
+    let req = geo_scenario();
+    let mut rest: GeoPlanResponse =
+        post_json(&server, "/v1/geo/plan", serde_json::to_vec(&req).unwrap())
+            .await
+            .json()
+            .await
+            .unwrap();
+    let wire = grpc
+        .plan_geo(geo::plan_request_out(req))
+        .await
+        .unwrap()
+        .into_inner();
+    let mut over_grpc = geo::plan_response_in(wire).unwrap();
+    rest.local.elapsed_ms = 0.0;
+    over_grpc.local.elapsed_ms = 0.0;
+    assert_eq!(rest, over_grpc);
+    assert_eq!(rest.path.len(), rest.local.path.len());
+    assert!(rest.path.iter().all(|p| p.time.is_some()));
+
+    let req = geo_predict_request();
+    let rest: GeoPredictResponse = post_json(
+        &server,
+        "/v1/geo/predict",
+        serde_json::to_vec(&req).unwrap(),
+    )
+    .await
+    .json()
+    .await
+    .unwrap();
+    let wire = grpc
+        .predict_geo(geo::predict_request_out(req))
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(rest, geo::predict_response_in(wire).unwrap());
+    // A field the JSON names is named over gRPC too.
+    let mut bad = geo_scenario();
+    bad.global_path[1].latitude_deg = 91.0;
+    let status = grpc.plan_geo(geo::plan_request_out(bad)).await.unwrap_err();
+    assert_eq!(status.code(), tonic::Code::InvalidArgument);
+    assert!(
+        status.message().contains("global_path[1].latitude_deg"),
+        "{}",
+        status.message()
+    );
     server.shutdown().await;
 }
 
@@ -248,6 +339,18 @@ const MIRRORS: &[(&str, &str)] = &[
     ("Estimate", "Estimate"),
     ("ObstaclePrediction", "ObstaclePrediction"),
     ("PredictResponse", "PredictResponse"),
+    ("GeoPosition", "GeoPosition"),
+    ("GeoFix", "GeoFix"),
+    ("Footprint", "Footprint"),
+    ("GeoObstacle", "GeoObstacle"),
+    ("GeoWind", "GeoWind"),
+    ("GeoPlanRequest", "GeoPlanRequest"),
+    ("GeoPathPoint", "GeoPathPoint"),
+    ("GeoPlanResponse", "GeoPlanResponse"),
+    ("GeoPredictRequest", "GeoPredictRequest"),
+    ("GeoPredictedPoint", "GeoPredictedPoint"),
+    ("GeoObstaclePrediction", "GeoObstaclePrediction"),
+    ("GeoPredictResponse", "GeoPredictResponse"),
 ];
 
 #[test]

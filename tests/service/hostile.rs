@@ -24,6 +24,7 @@ enum Rest {
 enum Grpc {
     Plan(Box<pb::PlanRequest>),
     Predict(pb::PredictRequest),
+    PlanGeo(Box<pb::GeoPlanRequest>),
     Raw(&'static str, Vec<u8>),
     None(&'static str),
 }
@@ -264,6 +265,116 @@ fn cases() -> Vec<Case> {
         }),
         (Code::InvalidArgument, "times"),
     );
+    // The geographic front end: positions in degrees, times in RFC 3339.
+    let geo_json = || {
+        json!({
+            "global_path": [
+                {"latitude_deg": 47.3977, "longitude_deg": 8.5456},
+                {"latitude_deg": 47.3977, "longitude_deg": 8.5556}
+            ],
+            "obstacles": [],
+            "uav": {"speed": 10.0, "safety_distance": 5.0}
+        })
+    };
+    let geo_pb = || veer::grpc::geo::plan_request_out(serde_json::from_value(geo_json()).unwrap());
+    let fix = json!({"t": 0.0, "latitude_deg": 47.3977, "longitude_deg": 8.5456});
+    let fix_pb = pb::GeoFix {
+        time: None,
+        t: Some(0.0),
+        latitude_deg: 47.3977,
+        longitude_deg: 8.5456,
+        accuracy_h_m: None,
+    };
+    add(
+        "geo: latitude 91°",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            v["global_path"][1]["latitude_deg"] = 91.0.into();
+            v
+        }),
+        (422, "global_path[1].latitude_deg"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.global_path[1].latitude_deg = 91.0;
+            r
+        })),
+        (Code::InvalidArgument, "global_path[1].latitude_deg"),
+    );
+    add(
+        "geo: NaN longitude",
+        Rest::Raw(
+            "/v1/geo/plan",
+            "application/json",
+            with_raw(
+                geo_json(),
+                |v| v["global_path"][0]["longitude_deg"] = "@RAW@".into(),
+                "NaN",
+            ),
+        ),
+        (400, "NaN is not JSON"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.global_path[0].longitude_deg = f64::NAN;
+            r
+        })),
+        (Code::InvalidArgument, "global_path[0].longitude_deg"),
+    );
+    add(
+        "geo: waypoint on the far side of the Earth",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            v["global_path"][1] = json!({"latitude_deg": -47.0, "longitude_deg": -171.0});
+            v
+        }),
+        (422, "global_path[1]"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.global_path[1].latitude_deg = -47.0;
+            r.global_path[1].longitude_deg = -171.0;
+            r
+        })),
+        (Code::InvalidArgument, "global_path[1]"),
+    );
+    add(
+        "geo: epoch not RFC 3339",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            v["epoch"] = "next Tuesday".into();
+            v
+        }),
+        (422, "epoch"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.epoch = Some("next Tuesday".into());
+            r
+        })),
+        (Code::InvalidArgument, "epoch"),
+    );
+    add(
+        "geo: 10^6 fixes in one track",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            v["obstacles"] =
+                json!([{"footprint": {"radius_m": 3.0}, "track": vec![fix.clone(); 1_000_000]}]);
+            v
+        }),
+        (422, "obstacles[0].track"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.obstacles = vec![pb::GeoObstacle {
+                id: None,
+                polygon: Vec::new(),
+                footprint: Some(pb::Footprint {
+                    radius_m: Some(3.0),
+                    polygon: Vec::new(),
+                }),
+                track: vec![fix_pb.clone(); 1_000_000],
+                motion: 0,
+            }];
+            r
+        })),
+        (Code::InvalidArgument, "obstacles[0].track"),
+    );
     add(
         "body 1 MiB over the size limit",
         plan(&|v| v["pad"] = "x".repeat(BODY_LIMIT + (1 << 20)).into()),
@@ -496,6 +607,11 @@ fn hostile_inputs_get_clear_answers_over_both_transports() {
                 ),
                 Grpc::Predict(req) => Some(
                     tokio::time::timeout(BOUND, planner.predict(req))
+                        .await
+                        .map(|r| r.map(|_| ())),
+                ),
+                Grpc::PlanGeo(req) => Some(
+                    tokio::time::timeout(BOUND, planner.plan_geo(*req))
                         .await
                         .map(|r| r.map(|_| ())),
                 ),

@@ -1,0 +1,10 @@
+//! The geographic front end (DESIGN §9): requests in WGS84 degrees and RFC 3339 times,
+//! converted once into the local frame, planned by the same core, converted back. The
+//! local API is untouched by it.
+
+mod convert;
+pub mod frame;
+pub mod model;
+pub mod time;
+
+pub use convert::{local_plan_request, plan, predict};

@@ -1,0 +1,270 @@
+//! The geographic front end's messages (DESIGN §9): positions in WGS84 degrees with
+//! MAVSDK-style field names, times in RFC 3339 or seconds. Everything that is not a
+//! position or a time (the UAV, tracking, planner options) is the local API's own message.
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::{
+    MotionMsg, PlanResponse, PlannerMsg, Point, PredictResponse, SourceMsg, TrackingMsg, UavMsg,
+    present,
+};
+
+/// A position, degrees (and an altitude, metres, where one is known).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoPosition {
+    /// Latitude, degrees north.
+    pub latitude_deg: f64,
+    /// Longitude, degrees east.
+    pub longitude_deg: f64,
+    /// Altitude, metres (the mission's own reference; kept, not used for planning yet).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub altitude_m: Option<f64>,
+}
+
+/// One fix of a tracked obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoFix {
+    /// When, RFC 3339 (needs the request's `epoch`, or sets it; see DESIGN §9.2).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub time: Option<String>,
+    /// When, seconds after the epoch (instead of `time`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub t: Option<f64>,
+    /// Latitude, degrees north.
+    pub latitude_deg: f64,
+    /// Longitude, degrees east.
+    pub longitude_deg: f64,
+    /// Horizontal accuracy: the radius that holds the true position with 95 % probability,
+    /// metres (σ per axis = r95 / 2.448).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub accuracy_h_m: Option<f64>,
+}
+
+/// The shape around a tracked point, metres east and north of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootprintMsg {
+    /// A circle of this radius (drawn as the 16-gon that contains it).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub radius_m: Option<f64>,
+    /// A polygon around the tracked point.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon: Vec<Point>,
+}
+
+/// An obstacle: a polygon in degrees (static), or a track of fixes with a footprint or a
+/// polygon in degrees drawn at the latest fix (moving).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoObstacleMsg {
+    /// Caller's id (default `obstacle-<index>`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub id: Option<String>,
+    /// The outline in degrees: where it is (no track), or where it was at the latest fix.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon: Vec<GeoPosition>,
+    /// The outline around the tracked point, metres (instead of `polygon`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub footprint: Option<FootprintMsg>,
+    /// Fixes of the tracked point, oldest first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub track: Vec<GeoFix>,
+    /// Motion model.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub motion: Option<MotionMsg>,
+}
+
+/// Wind, by its north and east components (the direction it blows towards).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoWind {
+    /// Towards north, m/s.
+    pub north_m_s: f64,
+    /// Towards east, m/s.
+    pub east_m_s: f64,
+}
+
+/// `POST /v1/geo/plan` body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoPlanRequest {
+    /// The frame's origin (default: the first waypoint).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub origin: Option<GeoPosition>,
+    /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub epoch: Option<String>,
+    /// The global path, ≥ 2 waypoints.
+    pub global_path: Vec<GeoPosition>,
+    /// Obstacles (may be empty).
+    pub obstacles: Vec<GeoObstacleMsg>,
+    /// Wind (default calm).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub wind: Option<GeoWind>,
+    /// The UAV, as in the local API (`start_time` in seconds after the epoch).
+    pub uav: UavMsg,
+    /// Filter tuning, as in the local API.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub tracking: Option<TrackingMsg>,
+    /// Planner options, as in the local API.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub planner: Option<PlannerMsg>,
+}
+
+/// A waypoint of the answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoPathPoint {
+    /// Latitude, degrees north.
+    pub latitude_deg: f64,
+    /// Longitude, degrees east.
+    pub longitude_deg: f64,
+    /// Arrival, seconds after the epoch.
+    pub t: f64,
+    /// Arrival, RFC 3339 (when the request has an epoch).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
+    /// Global path or detour.
+    pub source: SourceMsg,
+}
+
+/// `POST /v1/geo/plan` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoPlanResponse {
+    /// The frame's origin: send it back to share the frame between calls.
+    pub origin: GeoPosition,
+    /// The instant of t = 0, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epoch: Option<String>,
+    /// The answer's path in degrees.
+    pub path: Vec<GeoPathPoint>,
+    /// The local answer, unchanged: metres east and north of `origin`.
+    pub local: PlanResponse,
+    /// What the conversion noticed (the local answer has its own).
+    pub warnings: Vec<String>,
+}
+
+/// `POST /v1/geo/predict` body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoPredictRequest {
+    /// The frame's origin (default: the first obstacle's latest fix).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub origin: Option<GeoPosition>,
+    /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub epoch: Option<String>,
+    /// Obstacles with tracks.
+    pub obstacles: Vec<GeoObstacleMsg>,
+    /// Filter tuning.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub tracking: Option<TrackingMsg>,
+    /// Times to predict at, seconds after the epoch.
+    pub times: Vec<f64>,
+}
+
+/// A predicted position in degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoPredictedPoint {
+    /// Seconds after the epoch.
+    pub t: f64,
+    /// RFC 3339, when the request has an epoch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
+    /// Latitude, degrees north.
+    pub latitude_deg: f64,
+    /// Longitude, degrees east.
+    pub longitude_deg: f64,
+    /// 1-σ position uncertainty per axis, metres.
+    pub sigma_m: f64,
+}
+
+/// One obstacle's predictions in degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoObstaclePrediction {
+    /// Caller's id.
+    pub id: String,
+    /// Predicted positions at the requested times.
+    pub predicted: Vec<GeoPredictedPoint>,
+}
+
+/// `POST /v1/geo/predict` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoPredictResponse {
+    /// The frame's origin.
+    pub origin: GeoPosition,
+    /// The instant of t = 0, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epoch: Option<String>,
+    /// One entry per obstacle, in degrees.
+    pub obstacles: Vec<GeoObstaclePrediction>,
+    /// The local answer, unchanged.
+    pub local: PredictResponse,
+    /// What the conversion noticed.
+    pub warnings: Vec<String>,
+}

@@ -1,0 +1,408 @@
+//! Conversions of the geographic front end's messages (DESIGN §9) between protobuf and the
+//! core's JSON messages, in both directions, in the manner of [`super::convert`]: every
+//! message destructured without `..`.
+
+use super::convert::{
+    self, ResponseError, Violations, bad, motion_in, motion_out, planner_in, planner_out, point_in,
+    point_out, source_in, source_out, tracking_in, tracking_out, uav_in, uav_out,
+};
+use super::pb;
+use crate::geo::model::{
+    FootprintMsg, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoPathPoint, GeoPlanRequest,
+    GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse, GeoPredictedPoint,
+    GeoWind,
+};
+use crate::validate::ValidationError;
+
+fn position_in(p: pb::GeoPosition) -> GeoPosition {
+    let pb::GeoPosition {
+        latitude_deg,
+        longitude_deg,
+        altitude_m,
+    } = p;
+    GeoPosition {
+        latitude_deg,
+        longitude_deg,
+        altitude_m,
+    }
+}
+
+fn position_out(p: GeoPosition) -> pb::GeoPosition {
+    let GeoPosition {
+        latitude_deg,
+        longitude_deg,
+        altitude_m,
+    } = p;
+    pb::GeoPosition {
+        latitude_deg,
+        longitude_deg,
+        altitude_m,
+    }
+}
+
+fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleMsg {
+    let pb::GeoObstacle {
+        id,
+        polygon,
+        footprint,
+        track,
+        motion,
+    } = o;
+    GeoObstacleMsg {
+        id,
+        polygon: polygon.into_iter().map(position_in).collect(),
+        footprint: footprint.map(|f| {
+            let pb::Footprint { radius_m, polygon } = f;
+            FootprintMsg {
+                radius_m,
+                polygon: polygon.into_iter().map(point_in).collect(),
+            }
+        }),
+        track: track
+            .into_iter()
+            .map(|f| {
+                let pb::GeoFix {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                    accuracy_h_m,
+                } = f;
+                GeoFix {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                    accuracy_h_m,
+                }
+            })
+            .collect(),
+        motion: motion_in(v, || format!("obstacles[{i}].motion"), motion),
+    }
+}
+
+fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
+    let GeoObstacleMsg {
+        id,
+        polygon,
+        footprint,
+        track,
+        motion,
+    } = o;
+    pb::GeoObstacle {
+        id,
+        polygon: polygon.into_iter().map(position_out).collect(),
+        footprint: footprint.map(|f| {
+            let FootprintMsg { radius_m, polygon } = f;
+            pb::Footprint {
+                radius_m,
+                polygon: polygon.into_iter().map(point_out).collect(),
+            }
+        }),
+        track: track
+            .into_iter()
+            .map(|f| {
+                let GeoFix {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                    accuracy_h_m,
+                } = f;
+                pb::GeoFix {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                    accuracy_h_m,
+                }
+            })
+            .collect(),
+        motion: motion_out(motion),
+    }
+}
+
+fn obstacles_in(v: &mut Violations, list: Vec<pb::GeoObstacle>) -> Vec<GeoObstacleMsg> {
+    list.into_iter()
+        .enumerate()
+        .map(|(i, o)| obstacle_in(v, i, o))
+        .collect()
+}
+
+/// A wire geographic plan request as the core's message.
+pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, ValidationError> {
+    let pb::GeoPlanRequest {
+        origin,
+        epoch,
+        global_path,
+        obstacles,
+        wind,
+        uav,
+        tracking,
+        planner,
+    } = r;
+    let mut v = Violations::default();
+    let obstacles = obstacles_in(&mut v, obstacles);
+    let planner = planner.map(|p| planner_in(&mut v, p));
+    let uav = uav_in(&mut v, uav);
+    v.finish(GeoPlanRequest {
+        origin: origin.map(position_in),
+        epoch,
+        global_path: global_path.into_iter().map(position_in).collect(),
+        obstacles,
+        wind: wind.map(|w| {
+            let pb::GeoWind {
+                north_m_s,
+                east_m_s,
+            } = w;
+            GeoWind {
+                north_m_s,
+                east_m_s,
+            }
+        }),
+        uav,
+        tracking: tracking.map(tracking_in),
+        planner,
+    })
+}
+
+/// The core's geographic plan request as a wire message (for clients).
+#[must_use]
+pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
+    let GeoPlanRequest {
+        origin,
+        epoch,
+        global_path,
+        obstacles,
+        wind,
+        uav,
+        tracking,
+        planner,
+    } = r;
+    pb::GeoPlanRequest {
+        origin: origin.map(position_out),
+        epoch,
+        global_path: global_path.into_iter().map(position_out).collect(),
+        obstacles: obstacles.into_iter().map(obstacle_out).collect(),
+        wind: wind.map(|w| {
+            let GeoWind {
+                north_m_s,
+                east_m_s,
+            } = w;
+            pb::GeoWind {
+                north_m_s,
+                east_m_s,
+            }
+        }),
+        uav: Some(uav_out(uav)),
+        tracking: tracking.map(tracking_out),
+        planner: planner.map(planner_out),
+    }
+}
+
+/// A wire geographic predict request as the core's message.
+pub fn predict_request_in(r: pb::GeoPredictRequest) -> Result<GeoPredictRequest, ValidationError> {
+    let pb::GeoPredictRequest {
+        origin,
+        epoch,
+        obstacles,
+        tracking,
+        times,
+    } = r;
+    let mut v = Violations::default();
+    let obstacles = obstacles_in(&mut v, obstacles);
+    v.finish(GeoPredictRequest {
+        origin: origin.map(position_in),
+        epoch,
+        obstacles,
+        tracking: tracking.map(tracking_in),
+        times,
+    })
+}
+
+/// The core's geographic predict request as a wire message (for clients).
+#[must_use]
+pub fn predict_request_out(r: GeoPredictRequest) -> pb::GeoPredictRequest {
+    let GeoPredictRequest {
+        origin,
+        epoch,
+        obstacles,
+        tracking,
+        times,
+    } = r;
+    pb::GeoPredictRequest {
+        origin: origin.map(position_out),
+        epoch,
+        obstacles: obstacles.into_iter().map(obstacle_out).collect(),
+        tracking: tracking.map(tracking_out),
+        times,
+    }
+}
+
+/// The core's geographic plan answer as a wire message.
+#[must_use]
+pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
+    let GeoPlanResponse {
+        origin,
+        epoch,
+        path,
+        local,
+        warnings,
+    } = r;
+    pb::GeoPlanResponse {
+        origin: Some(position_out(origin)),
+        epoch,
+        path: path
+            .into_iter()
+            .map(|p| {
+                let GeoPathPoint {
+                    latitude_deg,
+                    longitude_deg,
+                    t,
+                    time,
+                    source,
+                } = p;
+                pb::GeoPathPoint {
+                    latitude_deg,
+                    longitude_deg,
+                    t,
+                    time,
+                    source: source_out(source),
+                }
+            })
+            .collect(),
+        local: Some(convert::plan_response_out(local)),
+        warnings,
+    }
+}
+
+/// A wire geographic plan answer as the core's message (for clients).
+pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, ResponseError> {
+    let pb::GeoPlanResponse {
+        origin,
+        epoch,
+        path,
+        local,
+        warnings,
+    } = r;
+    let path = path
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pb::GeoPathPoint {
+                latitude_deg,
+                longitude_deg,
+                t,
+                time,
+                source,
+            } = p;
+            Ok(GeoPathPoint {
+                latitude_deg,
+                longitude_deg,
+                t,
+                time,
+                source: source_in(source).ok_or_else(|| {
+                    bad(format!("path[{i}].source"), format!("enum value {source}"))
+                })?,
+            })
+        })
+        .collect::<Result<Vec<_>, ResponseError>>()?;
+    Ok(GeoPlanResponse {
+        origin: position_in(origin.ok_or_else(|| bad("origin", "missing"))?),
+        epoch,
+        path,
+        local: convert::plan_response_in(local.ok_or_else(|| bad("local", "missing"))?)?,
+        warnings,
+    })
+}
+
+/// The core's geographic predict answer as a wire message.
+#[must_use]
+pub fn predict_response_out(r: GeoPredictResponse) -> pb::GeoPredictResponse {
+    let GeoPredictResponse {
+        origin,
+        epoch,
+        obstacles,
+        local,
+        warnings,
+    } = r;
+    pb::GeoPredictResponse {
+        origin: Some(position_out(origin)),
+        epoch,
+        obstacles: obstacles
+            .into_iter()
+            .map(|o| {
+                let GeoObstaclePrediction { id, predicted } = o;
+                pb::GeoObstaclePrediction {
+                    id,
+                    predicted: predicted
+                        .into_iter()
+                        .map(|p| {
+                            let GeoPredictedPoint {
+                                t,
+                                time,
+                                latitude_deg,
+                                longitude_deg,
+                                sigma_m,
+                            } = p;
+                            pb::GeoPredictedPoint {
+                                t,
+                                time,
+                                latitude_deg,
+                                longitude_deg,
+                                sigma_m,
+                            }
+                        })
+                        .collect(),
+                }
+            })
+            .collect(),
+        local: Some(convert::predict_response_out(local)),
+        warnings,
+    }
+}
+
+/// A wire geographic predict answer as the core's message (for clients).
+pub fn predict_response_in(r: pb::GeoPredictResponse) -> Result<GeoPredictResponse, ResponseError> {
+    let pb::GeoPredictResponse {
+        origin,
+        epoch,
+        obstacles,
+        local,
+        warnings,
+    } = r;
+    Ok(GeoPredictResponse {
+        origin: position_in(origin.ok_or_else(|| bad("origin", "missing"))?),
+        epoch,
+        obstacles: obstacles
+            .into_iter()
+            .map(|o| {
+                let pb::GeoObstaclePrediction { id, predicted } = o;
+                GeoObstaclePrediction {
+                    id,
+                    predicted: predicted
+                        .into_iter()
+                        .map(|p| {
+                            let pb::GeoPredictedPoint {
+                                t,
+                                time,
+                                latitude_deg,
+                                longitude_deg,
+                                sigma_m,
+                            } = p;
+                            GeoPredictedPoint {
+                                t,
+                                time,
+                                latitude_deg,
+                                longitude_deg,
+                                sigma_m,
+                            }
+                        })
+                        .collect(),
+                }
+            })
+            .collect(),
+        local: convert::predict_response_in(local.ok_or_else(|| bad("local", "missing"))?)?,
+        warnings,
+    })
+}

@@ -1,0 +1,347 @@
+//! The geographic front end against the local API (DESIGN §9): the same problem in degrees
+//! and in the metres it projects to gives the same plan; times, accuracies, wind and the
+//! frame's limits behave as documented.
+
+mod support;
+
+use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
+use serde_json::json;
+use support::load_scenario;
+use veer::engine::{self, Control};
+use veer::error::Error;
+use veer::geo::frame::{Frame, LatLon};
+use veer::geo::model::{
+    FootprintMsg, GeoFix, GeoObstacleMsg, GeoPlanRequest, GeoPlanResponse, GeoPosition,
+    GeoPredictRequest, GeoWind,
+};
+use veer::model::{NoiseSourceMsg, ObstacleMsg, PlanRequest, Point, StatusMsg};
+use veer::validate::Limits;
+
+/// PX4's default simulator home: the origin of these tests.
+const HOME: (f64, f64) = (47.397_742, 8.545_594);
+
+fn frame() -> Frame {
+    Frame::new(LatLon::new(HOME.0, HOME.1).expect("a position")).expect("a frame")
+}
+
+fn position(f: &Frame, p: Point) -> GeoPosition {
+    let ll = f.to_geo(veer::math::Vec2::new(p.x, p.y));
+    GeoPosition {
+        latitude_deg: ll.lat,
+        longitude_deg: ll.lon,
+        altitude_m: None,
+    }
+}
+
+/// The local request as a geographic one about [`HOME`]: static polygons in degrees,
+/// tracked obstacles with their fixes in degrees and their polygon as a footprint.
+fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
+    let f = frame();
+    GeoPlanRequest {
+        origin: Some(position(&f, Point { x: 0.0, y: 0.0 })),
+        epoch: None,
+        global_path: req.global_path.iter().map(|p| position(&f, *p)).collect(),
+        obstacles: req.obstacles.iter().map(|o| geo_obstacle(&f, o)).collect(),
+        // At the origin the frame's axes are true east and north.
+        wind: req.wind.map(|w| GeoWind {
+            north_m_s: w.y,
+            east_m_s: w.x,
+        }),
+        uav: req.uav,
+        tracking: req.tracking,
+        planner: req.planner,
+    }
+}
+
+fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
+    let tracked = !o.track.is_empty();
+    GeoObstacleMsg {
+        id: o.id.clone(),
+        polygon: if tracked {
+            Vec::new()
+        } else {
+            o.polygon.iter().map(|p| position(f, *p)).collect()
+        },
+        footprint: tracked.then(|| FootprintMsg {
+            radius_m: None,
+            polygon: o.polygon.clone(),
+        }),
+        track: o
+            .track
+            .iter()
+            .map(|s| {
+                let p = position(f, Point { x: s.x, y: s.y });
+                GeoFix {
+                    time: None,
+                    t: Some(s.t),
+                    latitude_deg: p.latitude_deg,
+                    longitude_deg: p.longitude_deg,
+                    accuracy_h_m: None,
+                }
+            })
+            .collect(),
+        motion: o.motion,
+    }
+}
+
+/// The geographic request's own projection, as a local request: what the front end
+/// must hand the core.
+fn projected(geo: &GeoPlanRequest, like: &PlanRequest) -> PlanRequest {
+    let f = frame();
+    let local = |p: &GeoPosition| {
+        let v = f.to_local(LatLon::new(p.latitude_deg, p.longitude_deg).expect("a position"));
+        Point { x: v.x, y: v.y }
+    };
+    let mut req = like.clone();
+    req.global_path = geo.global_path.iter().map(local).collect();
+    for (o, g) in req.obstacles.iter_mut().zip(&geo.obstacles) {
+        if o.track.is_empty() {
+            o.polygon = g.polygon.iter().map(local).collect();
+        }
+        for (s, fix) in o.track.iter_mut().zip(&g.track) {
+            let v = local(&GeoPosition {
+                latitude_deg: fix.latitude_deg,
+                longitude_deg: fix.longitude_deg,
+                altitude_m: None,
+            });
+            s.x = v.x;
+            s.y = v.y;
+        }
+    }
+    req
+}
+
+fn plan_geo(req: &GeoPlanRequest) -> Result<GeoPlanResponse, Error> {
+    veer::geo::plan(req, &Limits::default(), Control::none())
+}
+
+#[test]
+fn a_scenario_in_degrees_plans_as_its_projection_in_metres() {
+    for name in support::SCENARIOS {
+        let (req, _) = load_scenario(name);
+        let geo = geo_of(&req);
+        let mut via_geo = plan_geo(&geo).expect("a valid request");
+        let mut direct = engine::plan(&projected(&geo, &req), &Limits::default(), Control::none())
+            .expect("a valid request");
+        via_geo.local.elapsed_ms = 0.0;
+        direct.elapsed_ms = 0.0;
+        assert_eq!(via_geo.local, direct, "{name}");
+        assert_ne!(direct.status, StatusMsg::Infeasible, "{name}");
+        // The projection of the scenario's metres comes back to within a micrometre, so the
+        // geographic plan is the local one's too, up to the GA: a search seeded by the same
+        // generator is not continuous in its input, and nanometres can pick another
+        // near-equal detour (0.16 % longer on the accelerating scenario).
+        let local = engine::plan(&req, &Limits::default(), Control::none()).expect("valid");
+        assert_eq!(local.status, direct.status, "{name}");
+        assert!(
+            (local.length - direct.length).abs() < 0.005 * local.length,
+            "{name}: {} vs {}",
+            local.length,
+            direct.length
+        );
+        // Every answered point is the local point in degrees, on the geodesic from the
+        // origin at the local point's azimuth and distance.
+        let g = Geodesic::wgs84();
+        assert_eq!(via_geo.path.len(), direct.path.len());
+        for (p, q) in via_geo.path.iter().zip(&direct.path) {
+            let (s, azi, _, _): (f64, f64, f64, f64) =
+                g.inverse(HOME.0, HOME.1, p.latitude_deg, p.longitude_deg);
+            let r = q.x.hypot(q.y);
+            assert!((s - r).abs() < 1e-6, "{name}: {s} vs {r}");
+            if r > 1e-3 {
+                let expected = q.x.atan2(q.y).to_degrees();
+                let d = (azi - expected + 540.0).rem_euclid(360.0) - 180.0;
+                assert!(d.abs() < 1e-6, "{name}: azimuth {azi} vs {expected}");
+            }
+            assert_eq!((p.t, p.source), (q.t, q.source));
+            assert_eq!(p.time, None, "no epoch, no `time`");
+        }
+        assert_eq!(via_geo.origin.latitude_deg, HOME.0);
+    }
+}
+
+/// A static square of 40 m 500 m east of the origin on an east-bound path, and a drone
+/// hovering 1.4 km north of it, tracked with RFC 3339 times.
+fn crossing() -> serde_json::Value {
+    let g = Geodesic::wgs84();
+    let at = |east: f64, north: f64| {
+        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, east);
+        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, north);
+        json!({"latitude_deg": lat, "longitude_deg": lon})
+    };
+    json!({
+        "epoch": "2026-05-04T12:00:00Z",
+        "global_path": [at(0.0, 0.0), at(1000.0, 0.0)],
+        "obstacles": [
+            {"id": "mast", "polygon": [at(480.0, -20.0), at(520.0, -20.0), at(520.0, 20.0), at(480.0, 20.0)]},
+            {"id": "drone", "footprint": {"radius_m": 5.0}, "track": [
+                {"time": "2026-05-04T11:59:57Z", "latitude_deg": 47.41, "longitude_deg": 8.55, "accuracy_h_m": 0.4896},
+                {"time": "2026-05-04T13:59:58+02:00", "latitude_deg": 47.41, "longitude_deg": 8.55, "accuracy_h_m": 0.4896},
+                {"t": -1.0, "latitude_deg": 47.41, "longitude_deg": 8.55, "accuracy_h_m": 0.4896}
+            ]}
+        ],
+        "uav": {"speed": 10.0, "safety_distance": 5.0},
+        "planner": {"seed": 3}
+    })
+}
+
+#[test]
+fn times_accuracies_and_polygons_arrive_in_metres_and_seconds() {
+    let req: GeoPlanRequest = serde_json::from_value(crossing()).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(
+        resp.local.status,
+        StatusMsg::Replanned,
+        "{:?}",
+        resp.local.reason
+    );
+    assert_eq!(resp.epoch.as_deref(), Some("2026-05-04T12:00:00.000Z"));
+    // 100 s of flight at 10 m/s, and a bit more for the detour.
+    let last = resp.path.last().expect("a path");
+    assert!(last.t > 100.0 && last.t < 110.0, "{}", last.t);
+    let time = last.time.as_deref().expect("a time");
+    assert!(time.starts_with("2026-05-04T12:01:4"), "{time}");
+    // The track's times: −3, −2 (13:59:58 at +02:00 is 11:59:58Z) and −1 s; σ = 0.4896 /
+    // 2.448.
+    let drone = &resp.local.obstacles[1];
+    let noise = drone.measurement_noise.expect("a tracked obstacle");
+    assert_eq!(noise.source, NoiseSourceMsg::PerObservation);
+    assert!((noise.sigma - 0.2).abs() < 1e-4, "{}", noise.sigma);
+    // The mast is 40 m wide: the path passes it at ≥ 20 m + the safety distance north or
+    // south of the axis, and the global path's 1000 m are exact in the frame.
+    assert!((resp.local.global_length - 1000.0).abs() < 1e-6);
+    let widest = resp
+        .local
+        .path
+        .iter()
+        .map(|p| p.y.abs())
+        .fold(0.0, f64::max);
+    assert!(widest >= 25.0, "{widest}");
+}
+
+#[test]
+fn the_latest_fix_sets_the_epoch_when_none_is_given() {
+    let mut v = crossing();
+    v.as_object_mut().expect("an object").remove("epoch");
+    v["obstacles"][1]["track"][2] =
+        json!({"time": "2026-05-04T12:00:00Z", "latitude_deg": 47.41, "longitude_deg": 8.5502});
+    let req: GeoPlanRequest = serde_json::from_value(v).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(resp.epoch.as_deref(), Some("2026-05-04T12:00:00.000Z"));
+    assert!(
+        resp.warnings.iter().any(|w| w.contains("latest fix")),
+        "{:?}",
+        resp.warnings
+    );
+}
+
+fn violations(v: serde_json::Value) -> Vec<(String, String)> {
+    let req: GeoPlanRequest = serde_json::from_value(v).expect("well-formed");
+    match plan_geo(&req) {
+        Err(Error::Invalid(e)) => e
+            .violations
+            .into_iter()
+            .map(|f| (f.field, f.message))
+            .collect(),
+        other => panic!("expected a validation error, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_geography_names_its_field() {
+    let far = {
+        let mut v = crossing();
+        let (lat, lon): (f64, f64) = Geodesic::wgs84().direct(HOME.0, HOME.1, 45.0, 150_000.0);
+        v["global_path"][1] = json!({"latitude_deg": lat, "longitude_deg": lon});
+        violations(v)
+    };
+    assert_eq!(far.len(), 1, "{far:?}");
+    assert_eq!(far[0].0, "global_path[1]");
+    assert!(far[0].1.contains("150.0 km"), "{}", far[0].1);
+
+    let mut v = crossing();
+    v["epoch"] = json!("noon");
+    v["global_path"][0]["latitude_deg"] = json!(95.0);
+    v["obstacles"][1]["track"][1] = json!({"latitude_deg": 47.41, "longitude_deg": 8.55});
+    v["obstacles"][0]["footprint"] = json!({"radius_m": 3.0});
+    let fields: Vec<String> = violations(v).into_iter().map(|f| f.0).collect();
+    for expected in [
+        "epoch",
+        "global_path[0].latitude_deg",
+        "obstacles[1].track[1]",
+        "obstacles[0].footprint",
+    ] {
+        assert!(
+            fields.iter().any(|f| f == expected),
+            "{expected} in {fields:?}"
+        );
+    }
+}
+
+#[test]
+fn past_fifty_kilometres_the_answer_warns() {
+    let mut v = crossing();
+    let (lat, lon): (f64, f64) = Geodesic::wgs84().direct(HOME.0, HOME.1, 90.0, 60_000.0);
+    v["global_path"][1] = json!({"latitude_deg": lat, "longitude_deg": lon});
+    v["obstacles"] = json!([]);
+    let req: GeoPlanRequest = serde_json::from_value(v).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Clear);
+    assert!(
+        resp.warnings
+            .iter()
+            .any(|w| w.starts_with("global_path[1] is 60.0 km")),
+        "{:?}",
+        resp.warnings
+    );
+    // The 60 km leg is a geodesic from the origin: exact in the frame.
+    assert!((resp.local.global_length - 60_000.0).abs() < 1e-6);
+}
+
+#[test]
+fn wind_is_given_by_where_it_blows() {
+    let mut v = crossing();
+    v["obstacles"] = json!([]);
+    v["wind"] = json!({"north_m_s": 0.0, "east_m_s": 5.0});
+    let req: GeoPlanRequest = serde_json::from_value(v).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    // A 5 m/s tail wind on an east-bound path at 10 m/s airspeed: 1000 m in 1000 / 15 s.
+    let t = resp.path.last().expect("a path").t;
+    assert!((t - 1000.0 / 15.0).abs() < 1e-6, "{t}");
+}
+
+#[test]
+fn predictions_come_back_in_degrees() {
+    let g = Geodesic::wgs84();
+    // A target flying due north at 10 m/s, seen every second.
+    let track: Vec<serde_json::Value> = (0..6)
+        .map(|k| {
+            let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 0.0, 10.0 * f64::from(k));
+            json!({"t": f64::from(k) - 5.0, "latitude_deg": lat, "longitude_deg": lon, "accuracy_h_m": 0.5})
+        })
+        .collect();
+    let req: GeoPredictRequest = serde_json::from_value(json!({
+        "obstacles": [{"id": "t", "footprint": {"radius_m": 2.0}, "track": track, "motion": "linear"}],
+        "times": [0.0, 10.0]
+    }))
+    .expect("a request");
+    let resp = veer::geo::predict(&req, &Limits::default(), Control::none()).expect("valid");
+    // The origin defaults to the latest fix; 10 s later the target is 100 m north of it.
+    let p = &resp.obstacles[0].predicted;
+    let (s0, _, _, _): (f64, f64, f64, f64) = g.inverse(
+        resp.origin.latitude_deg,
+        resp.origin.longitude_deg,
+        p[0].latitude_deg,
+        p[0].longitude_deg,
+    );
+    let (s1, azi, _, _): (f64, f64, f64, f64) = g.inverse(
+        resp.origin.latitude_deg,
+        resp.origin.longitude_deg,
+        p[1].latitude_deg,
+        p[1].longitude_deg,
+    );
+    assert!(s0 < 0.5, "{s0}");
+    assert!((s1 - 100.0).abs() < 1.0, "{s1}");
+    assert!(azi.abs() < 1.0, "{azi}");
+    assert!(p[1].sigma_m > p[0].sigma_m);
+}
