@@ -887,6 +887,30 @@ components:
           description: >-
             Horizontal accuracy, metres: the radius holding the true position with 95 %
             probability (σ per axis = r95 / 2.448)
+        altitude_m:
+          type: number
+          minimum: -100000
+          maximum: 100000
+          description: Altitude, metres, in the request's one vertical reference
+        accuracy_v_m:
+          type: number
+          minimum: 0
+          maximum: 100000
+          description: Vertical accuracy, metres (95 % half-width)
+    AltitudeBand:
+      type: object
+      description: An altitude band, metres, in the request's one vertical reference
+      additionalProperties: false
+      required: [min, max]
+      properties:
+        min:
+          type: number
+          minimum: -100000
+          maximum: 100000
+        max:
+          type: number
+          minimum: -100000
+          maximum: 100000
     Footprint:
       type: object
       description: >-
@@ -925,6 +949,58 @@ components:
             $ref: '#/components/schemas/GeoFix'
         motion:
           $ref: '#/components/schemas/Motion'
+        altitude_m:
+          $ref: '#/components/schemas/AltitudeBand'
+    GeoUav:
+      type: object
+      description: >-
+        The UAV as in `Uav`, with its altitude. An obstacle whose altitudes (its band, or
+        its fixes' altitudes widened by their accuracy and by the fastest climb seen) stay
+        clear of the UAV's by `vertical_safety_m` is no threat and is left out of the plan
+      additionalProperties: false
+      required: [speed, safety_distance]
+      properties:
+        speed:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 10000
+        safety_distance:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: Required horizontal clearance, metres
+        start_time:
+          type: number
+          minimum: -1000000000
+          maximum: 1000000000
+          description: Seconds after the epoch at global_path[0] (default 0)
+        max_turn_deg:
+          type: number
+          minimum: 1
+          maximum: 180
+        altitude_m:
+          type: number
+          minimum: -100000
+          maximum: 100000
+          description: The UAV's altitude where the waypoints give none
+        vertical_safety_m:
+          type: number
+          minimum: 0
+          description: Required vertical clearance, metres (default `safety_distance`)
+    GeoObstacleResult:
+      type: object
+      additionalProperties: false
+      required: [id, threat, reason]
+      properties:
+        id:
+          type: string
+        threat:
+          type: boolean
+          description: Planned against, or cleared (by altitude, or horizontally)
+        reason:
+          type: string
+        altitude_m:
+          $ref: '#/components/schemas/AltitudeBand'
     GeoWind:
       type: object
       description: Wind, by where it blows towards
@@ -957,7 +1033,7 @@ components:
         wind:
           $ref: '#/components/schemas/GeoWind'
         uav:
-          $ref: '#/components/schemas/Uav'
+          $ref: '#/components/schemas/GeoUav'
         tracking:
           $ref: '#/components/schemas/Tracking'
         planner:
@@ -982,7 +1058,7 @@ components:
     GeoPlanResponse:
       type: object
       additionalProperties: false
-      required: [origin, path, local, warnings]
+      required: [origin, path, obstacles, local, warnings]
       properties:
         origin:
           $ref: '#/components/schemas/GeoPosition'
@@ -993,6 +1069,13 @@ components:
           description: The path to fly in degrees (empty when infeasible)
           items:
             $ref: '#/components/schemas/GeoPathPoint'
+        obstacles:
+          type: array
+          description: Every obstacle, in request order
+          items:
+            $ref: '#/components/schemas/GeoObstacleResult'
+        altitude_m:
+          $ref: '#/components/schemas/AltitudeBand'
         local:
           $ref: '#/components/schemas/PlanResponse'
         warnings:

@@ -12,7 +12,7 @@ use veer::error::Error;
 use veer::geo::frame::{Frame, LatLon};
 use veer::geo::model::{
     FootprintMsg, GeoFix, GeoObstacleMsg, GeoPlanRequest, GeoPlanResponse, GeoPosition,
-    GeoPredictRequest, GeoWind,
+    GeoPredictRequest, GeoUavMsg, GeoWind,
 };
 use veer::model::{NoiseSourceMsg, ObstacleMsg, PlanRequest, Point, StatusMsg};
 use veer::validate::Limits;
@@ -47,7 +47,14 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
             north_m_s: w.y,
             east_m_s: w.x,
         }),
-        uav: req.uav,
+        uav: GeoUavMsg {
+            speed: req.uav.speed,
+            safety_distance: req.uav.safety_distance,
+            start_time: req.uav.start_time,
+            max_turn_deg: req.uav.max_turn_deg,
+            altitude_m: None,
+            vertical_safety_m: None,
+        },
         tracking: req.tracking,
         planner: req.planner,
     }
@@ -77,10 +84,13 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
                     latitude_deg: p.latitude_deg,
                     longitude_deg: p.longitude_deg,
                     accuracy_h_m: None,
+                    altitude_m: None,
+                    accuracy_v_m: None,
                 }
             })
             .collect(),
         motion: o.motion,
+        altitude_m: None,
     }
 }
 
@@ -344,4 +354,70 @@ fn predictions_come_back_in_degrees() {
     assert!((s1 - 100.0).abs() < 1.0, "{s1}");
     assert!(azi.abs() < 1.0, "{azi}");
     assert!(p[1].sigma_m > p[0].sigma_m);
+}
+
+/// A helicopter seen by ADS-B hovering on the path's line at `level_m`, climbing at `climb_m_s`;
+/// the UAV flies at 60 m, its altitude from its waypoints.
+fn traffic(level_m: f64, climb_m_s: f64) -> serde_json::Value {
+    let mut v = crossing();
+    for w in v["global_path"].as_array_mut().expect("a path") {
+        w["altitude_m"] = 60.0.into();
+    }
+    let g = Geodesic::wgs84();
+    let track: Vec<serde_json::Value> = (0..10)
+        .map(|k| {
+            let t = f64::from(k) - 9.0;
+            // Hovering 500 m east of the start on the path's line.
+            let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, 500.0);
+            json!({"t": t, "latitude_deg": lat, "longitude_deg": lon, "accuracy_h_m": 1.0,
+                   "altitude_m": level_m + climb_m_s * t, "accuracy_v_m": 10.0})
+        })
+        .collect();
+    v["obstacles"] = json!([{"id": "helicopter", "footprint": {"radius_m": 30.0}, "track": track}]);
+    v
+}
+
+#[test]
+fn traffic_far_above_is_left_out_and_traffic_at_the_uavs_altitude_is_avoided() {
+    let above: GeoPlanRequest = serde_json::from_value(traffic(900.0, 0.0)).expect("a request");
+    let resp = plan_geo(&above).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Clear);
+    assert!(
+        resp.local.obstacles.is_empty(),
+        "left out of the local plan"
+    );
+    let o = &resp.obstacles[0];
+    assert!(!o.threat);
+    // 900 ± 10 m against 60 m: 830 m clear, more than the 5 m vertical safety.
+    assert!(o.reason.contains("830 m clear"), "{}", o.reason);
+    let band = resp.altitude_m.expect("the UAV's band");
+    assert_eq!((band.min, band.max), (60.0, 60.0));
+
+    let level: GeoPlanRequest = serde_json::from_value(traffic(60.0, 0.0)).expect("a request");
+    let resp = plan_geo(&level).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Replanned);
+    assert!(resp.obstacles[0].threat, "{:?}", resp.obstacles[0]);
+    assert_eq!(resp.local.obstacles[0].id, "helicopter");
+
+    // Descending at 10 m/s from 900 m: over the ~200 s the plan may take it could reach the
+    // UAV's altitude, so it is planned against.
+    let descending: GeoPlanRequest =
+        serde_json::from_value(traffic(900.0, -10.0)).expect("a request");
+    let resp = plan_geo(&descending).expect("valid");
+    assert!(resp.obstacles[0].threat, "{:?}", resp.obstacles[0]);
+    let band = resp.obstacles[0].altitude_m.expect("a band");
+    assert!(band.min < 60.0, "{band:?}");
+
+    // Without a UAV altitude the band is not used, and the answer says so.
+    let mut v = traffic(900.0, 0.0);
+    for w in v["global_path"].as_array_mut().expect("a path") {
+        w.as_object_mut().expect("an object").remove("altitude_m");
+    }
+    let resp = plan_geo(&serde_json::from_value(v).expect("a request")).expect("valid");
+    assert!(resp.obstacles[0].threat);
+    assert!(
+        resp.warnings.iter().any(|w| w.contains("UAV has none")),
+        "{:?}",
+        resp.warnings
+    );
 }

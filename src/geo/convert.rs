@@ -3,17 +3,20 @@
 
 use jiff::Timestamp;
 
+use super::altitude::{MAX_ALTITUDE_M, track_band};
 use super::frame::{Frame, LatLon, MAX_RANGE_M, WARN_RANGE_M};
 use super::model::{
-    GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoPathPoint, GeoPlanRequest, GeoPlanResponse,
-    GeoPosition, GeoPredictRequest, GeoPredictResponse, GeoPredictedPoint,
+    AltitudeBand, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult, GeoPathPoint,
+    GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse,
+    GeoPredictedPoint,
 };
 use super::time;
 use crate::engine::{self, Control};
 use crate::error::Error;
-use crate::math::{Metres, Real, Vec2};
+use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::model::{
     ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse,
+    UavMsg,
 };
 use crate::validate::{FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
 
@@ -59,6 +62,10 @@ pub struct Context {
     frame: Frame,
     epoch: Option<Timestamp>,
     warnings: Vec<String>,
+    /// Per request obstacle, in order: its id, its band, and why it was left out of the
+    /// local problem (`None`: planned against).
+    altitudes: Vec<(String, Option<AltitudeBand>, Option<String>)>,
+    uav_band: Option<AltitudeBand>,
 }
 
 /// Collects violations with the field paths of the geographic request.
@@ -390,6 +397,76 @@ fn footprint(v: &mut Violations, field: &str, fp: &super::model::FootprintMsg) -
     }
 }
 
+fn altitude(v: &mut Violations, field: &str, a: Real) -> Option<Real> {
+    if a.is_finite() && a.abs() <= MAX_ALTITUDE_M {
+        Some(a)
+    } else {
+        v.fail(
+            field,
+            format!("must be a finite number within ±{MAX_ALTITUDE_M}, got {a}"),
+        );
+        None
+    }
+}
+
+/// The UAV's altitude band: its waypoints' altitudes and `uav.altitude_m`.
+fn uav_band(v: &mut Violations, req: &GeoPlanRequest) -> Option<AltitudeBand> {
+    let mut all: Vec<Real> = req
+        .global_path
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| {
+            p.altitude_m
+                .and_then(|a| altitude(v, &format!("global_path[{i}].altitude_m"), a))
+        })
+        .collect();
+    if let Some(a) = req.uav.altitude_m {
+        all.extend(altitude(v, "uav.altitude_m", a));
+    }
+    all.iter()
+        .map(|&a| AltitudeBand { min: a, max: a })
+        .reduce(AltitudeBand::union)
+}
+
+/// An obstacle's altitude band over the plan: its `altitude_m` band and its fixes'.
+fn obstacle_band(
+    v: &mut Violations,
+    field: &str,
+    o: &GeoObstacleMsg,
+    local: &ObstacleMsg,
+    until: Seconds,
+) -> Option<AltitudeBand> {
+    let given = o.altitude_m.and_then(|b| {
+        let min = altitude(v, &format!("{field}.altitude_m.min"), b.min)?;
+        let max = altitude(v, &format!("{field}.altitude_m.max"), b.max)?;
+        if min > max {
+            v.fail(format!("{field}.altitude_m"), "min must not exceed max");
+            return None;
+        }
+        Some(AltitudeBand { min, max })
+    });
+    for (i, f) in o.track.iter().enumerate() {
+        if let Some(a) = f.altitude_m {
+            altitude(v, &format!("{field}.track[{i}].altitude_m"), a);
+        }
+        if let Some(acc) = f.accuracy_v_m
+            && !(acc.is_finite() && (0.0..=MAX_ALTITUDE_M).contains(&acc))
+        {
+            v.fail(
+                format!("{field}.track[{i}].accuracy_v_m"),
+                format!("must be a finite number ≥ 0, got {acc}"),
+            );
+        }
+    }
+    // The fixes' times as the local request has them (those that converted).
+    let timed: Vec<(Seconds, &GeoFix)> = local.track.iter().map(|s| s.t).zip(&o.track).collect();
+    let tracked = track_band(&timed, until);
+    match (given, tracked) {
+        (Some(g), Some(t)) => Some(g.union(t)),
+        (g, t) => g.or(t),
+    }
+}
+
 /// The local plan request and the context to convert its answer.
 fn plan_to_local(
     req: &GeoPlanRequest,
@@ -433,12 +510,60 @@ fn plan_to_local(
             Some(Point { x: l.x, y: l.y })
         })
         .collect();
-    let obstacles: Vec<ObstacleMsg> = req
-        .obstacles
-        .iter()
-        .enumerate()
-        .map(|(i, o)| obstacle(&mut v, &mut p, epoch, &format!("obstacles[{i}]"), o))
-        .collect();
+    let uav_band = uav_band(&mut v, req);
+    let vertical_safety = req.uav.vertical_safety_m.unwrap_or(req.uav.safety_distance);
+    if !(vertical_safety.is_finite() && vertical_safety >= 0.0) {
+        v.fail(
+            "uav.vertical_safety_m",
+            format!("must be a finite number ≥ 0, got {vertical_safety}"),
+        );
+    }
+    // The plan ends by then, with room for detours: a mover's climb is held that long.
+    let global_length: Metres = global_path
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .sum();
+    let until = req.uav.start_time.unwrap_or(0.0) + 2.0 * global_length / req.uav.speed.max(1e-3);
+    let mut obstacles = Vec::new();
+    let mut altitudes = Vec::new();
+    let mut unused_bands = false;
+    for (i, o) in req.obstacles.iter().enumerate() {
+        let field = format!("obstacles[{i}]");
+        let mut local = obstacle(&mut v, &mut p, epoch, &field, o);
+        // Ids are given here: dropping an obstacle must not renumber the defaults.
+        let id = local
+            .id
+            .get_or_insert_with(|| format!("obstacle-{i}"))
+            .clone();
+        let band = obstacle_band(&mut v, &field, o, &local, until);
+        let cleared = match (band, uav_band) {
+            (Some(b), Some(u)) if b.gap(u) > vertical_safety => Some(format!(
+                "altitude {:.0}-{:.0} m stays {:.0} m clear of the UAV's {:.0}-{:.0} m \
+                 (vertical safety {vertical_safety} m)",
+                b.min,
+                b.max,
+                b.gap(u),
+                u.min,
+                u.max
+            )),
+            (Some(_), None) => {
+                unused_bands = true;
+                None
+            }
+            _ => None,
+        };
+        if cleared.is_none() {
+            obstacles.push(local);
+        }
+        altitudes.push((id, band, cleared));
+    }
+    if unused_bands {
+        warnings.push(
+            "obstacles have altitudes but the UAV has none (waypoint `altitude_m` or \
+             `uav.altitude_m`): every obstacle is planned against"
+                .into(),
+        );
+    }
     // Wind is one vector for the whole problem: taken at the origin, where the frame's axes
     // are exactly true east and north.
     let wind = req.wind.map(|w| Point {
@@ -450,7 +575,12 @@ fn plan_to_local(
         global_path,
         obstacles,
         wind,
-        uav: req.uav,
+        uav: UavMsg {
+            speed: req.uav.speed,
+            safety_distance: req.uav.safety_distance,
+            start_time: req.uav.start_time,
+            max_turn_deg: req.uav.max_turn_deg,
+        },
         tracking: req.tracking,
         planner: req.planner,
     };
@@ -460,6 +590,8 @@ fn plan_to_local(
             frame,
             epoch,
             warnings,
+            altitudes,
+            uav_band,
         },
     ))
 }
@@ -505,6 +637,8 @@ fn predict_to_local(
             frame,
             epoch,
             warnings,
+            altitudes: Vec::new(),
+            uav_band: None,
         },
     ))
 }
@@ -543,10 +677,35 @@ impl Context {
                 }
             })
             .collect();
+        let obstacles = self
+            .altitudes
+            .iter()
+            .map(|(id, band, cleared)| {
+                let (threat, reason) = match cleared {
+                    Some(why) => (false, why.clone()),
+                    None => match local.obstacles.iter().find(|o| &o.id == id) {
+                        Some(o) if o.threat => (
+                            true,
+                            "within the safety distance of the path: planned against".into(),
+                        ),
+                        Some(_) => (false, "clear of the path horizontally".into()),
+                        None => (false, "not in the local answer".into()),
+                    },
+                };
+                GeoObstacleResult {
+                    id: id.clone(),
+                    threat,
+                    reason,
+                    altitude_m: *band,
+                }
+            })
+            .collect();
         GeoPlanResponse {
             origin: self.origin(),
             epoch: self.time(0.0),
             path,
+            obstacles,
+            altitude_m: self.uav_band,
             local,
             warnings: self.warnings,
         }

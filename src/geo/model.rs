@@ -5,8 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    MotionMsg, PlanResponse, PlannerMsg, Point, PredictResponse, SourceMsg, TrackingMsg, UavMsg,
-    present,
+    MotionMsg, PlanResponse, PlannerMsg, Point, PredictResponse, SourceMsg, TrackingMsg, present,
 };
 
 /// A position, degrees (and an altitude, metres, where one is known).
@@ -56,6 +55,31 @@ pub struct GeoFix {
         deserialize_with = "present"
     )]
     pub accuracy_h_m: Option<f64>,
+    /// Altitude, metres, in the request's one vertical reference.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub altitude_m: Option<f64>,
+    /// Vertical accuracy: the half-width that holds the true altitude with 95 %
+    /// probability, metres.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub accuracy_v_m: Option<f64>,
+}
+
+/// An altitude band, metres, in the request's one vertical reference.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AltitudeBand {
+    /// Lowest altitude.
+    pub min: f64,
+    /// Highest altitude.
+    pub max: f64,
 }
 
 /// The shape around a tracked point, metres east and north of it.
@@ -106,6 +130,65 @@ pub struct GeoObstacleMsg {
         deserialize_with = "present"
     )]
     pub motion: Option<MotionMsg>,
+    /// The altitudes it occupies (instead of, or besides, its fixes' altitudes).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub altitude_m: Option<AltitudeBand>,
+}
+
+/// The UAV: the local API's, with its altitude.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoUavMsg {
+    /// Airspeed, m/s.
+    pub speed: f64,
+    /// Required horizontal clearance, metres.
+    pub safety_distance: f64,
+    /// Seconds after the epoch at `global_path[0]` (default 0).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub start_time: Option<f64>,
+    /// Heading change per waypoint allowed without penalty, degrees (default 120).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub max_turn_deg: Option<f64>,
+    /// The altitude it flies at, metres, where the waypoints give none.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub altitude_m: Option<f64>,
+    /// Required vertical clearance, metres (default: `safety_distance`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub vertical_safety_m: Option<f64>,
+}
+
+/// Whether an obstacle was planned against, and why not.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoObstacleResult {
+    /// Caller's id.
+    pub id: String,
+    /// Planned against (the local answer's decision), or cleared by altitude.
+    pub threat: bool,
+    /// Why (for an obstacle cleared by altitude, the two bands).
+    pub reason: String,
+    /// The altitudes it occupies over the plan, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<AltitudeBand>,
 }
 
 /// Wind, by its north and east components (the direction it blows towards).
@@ -147,8 +230,8 @@ pub struct GeoPlanRequest {
         deserialize_with = "present"
     )]
     pub wind: Option<GeoWind>,
-    /// The UAV, as in the local API (`start_time` in seconds after the epoch).
-    pub uav: UavMsg,
+    /// The UAV.
+    pub uav: GeoUavMsg,
     /// Filter tuning, as in the local API.
     #[serde(
         default,
@@ -191,7 +274,13 @@ pub struct GeoPlanResponse {
     pub epoch: Option<String>,
     /// The answer's path in degrees.
     pub path: Vec<GeoPathPoint>,
-    /// The local answer, unchanged: metres east and north of `origin`.
+    /// Every obstacle, in request order: planned against, or cleared by its altitude.
+    pub obstacles: Vec<GeoObstacleResult>,
+    /// The UAV's altitude band (lowest and highest altitude of the mission), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<AltitudeBand>,
+    /// The local answer, unchanged: metres east and north of `origin`, without the
+    /// obstacles cleared by altitude.
     pub local: PlanResponse,
     /// What the conversion noticed (the local answer has its own).
     pub warnings: Vec<String>,

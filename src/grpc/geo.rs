@@ -4,13 +4,13 @@
 
 use super::convert::{
     self, ResponseError, Violations, bad, motion_in, motion_out, planner_in, planner_out, point_in,
-    point_out, source_in, source_out, tracking_in, tracking_out, uav_in, uav_out,
+    point_out, source_in, source_out, tracking_in, tracking_out,
 };
 use super::pb;
 use crate::geo::model::{
-    FootprintMsg, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoPathPoint, GeoPlanRequest,
-    GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse, GeoPredictedPoint,
-    GeoWind,
+    AltitudeBand, FootprintMsg, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
+    GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
+    GeoPredictResponse, GeoPredictedPoint, GeoUavMsg, GeoWind,
 };
 use crate::validate::ValidationError;
 
@@ -40,6 +40,65 @@ fn position_out(p: GeoPosition) -> pb::GeoPosition {
     }
 }
 
+fn band_in(b: pb::AltitudeBand) -> AltitudeBand {
+    let pb::AltitudeBand { min, max } = b;
+    AltitudeBand { min, max }
+}
+
+fn band_out(b: AltitudeBand) -> pb::AltitudeBand {
+    let AltitudeBand { min, max } = b;
+    pb::AltitudeBand { min, max }
+}
+
+fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
+    let Some(u) = uav else {
+        v.add("uav".into(), "required");
+        return GeoUavMsg {
+            speed: 0.0,
+            safety_distance: 0.0,
+            start_time: None,
+            max_turn_deg: None,
+            altitude_m: None,
+            vertical_safety_m: None,
+        };
+    };
+    let pb::GeoUav {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+        altitude_m,
+        vertical_safety_m,
+    } = u;
+    GeoUavMsg {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+        altitude_m,
+        vertical_safety_m,
+    }
+}
+
+fn uav_out(u: GeoUavMsg) -> pb::GeoUav {
+    let GeoUavMsg {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+        altitude_m,
+        vertical_safety_m,
+    } = u;
+    pb::GeoUav {
+        speed,
+        safety_distance,
+        start_time,
+        max_turn_deg,
+        altitude_m,
+        vertical_safety_m,
+    }
+}
+
 fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleMsg {
     let pb::GeoObstacle {
         id,
@@ -47,8 +106,10 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
         footprint,
         track,
         motion,
+        altitude_m,
     } = o;
     GeoObstacleMsg {
+        altitude_m: altitude_m.map(band_in),
         id,
         polygon: polygon.into_iter().map(position_in).collect(),
         footprint: footprint.map(|f| {
@@ -67,6 +128,8 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     latitude_deg,
                     longitude_deg,
                     accuracy_h_m,
+                    altitude_m,
+                    accuracy_v_m,
                 } = f;
                 GeoFix {
                     time,
@@ -74,6 +137,8 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     latitude_deg,
                     longitude_deg,
                     accuracy_h_m,
+                    altitude_m,
+                    accuracy_v_m,
                 }
             })
             .collect(),
@@ -88,8 +153,10 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
         footprint,
         track,
         motion,
+        altitude_m,
     } = o;
     pb::GeoObstacle {
+        altitude_m: altitude_m.map(band_out),
         id,
         polygon: polygon.into_iter().map(position_out).collect(),
         footprint: footprint.map(|f| {
@@ -108,6 +175,8 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     latitude_deg,
                     longitude_deg,
                     accuracy_h_m,
+                    altitude_m,
+                    accuracy_v_m,
                 } = f;
                 pb::GeoFix {
                     time,
@@ -115,6 +184,8 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     latitude_deg,
                     longitude_deg,
                     accuracy_h_m,
+                    altitude_m,
+                    accuracy_v_m,
                 }
             })
             .collect(),
@@ -246,10 +317,30 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         origin,
         epoch,
         path,
+        obstacles,
+        altitude_m,
         local,
         warnings,
     } = r;
     pb::GeoPlanResponse {
+        obstacles: obstacles
+            .into_iter()
+            .map(|o| {
+                let GeoObstacleResult {
+                    id,
+                    threat,
+                    reason,
+                    altitude_m,
+                } = o;
+                pb::GeoObstacleResult {
+                    id,
+                    threat,
+                    reason,
+                    altitude_m: altitude_m.map(band_out),
+                }
+            })
+            .collect(),
+        altitude_m: altitude_m.map(band_out),
         origin: Some(position_out(origin)),
         epoch,
         path: path
@@ -284,7 +375,26 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         path,
         local,
         warnings,
+        obstacles,
+        altitude_m,
     } = r;
+    let obstacles = obstacles
+        .into_iter()
+        .map(|o| {
+            let pb::GeoObstacleResult {
+                id,
+                threat,
+                reason,
+                altitude_m,
+            } = o;
+            GeoObstacleResult {
+                id,
+                threat,
+                reason,
+                altitude_m: altitude_m.map(band_in),
+            }
+        })
+        .collect();
     let path = path
         .into_iter()
         .enumerate()
@@ -311,6 +421,8 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         origin: position_in(origin.ok_or_else(|| bad("origin", "missing"))?),
         epoch,
         path,
+        obstacles,
+        altitude_m: altitude_m.map(band_in),
         local: convert::plan_response_in(local.ok_or_else(|| bad("local", "missing"))?)?,
         warnings,
     })

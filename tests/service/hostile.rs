@@ -284,6 +284,8 @@ fn cases() -> Vec<Case> {
         latitude_deg: 47.3977,
         longitude_deg: 8.5456,
         accuracy_h_m: None,
+        altitude_m: None,
+        accuracy_v_m: None,
     };
     add(
         "geo: latitude 91°",
@@ -370,6 +372,7 @@ fn cases() -> Vec<Case> {
                 }),
                 track: vec![fix_pb.clone(); 1_000_000],
                 motion: 0,
+                altitude_m: None,
             }];
             r
         })),
