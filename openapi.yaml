@@ -887,6 +887,20 @@ components:
           description: >-
             Horizontal accuracy, metres: the radius holding the true position with 95 %
             probability (σ per axis = r95 / 2.448)
+        nacp:
+          type: integer
+          minimum: 1
+          maximum: 11
+          description: >-
+            ADS-B Navigation Accuracy Category for Position (instead of accuracy_h_m): its
+            EPU bound is taken as the 95 % radius (11: 3 m, 10: 10 m, 9: 30 m, 8: 0.05 NM …)
+        accuracy_h:
+          type: string
+          enum: [HA10NM, HA4NM, HA2NM, HA1NM, HA05NM, HA03NM, HA01NM, HA005NM, HA30m, HA10m,
+                 HA3m, HA1m]
+          description: >-
+            Remote ID (ASTM F3411) horizontal accuracy (instead of accuracy_h_m): its bound is
+            taken as the 95 % radius
         altitude_m:
           type: number
           minimum: -100000

@@ -86,6 +86,8 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
                     accuracy_h_m: None,
                     altitude_m: None,
                     accuracy_v_m: None,
+                    nacp: None,
+                    accuracy_h: None,
                 }
             })
             .collect(),
@@ -420,4 +422,100 @@ fn traffic_far_above_is_left_out_and_traffic_at_the_uavs_altitude_is_avoided() {
         "{:?}",
         resp.warnings
     );
+}
+
+#[test]
+fn the_cores_complaints_name_the_geographic_fields() {
+    // Obstacle 0 is left out by its altitude, so obstacle 1 is the local problem's first:
+    // its bow-tie polygon and obstacle 2's bad footprint must still be named as sent.
+    let mut v = traffic(900.0, 0.0);
+    let g = Geodesic::wgs84();
+    let at = |e: f64, n: f64| {
+        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, e);
+        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, n);
+        json!({"latitude_deg": lat, "longitude_deg": lon})
+    };
+    let obstacles = v["obstacles"].as_array_mut().expect("obstacles");
+    obstacles.push(json!({"id": "bow-tie", "polygon": [at(300.0, -10.0), at(320.0, 10.0), at(320.0, -10.0), at(300.0, 10.0)]}));
+    obstacles.push(json!({"id": "dot", "footprint": {"polygon": [{"x": 0.0, "y": 0.0}, {"x": 1.0, "y": 0.0}]},
+        "track": [{"t": -1.0, "latitude_deg": 47.41, "longitude_deg": 8.55}, {"t": 0.0, "latitude_deg": 47.41, "longitude_deg": 8.55}]}));
+    let fields: Vec<String> = violations(v).into_iter().map(|f| f.0).collect();
+    assert!(
+        fields.iter().any(|f| f.starts_with("obstacles[1].polygon")),
+        "{fields:?}"
+    );
+    assert!(
+        fields.iter().any(|f| f == "obstacles[2].footprint"),
+        "{fields:?}"
+    );
+    assert!(
+        fields
+            .iter()
+            .all(|f| !f.ends_with(".x") && !f.ends_with(".y")),
+        "{fields:?}"
+    );
+
+    // A fix whose time does not parse, with no epoch to fall back on, is named too.
+    let mut v = crossing();
+    v.as_object_mut().expect("an object").remove("epoch");
+    for f in v["obstacles"][1]["track"].as_array_mut().expect("a track") {
+        f.as_object_mut().expect("a fix").remove("t");
+        f["time"] = "soon".into();
+    }
+    let fields: Vec<String> = violations(v).into_iter().map(|f| f.0).collect();
+    assert!(
+        fields.iter().any(|f| f == "obstacles[1].track[0].time"),
+        "{fields:?}"
+    );
+}
+
+#[test]
+fn ads_b_and_remote_id_accuracy_codes_become_the_fixes_sigma() {
+    let g = Geodesic::wgs84();
+    let track = |accuracy: serde_json::Value| -> Vec<serde_json::Value> {
+        (0..6)
+            .map(|k| {
+                let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 0.0, 10.0 * f64::from(k));
+                let mut fix =
+                    json!({"t": f64::from(k) - 5.0, "latitude_deg": lat, "longitude_deg": lon});
+                for (key, value) in accuracy.as_object().expect("an object") {
+                    fix[key] = value.clone();
+                }
+                fix
+            })
+            .collect()
+    };
+    let req: GeoPredictRequest = serde_json::from_value(json!({
+        "obstacles": [
+            {"id": "adsb", "footprint": {"radius_m": 20.0}, "track": track(json!({"nacp": 10}))},
+            {"id": "rid", "footprint": {"radius_m": 1.0}, "track": track(json!({"accuracy_h": "HA3m"}))}
+        ],
+        "times": [0.0]
+    }))
+    .expect("a request");
+    let resp = veer::geo::predict(&req, &Limits::default(), Control::none()).expect("valid");
+    // NACp 10 bounds the error by 10 m, HA3m by 3 m (95 %): σ = r95 / 2.448.
+    let sigma = |i: usize| {
+        resp.local.obstacles[i]
+            .measurement_noise
+            .expect("a tracked obstacle")
+            .sigma
+    };
+    assert!((sigma(0) - 10.0 / 2.4477).abs() < 1e-3, "{}", sigma(0));
+    assert!((sigma(1) - 3.0 / 2.4477).abs() < 1e-3, "{}", sigma(1));
+
+    let both: GeoPredictRequest = serde_json::from_value(json!({
+        "obstacles": [{"footprint": {"radius_m": 1.0},
+                       "track": track(json!({"nacp": 0, "accuracy_h": "HA3m"}))},
+                      {"footprint": {"radius_m": 1.0}, "track": track(json!({"nacp": 0}))}],
+        "times": [0.0]
+    }))
+    .expect("a request");
+    let Err(Error::Invalid(e)) = veer::geo::predict(&both, &Limits::default(), Control::none())
+    else {
+        panic!("expected a validation error");
+    };
+    let fields: Vec<&str> = e.violations.iter().map(|f| f.field.as_str()).collect();
+    assert!(fields.contains(&"obstacles[0].track[0]"), "{fields:?}");
+    assert!(fields.contains(&"obstacles[1].track[0].nacp"), "{fields:?}");
 }

@@ -64,6 +64,8 @@ mod tests {
             latitude_deg: 0.0,
             longitude_deg: 0.0,
             accuracy_h_m: None,
+            nacp: None,
+            accuracy_h: None,
             altitude_m: Some(altitude_m),
             accuracy_v_m,
         }

@@ -3,6 +3,7 @@
 
 use jiff::Timestamp;
 
+use super::accuracy;
 use super::altitude::{MAX_ALTITUDE_M, track_band};
 use super::frame::{Frame, LatLon, MAX_RANGE_M, WARN_RANGE_M};
 use super::model::{
@@ -32,7 +33,8 @@ pub fn plan(
     control: Control<'_>,
 ) -> Result<GeoPlanResponse, Error> {
     let (local, context) = plan_to_local(req, limits)?;
-    let answer = engine::plan(&local, limits, control)?;
+    let answer =
+        engine::plan(&local, limits, control).map_err(|e| context.fields(e, &req.obstacles))?;
     Ok(context.plan_response(answer))
 }
 
@@ -44,7 +46,8 @@ pub fn predict(
     control: Control<'_>,
 ) -> Result<GeoPredictResponse, Error> {
     let (local, context) = predict_to_local(req, limits)?;
-    let answer = engine::predict(&local, limits, control)?;
+    let answer =
+        engine::predict(&local, limits, control).map_err(|e| context.fields(e, &req.obstacles))?;
     Ok(context.predict_response(answer))
 }
 
@@ -338,8 +341,13 @@ fn fix(
                 None
             }
         },
-        // Only when `epoch` itself was refused: that is already reported.
-        (Some(_), None, None) => None,
+        // No epoch: `epoch` was refused (already reported), or no fix's time parses.
+        (Some(s), None, None) => {
+            if let Err(e) = time::parse(s) {
+                v.fail(format!("{field}.time"), e);
+            }
+            None
+        }
         (None, None, _) => {
             v.fail(
                 field,
@@ -348,17 +356,7 @@ fn fix(
             None
         }
     };
-    let sigma = f.accuracy_h_m.and_then(|r95| {
-        if r95.is_finite() && r95 > 0.0 {
-            Some(r95 / R95_PER_SIGMA)
-        } else {
-            v.fail(
-                format!("{field}.accuracy_h_m"),
-                format!("must be a finite number > 0, got {r95}"),
-            );
-            None
-        }
-    });
+    let sigma = horizontal_r95(v, field, f).map(|r95| r95 / R95_PER_SIGMA);
     let at = v.lat_lon(field, f.latitude_deg, f.longitude_deg)?;
     let q = p.local(v, field, at);
     Some(ObservationMsg {
@@ -367,6 +365,59 @@ fn fix(
         y: q.y,
         sigma,
     })
+}
+
+/// A fix's 95 % horizontal radius: `accuracy_h_m`, or the bound of its ADS-B NACp or its
+/// Remote ID horizontal accuracy category (at most one of the three).
+fn horizontal_r95(v: &mut Violations, field: &str, f: &GeoFix) -> Option<Metres> {
+    let given = [
+        f.accuracy_h_m.is_some(),
+        f.nacp.is_some(),
+        f.accuracy_h.is_some(),
+    ];
+    if given.iter().filter(|g| **g).count() > 1 {
+        v.fail(
+            field,
+            "give at most one of `accuracy_h_m`, `nacp` and `accuracy_h`",
+        );
+        return None;
+    }
+    if let Some(r95) = f.accuracy_h_m {
+        if r95.is_finite() && r95 > 0.0 {
+            return Some(r95);
+        }
+        v.fail(
+            format!("{field}.accuracy_h_m"),
+            format!("must be a finite number > 0, got {r95}"),
+        );
+        return None;
+    }
+    if let Some(nacp) = f.nacp {
+        return match accuracy::nacp_r95(nacp) {
+            Some(r) => Some(r),
+            None => {
+                v.fail(
+                    format!("{field}.nacp"),
+                    format!("must be an ADS-B NACp from 1 to 11 (0 is \"unknown\"), got {nacp}"),
+                );
+                None
+            }
+        };
+    }
+    let code = f.accuracy_h.as_deref()?;
+    match accuracy::remote_id_r95(code) {
+        Some(r) => Some(r),
+        None => {
+            v.fail(
+                format!("{field}.accuracy_h"),
+                format!(
+                    "must be an ASTM F3411 horizontal accuracy from HA10NM to HA1m \
+                     (HAUnknown and HA10NMPlus bound nothing), got {code:?}"
+                ),
+            );
+            None
+        }
+    }
 }
 
 fn footprint(v: &mut Violations, field: &str, fp: &super::model::FootprintMsg) -> Vec<Vec2> {
@@ -643,7 +694,60 @@ fn predict_to_local(
     ))
 }
 
+/// Where a local field path points in the geographic request: the request's obstacle
+/// index (obstacles left out by altitude shift the local ones), the position itself for a
+/// local `.x` or `.y`, a footprint for a tracked obstacle's polygon.
+fn geo_field(local: &str, kept: &[usize], obstacles: &[GeoObstacleMsg]) -> String {
+    let field = local
+        .strip_suffix(".x")
+        .or_else(|| local.strip_suffix(".y"))
+        .unwrap_or(local);
+    let Some(rest) = field.strip_prefix("obstacles[") else {
+        return field.to_string();
+    };
+    let Some((j, tail)) = rest.split_once(']') else {
+        return field.to_string();
+    };
+    let Some(&i) = j.parse::<usize>().ok().and_then(|j| kept.get(j)) else {
+        return field.to_string();
+    };
+    let tracked_outline = obstacles
+        .get(i)
+        .is_some_and(|o| o.footprint.is_some() && tail.starts_with(".polygon"));
+    if tracked_outline {
+        format!("obstacles[{i}].footprint")
+    } else {
+        format!("obstacles[{i}]{tail}")
+    }
+}
+
+/// The request obstacles the local problem kept, by local index.
+fn kept_indices(
+    altitudes: &[(String, Option<AltitudeBand>, Option<String>)],
+    n: usize,
+) -> Vec<usize> {
+    if altitudes.is_empty() {
+        return (0..n).collect();
+    }
+    altitudes
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, _, cleared))| cleared.is_none())
+        .map(|(i, _)| i)
+        .collect()
+}
+
 impl Context {
+    /// The core's error with its field paths in the geographic request's terms.
+    fn fields(&self, e: Error, obstacles: &[GeoObstacleMsg]) -> Error {
+        let Error::Invalid(mut v) = e else { return e };
+        let kept = kept_indices(&self.altitudes, obstacles.len());
+        for f in &mut v.violations {
+            f.field = geo_field(&f.field, &kept, obstacles);
+        }
+        Error::Invalid(v)
+    }
+
     fn position(&self, x: Real, y: Real) -> (Real, Real) {
         let ll = self.frame.to_geo(Vec2::new(x, y));
         (ll.lat, ll.lon)

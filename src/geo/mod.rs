@@ -2,6 +2,7 @@
 //! converted once into the local frame, planned by the same core, converted back. The
 //! local API is untouched by it.
 
+pub mod accuracy;
 pub mod altitude;
 mod convert;
 pub mod frame;

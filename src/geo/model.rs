@@ -55,6 +55,21 @@ pub struct GeoFix {
         deserialize_with = "present"
     )]
     pub accuracy_h_m: Option<f64>,
+    /// ADS-B Navigation Accuracy Category for Position, 1-11 (instead of `accuracy_h_m`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub nacp: Option<u32>,
+    /// Remote ID (ASTM F3411) horizontal accuracy, `HA10NM` … `HA1m` (instead of
+    /// `accuracy_h_m`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub accuracy_h: Option<String>,
     /// Altitude, metres, in the request's one vertical reference.
     #[serde(
         default,

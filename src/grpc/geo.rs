@@ -130,6 +130,8 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     accuracy_h_m,
                     altitude_m,
                     accuracy_v_m,
+                    nacp,
+                    accuracy_h,
                 } = f;
                 GeoFix {
                     time,
@@ -139,6 +141,8 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     accuracy_h_m,
                     altitude_m,
                     accuracy_v_m,
+                    nacp,
+                    accuracy_h,
                 }
             })
             .collect(),
@@ -177,6 +181,8 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     accuracy_h_m,
                     altitude_m,
                     accuracy_v_m,
+                    nacp,
+                    accuracy_h,
                 } = f;
                 pb::GeoFix {
                     time,
@@ -186,6 +192,8 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     accuracy_h_m,
                     altitude_m,
                     accuracy_v_m,
+                    nacp,
+                    accuracy_h,
                 }
             })
             .collect(),

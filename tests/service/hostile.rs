@@ -286,6 +286,8 @@ fn cases() -> Vec<Case> {
         accuracy_h_m: None,
         altitude_m: None,
         accuracy_v_m: None,
+        nacp: None,
+        accuracy_h: None,
     };
     add(
         "geo: latitude 91°",
