@@ -1015,6 +1015,39 @@ components:
           type: string
         altitude_m:
           $ref: '#/components/schemas/AltitudeBand'
+    GeoJsonFeatureCollection:
+      type: object
+      description: >-
+        More static obstacles (RFC 7946; positions are [longitude, latitude]): Polygon and
+        MultiPolygon features (holes are not used), and Point features with a `radius_m`
+        property. `altitude_min_m` and `altitude_max_m` properties give an altitude band;
+        the feature's `id` (or an `id` property) names the obstacle, a MultiPolygon's parts
+        `<id>/<n>`.
+      required: [type, features]
+      properties:
+        type:
+          type: string
+          enum: [FeatureCollection]
+        features:
+          type: array
+          items:
+            type: object
+            required: [type, geometry]
+            properties:
+              type:
+                type: string
+                enum: [Feature]
+              geometry:
+                type: object
+                required: [type, coordinates]
+                properties:
+                  type:
+                    type: string
+                    enum: [Polygon, MultiPolygon, Point]
+                  coordinates:
+                    type: array
+              properties:
+                type: [object, 'null']
     GeoWind:
       type: object
       description: Wind, by where it blows towards
@@ -1044,6 +1077,8 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/GeoObstacle'
+        obstacles_geojson:
+          $ref: '#/components/schemas/GeoJsonFeatureCollection'
         wind:
           $ref: '#/components/schemas/GeoWind'
         uav:

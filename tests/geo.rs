@@ -42,6 +42,7 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
         epoch: None,
         global_path: req.global_path.iter().map(|p| position(&f, *p)).collect(),
         obstacles: req.obstacles.iter().map(|o| geo_obstacle(&f, o)).collect(),
+        obstacles_geojson: None,
         // At the origin the frame's axes are true east and north.
         wind: req.wind.map(|w| GeoWind {
             north_m_s: w.y,
@@ -518,4 +519,62 @@ fn ads_b_and_remote_id_accuracy_codes_become_the_fixes_sigma() {
     let fields: Vec<&str> = e.violations.iter().map(|f| f.field.as_str()).collect();
     assert!(fields.contains(&"obstacles[0].track[0]"), "{fields:?}");
     assert!(fields.contains(&"obstacles[1].track[0].nacp"), "{fields:?}");
+}
+
+#[test]
+fn geojson_areas_are_avoided_and_bad_features_named() {
+    let g = Geodesic::wgs84();
+    // [longitude, latitude], as RFC 7946 has it.
+    let at = |e: f64, n: f64| {
+        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, e);
+        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, n);
+        json!([lon, lat])
+    };
+    let mut v = crossing();
+    v["obstacles"] = json!([]);
+    // Two no-fly boxes on the line (clockwise, closed rings) and a 15 m mast 800 m out.
+    v["obstacles_geojson"] = json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "id": "zones", "properties": {}, "geometry": {"type": "MultiPolygon", "coordinates": [
+            [[at(200.0, -10.0), at(200.0, 10.0), at(230.0, 10.0), at(230.0, -10.0), at(200.0, -10.0)]],
+            [[at(400.0, -10.0), at(400.0, 10.0), at(430.0, 10.0), at(430.0, -10.0), at(400.0, -10.0)]]
+        ]}},
+        {"type": "Feature", "properties": {"id": "mast", "radius_m": 15.0},
+         "geometry": {"type": "Point", "coordinates": at(800.0, 0.0)}}
+    ]});
+    let req: GeoPlanRequest = serde_json::from_value(v.clone()).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Replanned);
+    let ids: Vec<&str> = resp.local.obstacles.iter().map(|o| o.id.as_str()).collect();
+    assert_eq!(ids, ["zones/0", "zones/1", "mast"]);
+    assert!(resp.local.obstacles.iter().all(|o| o.threat));
+    // The mast's 16-gon contains its 15 m circle: the path keeps 15 m + 5 m from its centre.
+    let nearest = resp
+        .local
+        .path
+        .windows(2)
+        .map(|w| {
+            let (a, b) = ((w[0].x, w[0].y), (w[1].x, w[1].y));
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let s = (((800.0 - a.0) * dx + (0.0 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            (a.0 + s * dx - 800.0).hypot(a.1 + s * dy)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest >= 20.0 - 1e-6, "{nearest}");
+
+    v["obstacles_geojson"]["features"][0]["geometry"] =
+        json!({"type": "LineString", "coordinates": [at(0.0, 0.0), at(1.0, 1.0)]});
+    v["obstacles_geojson"]["features"][1]["properties"] = json!({});
+    let fields: Vec<String> = violations(v).into_iter().map(|f| f.0).collect();
+    assert!(
+        fields
+            .iter()
+            .any(|f| f == "obstacles_geojson.features[0].geometry.type"),
+        "{fields:?}"
+    );
+    assert!(
+        fields
+            .iter()
+            .any(|f| f == "obstacles_geojson.features[1].properties.radius_m"),
+        "{fields:?}"
+    );
 }

@@ -6,6 +6,7 @@ use jiff::Timestamp;
 use super::accuracy;
 use super::altitude::{MAX_ALTITUDE_M, track_band};
 use super::frame::{Frame, LatLon, MAX_RANGE_M, WARN_RANGE_M};
+use super::geojson_in;
 use super::model::{
     AltitudeBand, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult, GeoPathPoint,
     GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse,
@@ -33,8 +34,7 @@ pub fn plan(
     control: Control<'_>,
 ) -> Result<GeoPlanResponse, Error> {
     let (local, context) = plan_to_local(req, limits)?;
-    let answer =
-        engine::plan(&local, limits, control).map_err(|e| context.fields(e, &req.obstacles))?;
+    let answer = engine::plan(&local, limits, control).map_err(|e| context.fields(e))?;
     Ok(context.plan_response(answer))
 }
 
@@ -46,8 +46,7 @@ pub fn predict(
     control: Control<'_>,
 ) -> Result<GeoPredictResponse, Error> {
     let (local, context) = predict_to_local(req, limits)?;
-    let answer =
-        engine::predict(&local, limits, control).map_err(|e| context.fields(e, &req.obstacles))?;
+    let answer = engine::predict(&local, limits, control).map_err(|e| context.fields(e))?;
     Ok(context.predict_response(answer))
 }
 
@@ -69,6 +68,8 @@ pub struct Context {
     /// local problem (`None`: planned against).
     altitudes: Vec<(String, Option<AltitudeBand>, Option<String>)>,
     uav_band: Option<AltitudeBand>,
+    /// Per request obstacle: its field path and whether its outline is a footprint.
+    names: Vec<(String, bool)>,
 }
 
 /// Collects violations with the field paths of the geographic request.
@@ -524,13 +525,51 @@ fn plan_to_local(
     limits: &Limits,
 ) -> Result<(PlanRequest, Context), ValidationError> {
     let mut v = Violations::default();
+    let mut warnings = Vec::new();
     // Nothing is projected past the limits: a huge request is refused before it costs.
     v.count("global_path", req.global_path.len(), limits.max_path);
     counts(&mut v, &req.obstacles, limits);
+    let mut all: Vec<(String, GeoObstacleMsg)> = req
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (format!("obstacles[{i}]"), o.clone()))
+        .collect();
+    if let Some(fc) = &req.obstacles_geojson {
+        v.count(
+            "obstacles_geojson.features",
+            fc.features.len(),
+            limits.max_obstacles,
+        );
+        if v.0.is_empty() {
+            let converted = geojson_in::obstacles("obstacles_geojson", fc);
+            for (field, message) in converted.violations {
+                v.fail(field, message);
+            }
+            warnings.extend(converted.warnings);
+            all.extend(converted.obstacles);
+        }
+    }
+    if all.len() > limits.max_obstacles {
+        v.fail(
+            "obstacles_geojson.features",
+            format!(
+                "with `obstacles`, at most {} obstacles, got {}",
+                limits.max_obstacles,
+                all.len()
+            ),
+        );
+    }
+    let vertices = all.iter().map(|(_, o)| o.polygon.len()).max().unwrap_or(0);
+    if vertices > limits.max_vertices {
+        v.fail(
+            "obstacles_geojson.features",
+            format!("a polygon has more than {} vertices", limits.max_vertices),
+        );
+    }
     if !v.0.is_empty() {
         return Err(v.into_error());
     }
-    let mut warnings = Vec::new();
     let epoch = epoch_of(&mut v, req.epoch.as_deref(), &req.obstacles, &mut warnings);
     let Some(frame) = frame_of(
         &mut v,
@@ -578,15 +617,14 @@ fn plan_to_local(
     let mut obstacles = Vec::new();
     let mut altitudes = Vec::new();
     let mut unused_bands = false;
-    for (i, o) in req.obstacles.iter().enumerate() {
-        let field = format!("obstacles[{i}]");
-        let mut local = obstacle(&mut v, &mut p, epoch, &field, o);
+    for (i, (field, o)) in all.iter().enumerate() {
+        let mut local = obstacle(&mut v, &mut p, epoch, field, o);
         // Ids are given here: dropping an obstacle must not renumber the defaults.
         let id = local
             .id
             .get_or_insert_with(|| format!("obstacle-{i}"))
             .clone();
-        let band = obstacle_band(&mut v, &field, o, &local, until);
+        let band = obstacle_band(&mut v, field, o, &local, until);
         let cleared = match (band, uav_band) {
             (Some(b), Some(u)) if b.gap(u) > vertical_safety => Some(format!(
                 "altitude {:.0}-{:.0} m stays {:.0} m clear of the UAV's {:.0}-{:.0} m \
@@ -643,6 +681,10 @@ fn plan_to_local(
             warnings,
             altitudes,
             uav_band,
+            names: all
+                .iter()
+                .map(|(f, o)| (f.clone(), o.footprint.is_some()))
+                .collect(),
         },
     ))
 }
@@ -690,14 +732,21 @@ fn predict_to_local(
             warnings,
             altitudes: Vec::new(),
             uav_band: None,
+            names: req
+                .obstacles
+                .iter()
+                .enumerate()
+                .map(|(i, o)| (format!("obstacles[{i}]"), o.footprint.is_some()))
+                .collect(),
         },
     ))
 }
 
 /// Where a local field path points in the geographic request: the request's obstacle
-/// index (obstacles left out by altitude shift the local ones), the position itself for a
-/// local `.x` or `.y`, a footprint for a tracked obstacle's polygon.
-fn geo_field(local: &str, kept: &[usize], obstacles: &[GeoObstacleMsg]) -> String {
+/// (obstacles left out by altitude shift the local indices, GeoJSON features have their own
+/// paths), the position itself for a local `.x` or `.y`, a footprint for a tracked
+/// obstacle's polygon.
+fn geo_field(local: &str, kept: &[usize], names: &[(String, bool)]) -> String {
     let field = local
         .strip_suffix(".x")
         .or_else(|| local.strip_suffix(".y"))
@@ -708,16 +757,18 @@ fn geo_field(local: &str, kept: &[usize], obstacles: &[GeoObstacleMsg]) -> Strin
     let Some((j, tail)) = rest.split_once(']') else {
         return field.to_string();
     };
-    let Some(&i) = j.parse::<usize>().ok().and_then(|j| kept.get(j)) else {
+    let Some((name, footprint)) = j
+        .parse::<usize>()
+        .ok()
+        .and_then(|j| kept.get(j))
+        .and_then(|&i| names.get(i))
+    else {
         return field.to_string();
     };
-    let tracked_outline = obstacles
-        .get(i)
-        .is_some_and(|o| o.footprint.is_some() && tail.starts_with(".polygon"));
-    if tracked_outline {
-        format!("obstacles[{i}].footprint")
+    if *footprint && tail.starts_with(".polygon") {
+        format!("{name}.footprint")
     } else {
-        format!("obstacles[{i}]{tail}")
+        format!("{name}{tail}")
     }
 }
 
@@ -739,11 +790,11 @@ fn kept_indices(
 
 impl Context {
     /// The core's error with its field paths in the geographic request's terms.
-    fn fields(&self, e: Error, obstacles: &[GeoObstacleMsg]) -> Error {
+    fn fields(&self, e: Error) -> Error {
         let Error::Invalid(mut v) = e else { return e };
-        let kept = kept_indices(&self.altitudes, obstacles.len());
+        let kept = kept_indices(&self.altitudes, self.names.len());
         for f in &mut v.violations {
-            f.field = geo_field(&f.field, &kept, obstacles);
+            f.field = geo_field(&f.field, &kept, &self.names);
         }
         Error::Invalid(v)
     }

@@ -6,6 +6,7 @@ pub mod accuracy;
 pub mod altitude;
 mod convert;
 pub mod frame;
+pub mod geojson_in;
 pub mod model;
 pub mod time;
 

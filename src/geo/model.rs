@@ -238,6 +238,15 @@ pub struct GeoPlanRequest {
     pub global_path: Vec<GeoPosition>,
     /// Obstacles (may be empty).
     pub obstacles: Vec<GeoObstacleMsg>,
+    /// More static obstacles as a GeoJSON FeatureCollection: Polygon, MultiPolygon, and
+    /// Point features with a `radius_m` property (`altitude_min_m` and `altitude_max_m`
+    /// give a band).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub obstacles_geojson: Option<geojson::FeatureCollection>,
     /// Wind (default calm).
     #[serde(
         default,

@@ -219,8 +219,19 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         uav,
         tracking,
         planner,
+        obstacles_geojson,
     } = r;
     let mut v = Violations::default();
+    let obstacles_geojson = obstacles_geojson.and_then(|text| {
+        serde_json::from_str(&text)
+            .map_err(|e| {
+                v.add(
+                    "obstacles_geojson".into(),
+                    format!("not a FeatureCollection: {e}"),
+                )
+            })
+            .ok()
+    });
     let obstacles = obstacles_in(&mut v, obstacles);
     let planner = planner.map(|p| planner_in(&mut v, p));
     let uav = uav_in(&mut v, uav);
@@ -229,6 +240,7 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         epoch,
         global_path: global_path.into_iter().map(position_in).collect(),
         obstacles,
+        obstacles_geojson,
         wind: wind.map(|w| {
             let pb::GeoWind {
                 north_m_s,
@@ -253,6 +265,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         epoch,
         global_path,
         obstacles,
+        obstacles_geojson,
         wind,
         uav,
         tracking,
@@ -276,6 +289,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         uav: Some(uav_out(uav)),
         tracking: tracking.map(tracking_out),
         planner: planner.map(planner_out),
+        obstacles_geojson: obstacles_geojson.map(|fc| fc.to_string()),
     }
 }
 

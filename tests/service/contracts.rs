@@ -388,7 +388,9 @@ fn proto_messages_mirror_the_json_schemas_field_for_field() {
     let mirrored: BTreeSet<&str> = MIRRORS.iter().map(|(s, _)| *s).collect();
     for (name, schema) in schemas {
         if schema.get("properties").is_some()
-            && !["Problem", "FieldError", "Health"].contains(&name.as_str())
+            // GeoJSON travels over gRPC as its own JSON text (`obstacles_geojson`).
+            && !["Problem", "FieldError", "Health", "GeoJsonFeatureCollection"]
+                .contains(&name.as_str())
         {
             assert!(
                 mirrored.contains(name.as_str()),
