@@ -1060,8 +1060,9 @@ components:
           type: number
     GeoPlanRequest:
       type: object
+      description: Exactly one of `global_path` and `qgc_plan` gives the path
       additionalProperties: false
-      required: [global_path, obstacles, uav]
+      required: [obstacles, uav]
       properties:
         origin:
           $ref: '#/components/schemas/GeoPosition'
@@ -1070,9 +1071,16 @@ components:
         global_path:
           type: array
           description: Waypoints flown in order, as in `PlanRequest`
-          minItems: 2
           items:
             $ref: '#/components/schemas/GeoPosition'
+        qgc_plan:
+          type: object
+          description: >-
+            A QGroundControl `.plan` document: the mission's SimpleItems with a position
+            (NAV commands in a global frame) are the path, in order, with their altitudes
+            (relative ones above the planned home); the planned home is the default origin;
+            geofence exclusion polygons and circles are obstacles, inclusion ones are kept
+            by walls outside their edges. Complex items are refused.
         obstacles:
           type: array
           items:

@@ -43,6 +43,7 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
         global_path: req.global_path.iter().map(|p| position(&f, *p)).collect(),
         obstacles: req.obstacles.iter().map(|o| geo_obstacle(&f, o)).collect(),
         obstacles_geojson: None,
+        qgc_plan: None,
         // At the origin the frame's axes are true east and north.
         wind: req.wind.map(|w| GeoWind {
             north_m_s: w.y,
@@ -577,4 +578,140 @@ fn geojson_areas_are_avoided_and_bad_features_named() {
             .any(|f| f == "obstacles_geojson.features[1].properties.radius_m"),
         "{fields:?}"
     );
+}
+
+/// A `.plan` as QGroundControl writes one (format of its plan-file documentation): a
+/// takeoff and two waypoints 30 m above home, a speed change between them, a return to
+/// launch; an exclusion box on the first leg, an exclusion circle on the second, and an
+/// inclusion polygon around it all (or, with `narrow`, a corridor too tight to pass).
+fn qgc_plan(narrow: bool) -> serde_json::Value {
+    let g = Geodesic::wgs84();
+    let at = |e: f64, n: f64| {
+        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, e);
+        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, n);
+        (lat, lon)
+    };
+    let item = |id: u32, command: u32, frame: u32, p: Option<(f64, f64)>, alt: f64| {
+        let (lat, lon) = p.map_or((json!(0), json!(0)), |(a, b)| (json!(a), json!(b)));
+        json!({"autoContinue": true, "command": command, "doJumpId": id, "frame": frame,
+               "params": [0, 0, 0, null, lat, lon, alt], "type": "SimpleItem",
+               "AMSLAltAboveTerrain": null, "Altitude": alt, "AltitudeMode": 1})
+    };
+    let ll = |p: (f64, f64)| json!([p.0, p.1]);
+    let half = if narrow { 12.0 } else { 150.0 };
+    json!({
+        "fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
+        "mission": {
+            "cruiseSpeed": 15, "firmwareType": 12, "hoverSpeed": 5, "vehicleType": 2,
+            "globalPlanAltitudeMode": 1, "version": 2,
+            "plannedHomePosition": [HOME.0, HOME.1, 488.0],
+            "items": [
+                item(1, 22, 3, Some(at(0.0, 0.0)), 30.0),
+                item(2, 16, 3, Some(at(500.0, 0.0)), 30.0),
+                {"autoContinue": true, "command": 178, "doJumpId": 3, "frame": 2,
+                 "params": [1, 8, -1, 0, 0, 0, 0], "type": "SimpleItem"},
+                item(4, 16, 3, Some(at(1000.0, 0.0)), 30.0),
+                item(5, 20, 2, None, 0.0)
+            ]
+        },
+        "geoFence": {"version": 2, "circles": [
+            {"circle": {"center": ll(at(750.0, 0.0)), "radius": 20.0}, "inclusion": false, "version": 1}
+        ], "polygons": [
+            {"inclusion": true, "version": 1, "polygon": [ll(at(-50.0, -half)), ll(at(1050.0, -half)), ll(at(1050.0, half)), ll(at(-50.0, half))]},
+            {"inclusion": false, "version": 1, "polygon": [ll(at(230.0, -15.0)), ll(at(270.0, -15.0)), ll(at(270.0, 15.0)), ll(at(230.0, 15.0))]}
+        ]},
+        "rallyPoints": {"points": [[HOME.0, HOME.1, 50.0]], "version": 2}
+    })
+}
+
+fn plan_request(plan: serde_json::Value) -> serde_json::Value {
+    json!({"qgc_plan": plan, "obstacles": [], "uav": {"speed": 10.0, "safety_distance": 5.0},
+           "planner": {"seed": 5}})
+}
+
+#[test]
+fn a_qgc_plan_flies_its_items_around_its_fences_and_inside_its_inclusion_area() {
+    let req: GeoPlanRequest =
+        serde_json::from_value(plan_request(qgc_plan(false))).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(
+        resp.local.status,
+        StatusMsg::Replanned,
+        "{:?}",
+        resp.local.reason
+    );
+    // The frame is about the planned home; the path is the three positioned items (the
+    // speed change and the return to launch have none), 30 m above home's 488 m.
+    assert_eq!(resp.origin.latitude_deg, HOME.0);
+    let waypoints: Vec<&veer::model::PathPoint> = resp
+        .local
+        .path
+        .iter()
+        .filter(|p| p.source == veer::model::SourceMsg::Global)
+        .collect();
+    assert_eq!(waypoints.len(), 3, "{waypoints:?}");
+    assert!((waypoints[2].x - 1000.0).abs() < 1e-6 && waypoints[2].y.abs() < 1e-6);
+    let band = resp.altitude_m.expect("altitudes from the items");
+    assert_eq!((band.min, band.max), (518.0, 518.0));
+    // Both exclusion areas are planned against and avoided by the safety distance.
+    for id in ["geofence-polygon-1", "geofence-circle-0"] {
+        let o = resp.local.obstacles.iter().find(|o| o.id == id).expect(id);
+        assert!(o.threat, "{id}");
+        assert!(
+            o.min_clearance.is_some_and(|c| c >= 5.0 - 1e-6),
+            "{id}: {:?}",
+            o.min_clearance
+        );
+    }
+    // And the whole path stays inside the inclusion area, a safety distance from its edge.
+    for p in &resp.local.path {
+        assert!(p.x >= -45.0 && p.x <= 1045.0 && p.y.abs() <= 145.0, "{p:?}");
+    }
+
+    // A corridor 24 m wide cannot pass a 30 m box with 5 m to spare: infeasible, and the
+    // answer names the fence.
+    let req: GeoPlanRequest =
+        serde_json::from_value(plan_request(qgc_plan(true))).expect("a request");
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Infeasible);
+    assert!(
+        resp.local
+            .conflicting_obstacles
+            .iter()
+            .any(|id| id.starts_with("geofence-")),
+        "{:?}",
+        resp.local.conflicting_obstacles
+    );
+    assert!(
+        resp.warnings
+            .iter()
+            .any(|w| w.contains("inclusion fence (qgc_plan.geoFence.polygons[0])")),
+        "{:?}",
+        resp.warnings
+    );
+}
+
+#[test]
+fn a_qgc_plan_it_cannot_honour_is_refused_naming_the_item() {
+    let mut plan = qgc_plan(false);
+    plan["mission"]["items"][2] =
+        json!({"type": "ComplexItem", "complexItemType": "survey", "version": 5});
+    let fields: Vec<String> = violations(plan_request(plan))
+        .into_iter()
+        .map(|f| f.0)
+        .collect();
+    assert_eq!(fields, ["qgc_plan.mission.items[2]"]);
+
+    let mut both = plan_request(qgc_plan(false));
+    both["global_path"] = crossing()["global_path"].clone();
+    let fields: Vec<String> = violations(both).into_iter().map(|f| f.0).collect();
+    assert!(fields.iter().any(|f| f == "global_path"), "{fields:?}");
+
+    let mut not_a_plan = qgc_plan(false);
+    not_a_plan["fileType"] = "Mission".into();
+    let fields: Vec<String> = violations(plan_request(not_a_plan))
+        .into_iter()
+        .map(|f| f.0)
+        .collect();
+    assert_eq!(fields, ["qgc_plan.fileType"]);
 }

@@ -12,13 +12,14 @@ use super::model::{
     GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse,
     GeoPredictedPoint,
 };
+use super::qgc;
 use super::time;
 use crate::engine::{self, Control};
 use crate::error::Error;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::model::{
     ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse,
-    UavMsg,
+    StatusMsg, UavMsg,
 };
 use crate::validate::{FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
 
@@ -70,6 +71,10 @@ pub struct Context {
     uav_band: Option<AltitudeBand>,
     /// Per request obstacle: its field path and whether its outline is a footprint.
     names: Vec<(String, bool)>,
+    /// Per local waypoint: its field path (`global_path[i]` or a `.plan` item).
+    path_names: Vec<String>,
+    /// The inclusion fences the detours were kept inside.
+    inclusions: Vec<String>,
 }
 
 /// Collects violations with the field paths of the geographic request.
@@ -462,14 +467,16 @@ fn altitude(v: &mut Violations, field: &str, a: Real) -> Option<Real> {
 }
 
 /// The UAV's altitude band: its waypoints' altitudes and `uav.altitude_m`.
-fn uav_band(v: &mut Violations, req: &GeoPlanRequest) -> Option<AltitudeBand> {
-    let mut all: Vec<Real> = req
-        .global_path
+fn uav_band(
+    v: &mut Violations,
+    path: &[(String, GeoPosition)],
+    req: &GeoPlanRequest,
+) -> Option<AltitudeBand> {
+    let mut all: Vec<Real> = path
         .iter()
-        .enumerate()
-        .filter_map(|(i, p)| {
+        .filter_map(|(field, p)| {
             p.altitude_m
-                .and_then(|a| altitude(v, &format!("global_path[{i}].altitude_m"), a))
+                .and_then(|a| altitude(v, &format!("{field}.altitude_m"), a))
         })
         .collect();
     if let Some(a) = req.uav.altitude_m {
@@ -519,6 +526,70 @@ fn obstacle_band(
     }
 }
 
+/// Walls that keep a path inside an inclusion fence (DESIGN §9.5): outside each edge a
+/// quadrilateral `width` deep. A path that leaves the area crosses an edge, so it touches
+/// a wall (at a corner, two), and keeping the safety distance from the walls keeps it that
+/// far inside the fence.
+fn fence_walls(
+    v: &mut Violations,
+    frame: &Frame,
+    field: &str,
+    index: usize,
+    ring: &[GeoPosition],
+    width: Metres,
+) -> Vec<(String, GeoObstacleMsg)> {
+    let mut local: Vec<Vec2> = Vec::with_capacity(ring.len());
+    for (i, p) in ring.iter().enumerate() {
+        let Some(ll) = v.position(&format!("{field}[{i}]"), p) else {
+            return Vec::new();
+        };
+        local.push(frame.to_local(ll));
+    }
+    if local.len() < 3 {
+        v.fail(field, "an inclusion fence needs at least 3 vertices");
+        return Vec::new();
+    }
+    let n = local.len();
+    let twice_area: Real = (0..n)
+        .map(|i| crate::math::cross(local[i], local[(i + 1) % n]))
+        .sum();
+    if twice_area < 0.0 {
+        local.reverse();
+    }
+    let degrees = |q: Vec2| {
+        let ll = frame.to_geo(q);
+        GeoPosition {
+            latitude_deg: ll.lat,
+            longitude_deg: ll.lon,
+            altitude_m: None,
+        }
+    };
+    (0..n)
+        .filter_map(|i| {
+            let (a, b) = (local[i], local[(i + 1) % n]);
+            let e = b - a;
+            let len = e.norm();
+            if len < 1e-6 {
+                return None;
+            }
+            // Counter-clockwise: the outside is on the right of each edge.
+            let out = Vec2::new(e.y, -e.x) * (width / len);
+            let wall = [a, b, b + out, a + out].map(degrees).to_vec();
+            Some((
+                field.to_string(),
+                GeoObstacleMsg {
+                    id: Some(format!("geofence-inclusion-{index}/{i}")),
+                    polygon: wall,
+                    footprint: None,
+                    track: Vec::new(),
+                    motion: None,
+                    altitude_m: None,
+                },
+            ))
+        })
+        .collect()
+}
+
 /// The local plan request and the context to convert its answer.
 fn plan_to_local(
     req: &GeoPlanRequest,
@@ -535,6 +606,39 @@ fn plan_to_local(
         .enumerate()
         .map(|(i, o)| (format!("obstacles[{i}]"), o.clone()))
         .collect();
+    // The path: `global_path`, or a `.plan`'s mission items.
+    let mission = req.qgc_plan.as_ref().and_then(|doc| {
+        if !req.global_path.is_empty() {
+            v.fail(
+                "global_path",
+                "give either `global_path` or `qgc_plan`, not both",
+            );
+        }
+        qgc::read("qgc_plan", doc)
+            .map_err(|bad| {
+                for (field, message) in bad {
+                    v.fail(field, message);
+                }
+            })
+            .ok()
+    });
+    let path: Vec<(String, GeoPosition)> = match &mission {
+        Some(m) => m
+            .waypoints
+            .iter()
+            .map(|(i, p)| (format!("qgc_plan.mission.items[{i}]"), *p))
+            .collect(),
+        None => req
+            .global_path
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (format!("global_path[{i}]"), *p))
+            .collect(),
+    };
+    v.count("qgc_plan.mission.items", path.len(), limits.max_path);
+    if let Some(m) = &mission {
+        all.extend(m.exclusions.iter().cloned());
+    }
     if let Some(fc) = &req.obstacles_geojson {
         v.count(
             "obstacles_geojson.features",
@@ -571,17 +675,23 @@ fn plan_to_local(
         return Err(v.into_error());
     }
     let epoch = epoch_of(&mut v, req.epoch.as_deref(), &req.obstacles, &mut warnings);
+    let positions: Vec<GeoPosition> = path.iter().map(|(_, p)| *p).collect();
+    // A `.plan`'s frame is about its planned home, as the ground station draws it.
+    let home = mission.as_ref().and_then(|m| m.home);
     let Some(frame) = frame_of(
         &mut v,
         req.origin.as_ref(),
-        first_position(&req.global_path, &[]),
+        first_position(&home.into_iter().chain(positions).collect::<Vec<_>>(), &[]),
     ) else {
-        if req.global_path.is_empty() {
-            v.fail("global_path", "must have at least 2 waypoints");
+        if path.is_empty() {
+            v.fail(
+                "global_path",
+                "must have at least 2 waypoints (or give `qgc_plan`)",
+            );
         }
         // Name the bad waypoints too.
-        for (i, p) in req.global_path.iter().enumerate() {
-            v.position(&format!("global_path[{i}]"), p);
+        for (field, p) in &path {
+            v.position(field, p);
         }
         return Err(v.into_error());
     };
@@ -589,18 +699,21 @@ fn plan_to_local(
         frame: &frame,
         farthest: (0.0, String::new()),
     };
-    let global_path: Vec<Point> = req
-        .global_path
+    let global_path: Vec<Point> = path
         .iter()
-        .enumerate()
-        .filter_map(|(i, q)| {
-            let field = format!("global_path[{i}]");
-            let ll = v.position(&field, q)?;
-            let l = p.local(&mut v, &field, ll);
+        .filter_map(|(field, q)| {
+            let ll = v.position(field, q)?;
+            let l = p.local(&mut v, field, ll);
             Some(Point { x: l.x, y: l.y })
         })
         .collect();
-    let uav_band = uav_band(&mut v, req);
+    if let Some(m) = &mission {
+        let width = (2.0 * req.uav.safety_distance).max(10.0);
+        for (k, (field, ring)) in m.inclusions.iter().enumerate() {
+            all.extend(fence_walls(&mut v, &frame, field, k, ring, width));
+        }
+    }
+    let uav_band = uav_band(&mut v, &path, req);
     let vertical_safety = req.uav.vertical_safety_m.unwrap_or(req.uav.safety_distance);
     if !(vertical_safety.is_finite() && vertical_safety >= 0.0) {
         v.fail(
@@ -685,6 +798,11 @@ fn plan_to_local(
                 .iter()
                 .map(|(f, o)| (f.clone(), o.footprint.is_some()))
                 .collect(),
+            path_names: path.into_iter().map(|(f, _)| f).collect(),
+            inclusions: mission
+                .iter()
+                .flat_map(|m| m.inclusions.iter().map(|(f, _)| f.clone()))
+                .collect(),
         },
     ))
 }
@@ -738,6 +856,8 @@ fn predict_to_local(
                 .enumerate()
                 .map(|(i, o)| (format!("obstacles[{i}]"), o.footprint.is_some()))
                 .collect(),
+            path_names: Vec::new(),
+            inclusions: Vec::new(),
         },
     ))
 }
@@ -746,11 +866,23 @@ fn predict_to_local(
 /// (obstacles left out by altitude shift the local indices, GeoJSON features have their own
 /// paths), the position itself for a local `.x` or `.y`, a footprint for a tracked
 /// obstacle's polygon.
-fn geo_field(local: &str, kept: &[usize], names: &[(String, bool)]) -> String {
+fn geo_field(
+    local: &str,
+    kept: &[usize],
+    names: &[(String, bool)],
+    path_names: &[String],
+) -> String {
     let field = local
         .strip_suffix(".x")
         .or_else(|| local.strip_suffix(".y"))
         .unwrap_or(local);
+    if let Some((k, tail)) = field
+        .strip_prefix("global_path[")
+        .and_then(|r| r.split_once(']'))
+        && let Some(name) = k.parse::<usize>().ok().and_then(|k| path_names.get(k))
+    {
+        return format!("{name}{tail}");
+    }
     let Some(rest) = field.strip_prefix("obstacles[") else {
         return field.to_string();
     };
@@ -794,7 +926,7 @@ impl Context {
         let Error::Invalid(mut v) = e else { return e };
         let kept = kept_indices(&self.altitudes, self.names.len());
         for f in &mut v.violations {
-            f.field = geo_field(&f.field, &kept, &self.names);
+            f.field = geo_field(&f.field, &kept, &self.names, &self.path_names);
         }
         Error::Invalid(v)
     }
@@ -855,6 +987,13 @@ impl Context {
                 }
             })
             .collect();
+        let mut warnings = self.warnings.clone();
+        if local.status == StatusMsg::Infeasible && !self.inclusions.is_empty() {
+            warnings.push(format!(
+                "detours had to stay inside the inclusion fence ({}) by the safety distance",
+                self.inclusions.join(", ")
+            ));
+        }
         GeoPlanResponse {
             origin: self.origin(),
             epoch: self.time(0.0),
@@ -862,7 +1001,7 @@ impl Context {
             obstacles,
             altitude_m: self.uav_band,
             local,
-            warnings: self.warnings,
+            warnings,
         }
     }
 

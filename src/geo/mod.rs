@@ -8,6 +8,7 @@ mod convert;
 pub mod frame;
 pub mod geojson_in;
 pub mod model;
+pub mod qgc;
 pub mod time;
 
 pub use convert::{local_plan_request, plan, predict};

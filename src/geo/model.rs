@@ -234,8 +234,17 @@ pub struct GeoPlanRequest {
         deserialize_with = "present"
     )]
     pub epoch: Option<String>,
-    /// The global path, ≥ 2 waypoints.
+    /// The global path, ≥ 2 waypoints (or `qgc_plan`).
+    #[serde(default)]
     pub global_path: Vec<GeoPosition>,
+    /// A QGroundControl `.plan` document instead of `global_path`: its mission's
+    /// coordinate-bearing items are the path, its geofence obstacles and walls.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub qgc_plan: Option<serde_json::Value>,
     /// Obstacles (may be empty).
     pub obstacles: Vec<GeoObstacleMsg>,
     /// More static obstacles as a GeoJSON FeatureCollection: Polygon, MultiPolygon, and

@@ -220,8 +220,14 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         tracking,
         planner,
         obstacles_geojson,
+        qgc_plan,
     } = r;
     let mut v = Violations::default();
+    let qgc_plan = qgc_plan.and_then(|text| {
+        serde_json::from_str(&text)
+            .map_err(|e| v.add("qgc_plan".into(), format!("not JSON: {e}")))
+            .ok()
+    });
     let obstacles_geojson = obstacles_geojson.and_then(|text| {
         serde_json::from_str(&text)
             .map_err(|e| {
@@ -239,6 +245,7 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         origin: origin.map(position_in),
         epoch,
         global_path: global_path.into_iter().map(position_in).collect(),
+        qgc_plan,
         obstacles,
         obstacles_geojson,
         wind: wind.map(|w| {
@@ -264,6 +271,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         origin,
         epoch,
         global_path,
+        qgc_plan,
         obstacles,
         obstacles_geojson,
         wind,
@@ -290,6 +298,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         tracking: tracking.map(tracking_out),
         planner: planner.map(planner_out),
         obstacles_geojson: obstacles_geojson.map(|fc| fc.to_string()),
+        qgc_plan: qgc_plan.map(|doc| doc.to_string()),
     }
 }
 
