@@ -24,6 +24,13 @@ fn frame() -> Frame {
     Frame::new(LatLon::new(HOME.0, HOME.1).expect("a position")).expect("a frame")
 }
 
+/// (latitude, longitude) `east` metres east of [`HOME`], then `north` metres north.
+fn offset(east: f64, north: f64) -> (f64, f64) {
+    let g = Geodesic::wgs84();
+    let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, east);
+    g.direct(lat, lon, 0.0, north)
+}
+
 fn position(f: &Frame, p: Point) -> GeoPosition {
     let ll = f.to_geo(veer::math::Vec2::new(p.x, p.y));
     GeoPosition {
@@ -177,10 +184,8 @@ fn a_scenario_in_degrees_plans_as_its_projection_in_metres() {
 /// A static square of 40 m 500 m east of the origin on an east-bound path, and a drone
 /// hovering 1.4 km north of it, tracked with RFC 3339 times.
 fn crossing() -> serde_json::Value {
-    let g = Geodesic::wgs84();
     let at = |east: f64, north: f64| {
-        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, east);
-        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, north);
+        let (lat, lon) = offset(east, north);
         json!({"latitude_deg": lat, "longitude_deg": lon})
     };
     json!({
@@ -367,12 +372,11 @@ fn traffic(level_m: f64, climb_m_s: f64) -> serde_json::Value {
     for w in v["global_path"].as_array_mut().expect("a path") {
         w["altitude_m"] = 60.0.into();
     }
-    let g = Geodesic::wgs84();
+    // Hovering 500 m east of the start on the path's line.
+    let (lat, lon) = offset(500.0, 0.0);
     let track: Vec<serde_json::Value> = (0..10)
         .map(|k| {
             let t = f64::from(k) - 9.0;
-            // Hovering 500 m east of the start on the path's line.
-            let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, 500.0);
             json!({"t": t, "latitude_deg": lat, "longitude_deg": lon, "accuracy_h_m": 1.0,
                    "altitude_m": level_m + climb_m_s * t, "accuracy_v_m": 10.0})
         })
@@ -431,10 +435,8 @@ fn the_cores_complaints_name_the_geographic_fields() {
     // Obstacle 0 is left out by its altitude, so obstacle 1 is the local problem's first:
     // its bow-tie polygon and obstacle 2's bad footprint must still be named as sent.
     let mut v = traffic(900.0, 0.0);
-    let g = Geodesic::wgs84();
     let at = |e: f64, n: f64| {
-        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, e);
-        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, n);
+        let (lat, lon) = offset(e, n);
         json!({"latitude_deg": lat, "longitude_deg": lon})
     };
     let obstacles = v["obstacles"].as_array_mut().expect("obstacles");
@@ -524,11 +526,9 @@ fn ads_b_and_remote_id_accuracy_codes_become_the_fixes_sigma() {
 
 #[test]
 fn geojson_areas_are_avoided_and_bad_features_named() {
-    let g = Geodesic::wgs84();
     // [longitude, latitude], as RFC 7946 has it.
     let at = |e: f64, n: f64| {
-        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, e);
-        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, n);
+        let (lat, lon) = offset(e, n);
         json!([lon, lat])
     };
     let mut v = crossing();
@@ -585,12 +585,7 @@ fn geojson_areas_are_avoided_and_bad_features_named() {
 /// launch; an exclusion box on the first leg, an exclusion circle on the second, and an
 /// inclusion polygon around it all (or, with `narrow`, a corridor too tight to pass).
 fn qgc_plan(narrow: bool) -> serde_json::Value {
-    let g = Geodesic::wgs84();
-    let at = |e: f64, n: f64| {
-        let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 90.0, e);
-        let (lat, lon): (f64, f64) = g.direct(lat, lon, 0.0, n);
-        (lat, lon)
-    };
+    let at = offset;
     let item = |id: u32, command: u32, frame: u32, p: Option<(f64, f64)>, alt: f64| {
         let (lat, lon) = p.map_or((json!(0), json!(0)), |(a, b)| (json!(a), json!(b)));
         json!({"autoContinue": true, "command": command, "doJumpId": id, "frame": frame,

@@ -12,6 +12,7 @@
 
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 
+use super::model::GeoPosition;
 use crate::math::{Metres, Real, Vec2};
 
 /// A position on the WGS84 ellipsoid, degrees.
@@ -145,6 +146,30 @@ impl Frame {
         }
         self.vector_to_local(at, east.atan2(north).to_degrees(), speed)
     }
+}
+
+/// `sides` points at geodesic distance `radius` from `centre`, clockwise from north: a
+/// polygon inscribed in the circle (a caller wanting one that contains it passes
+/// radius / cos(π / sides)). A centre that is no position is returned three times, for the
+/// position check that names its field to refuse.
+#[must_use]
+pub fn geodesic_ring(centre: GeoPosition, radius: Metres, sides: usize) -> Vec<GeoPosition> {
+    if LatLon::new(centre.latitude_deg, centre.longitude_deg).is_err() {
+        return vec![centre; 3];
+    }
+    let g = Geodesic::wgs84();
+    (0..sides)
+        .map(|k| {
+            let azimuth = 360.0 * k as Real / sides as Real;
+            let (lat, lon): (Real, Real) =
+                g.direct(centre.latitude_deg, centre.longitude_deg, azimuth, radius);
+            GeoPosition {
+                latitude_deg: lat,
+                longitude_deg: lon,
+                altitude_m: None,
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

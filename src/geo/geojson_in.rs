@@ -4,9 +4,9 @@
 //! accepted, and a ring's closing repetition of its first position is dropped by the
 //! polygon check like any repeated vertex.
 
-use geographiclib_rs::{DirectGeodesic, Geodesic};
 use geojson::{Feature, FeatureCollection, GeometryValue, Position, feature::Id};
 
+use super::frame::geodesic_ring;
 use super::model::{AltitudeBand, GeoObstacleMsg, GeoPosition};
 use crate::math::Real;
 
@@ -126,7 +126,7 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
             match (position(coordinates), radius) {
                 (Some(c), Some(r)) if r.is_finite() && r > 0.0 && r <= 1e5 => {
                     out.obstacles
-                        .push((field.to_string(), obstacle(id, circle(c, r))));
+                        .push((field.to_string(), obstacle(id, containing_circle(c, r))));
                 }
                 (None, _) => out.violations.push((
                     format!("{field}.geometry.coordinates"),
@@ -149,24 +149,7 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
 }
 
 /// The 16-gon around `c` that contains the circle of radius `r` metres, in degrees.
-fn circle(c: GeoPosition, r: Real) -> Vec<GeoPosition> {
-    if !(c.latitude_deg.is_finite() && c.longitude_deg.is_finite() && c.latitude_deg.abs() <= 90.0)
-    {
-        // Left to the position check, which names the field.
-        return vec![c; 3];
-    }
-    let g = Geodesic::wgs84();
+fn containing_circle(c: GeoPosition, r: Real) -> Vec<GeoPosition> {
     let outer = r / (std::f64::consts::PI / CIRCLE_SIDES as Real).cos();
-    (0..CIRCLE_SIDES)
-        .map(|k| {
-            let azimuth = 360.0 * k as Real / CIRCLE_SIDES as Real;
-            let (lat, lon): (Real, Real) =
-                g.direct(c.latitude_deg, c.longitude_deg, azimuth, outer);
-            GeoPosition {
-                latitude_deg: lat,
-                longitude_deg: lon,
-                altitude_m: None,
-            }
-        })
-        .collect()
+    geodesic_ring(c, outer, CIRCLE_SIDES)
 }

@@ -3,9 +3,9 @@
 //! reference, its geofence as obstacles (exclusion areas) and walls (inclusion areas).
 //! The document itself is JSON; only the parts read here are interpreted.
 
-use geographiclib_rs::{DirectGeodesic, Geodesic};
 use serde_json::Value;
 
+use super::frame::geodesic_ring;
 use super::model::{GeoObstacleMsg, GeoPosition};
 use crate::math::Real;
 
@@ -195,13 +195,18 @@ fn geofence(field: &str, fence: &Value, mission: &mut Mission, bad: &mut Vec<(St
         }
         if inclusion {
             // Inside the circle: the polygon through points on it.
-            mission.inclusions.push((f, circle(centre, radius)));
+            mission
+                .inclusions
+                .push((f, geodesic_ring(centre, radius, CIRCLE_SIDES)));
         } else {
             // Around it: the polygon that contains it.
             let outer = radius / (std::f64::consts::PI / CIRCLE_SIDES as Real).cos();
             mission.exclusions.push((
                 f,
-                fence_obstacle(format!("geofence-circle-{i}"), circle(centre, outer)),
+                fence_obstacle(
+                    format!("geofence-circle-{i}"),
+                    geodesic_ring(centre, outer, CIRCLE_SIDES),
+                ),
             ));
         }
     }
@@ -216,20 +221,4 @@ fn fence_obstacle(id: String, polygon: Vec<GeoPosition>) -> GeoObstacleMsg {
         motion: None,
         altitude_m: None,
     }
-}
-
-/// [`CIRCLE_SIDES`] points on the circle of radius `r` metres about `c`, by geodesics.
-fn circle(c: GeoPosition, r: Real) -> Vec<GeoPosition> {
-    let g = Geodesic::wgs84();
-    (0..CIRCLE_SIDES)
-        .map(|k| {
-            let azimuth = 360.0 * k as Real / CIRCLE_SIDES as Real;
-            let (lat, lon): (Real, Real) = g.direct(c.latitude_deg, c.longitude_deg, azimuth, r);
-            GeoPosition {
-                latitude_deg: lat,
-                longitude_deg: lon,
-                altitude_m: None,
-            }
-        })
-        .collect()
 }

@@ -46,6 +46,8 @@ impl PartialOrd for Queued {
 pub struct Visibility<'f> {
     field: &'f ObstacleField,
     corners: Vec<Vec2>,
+    /// The box of all the corners (inverted when there are none).
+    extent: Aabb,
     /// Corner-to-corner test results (0 not yet tested, 1 clear, 2 blocked), row-major;
     /// `None` when an obstacle moves (the tests are made at each query's time) or the
     /// corners are too many for a table.
@@ -72,6 +74,7 @@ impl<'f> Visibility<'f> {
             (field.is_static() && n <= MEMO_MAX_CORNERS).then(|| RefCell::new(vec![0; n * n]));
         Visibility {
             field,
+            extent: Aabb::from_points(&corners),
             corners,
             memo,
         }
@@ -80,7 +83,7 @@ impl<'f> Visibility<'f> {
     /// The box of all the corners (inverted when there are none).
     #[must_use]
     pub fn extent(&self) -> Aabb {
-        Aabb::from_points(&self.corners)
+        self.extent
     }
 
     /// The shortest P → Q path around the field's static obstacles within the problem's

@@ -323,16 +323,19 @@ impl WindowPlanner<'_> {
         // A waypoint inside a static obstacle's margin: no detour that visits it helps (the
         // path's own start and end are `hopeless` before any window).
         let (entry_held, exit_held) = at_inner_waypoints(window.leg, s_entry, s_exit, total);
-        for (at_waypoint, w) in [(entry_held, p), (exit_held, q)] {
-            if at_waypoint && self.statically_blocked(w) {
+        let ends = [
+            (entry_held, p, self.statically_blocked(p)),
+            (exit_held, q, self.statically_blocked(q)),
+        ];
+        for (at_waypoint, w, blocked) in ends {
+            if at_waypoint && blocked {
                 return Ok(Attempt::WaypointBlocked(format!(
                     "the waypoint at ({:.3}, {:.3}) is within the safety margin of an obstacle",
                     w.x, w.y
                 )));
             }
         }
-
-        if self.statically_blocked(p) || self.statically_blocked(q) {
+        if ends.iter().any(|(_, _, blocked)| *blocked) {
             return Ok(Attempt::EndBlocked);
         }
         let (detours, operator_evals) = avoidance_detours(&problem);
