@@ -124,6 +124,16 @@ paths:
         Times: `epoch` (RFC 3339) is t = 0; a fix gives `time` (RFC 3339) or `t` (seconds
         after the epoch). Without `epoch`, the latest fix's `time` is t = 0 (and said so
         in `warnings`). Every answered point has `t`, and `time` when the epoch is known.
+      parameters:
+        - name: format
+          in: query
+          required: false
+          description: >-
+            Answer with just one document: `qgc_plan` (the replanned `.plan`, as
+            application/json) or `geojson` (application/geo+json)
+          schema:
+            type: string
+            enum: [qgc_plan, geojson]
       requestBody:
         required: true
         content:
@@ -132,11 +142,25 @@ paths:
               $ref: '#/components/schemas/GeoPlanRequest'
       responses:
         '200':
-          description: The plan (also when infeasible)
+          description: >-
+            The plan (also when infeasible); with `format`, just that document
           content:
             application/json:
               schema:
-                $ref: '#/components/schemas/GeoPlanResponse'
+                oneOf:
+                  - $ref: '#/components/schemas/GeoPlanResponse'
+                  - $ref: '#/components/schemas/QgcPlan'
+            application/geo+json:
+              schema:
+                $ref: '#/components/schemas/GeoJsonAnswer'
+        '409':
+          description: >-
+            A document was asked for with `format`, but the answer is infeasible: there is no
+            path to write (`detail` gives the reason)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '400':
           $ref: '#/components/responses/Malformed'
         '413':
@@ -911,6 +935,26 @@ components:
           minimum: 0
           maximum: 100000
           description: Vertical accuracy, metres (95 % half-width)
+        heading_deg:
+          type: number
+          minimum: 0
+          maximum: 360
+          description: >-
+            Course over ground, degrees clockwise from true north (MAVSDK AdsbVehicle), given
+            with horizontal_velocity_m_s. A track of one fix with a velocity is flown on at
+            that velocity; longer tracks are predicted from their positions.
+        horizontal_velocity_m_s:
+          type: number
+          minimum: 0
+          maximum: 400
+          description: Ground speed, m/s, given with heading_deg
+        tslc_s:
+          type: number
+          minimum: 0
+          maximum: 3600
+          description: >-
+            Time since last communication (ADS-B), seconds: the position is this much older
+            than the fix's time
     AltitudeBand:
       type: object
       description: An altitude band, metres, in the request's one vertical reference
@@ -1095,6 +1139,15 @@ components:
           $ref: '#/components/schemas/Tracking'
         planner:
           $ref: '#/components/schemas/Planner'
+        outputs:
+          type: array
+          description: >-
+            Documents to add to the answer: `qgc_plan`, the mission (the request's `.plan`,
+            or one made from `global_path`) with the detours spliced in as NAV_WAYPOINT items;
+            `geojson`, the answer as a FeatureCollection
+          items:
+            type: string
+            enum: [qgc_plan, geojson]
     GeoPathPoint:
       type: object
       additionalProperties: false
@@ -1140,6 +1193,43 @@ components:
           description: What the conversion noticed (the local answer has its own)
           items:
             type: string
+        qgc_plan:
+          $ref: '#/components/schemas/QgcPlan'
+        geojson:
+          $ref: '#/components/schemas/GeoJsonAnswer'
+    QgcPlan:
+      type: object
+      description: >-
+        A QGroundControl `.plan` document, the request's mission with the detours spliced
+        in: a NAV_WAYPOINT SimpleItem per detour point (frame and altitude of the leg it
+        replaces), `doJumpId`s renumbered 1, 2, … with DO_JUMP targets following them,
+        everything else copied verbatim; with no detour, the request's document unchanged
+      required: [fileType, mission]
+      properties:
+        fileType:
+          type: string
+          enum: [Plan]
+        mission:
+          type: object
+    GeoJsonAnswer:
+      type: object
+      description: >-
+        The answer as an RFC 7946 FeatureCollection ([longitude, latitude], 7 decimals,
+        closed counter-clockwise rings). Each feature's `kind` property says what it is:
+        `path` (LineString), `waypoint` (Point with `index`, `t`, `time`, `source`),
+        `obstacle` (as given, with `id`, `threat`, `motion`), `obstacle_predicted` (where
+        a mover is at the UAV's closest approach, with `t`, `sigma_m`, `margin_m`),
+        `window` (the flown stretch of a conflict window, with `obstacle_ids`,
+        `generations`, `converged_at`, `stop_reason`) and `initial_detour`.
+      required: [type, features]
+      properties:
+        type:
+          type: string
+          enum: [FeatureCollection]
+        features:
+          type: array
+          items:
+            type: object
     GeoPredictRequest:
       type: object
       additionalProperties: false

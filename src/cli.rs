@@ -1,5 +1,5 @@
-//! The command line: `veer serve` (the default), `veer plan FILE|-`, `veer reproduce --out
-//! DIR` and `veer healthcheck`.
+//! The command line: `veer serve` (the default), `veer plan FILE|-` (or `veer plan --qgc
+//! MISSION -o OUT`), `veer reproduce --out DIR` and `veer healthcheck`.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 use crate::config::ServeConfig;
 use crate::engine;
+use crate::geo::model::OutputMsg;
 use crate::scenario::{AnyPlanRequest, read_any_request};
 use crate::validate::Limits;
 
@@ -26,14 +27,9 @@ pub enum Command {
     /// Serve REST on :8080 and gRPC on :50051 until SIGTERM or ctrl-c.
     Serve(Box<ServeConfig>),
     /// Plan one request (a PlanRequest, a geographic one in degrees, or a scenario file with
-    /// a `request` field) and print the PlanResponse (or geographic answer) JSON.
-    Plan {
-        /// Request file, or `-` for standard input.
-        file: String,
-        /// Pretty-print the JSON.
-        #[arg(long)]
-        pretty: bool,
-    },
+    /// a `request` field) and print the PlanResponse (or geographic answer) JSON; or plan a
+    /// ground station's mission (`--qgc`) and write it back replanned (`-o`, `--geojson`).
+    Plan(PlanArgs),
     /// Regenerate the article's figures (SVG) and a summary table of the scenarios.
     Reproduce {
         /// Output directory.
@@ -66,6 +62,39 @@ pub enum Command {
         #[arg(long, env = "VEER_API_TOKENS_FILE")]
         api_tokens_file: Option<std::path::PathBuf>,
     },
+}
+
+/// `veer plan`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// Request file, or `-` for standard input (with `--qgc`: optional, a geographic
+    /// request giving the UAV, traffic and options for the mission).
+    #[arg(required_unless_present = "qgc")]
+    pub file: Option<String>,
+    /// A QGroundControl `.plan` (or Mission Planner `QGC WPL 110` `.waypoints`) mission to
+    /// plan: its items are the path, its geofence the fences.
+    #[arg(long, value_name = "MISSION")]
+    pub qgc: Option<PathBuf>,
+    /// More obstacles: a GeoJSON FeatureCollection of areas, or a JSON list of geographic
+    /// obstacles (tracked traffic).
+    #[arg(long, value_name = "FILE")]
+    pub obstacles: Option<PathBuf>,
+    /// Write the replanned mission here (`.waypoints`: as QGC WPL 110 text, else `.plan`).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Write the answer as a GeoJSON FeatureCollection here.
+    #[arg(long, value_name = "FILE")]
+    pub geojson: Option<PathBuf>,
+    /// The UAV's airspeed, m/s, for `--qgc` without a request file (default: the
+    /// mission's hover speed for a multirotor, else its cruise speed).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// The UAV's safety distance, metres, for `--qgc` without a request file.
+    #[arg(long, default_value_t = 10.0)]
+    pub safety_distance: f64,
+    /// Pretty-print the JSON.
+    #[arg(long)]
+    pub pretty: bool,
 }
 
 /// `veer` with no subcommand: `serve`'s settings from the `VEER_*` variables alone.
@@ -110,38 +139,7 @@ pub fn run(command: Command) -> i32 {
             };
             crate::healthcheck::run(http_addr, &path, &probe)
         }
-        Command::Plan { file, pretty } => {
-            let req = match read_any_request(&file) {
-                Ok(r) => r,
-                Err(e) => {
-                    eprintln!("veer: {e}");
-                    return 2;
-                }
-            };
-            let limits = Limits::default();
-            let json = match req {
-                AnyPlanRequest::Local(req) => engine::plan(&req, &limits, engine::Control::none())
-                    .map(|resp| encode(&resp, pretty)),
-                AnyPlanRequest::Geo(req) => {
-                    crate::geo::plan(&req, &limits, engine::Control::none())
-                        .map(|resp| encode(&resp, pretty))
-                }
-            };
-            match json {
-                Ok(Ok(s)) => {
-                    println!("{s}");
-                    0
-                }
-                Ok(Err(e)) => {
-                    eprintln!("veer: encoding the response: {e}");
-                    1
-                }
-                Err(e) => {
-                    eprintln!("veer: {e}");
-                    2
-                }
-            }
-        }
+        Command::Plan(args) => plan(&args),
         Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
             Ok(()) => {
                 println!("wrote figures and summary.md to {}", out.display());
@@ -153,6 +151,196 @@ pub fn run(command: Command) -> i32 {
             }
         },
     }
+}
+
+/// `veer plan`: 0 planned, 1 an I/O failure, 2 bad input (naming the field), 3 a document
+/// asked for but the answer is infeasible.
+fn plan(args: &PlanArgs) -> i32 {
+    let req = match plan_request(args) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("veer: {e}");
+            return 2;
+        }
+    };
+    let limits = Limits::default();
+    let documents = args.output.is_some() || args.geojson.is_some();
+    let json = match req {
+        AnyPlanRequest::Local(req) => engine::plan(&req, &limits, engine::Control::none())
+            .map(|resp| encode(&resp, args.pretty)),
+        AnyPlanRequest::Geo(req) => {
+            match crate::geo::plan(&req, &limits, engine::Control::none()) {
+                Ok(resp) if documents => return write_documents(args, &resp),
+                other => other.map(|resp| encode(&resp, args.pretty)),
+            }
+        }
+    };
+    match json {
+        Ok(Ok(s)) => {
+            println!("{s}");
+            0
+        }
+        Ok(Err(e)) => {
+            eprintln!("veer: encoding the response: {e}");
+            1
+        }
+        Err(e) => {
+            eprintln!("veer: {e}");
+            2
+        }
+    }
+}
+
+/// The request `veer plan` was given: its file, with the mission, the obstacles and the
+/// documents of the flags.
+fn plan_request(args: &PlanArgs) -> Result<AnyPlanRequest, String> {
+    let mut req = match (&args.file, &args.qgc) {
+        (Some(file), _) => read_any_request(file)?,
+        (None, Some(_)) => AnyPlanRequest::Geo(Box::new(
+            serde_json::from_value(serde_json::json!({
+                "obstacles": [],
+                "uav": {"speed": 0.0, "safety_distance": args.safety_distance},
+            }))
+            .map_err(|e| e.to_string())?,
+        )),
+        (None, None) => return Err("give a request file or --qgc".into()),
+    };
+    let wants_geo = args.qgc.is_some()
+        || args.obstacles.is_some()
+        || args.output.is_some()
+        || args.geojson.is_some();
+    let AnyPlanRequest::Geo(geo) = &mut req else {
+        if wants_geo {
+            return Err(
+                "--qgc, --obstacles, -o and --geojson need a geographic request \
+                 (positions in latitude_deg and longitude_deg)"
+                    .into(),
+            );
+        }
+        return Ok(req);
+    };
+    if let Some(path) = &args.qgc {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+        let doc = if crate::geo::wpl::is_wpl(&text) {
+            crate::geo::wpl::to_plan(&name, &text).map_err(|bad| {
+                bad.into_iter()
+                    .map(|(at, why)| format!("{at}: {why}"))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            })?
+        } else {
+            serde_json::from_str(&text).map_err(|e| format!("{name}: not JSON: {e}"))?
+        };
+        if args.file.is_none() {
+            geo.uav.speed = args
+                .speed
+                .or_else(|| mission_speed(&doc))
+                .ok_or_else(|| format!("{name}: the mission has no speed; give --speed"))?;
+        }
+        geo.qgc_plan = Some(doc);
+    }
+    if let Some(path) = &args.obstacles {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{name}: not JSON: {e}"))?;
+        if value.get("type").and_then(serde_json::Value::as_str) == Some("FeatureCollection") {
+            let fc: geojson::FeatureCollection = serde_json::from_value(value)
+                .map_err(|e| format!("{name}: not a FeatureCollection: {e}"))?;
+            match &mut geo.obstacles_geojson {
+                Some(have) => have.features.extend(fc.features),
+                None => geo.obstacles_geojson = Some(fc),
+            }
+        } else {
+            let list = value.get("obstacles").cloned().unwrap_or(value);
+            let more: Vec<crate::geo::model::GeoObstacleMsg> = serde_json::from_value(list)
+                .map_err(|e| {
+                    format!("{name}: not a FeatureCollection nor a list of obstacles: {e}")
+                })?;
+            geo.obstacles.extend(more);
+        }
+    }
+    for (wanted, output) in [
+        (args.output.is_some(), OutputMsg::QgcPlan),
+        (args.geojson.is_some(), OutputMsg::Geojson),
+    ] {
+        if wanted && !geo.outputs.contains(&output) {
+            geo.outputs.push(output);
+        }
+    }
+    Ok(req)
+}
+
+/// The speed a `.plan` plans with: QGroundControl's hover speed for multirotors
+/// (MAV_TYPE 2, 3, 4, 13, 14, 15), its cruise speed for anything else.
+fn mission_speed(doc: &serde_json::Value) -> Option<f64> {
+    let mission = doc.get("mission")?;
+    let multirotor = mission
+        .get("vehicleType")
+        .and_then(serde_json::Value::as_u64)
+        .is_some_and(|t| matches!(t, 2 | 3 | 4 | 13 | 14 | 15));
+    let key = if multirotor {
+        "hoverSpeed"
+    } else {
+        "cruiseSpeed"
+    };
+    mission
+        .get(key)
+        .or_else(|| mission.get("cruiseSpeed"))
+        .and_then(serde_json::Value::as_f64)
+}
+
+/// Writes the documents `-o` and `--geojson` ask for and prints a one-line summary.
+fn write_documents(args: &PlanArgs, resp: &crate::geo::model::GeoPlanResponse) -> i32 {
+    for w in resp.warnings.iter().chain(&resp.local.warnings) {
+        eprintln!("veer: warning: {w}");
+    }
+    if resp.path.is_empty() {
+        eprintln!(
+            "veer: infeasible, nothing written: {}",
+            resp.local.reason.as_deref().unwrap_or("no safe path")
+        );
+        return 3;
+    }
+    let mut written = Vec::new();
+    let mut write = |path: &PathBuf, text: String| match std::fs::write(path, text) {
+        Ok(()) => {
+            written.push(path.display().to_string());
+            true
+        }
+        Err(e) => {
+            eprintln!("veer: {}: {e}", path.display());
+            false
+        }
+    };
+    if let (Some(path), Some(doc)) = (&args.output, &resp.qgc_plan) {
+        let text = if path.extension().is_some_and(|e| e == "waypoints") {
+            crate::geo::wpl::from_plan(doc)
+        } else {
+            serde_json::to_string_pretty(doc).unwrap_or_default()
+        };
+        if !write(path, text) {
+            return 1;
+        }
+    }
+    if let (Some(path), Some(fc)) = (&args.geojson, &resp.geojson) {
+        let text = serde_json::to_string_pretty(fc).unwrap_or_default();
+        if !write(path, text) {
+            return 1;
+        }
+    }
+    let status = serde_json::to_value(resp.local.status).unwrap_or_default();
+    println!(
+        "{}: {} waypoints, {} windows, {:.1} m (global path {:.1} m); wrote {}",
+        status.as_str().unwrap_or("planned"),
+        resp.path.len(),
+        resp.local.windows.len(),
+        resp.local.length,
+        resp.local.global_length,
+        written.join(", ")
+    );
+    0
 }
 
 fn encode<T: serde::Serialize>(value: &T, pretty: bool) -> Result<String, serde_json::Error> {

@@ -37,6 +37,10 @@ pub enum Error {
     /// The caller went away.
     #[error("request cancelled")]
     Cancelled,
+    /// A document of the path was asked for, but the answer has no path (it is
+    /// `infeasible`: the reason says why).
+    #[error("no path to write: {0}")]
+    NoPath(String),
     /// A bug: a worker panicked. The detail is logged, never sent to the client.
     #[error("internal error")]
     Internal(String),

@@ -11,9 +11,9 @@ use crate::model::PlanRequest;
 #[derive(Debug, Clone, PartialEq)]
 pub enum AnyPlanRequest {
     /// Local metres (`/v1/plan`).
-    Local(PlanRequest),
+    Local(Box<PlanRequest>),
     /// WGS84 degrees (`/v1/geo/plan`).
-    Geo(GeoPlanRequest),
+    Geo(Box<GeoPlanRequest>),
 }
 
 /// Reads a plan request in either frame (a geographic one has `latitude_deg` in its
@@ -23,14 +23,16 @@ pub fn read_any_request(file: &str) -> Result<AnyPlanRequest, String> {
     let geographic = body
         .get("global_path")
         .and_then(|p| p.get(0))
-        .is_some_and(|w| w.get("latitude_deg").is_some());
+        .is_some_and(|w| w.get("latitude_deg").is_some())
+        || body.get("qgc_plan").is_some()
+        || body.get("obstacles_geojson").is_some();
     if geographic {
         serde_json::from_value(body)
-            .map(AnyPlanRequest::Geo)
+            .map(|r| AnyPlanRequest::Geo(Box::new(r)))
             .map_err(|e| format!("not a geographic plan request: {e}"))
     } else {
         serde_json::from_value(body)
-            .map(AnyPlanRequest::Local)
+            .map(|r| AnyPlanRequest::Local(Box::new(r)))
             .map_err(|e| format!("not a PlanRequest: {e}"))
     }
 }

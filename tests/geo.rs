@@ -51,6 +51,7 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
         obstacles: req.obstacles.iter().map(|o| geo_obstacle(&f, o)).collect(),
         obstacles_geojson: None,
         qgc_plan: None,
+        outputs: Vec::new(),
         // At the origin the frame's axes are true east and north.
         wind: req.wind.map(|w| GeoWind {
             north_m_s: w.y,
@@ -97,6 +98,9 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
                     accuracy_v_m: None,
                     nacp: None,
                     accuracy_h: None,
+                    heading_deg: None,
+                    horizontal_velocity_m_s: None,
+                    tslc_s: None,
                 }
             })
             .collect(),
@@ -709,4 +713,319 @@ fn a_qgc_plan_it_cannot_honour_is_refused_naming_the_item() {
         .map(|f| f.0)
         .collect();
     assert_eq!(fields, ["qgc_plan.fileType"]);
+}
+
+fn with_outputs(mut req: serde_json::Value) -> GeoPlanRequest {
+    req["outputs"] = json!(["qgc_plan", "geojson"]);
+    serde_json::from_value(req).expect("a request")
+}
+
+/// The positioned items of a `.plan`, as (latitude, longitude, command, doJumpId).
+fn positioned(plan: &serde_json::Value) -> Vec<(f64, f64, u64, u64)> {
+    plan["mission"]["items"]
+        .as_array()
+        .expect("items")
+        .iter()
+        .filter(|i| i["frame"] != 2 && i["params"][4].as_f64().is_some_and(|x| x != 0.0))
+        .map(|i| {
+            (
+                i["params"][4].as_f64().expect("lat"),
+                i["params"][5].as_f64().expect("lon"),
+                i["command"].as_u64().expect("command"),
+                i["doJumpId"].as_u64().expect("id"),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_replanned_qgc_plan_is_the_mission_with_its_detours_spliced_in() {
+    let mut plan = qgc_plan(false);
+    // Repeat the second leg once: a DO_JUMP to the 500 m waypoint (doJumpId 2).
+    plan["mission"]["items"]
+        .as_array_mut()
+        .expect("items")
+        .insert(
+            4,
+            json!({"autoContinue": true, "command": 177, "doJumpId": 6, "frame": 2,
+                   "params": [2, 1, 0, 0, 0, 0, 0], "type": "SimpleItem"}),
+        );
+    let resp = plan_geo(&with_outputs(plan_request(plan.clone()))).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Replanned);
+    let out = resp.qgc_plan.expect("a .plan");
+    // Everything but the items is copied verbatim.
+    for key in [
+        "fileType",
+        "groundStation",
+        "version",
+        "geoFence",
+        "rallyPoints",
+    ] {
+        assert_eq!(out[key], plan[key], "{key}");
+    }
+    for key in [
+        "cruiseSpeed",
+        "plannedHomePosition",
+        "firmwareType",
+        "globalPlanAltitudeMode",
+    ] {
+        assert_eq!(out["mission"][key], plan["mission"][key], "{key}");
+    }
+    // The positioned items are the answer's path, point for point.
+    let items = positioned(&out);
+    assert_eq!(items.len(), resp.path.len());
+    for (item, p) in items.iter().zip(&resp.path) {
+        assert_eq!((item.0, item.1), (p.latitude_deg, p.longitude_deg));
+    }
+    // The original items come back in order, unchanged but for their doJumpId; the new
+    // ones are NAV_WAYPOINTs in the frame and at the altitude of the leg (30 m above home).
+    let all = out["mission"]["items"].as_array().expect("items");
+    let original = plan["mission"]["items"].as_array().expect("items");
+    let mut next = 0;
+    for (k, item) in all.iter().enumerate() {
+        assert_eq!(
+            item["doJumpId"],
+            json!(k + 1),
+            "items are numbered in order"
+        );
+        let mut bare = item.clone();
+        bare["doJumpId"] = json!(null);
+        let mut was = original.get(next).cloned().unwrap_or_default();
+        was["doJumpId"] = json!(null);
+        if item["command"] == 177 {
+            // The DO_JUMP follows its target, the 500 m waypoint.
+            let target = all
+                .iter()
+                .position(|i| i["command"] == 16 && i["params"][5] == original[1]["params"][5])
+                .expect("the target");
+            assert_eq!(item["params"][0], json!(target + 1));
+            next += 1;
+        } else if bare == was {
+            next += 1;
+        } else {
+            assert_eq!(item["command"], 16, "{item}");
+            assert_eq!(item["frame"], 3, "{item}");
+            assert_eq!(item["params"][6], json!(30.0), "{item}");
+            assert_eq!(item["Altitude"], json!(30.0), "{item}");
+            assert_eq!(item["AltitudeMode"], json!(1), "{item}");
+        }
+    }
+    assert_eq!(next, original.len(), "every original item is kept");
+    assert!(all.len() > original.len(), "the detours add waypoints");
+    // The speed change stays right after the waypoint it followed.
+    let speed = all
+        .iter()
+        .position(|i| i["command"] == 178)
+        .expect("DO_CHANGE_SPEED");
+    assert_eq!(all[speed - 1]["params"][5], original[1]["params"][5]);
+
+    // Read back, the replanned mission is the answer's path and its fences stay.
+    let again: GeoPlanRequest = serde_json::from_value(json!({"qgc_plan": out, "obstacles": [],
+            "uav": {"speed": 10.0, "safety_distance": 5.0}}))
+    .expect("a request");
+    let local = veer::geo::local_plan_request(&again, &Limits::default()).expect("valid");
+    assert_eq!(local.global_path.len(), resp.path.len());
+    for (a, b) in local.global_path.iter().zip(&resp.local.path) {
+        assert!(
+            (a.x - b.x).abs() < 1e-6 && (a.y - b.y).abs() < 1e-6,
+            "{a:?} {b:?}"
+        );
+    }
+}
+
+#[test]
+fn a_qgc_plan_without_a_detour_comes_back_value_equal() {
+    let mut plan = qgc_plan(false);
+    plan["geoFence"]["circles"] = json!([]);
+    plan["geoFence"]["polygons"]
+        .as_array_mut()
+        .expect("polygons")
+        .truncate(1);
+    let resp = plan_geo(&with_outputs(plan_request(plan.clone()))).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Clear);
+    assert_eq!(resp.qgc_plan, Some(plan));
+}
+
+#[test]
+fn a_detour_that_would_skip_more_than_a_waypoint_is_refused_naming_the_item() {
+    // The 500 m waypoint inside an exclusion circle: the core skips it (and warns).
+    let blocked = |command: u64, keep_speed_change: bool| {
+        let mut plan = qgc_plan(false);
+        plan["mission"]["items"][1]["command"] = json!(command);
+        if !keep_speed_change {
+            plan["mission"]["items"]
+                .as_array_mut()
+                .expect("items")
+                .remove(2);
+        }
+        let (lat, lon) = offset(500.0, 0.0);
+        plan["geoFence"]["circles"] = json!([{"circle": {"center": [lat, lon], "radius": 8.0},
+            "inclusion": false, "version": 1}]);
+        with_outputs(plan_request(plan))
+    };
+    let refused = |req: &GeoPlanRequest| match plan_geo(req) {
+        Err(Error::Invalid(e)) => e.violations[0].field.clone(),
+        other => panic!("expected a refusal, got {other:?}"),
+    };
+    // A loiter is more than a place to pass.
+    assert_eq!(refused(&blocked(19, false)), "qgc_plan.mission.items[1]");
+    // The speed change after a skipped waypoint would never run.
+    assert_eq!(refused(&blocked(16, true)), "qgc_plan.mission.items[2]");
+    // A plain waypoint alone is dropped, as the core's warning says.
+    let resp = plan_geo(&blocked(16, false)).expect("a plan");
+    assert!(
+        resp.local.warnings.iter().any(|w| w.contains("skip")),
+        "{:?}",
+        resp.local.warnings
+    );
+    let items = positioned(resp.qgc_plan.as_ref().expect("a .plan"));
+    let (lat, lon) = offset(500.0, 0.0);
+    assert!(items.iter().all(|i| (i.0, i.1) != (lat, lon)));
+}
+
+#[test]
+fn a_global_path_comes_back_as_a_new_qgc_plan() {
+    let resp = plan_geo(&with_outputs(crossing())).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Replanned);
+    let out = resp.qgc_plan.expect("a .plan");
+    assert_eq!(out["fileType"], "Plan");
+    let items = positioned(&out);
+    assert_eq!(items.len(), resp.path.len());
+    for (k, (item, p)) in items.iter().zip(&resp.path).enumerate() {
+        assert_eq!(
+            (item.0, item.1, item.2, item.3),
+            (p.latitude_deg, p.longitude_deg, 16, k as u64 + 1)
+        );
+    }
+    assert_eq!(
+        out["mission"]["plannedHomePosition"][0],
+        json!(resp.path[0].latitude_deg)
+    );
+}
+
+#[test]
+fn the_geojson_answer_follows_rfc_7946() {
+    let resp = plan_geo(&with_outputs(crossing())).expect("valid");
+    let fc = serde_json::to_value(resp.geojson.as_ref().expect("GeoJSON")).expect("JSON");
+    assert_eq!(fc["type"], "FeatureCollection");
+    let features = fc["features"].as_array().expect("features");
+    let kind = |k: &'static str| {
+        features
+            .iter()
+            .filter(move |f| f["properties"]["kind"] == k)
+    };
+    let seven = |x: &serde_json::Value| {
+        let x = x.as_f64().expect("a number");
+        ((x * 1e7).round() / 1e7 - x).abs() < 1e-12
+    };
+    let path: Vec<_> = kind("path").collect();
+    assert_eq!(path.len(), 1);
+    let line = path[0]["geometry"]["coordinates"]
+        .as_array()
+        .expect("a line");
+    assert_eq!(line.len(), resp.path.len());
+    for (c, p) in line.iter().zip(&resp.path) {
+        // [lon, lat], to 7 decimals.
+        assert!((c[0].as_f64().expect("lon") - p.longitude_deg).abs() <= 0.5e-7);
+        assert!((c[1].as_f64().expect("lat") - p.latitude_deg).abs() <= 0.5e-7);
+        assert!(seven(&c[0]) && seven(&c[1]), "{c}");
+    }
+    let waypoints: Vec<_> = kind("waypoint").collect();
+    assert_eq!(waypoints.len(), resp.path.len());
+    assert!(
+        waypoints
+            .iter()
+            .all(|w| w["properties"]["time"].is_string())
+    );
+    assert!(
+        waypoints
+            .iter()
+            .any(|w| w["properties"]["source"] == "local")
+    );
+    // Both obstacles as given and the mover at the closest approach, with its margin.
+    assert_eq!(kind("obstacle").count(), 2);
+    let predicted: Vec<_> = kind("obstacle_predicted").collect();
+    assert_eq!(predicted.len(), 1);
+    assert!(
+        predicted[0]["properties"]["margin_m"]
+            .as_f64()
+            .expect("margin")
+            >= 5.0
+    );
+    assert_eq!(kind("window").count(), resp.local.windows.len());
+    assert_eq!(kind("initial_detour").count(), resp.local.windows.len());
+    for f in features {
+        // Flat scalar properties.
+        for (k, v) in f["properties"].as_object().expect("properties") {
+            assert!(!v.is_array() && !v.is_object(), "{k}: {v}");
+        }
+        if f["geometry"]["type"] == "Polygon" {
+            let ring = f["geometry"]["coordinates"][0].as_array().expect("a ring");
+            assert_eq!(ring.first(), ring.last(), "closed");
+            let area: f64 = ring
+                .windows(2)
+                .map(|w| {
+                    let (a, b) = (&w[0], &w[1]);
+                    a[0].as_f64().unwrap_or(0.0) * b[1].as_f64().unwrap_or(0.0)
+                        - b[0].as_f64().unwrap_or(0.0) * a[1].as_f64().unwrap_or(0.0)
+                })
+                .sum();
+            assert!(area > 0.0, "counter-clockwise");
+        }
+    }
+}
+
+#[test]
+fn a_lone_ads_b_report_flies_on_along_its_velocity_from_its_last_contact() {
+    let g = Geodesic::wgs84();
+    // A MAVSDK AdsbVehicle: heading 045°, 20 m/s, its position 2 s old at report time.
+    let (lat, lon): (f64, f64) = g.direct(HOME.0, HOME.1, 30.0, 500.0);
+    let report = |tslc: f64| {
+        json!({"obstacles": [{"id": "n123", "footprint": {"radius_m": 10.0}, "track": [
+            {"t": 0.0, "latitude_deg": lat, "longitude_deg": lon, "nacp": 9,
+             "heading_deg": 45.0, "horizontal_velocity_m_s": 20.0, "tslc_s": tslc}]}],
+            "origin": {"latitude_deg": HOME.0, "longitude_deg": HOME.1},
+            "times": [0.0, 10.0]})
+    };
+    let predict = |v: serde_json::Value| {
+        let req: GeoPredictRequest = serde_json::from_value(v).expect("a request");
+        veer::geo::predict(&req, &Limits::default(), Control::none())
+    };
+    let resp = predict(report(2.0)).expect("valid");
+    let p = &resp.obstacles[0].predicted;
+    // At t = 0 it has flown 2 s past the reported position, at t = 10 12 s: 40 m and
+    // 240 m along 045° (give or take the velocity's own error).
+    for (point, flown) in p.iter().zip([40.0, 240.0]) {
+        let (s, azi, _, _): (f64, f64, f64, f64) =
+            g.inverse(lat, lon, point.latitude_deg, point.longitude_deg);
+        assert!((s - flown).abs() < 0.05 * flown, "{s} vs {flown}");
+        assert!((azi - 45.0).abs() < 2.0, "{azi}");
+    }
+    assert!(p[1].sigma_m > p[0].sigma_m);
+    let class = &resp.local.obstacles[0];
+    assert_eq!(class.predicted.len(), 2, "{class:?}");
+
+    // Half a velocity, or an impossible one, is named.
+    let mut half = report(0.0);
+    half["obstacles"][0]["track"][0]
+        .as_object_mut()
+        .expect("a fix")
+        .remove("heading_deg");
+    let mut negative = report(-1.0);
+    negative["obstacles"][0]["track"][0]["horizontal_velocity_m_s"] = json!(900.0);
+    for (v, fields) in [
+        (half, vec!["obstacles[0].track[0]"]),
+        (
+            negative,
+            vec!["obstacles[0].track[0].tslc_s", "obstacles[0].track[0]"],
+        ),
+    ] {
+        match predict(v) {
+            Err(Error::Invalid(e)) => {
+                let got: Vec<String> = e.violations.into_iter().map(|f| f.field).collect();
+                assert_eq!(got, fields);
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
 }

@@ -68,6 +68,9 @@ mod tests {
             accuracy_h: None,
             altitude_m: Some(altitude_m),
             accuracy_v_m,
+            heading_deg: None,
+            horizontal_velocity_m_s: None,
+            tslc_s: None,
         }
     }
 

@@ -7,12 +7,14 @@ use super::accuracy;
 use super::altitude::{MAX_ALTITUDE_M, track_band};
 use super::frame::{Frame, LatLon, MAX_RANGE_M, WARN_RANGE_M};
 use super::geojson_in;
+use super::geojson_out::{self, Drawing};
 use super::model::{
     AltitudeBand, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult, GeoPathPoint,
     GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse,
-    GeoPredictedPoint,
+    GeoPredictedPoint, OutputMsg,
 };
-use super::qgc;
+use super::qgc_in;
+use super::qgc_out::{self, FlownPoint, MissionWaypoint};
 use super::time;
 use crate::engine::{self, Control};
 use crate::error::Error;
@@ -27,6 +29,14 @@ use crate::validate::{FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
 const R95_PER_SIGMA: Real = 2.447_746_830_680_816;
 /// Sides of the polygon standing in for a circular footprint (it contains the circle).
 const CIRCLE_SIDES: usize = 16;
+/// The longest a fix's position may be older than its time (`tslc_s`), seconds.
+const MAX_TSLC_S: Real = 3600.0;
+/// The fastest ground speed a fix may report, m/s (well past any aircraft near a UAV).
+const MAX_GROUND_SPEED_M_S: Real = 400.0;
+/// How far back a lone report's pseudo-fix lies, seconds.
+const PSEUDO_FIX_S: Seconds = 5.0;
+/// The 1-σ error per axis of a reported velocity, m/s (ADS-B NACv 2: 95 % within 3 m/s).
+const VELOCITY_SIGMA_M_S: Real = 1.2;
 
 /// Plans a geographic request: converts it, runs [`engine::plan`], converts the answer.
 pub fn plan(
@@ -36,7 +46,7 @@ pub fn plan(
 ) -> Result<GeoPlanResponse, Error> {
     let (local, context) = plan_to_local(req, limits)?;
     let answer = engine::plan(&local, limits, control).map_err(|e| context.fields(e))?;
-    Ok(context.plan_response(answer))
+    context.plan_response(answer)
 }
 
 /// Predicts for a geographic request: converts it, runs [`engine::predict`], converts the
@@ -75,6 +85,21 @@ pub struct Context {
     path_names: Vec<String>,
     /// The inclusion fences the detours were kept inside.
     inclusions: Vec<String>,
+    /// What the answer's documents are drawn from.
+    outputs: Outputs,
+}
+
+/// The documents asked for and what they are made from.
+#[derive(Debug, Clone, Default)]
+struct Outputs {
+    /// The `.plan` to splice the detours into (the request's, or one made from its
+    /// `global_path`) and its waypoints in the local frame.
+    mission: Option<(serde_json::Value, Vec<MissionWaypoint>)>,
+    /// Every obstacle in the local frame, with whether it was planned against.
+    obstacles: Vec<(ObstacleMsg, bool)>,
+    geojson: bool,
+    safety_distance: Metres,
+    confidence: Real,
 }
 
 /// Collects violations with the field paths of the geographic request.
@@ -273,12 +298,36 @@ fn obstacle(
     field: &str,
     o: &GeoObstacleMsg,
 ) -> ObstacleMsg {
-    let track: Vec<ObservationMsg> = o
+    let mut track: Vec<ObservationMsg> = o
         .track
         .iter()
         .enumerate()
         .filter_map(|(i, f)| fix(v, p, epoch, &format!("{field}.track[{i}]"), f))
         .collect();
+    let velocities: Vec<Option<Vec2>> = o
+        .track
+        .iter()
+        .enumerate()
+        .map(|(i, f)| fix_velocity(v, p.frame, &format!("{field}.track[{i}]"), f))
+        .collect();
+    // A lone report with its velocity (a single ADS-B message) is a constant-velocity
+    // track: a pseudo-fix back along the velocity carries it (DESIGN §9.3).
+    if let ([only], [Some(velocity)]) = (track.as_slice(), velocities.as_slice()) {
+        let sigma = only
+            .sigma
+            .unwrap_or(0.0)
+            .hypot(VELOCITY_SIGMA_M_S * PSEUDO_FIX_S);
+        let back = Vec2::new(only.x, only.y) - velocity * PSEUDO_FIX_S;
+        track.insert(
+            0,
+            ObservationMsg {
+                t: only.t - PSEUDO_FIX_S,
+                x: back.x,
+                y: back.y,
+                sigma: Some(sigma),
+            },
+        );
+    }
     let outline = |v: &mut Violations, p: &mut Projector<'_>| -> Vec<Vec2> {
         o.polygon
             .iter()
@@ -362,15 +411,58 @@ fn fix(
             None
         }
     };
+    let tslc = match f.tslc_s {
+        Some(s) if !(s.is_finite() && (0.0..=MAX_TSLC_S).contains(&s)) => {
+            v.fail(
+                format!("{field}.tslc_s"),
+                format!("must be between 0 and {MAX_TSLC_S} seconds, got {s}"),
+            );
+            0.0
+        }
+        s => s.unwrap_or(0.0),
+    };
     let sigma = horizontal_r95(v, field, f).map(|r95| r95 / R95_PER_SIGMA);
     let at = v.lat_lon(field, f.latitude_deg, f.longitude_deg)?;
     let q = p.local(v, field, at);
     Some(ObservationMsg {
-        t: t?,
+        t: t? - tslc,
         x: q.x,
         y: q.y,
         sigma,
     })
+}
+
+/// A fix's ground velocity in the local frame (its course turned at its own position), if
+/// it reports one.
+fn fix_velocity(v: &mut Violations, frame: &Frame, field: &str, f: &GeoFix) -> Option<Vec2> {
+    match (f.heading_deg, f.horizontal_velocity_m_s) {
+        (None, None) => None,
+        (Some(h), Some(s))
+            if h.is_finite()
+                && (0.0..=360.0).contains(&h)
+                && s.is_finite()
+                && (0.0..=MAX_GROUND_SPEED_M_S).contains(&s) =>
+        {
+            let at = LatLon::new(f.latitude_deg, f.longitude_deg).ok()?;
+            Some(frame.vector_to_local(at, h, s))
+        }
+        (Some(_), Some(_)) => {
+            v.fail(
+                field,
+                format!(
+                    "`heading_deg` must be 0-360 and `horizontal_velocity_m_s` 0-{MAX_GROUND_SPEED_M_S}"
+                ),
+            );
+            None
+        }
+        _ => {
+            v.fail(
+                field,
+                "give `heading_deg` and `horizontal_velocity_m_s` together",
+            );
+            None
+        }
+    }
 }
 
 /// A fix's 95 % horizontal radius: `accuracy_h_m`, or the bound of its ADS-B NACp or its
@@ -614,7 +706,7 @@ fn plan_to_local(
                 "give either `global_path` or `qgc_plan`, not both",
             );
         }
-        qgc::read("qgc_plan", doc)
+        qgc_in::read("qgc_plan", doc)
             .map_err(|bad| {
                 for (field, message) in bad {
                     v.fail(field, message);
@@ -730,6 +822,8 @@ fn plan_to_local(
     let mut obstacles = Vec::new();
     let mut altitudes = Vec::new();
     let mut unused_bands = false;
+    let want_geojson = req.outputs.contains(&OutputMsg::Geojson);
+    let mut drawn = Vec::new();
     for (i, (field, o)) in all.iter().enumerate() {
         let mut local = obstacle(&mut v, &mut p, epoch, field, o);
         // Ids are given here: dropping an obstacle must not renumber the defaults.
@@ -754,6 +848,9 @@ fn plan_to_local(
             }
             _ => None,
         };
+        if want_geojson {
+            drawn.push((local.clone(), cleared.is_none()));
+        }
         if cleared.is_none() {
             obstacles.push(local);
         }
@@ -773,6 +870,41 @@ fn plan_to_local(
         y: w.north_m_s,
     });
     warnings.extend(p.warnings());
+    let mission_out = req.outputs.contains(&OutputMsg::QgcPlan).then(|| {
+        let doc = req.qgc_plan.clone().unwrap_or_else(|| {
+            let positions: Vec<_> = path
+                .iter()
+                .map(|(_, q)| {
+                    let alt = q.altitude_m.or(req.uav.altitude_m);
+                    (q.latitude_deg, q.longitude_deg, alt)
+                })
+                .collect();
+            qgc_out::from_positions(&positions, req.uav.speed)
+        });
+        let items: Vec<usize> = match &mission {
+            Some(m) => m.waypoints.iter().map(|(i, _)| *i).collect(),
+            None => (0..path.len()).collect(),
+        };
+        let waypoints = items
+            .into_iter()
+            .zip(&global_path)
+            .map(|(item, q)| MissionWaypoint {
+                item,
+                local: Vec2::new(q.x, q.y),
+            })
+            .collect();
+        (doc, waypoints)
+    });
+    let outputs = Outputs {
+        mission: mission_out,
+        obstacles: drawn,
+        geojson: want_geojson,
+        safety_distance: req.uav.safety_distance,
+        confidence: req
+            .tracking
+            .and_then(|t| t.confidence)
+            .unwrap_or(crate::prediction::DEFAULT_CONFIDENCE),
+    };
     let local = PlanRequest {
         global_path,
         obstacles,
@@ -803,6 +935,7 @@ fn plan_to_local(
                 .iter()
                 .flat_map(|m| m.inclusions.iter().map(|(f, _)| f.clone()))
                 .collect(),
+            outputs,
         },
     ))
 }
@@ -858,6 +991,7 @@ fn predict_to_local(
                 .collect(),
             path_names: Vec::new(),
             inclusions: Vec::new(),
+            outputs: Outputs::default(),
         },
     ))
 }
@@ -949,7 +1083,7 @@ impl Context {
         self.epoch.and_then(|e| time::format(e, t))
     }
 
-    fn plan_response(self, local: PlanResponse) -> GeoPlanResponse {
+    fn plan_response(self, local: PlanResponse) -> Result<GeoPlanResponse, Error> {
         let path = local
             .path
             .iter()
@@ -994,7 +1128,58 @@ impl Context {
                 self.inclusions.join(", ")
             ));
         }
-        GeoPlanResponse {
+        let qgc_plan = match &self.outputs.mission {
+            Some(_) if local.path.is_empty() => {
+                warnings.push("no `qgc_plan` in the answer: it has no path to fly".into());
+                None
+            }
+            Some((doc, waypoints)) => {
+                let flown: Vec<FlownPoint> = local
+                    .path
+                    .iter()
+                    .zip(&path)
+                    .map(|(q, g): (_, &GeoPathPoint)| FlownPoint {
+                        local: Vec2::new(q.x, q.y),
+                        latitude_deg: g.latitude_deg,
+                        longitude_deg: g.longitude_deg,
+                        global: q.source == crate::model::SourceMsg::Global,
+                    })
+                    .collect();
+                let field = if self
+                    .path_names
+                    .first()
+                    .is_some_and(|f| f.starts_with("qgc_plan"))
+                {
+                    "qgc_plan"
+                } else {
+                    "global_path"
+                };
+                match qgc_out::replanned(field, doc, waypoints, &flown) {
+                    Ok(plan) => Some(plan),
+                    Err((field, message)) => {
+                        return Err(Error::Invalid(ValidationError {
+                            violations: vec![FieldViolation { field, message }],
+                        }));
+                    }
+                }
+            }
+            None => None,
+        };
+        let geojson = self.outputs.geojson.then(|| {
+            let to_geo = |p: Vec2| self.position(p.x, p.y);
+            let time = |t: Real| self.time(t);
+            geojson_out::answer(
+                &Drawing {
+                    to_geo: &to_geo,
+                    time: &time,
+                    obstacles: &self.outputs.obstacles,
+                    safety_distance: self.outputs.safety_distance,
+                    confidence: self.outputs.confidence,
+                },
+                &local,
+            )
+        });
+        Ok(GeoPlanResponse {
             origin: self.origin(),
             epoch: self.time(0.0),
             path,
@@ -1002,7 +1187,9 @@ impl Context {
             altitude_m: self.uav_band,
             local,
             warnings,
-        }
+            qgc_plan,
+            geojson,
+        })
     }
 
     fn predict_response(self, local: PredictResponse) -> GeoPredictResponse {

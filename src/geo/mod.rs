@@ -7,8 +7,11 @@ pub mod altitude;
 mod convert;
 pub mod frame;
 pub mod geojson_in;
+pub mod geojson_out;
 pub mod model;
-pub mod qgc;
+pub mod qgc_in;
+pub mod qgc_out;
 pub mod time;
+pub mod wpl;
 
 pub use convert::{local_plan_request, plan, predict};

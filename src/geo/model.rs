@@ -85,6 +85,29 @@ pub struct GeoFix {
         deserialize_with = "present"
     )]
     pub accuracy_v_m: Option<f64>,
+    /// Course over ground, degrees clockwise from true north (MAVSDK `AdsbVehicle`), with
+    /// `horizontal_velocity_m_s`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub heading_deg: Option<f64>,
+    /// Ground speed, m/s, with `heading_deg`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub horizontal_velocity_m_s: Option<f64>,
+    /// Time since last communication, seconds: the position is this much older than `time`
+    /// (or `t`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub tslc_s: Option<f64>,
 }
 
 /// An altitude band, metres, in the request's one vertical reference.
@@ -279,6 +302,19 @@ pub struct GeoPlanRequest {
         deserialize_with = "present"
     )]
     pub planner: Option<PlannerMsg>,
+    /// Documents to add to the answer.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outputs: Vec<OutputMsg>,
+}
+
+/// A document the answer can carry besides its path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutputMsg {
+    /// The mission as a QGroundControl `.plan` with the detours spliced in.
+    QgcPlan,
+    /// The answer as a GeoJSON FeatureCollection.
+    Geojson,
 }
 
 /// A waypoint of the answer.
@@ -317,6 +353,13 @@ pub struct GeoPlanResponse {
     pub local: PlanResponse,
     /// What the conversion noticed (the local answer has its own).
     pub warnings: Vec<String>,
+    /// The mission with the detours spliced in (when asked for in `outputs` and the answer
+    /// has a path).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qgc_plan: Option<serde_json::Value>,
+    /// The answer as GeoJSON (when asked for in `outputs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geojson: Option<geojson::FeatureCollection>,
 }
 
 /// `POST /v1/geo/predict` body.

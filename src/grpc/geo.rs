@@ -10,7 +10,7 @@ use super::pb;
 use crate::geo::model::{
     AltitudeBand, FootprintMsg, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
     GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
-    GeoPredictResponse, GeoPredictedPoint, GeoUavMsg, GeoWind,
+    GeoPredictResponse, GeoPredictedPoint, GeoUavMsg, GeoWind, OutputMsg,
 };
 use crate::validate::ValidationError;
 
@@ -132,6 +132,9 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     accuracy_v_m,
                     nacp,
                     accuracy_h,
+                    heading_deg,
+                    horizontal_velocity_m_s,
+                    tslc_s,
                 } = f;
                 GeoFix {
                     time,
@@ -143,6 +146,9 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     accuracy_v_m,
                     nacp,
                     accuracy_h,
+                    heading_deg,
+                    horizontal_velocity_m_s,
+                    tslc_s,
                 }
             })
             .collect(),
@@ -183,6 +189,9 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     accuracy_v_m,
                     nacp,
                     accuracy_h,
+                    heading_deg,
+                    horizontal_velocity_m_s,
+                    tslc_s,
                 } = f;
                 pb::GeoFix {
                     time,
@@ -194,6 +203,9 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     accuracy_v_m,
                     nacp,
                     accuracy_h,
+                    heading_deg,
+                    horizontal_velocity_m_s,
+                    tslc_s,
                 }
             })
             .collect(),
@@ -221,8 +233,20 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         planner,
         obstacles_geojson,
         qgc_plan,
+        outputs,
     } = r;
     let mut v = Violations::default();
+    let outputs = outputs
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, raw)| {
+            let out = output_in(raw);
+            if out.is_none() {
+                v.add(format!("outputs[{i}]"), format!("unknown output {raw}"));
+            }
+            out
+        })
+        .collect();
     let qgc_plan = qgc_plan.and_then(|text| {
         serde_json::from_str(&text)
             .map_err(|e| v.add("qgc_plan".into(), format!("not JSON: {e}")))
@@ -261,7 +285,23 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         uav,
         tracking: tracking.map(tracking_in),
         planner,
+        outputs,
     })
+}
+
+fn output_in(raw: i32) -> Option<OutputMsg> {
+    match pb::GeoOutput::try_from(raw) {
+        Ok(pb::GeoOutput::QgcPlan) => Some(OutputMsg::QgcPlan),
+        Ok(pb::GeoOutput::Geojson) => Some(OutputMsg::Geojson),
+        Ok(pb::GeoOutput::Unspecified) | Err(_) => None,
+    }
+}
+
+fn output_out(o: OutputMsg) -> i32 {
+    match o {
+        OutputMsg::QgcPlan => pb::GeoOutput::QgcPlan.into(),
+        OutputMsg::Geojson => pb::GeoOutput::Geojson.into(),
+    }
 }
 
 /// The core's geographic plan request as a wire message (for clients).
@@ -278,6 +318,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         uav,
         tracking,
         planner,
+        outputs,
     } = r;
     pb::GeoPlanRequest {
         origin: origin.map(position_out),
@@ -298,6 +339,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         tracking: tracking.map(tracking_out),
         planner: planner.map(planner_out),
         obstacles_geojson: obstacles_geojson.map(|fc| fc.to_string()),
+        outputs: outputs.into_iter().map(output_out).collect(),
         qgc_plan: qgc_plan.map(|doc| doc.to_string()),
     }
 }
@@ -352,8 +394,12 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         altitude_m,
         local,
         warnings,
+        qgc_plan,
+        geojson,
     } = r;
     pb::GeoPlanResponse {
+        qgc_plan: qgc_plan.map(|doc| doc.to_string()),
+        geojson: geojson.map(|fc| fc.to_string()),
         obstacles: obstacles
             .into_iter()
             .map(|o| {
@@ -408,7 +454,17 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         warnings,
         obstacles,
         altitude_m,
+        qgc_plan,
+        geojson,
     } = r;
+    let qgc_plan = qgc_plan
+        .map(|text| serde_json::from_str(&text))
+        .transpose()
+        .map_err(|e| bad("qgc_plan", format!("not JSON: {e}")))?;
+    let geojson = geojson
+        .map(|text| serde_json::from_str(&text))
+        .transpose()
+        .map_err(|e| bad("geojson", format!("not a FeatureCollection: {e}")))?;
     let obstacles = obstacles
         .into_iter()
         .map(|o| {
@@ -456,6 +512,8 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         altitude_m: altitude_m.map(band_in),
         local: convert::plan_response_in(local.ok_or_else(|| bad("local", "missing"))?)?,
         warnings,
+        qgc_plan,
+        geojson,
     })
 }
 

@@ -51,6 +51,7 @@ pub fn code(error: &Error) -> Code {
         Error::ShuttingDown => Code::Unavailable,
         Error::DeadlineExceeded => Code::DeadlineExceeded,
         Error::Cancelled => Code::Cancelled,
+        Error::NoPath(_) => Code::FailedPrecondition,
         Error::Internal(_) => Code::Internal,
     }
 }

@@ -8,8 +8,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
-use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::extract::rejection::{BytesRejection, QueryRejection};
+use axum::extract::{DefaultBodyLimit, MatchedPath, Query, Request, State};
 use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
@@ -21,7 +21,9 @@ use tower_http::timeout::RequestBodyTimeoutLayer;
 
 use crate::auth::{AuthPolicy, Endpoint};
 use crate::error::Error;
-use crate::geo::model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse};
+use crate::geo::model::{
+    GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse, OutputMsg,
+};
 use crate::metrics::Transport;
 use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
 use crate::service::Service;
@@ -265,19 +267,68 @@ async fn predict(
     Ok(Json(state.service.predict(req, deadline).await?))
 }
 
+/// The query of `POST /v1/geo/plan`.
+#[derive(Debug, serde::Deserialize)]
+struct GeoPlanQuery {
+    /// Answer with just this document of the answer.
+    format: Option<OutputMsg>,
+}
+
+/// The GeoJSON media type (RFC 7946 §12).
+const GEO_JSON: &str = "application/geo+json";
+
 async fn plan_geo(
     State(state): State<AppState>,
     headers: HeaderMap,
+    query: Result<Query<GeoPlanQuery>, QueryRejection>,
     body: Result<Bytes, BytesRejection>,
-) -> Result<Json<GeoPlanResponse>, Error> {
+) -> Result<Response, Error> {
     let arrived = Instant::now();
-    let req: GeoPlanRequest = decode(&headers, body, state.max_body_bytes)?;
+    let format = query
+        .map_err(|_| {
+            Error::Invalid(ValidationError {
+                violations: vec![FieldViolation {
+                    field: "format".into(),
+                    message: "must be `qgc_plan` or `geojson`".into(),
+                }],
+            })
+        })?
+        .0
+        .format;
+    let mut req: GeoPlanRequest = decode(&headers, body, state.max_body_bytes)?;
+    if let Some(f) = format
+        && !req.outputs.contains(&f)
+    {
+        req.outputs.push(f);
+    }
     let deadline = state.service.deadline(arrived, None);
     let resp = state
         .service
         .plan_geo(Transport::Rest, req, deadline)
         .await?;
-    Ok(Json(resp))
+    let no_path = |r: &GeoPlanResponse| {
+        Error::NoPath(
+            r.local
+                .reason
+                .clone()
+                .unwrap_or_else(|| "the answer is infeasible".into()),
+        )
+    };
+    match format {
+        None => Ok(Json(resp).into_response()),
+        Some(OutputMsg::QgcPlan) => match resp.qgc_plan {
+            Some(doc) => Ok(Json(doc).into_response()),
+            None => Err(no_path(&resp)),
+        },
+        Some(OutputMsg::Geojson) => match (&resp.geojson, resp.path.is_empty()) {
+            (Some(fc), false) => Ok((
+                [(header::CONTENT_TYPE, HeaderValue::from_static(GEO_JSON))],
+                fc.to_string(),
+            )
+                .into_response()),
+            _ => Err(no_path(&resp)),
+        },
+    }
 }
 
 async fn predict_geo(

@@ -53,6 +53,7 @@ pub fn status(error: &Error) -> StatusCode {
         Error::Cancelled => {
             StatusCode::from_u16(CLIENT_CLOSED_REQUEST).unwrap_or(StatusCode::BAD_REQUEST)
         }
+        Error::NoPath(_) => StatusCode::CONFLICT,
         Error::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
     }
 }
@@ -74,6 +75,7 @@ impl Problem {
             Error::ShuttingDown => ("urn:veer:problem:shutting-down", "Shutting down"),
             Error::DeadlineExceeded => ("urn:veer:problem:deadline", "Deadline exceeded"),
             Error::Cancelled => ("urn:veer:problem:cancelled", "Request cancelled"),
+            Error::NoPath(_) => ("urn:veer:problem:no-path", "No path to write"),
             Error::Internal(_) => ("urn:veer:problem:internal", "Internal error"),
         };
         let errors = match error {

@@ -6,7 +6,9 @@ use std::collections::BTreeSet;
 
 use prost::Message;
 use serde_json::{Value, json};
-use veer::geo::model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse};
+use veer::geo::model::{
+    GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse, OutputMsg,
+};
 use veer::grpc::{convert, geo, pb};
 use veer::model::{PlanResponse, PredictRequest};
 
@@ -31,7 +33,11 @@ pub fn response_validator(path: &str, method: &str, status: u16) -> jsonschema::
         resp = &doc["components"]["responses"][name];
     }
     let content = resp["content"].as_object().expect("response content");
-    let (_media, body) = content.iter().next().expect("one media type");
+    // The JSON answer where there is one (`/v1/geo/plan` also answers GeoJSON).
+    let body = content
+        .get("application/json")
+        .or_else(|| content.values().next())
+        .expect("a media type");
     // The schema's refs point into `#/components/...`: validate inside the whole document.
     let schema = json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -188,7 +194,8 @@ fn geo_predict_request() -> GeoPredictRequest {
 async fn the_geographic_routes_answer_alike_over_rest_and_grpc() {
     let server = TestServer::start(config()).await;
     let mut grpc = server.grpc().await;
-    let req = geo_scenario();
+    let mut req = geo_scenario();
+    req.outputs = vec![OutputMsg::QgcPlan, OutputMsg::Geojson];
     let mut rest: GeoPlanResponse =
         post_json(&server, "/v1/geo/plan", serde_json::to_vec(&req).unwrap())
             .await
@@ -206,6 +213,7 @@ async fn the_geographic_routes_answer_alike_over_rest_and_grpc() {
     assert_eq!(rest, over_grpc);
     assert_eq!(rest.path.len(), rest.local.path.len());
     assert!(rest.path.iter().all(|p| p.time.is_some()));
+    assert!(rest.qgc_plan.is_some() && rest.geojson.is_some());
 
     let req = geo_predict_request();
     let rest: GeoPredictResponse = post_json(
@@ -233,6 +241,59 @@ async fn the_geographic_routes_answer_alike_over_rest_and_grpc() {
         "{}",
         status.message()
     );
+    server.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_format_query_answers_with_just_that_document() {
+    let server = TestServer::start(config()).await;
+    let mut req = geo_scenario();
+    req.outputs = vec![OutputMsg::QgcPlan, OutputMsg::Geojson];
+    let body = serde_json::to_vec(&req).unwrap();
+    let full: GeoPlanResponse = post_json(&server, "/v1/geo/plan", body.clone())
+        .await
+        .json()
+        .await
+        .unwrap();
+    // Without `outputs` in the body: the query asks for the document.
+    let bare = serde_json::to_vec(&geo_scenario()).unwrap();
+    let resp = post_json(&server, "/v1/geo/plan?format=qgc_plan", bare.clone()).await;
+    assert_eq!(resp.status(), 200);
+    assert_eq!(resp.headers()["content-type"], "application/json");
+    let plan: Value = resp.json().await.unwrap();
+    assert_matches_spec("/v1/geo/plan", "post", 200, &plan);
+    assert_eq!(Some(plan), full.qgc_plan);
+    let resp = post_json(&server, "/v1/geo/plan?format=geojson", bare).await;
+    assert_eq!(resp.status(), 200);
+    assert_eq!(resp.headers()["content-type"], "application/geo+json");
+    let fc: Value = resp.json().await.unwrap();
+    assert_eq!(fc, serde_json::to_value(full.geojson.unwrap()).unwrap());
+    // An unknown format is named; an infeasible answer has no document to give.
+    let resp = post_json(&server, "/v1/geo/plan?format=kml", body).await;
+    assert_eq!(resp.status(), 422);
+    let problem: Value = resp.json().await.unwrap();
+    assert_eq!(problem["errors"][0]["field"], "format");
+    let mut blocked = geo_scenario();
+    let end = *blocked.global_path.last().unwrap();
+    let corner = |dlat: f64, dlon: f64| veer::geo::model::GeoPosition {
+        latitude_deg: end.latitude_deg + dlat,
+        longitude_deg: end.longitude_deg + dlon,
+        altitude_m: None,
+    };
+    blocked.obstacles[0].polygon = vec![
+        corner(-0.001, -0.001),
+        corner(-0.001, 0.001),
+        corner(0.001, 0.001),
+        corner(0.001, -0.001),
+    ];
+    let blocked = serde_json::to_vec(&blocked).unwrap();
+    let resp = post_json(&server, "/v1/geo/plan", blocked.clone()).await;
+    let answer: GeoPlanResponse = resp.json().await.unwrap();
+    assert_eq!(answer.local.status, veer::model::StatusMsg::Infeasible);
+    let resp = post_json(&server, "/v1/geo/plan?format=qgc_plan", blocked).await;
+    assert_eq!(resp.status(), 409);
+    let problem: Value = resp.json().await.unwrap();
+    assert_matches_spec("/v1/geo/plan", "post", 409, &problem);
     server.shutdown().await;
 }
 
@@ -389,8 +450,15 @@ fn proto_messages_mirror_the_json_schemas_field_for_field() {
     for (name, schema) in schemas {
         if schema.get("properties").is_some()
             // GeoJSON travels over gRPC as its own JSON text (`obstacles_geojson`).
-            && !["Problem", "FieldError", "Health", "GeoJsonFeatureCollection"]
-                .contains(&name.as_str())
+            && ![
+                "Problem",
+                "FieldError",
+                "Health",
+                "GeoJsonFeatureCollection",
+                "GeoJsonAnswer",
+                "QgcPlan",
+            ]
+            .contains(&name.as_str())
         {
             assert!(
                 mirrored.contains(name.as_str()),

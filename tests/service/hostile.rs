@@ -288,6 +288,9 @@ fn cases() -> Vec<Case> {
         accuracy_v_m: None,
         nacp: None,
         accuracy_h: None,
+        heading_deg: None,
+        horizontal_velocity_m_s: None,
+        tslc_s: None,
     };
     add(
         "geo: latitude 91°",

@@ -120,6 +120,10 @@ fn simple_item(item: &Value, home_altitude: Option<Real>) -> Result<Option<GeoPo
     let (Some(lat), Some(lon)) = (params[4].as_f64(), params[5].as_f64()) else {
         return Ok(None);
     };
+    // MAVLink's "here": a takeoff or landing at 0, 0 happens wherever the vehicle is.
+    if lat == 0.0 && lon == 0.0 {
+        return Ok(None);
+    }
     let altitude = params[6].as_f64().and_then(|a| match frame {
         // MAV_FRAME_GLOBAL and its _INT twin: metres above mean sea level.
         0 | 5 => Some(a),
