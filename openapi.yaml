@@ -1216,7 +1216,7 @@ components:
       description: >-
         The answer as an RFC 7946 FeatureCollection ([longitude, latitude], 7 decimals,
         closed counter-clockwise rings). Each feature's `kind` property says what it is:
-        `path` (LineString), `waypoint` (Point with `index`, `t`, `time`, `source`),
+        `global_path` and `path` (LineStrings), `waypoint` (Point with `index`, `t`, `time`, `source`),
         `obstacle` (as given, with `id`, `threat`, `motion`), `obstacle_predicted` (where
         a mover is at the UAV's closest approach, with `t`, `sigma_m`, `margin_m`),
         `window` (the flown stretch of a conflict window, with `obstacle_ids`,

@@ -136,42 +136,53 @@ fn crowded_plans(c: &mut Criterion) {
     group.finish();
 }
 
-/// The geographic scenario through the geographic front end and, converted once, through
-/// the local API: the difference is what the conversion costs.
+/// The geographic scenarios through the geographic front end (without and with the `.plan`
+/// and GeoJSON documents) and, converted once, through the local API: the differences are
+/// what the conversions cost.
 fn geo_plans(c: &mut Criterion) {
-    let path = format!(
-        "{}/scenarios/geo-mast-and-survey-drone.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&path).expect("scenario file"))
-            .expect("JSON");
-    let geo: veer::geo::model::GeoPlanRequest =
-        serde_json::from_value(doc["request"].clone()).expect("a geographic request");
-    let local = veer::geo::local_plan_request(&geo, &Limits::default()).expect("valid");
-    let mut group = c.benchmark_group("geo");
-    group.sample_size(20);
-    group.bench_function("plan", |b| {
-        b.iter(|| {
-            black_box(veer::geo::plan(
-                black_box(&geo),
-                &Limits::default(),
-                Control::none(),
-            ))
-            .expect("plan")
+    for name in [
+        "geo-mast-and-survey-drone",
+        "geo-qgc-mission-with-adsb-traffic",
+    ] {
+        let path = format!("{}/scenarios/{name}.json", env!("CARGO_MANIFEST_DIR"));
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).expect("scenario file"))
+                .expect("JSON");
+        let mut geo: veer::geo::model::GeoPlanRequest =
+            serde_json::from_value(doc["request"].clone()).expect("a geographic request");
+        geo.outputs.clear();
+        let mut with_outputs = geo.clone();
+        with_outputs.outputs = vec![
+            veer::geo::model::OutputMsg::QgcPlan,
+            veer::geo::model::OutputMsg::Geojson,
+        ];
+        let local = veer::geo::local_plan_request(&geo, &Limits::default()).expect("valid");
+        let mut group = c.benchmark_group(format!("geo/{name}"));
+        group.sample_size(20);
+        for (label, req) in [("plan", &geo), ("plan_with_outputs", &with_outputs)] {
+            group.bench_function(label, |b| {
+                b.iter(|| {
+                    black_box(veer::geo::plan(
+                        black_box(req),
+                        &Limits::default(),
+                        Control::none(),
+                    ))
+                    .expect("plan")
+                });
+            });
+        }
+        group.bench_function("convert", |b| {
+            b.iter(|| {
+                black_box(veer::geo::local_plan_request(
+                    black_box(&geo),
+                    &Limits::default(),
+                ))
+                .expect("valid")
+            });
         });
-    });
-    group.bench_function("convert", |b| {
-        b.iter(|| {
-            black_box(veer::geo::local_plan_request(
-                black_box(&geo),
-                &Limits::default(),
-            ))
-            .expect("valid")
-        });
-    });
-    bench_plan(&mut group, "local", &local);
-    group.finish();
+        bench_plan(&mut group, "local", &local);
+        group.finish();
+    }
 }
 
 criterion_group!(benches, plans, crowded_plans, geo_plans);

@@ -3,7 +3,9 @@
 //! Figures 3–4 rerun §3.2's Kalman example, 5–6 §3.4's eq. 32 UKF example, and 8, 10, 11,
 //! 12 (maps) with 9, 10b, 11b, 12b (convergence curves) plan the scenarios in
 //! `scenarios/` with the `paper` preset. `summary.md` lists both presets next to the
-//! article's reported numbers. Everything is seeded, so the output is the same each run.
+//! article's reported numbers. Figures 13 and 14 are maps in latitude and longitude of the
+//! two geographic scenarios, drawn from their GeoJSON answers. Everything is seeded, so the
+//! output is the same each run.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,6 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::engine;
+use crate::geo::model::OutputMsg;
 use crate::model::{PlanRequest, PlanResponse, PredictRequest, PresetMsg};
 use crate::planning::cost::UNSAFE_OFFSET;
 use crate::prediction::eq32;
@@ -149,6 +152,59 @@ pub fn run(out: &Path, scenarios: &Path) -> Fallible<()> {
          propagated points, which left the process noise out of the innovation covariance. \
          The eq. 32 estimate and its error curve changed with it.\n",
     );
+    summary.push_str(
+        "\n## Geographic scenarios\n\n\
+         | scenario | status | length | global length | windows | obstacles cleared by altitude | plan ms |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for (file, map_name) in [
+        (
+            "geo-mast-and-survey-drone.json",
+            "fig13-geo-mast-and-survey-drone",
+        ),
+        (
+            "geo-qgc-mission-with-adsb-traffic.json",
+            "fig14-geo-qgc-mission-with-adsb-traffic",
+        ),
+    ] {
+        let path = scenarios.join(file);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("reading {}: {e}", path.display()))?;
+        let crate::scenario::AnyPlanRequest::Geo(mut req) =
+            crate::scenario::parse_any_request(&text)?
+        else {
+            return Err(format!("{file}: not a geographic request"));
+        };
+        if !req.outputs.contains(&OutputMsg::Geojson) {
+            req.outputs.push(OutputMsg::Geojson);
+        }
+        let started = Instant::now();
+        let resp = crate::geo::plan(&req, &Limits::default(), engine::Control::none())
+            .map_err(|e| format!("{file}: {e}"))?;
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        let cleared: Vec<&str> = resp
+            .obstacles
+            .iter()
+            .filter(|o| !o.threat && o.altitude_m.is_some())
+            .map(|o| o.id.as_str())
+            .collect();
+        let _ = writeln!(
+            summary,
+            "| {file} | {:?} | {:.3} | {:.3} | {} | {} | {ms:.1} |",
+            resp.local.status,
+            resp.local.length,
+            resp.local.global_length,
+            resp.local.windows.len(),
+            if cleared.is_empty() {
+                "–".into()
+            } else {
+                cleared.join(", ")
+            },
+        );
+        if let Some(fc) = &resp.geojson {
+            geo_map_figure(&out.join(format!("{map_name}.svg")), file, fc)?;
+        }
+    }
     std::fs::write(out.join("summary.md"), summary)
         .map_err(|e| format!("writing summary.md: {e}"))?;
     Ok(())
@@ -523,6 +579,156 @@ fn draw_map(
             .map_err(draw_err)?;
     }
     Ok(())
+}
+
+/// Outlines or lines of one kind, each with whether it was planned against.
+type Shapes = [(Vec<Xy>, bool)];
+
+/// A map in longitude and latitude of a geographic answer's GeoJSON: 1° of longitude is
+/// drawn cos(latitude) as wide as 1° of latitude, so shapes keep their proportions.
+fn geo_map_figure(path: &Path, name: &str, fc: &geojson::FeatureCollection) -> Fallible<()> {
+    let kind = |f: &geojson::Feature| {
+        f.property("kind")
+            .and_then(serde_json::Value::as_str)
+            .unwrap_or_default()
+            .to_string()
+    };
+    let coordinates = |f: &geojson::Feature| -> Vec<Xy> {
+        let Some(g) = &f.geometry else {
+            return Vec::new();
+        };
+        let xy = |p: &geojson::Position| {
+            let s = p.as_slice();
+            (s[0], s[1])
+        };
+        match &g.value {
+            geojson::GeometryValue::LineString { coordinates } => {
+                coordinates.iter().map(xy).collect()
+            }
+            geojson::GeometryValue::Polygon { coordinates } => coordinates
+                .first()
+                .map(|r| r.iter().map(xy).collect())
+                .unwrap_or_default(),
+            geojson::GeometryValue::Point { coordinates } => vec![xy(coordinates)],
+            _ => Vec::new(),
+        }
+    };
+    let layer = |k: &str| -> Vec<(Vec<Xy>, bool)> {
+        fc.features
+            .iter()
+            .filter(|f| kind(f) == k)
+            .map(|f| {
+                let threat = f
+                    .property("threat")
+                    .and_then(serde_json::Value::as_bool)
+                    .unwrap_or(true);
+                (coordinates(f), threat)
+            })
+            .collect()
+    };
+    let obstacles = layer("obstacle");
+    let predicted = layer("obstacle_predicted");
+    let global = layer("global_path");
+    let planned = layer("path");
+    let initial = layer("initial_detour");
+    let mut everything: Vec<&[Xy]> = Vec::new();
+    for l in [&global, &planned, &predicted] {
+        everything.extend(l.iter().map(|(c, _)| c.as_slice()));
+    }
+    // Fences' walls and far areas would shrink the mission to a dot: frame the paths.
+    let ((x0, x1), (y0, y1)) = bounds(&everything);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let squeeze = cy.to_radians().cos();
+    let (w, h) = (1100u32, 860u32);
+    let aspect = f64::from(h - 110) / f64::from(w - 90);
+    let (half_x, half_y) = if (y1 - y0) / ((x1 - x0) * squeeze) > aspect {
+        ((y1 - y0) / aspect / squeeze / 2.0, (y1 - y0) / 2.0)
+    } else {
+        ((x1 - x0) / 2.0, (x1 - x0) * squeeze * aspect / 2.0)
+    };
+    let view = ((cx - half_x, cx + half_x), (cy - half_y, cy + half_y));
+    let root = SVGBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("{name}: the answer's GeoJSON (WGS84)"),
+            ("sans-serif", 20),
+        )
+        .margin(14)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(view.0.0..view.0.1, view.1.0..view.1.1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("longitude (°E)")
+        .y_desc("latitude (°N)")
+        .x_label_formatter(&|x| format!("{x:.4}"))
+        .y_label_formatter(&|y| format!("{y:.4}"))
+        .draw()
+        .map_err(draw_err)?;
+    for (outline, threat) in &obstacles {
+        let fill = clip_polygon(outline, view);
+        if fill.len() >= 3 {
+            let alpha = if *threat { 0.35 } else { 0.1 };
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    fill,
+                    RGBColor(110, 110, 110).mix(alpha),
+                )))
+                .map_err(draw_err)?;
+        }
+    }
+    let orange = RGBColor(230, 120, 20);
+    let layers: [(&str, &Shapes, ShapeStyle); 5] = [
+        (
+            "obstacle (light: cleared by altitude)",
+            &obstacles,
+            RGBColor(60, 60, 60).stroke_width(1),
+        ),
+        (
+            "mover at the UAV's closest approach",
+            &predicted,
+            orange.stroke_width(2),
+        ),
+        ("operator's initial detour", &initial, GREEN.stroke_width(1)),
+        ("global path", &global, BLUE.stroke_width(2)),
+        ("veer's path", &planned, RED.stroke_width(2)),
+    ];
+    for (label, shapes, style) in layers {
+        let mut first = true;
+        for (points, _) in shapes {
+            for piece in clip_polyline(points, view) {
+                let series = chart
+                    .draw_series(LineSeries::new(piece, style))
+                    .map_err(draw_err)?;
+                if first {
+                    series
+                        .label(label)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                    first = false;
+                }
+            }
+        }
+    }
+    let inside = |p: &&Xy| p.0 >= view.0.0 && p.0 <= view.0.1 && p.1 >= view.1.0 && p.1 <= view.1.1;
+    chart
+        .draw_series(
+            planned
+                .iter()
+                .flat_map(|(c, _)| c.iter())
+                .filter(inside)
+                .map(|p| Circle::new(*p, 3, RED.filled())),
+        )
+        .map_err(draw_err)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(draw_err)?;
+    root.present().map_err(draw_err)
 }
 
 type Box2 = ((f64, f64), (f64, f64));

@@ -19,7 +19,12 @@ pub enum AnyPlanRequest {
 /// Reads a plan request in either frame (a geographic one has `latitude_deg` in its
 /// waypoints) from a file, or from standard input for `-`.
 pub fn read_any_request(file: &str) -> Result<AnyPlanRequest, String> {
-    let body = request_body(&read_text(file)?)?;
+    parse_any_request(&read_text(file)?)
+}
+
+/// Parses a plan request in either frame, bare or wrapped in a scenario file.
+pub fn parse_any_request(text: &str) -> Result<AnyPlanRequest, String> {
+    let body = request_body(text)?;
     let geographic = body
         .get("global_path")
         .and_then(|p| p.get(0))

@@ -1029,3 +1029,44 @@ fn a_lone_ads_b_report_flies_on_along_its_velocity_from_its_last_contact() {
         }
     }
 }
+
+#[test]
+fn qgc_frames_and_the_version_1_fence_are_read_as_documented() {
+    let at = offset;
+    let item = |command: u32, frame: u32, p: (f64, f64), alt: f64| {
+        json!({"autoContinue": true, "command": command, "doJumpId": 1, "frame": frame,
+               "params": [0, null, 0, null, p.0, p.1, alt], "type": "SimpleItem"})
+    };
+    let ll = |p: (f64, f64)| json!([p.0, p.1]);
+    let plan = json!({
+        "fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
+        "mission": {"version": 2, "plannedHomePosition": [HOME.0, HOME.1, 488.0], "items": [
+            // Relative to home, absolute, above terrain; a landing "here" has no position.
+            item(22, 3, at(0.0, 0.0), 30.0),
+            item(16, 0, at(500.0, 0.0), 600.0),
+            item(16, 10, at(1000.0, 0.0), 40.0),
+            item(21, 3, (0.0, 0.0), 0.0)
+        ]},
+        // Version 1: one inclusion polygon under `polygon`.
+        "geoFence": {"version": 1, "polygon": [ll(at(-50.0, -100.0)), ll(at(1050.0, -100.0)),
+            ll(at(1050.0, 100.0)), ll(at(-50.0, 100.0))]}
+    });
+    let req: GeoPlanRequest = serde_json::from_value(plan_request(plan)).expect("a request");
+    let local = veer::geo::local_plan_request(&req, &Limits::default()).expect("valid");
+    assert_eq!(local.global_path.len(), 3);
+    assert!((local.global_path[2].x - 1000.0).abs() < 1e-6);
+    let walls = local
+        .obstacles
+        .iter()
+        .filter(|o| {
+            o.id.as_deref()
+                .is_some_and(|id| id.starts_with("geofence-inclusion-0/"))
+        })
+        .count();
+    assert_eq!(walls, 4);
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Clear);
+    // 488 + 30 and 600; the terrain-relative item's altitude is not comparable.
+    let band = resp.altitude_m.expect("a band");
+    assert_eq!((band.min, band.max), (518.0, 600.0));
+}

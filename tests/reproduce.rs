@@ -25,6 +25,8 @@ fn reproduce_writes_figures_and_summary() {
         "fig11b-uniform-moving-convergence",
         "fig12-accelerating",
         "fig12b-accelerating-convergence",
+        "fig13-geo-mast-and-survey-drone",
+        "fig14-geo-qgc-mission-with-adsb-traffic",
     ] {
         let svg = std::fs::read_to_string(out.join(format!("{fig}.svg"))).unwrap();
         // Every figure's main series (prediction, estimate, error, planned path, best
@@ -35,8 +37,12 @@ fn reproduce_writes_figures_and_summary() {
         );
     }
     let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
-    // Two presets per scenario, every one replanned.
-    assert_eq!(summary.matches("| Replanned |").count(), 8, "{summary}");
+    // Two presets per article scenario and the two geographic ones, every one replanned.
+    assert_eq!(summary.matches("| Replanned |").count(), 10, "{summary}");
+    assert!(
+        summary.contains("| airliner, paraglider-area |"),
+        "{summary}"
+    );
     assert!(summary.contains("~200") && summary.contains("~600"));
     std::fs::remove_dir_all(&out).ok();
 }

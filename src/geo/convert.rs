@@ -97,6 +97,8 @@ struct Outputs {
     mission: Option<(serde_json::Value, Vec<MissionWaypoint>)>,
     /// Every obstacle in the local frame, with whether it was planned against.
     obstacles: Vec<(ObstacleMsg, bool)>,
+    /// The global path in the local frame.
+    global_path: Vec<Vec2>,
     geojson: bool,
     safety_distance: Metres,
     confidence: Real,
@@ -898,6 +900,7 @@ fn plan_to_local(
     let outputs = Outputs {
         mission: mission_out,
         obstacles: drawn,
+        global_path: global_path.iter().map(|q| Vec2::new(q.x, q.y)).collect(),
         geojson: want_geojson,
         safety_distance: req.uav.safety_distance,
         confidence: req
@@ -1173,6 +1176,7 @@ impl Context {
                     to_geo: &to_geo,
                     time: &time,
                     obstacles: &self.outputs.obstacles,
+                    global_path: &self.outputs.global_path,
                     safety_distance: self.outputs.safety_distance,
                     confidence: self.outputs.confidence,
                 },

@@ -16,19 +16,30 @@ pub struct Drawing<'a> {
     /// Every obstacle of the request in the local frame (those cleared by altitude too),
     /// with whether it was planned against.
     pub obstacles: &'a [(ObstacleMsg, bool)],
+    /// The request's global path in the local frame.
+    pub global_path: &'a [Vec2],
     /// The UAV's safety distance, metres.
     pub safety_distance: Real,
     /// `tracking.confidence`: the margin is safety distance + k·σ.
     pub confidence: Real,
 }
 
-/// The collection: `path` (LineString), `waypoint`s (Points with `t`, `time`, `source`),
+/// The collection: `global_path` and `path` (LineStrings), `waypoint`s (Points with `t`, `time`, `source`),
 /// each `obstacle` as given and `obstacle_predicted` at the UAV's closest approach with its
 /// margin, each `window`'s flown stretch and its `initial_detour`.
 #[must_use]
 pub fn answer(d: &Drawing<'_>, resp: &PlanResponse) -> FeatureCollection {
     let mut features = Vec::new();
     let at = |p: Vec2| position(d, p);
+    if d.global_path.len() >= 2 {
+        features.push(feature(
+            GeometryValue::new_line_string(d.global_path.iter().map(|&p| at(p))),
+            [
+                ("kind", JsonValue::from("global_path")),
+                ("length_m", rounded(resp.global_length, 3)),
+            ],
+        ));
+    }
     if !resp.path.is_empty() {
         let line = resp.path.iter().map(|q| at(Vec2::new(q.x, q.y)));
         features.push(feature(

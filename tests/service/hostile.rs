@@ -383,6 +383,72 @@ fn cases() -> Vec<Case> {
         })),
         (Code::InvalidArgument, "obstacles[0].track"),
     );
+    let survey = || {
+        json!({"fileType": "Plan", "version": 1, "mission": {"version": 2, "items": [
+            {"type": "ComplexItem", "complexItemType": "survey", "version": 5}]}})
+    };
+    add(
+        "geo: .plan with a survey (complex item)",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            v.as_object_mut().unwrap().remove("global_path");
+            v["qgc_plan"] = survey();
+            v
+        }),
+        (422, "qgc_plan.mission.items[0]"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.global_path.clear();
+            r.qgc_plan = Some(survey().to_string());
+            r
+        })),
+        (Code::InvalidArgument, "qgc_plan.mission.items[0]"),
+    );
+    add(
+        "geo: unknown output document",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            v["outputs"] = json!(["kml"]);
+            v
+        }),
+        (422, "outputs[0]"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.outputs = vec![7];
+            r
+        })),
+        (Code::InvalidArgument, "outputs[0]"),
+    );
+    add(
+        "geo: ADS-B fix heard a day ago (tslc_s)",
+        Rest::Json("/v1/geo/plan", {
+            let mut v = geo_json();
+            let mut old = fix.clone();
+            old["tslc_s"] = 86_400.0.into();
+            v["obstacles"] = json!([{"footprint": {"radius_m": 3.0}, "track": [old]}]);
+            v
+        }),
+        (422, "obstacles[0].track[0].tslc_s"),
+        Grpc::PlanGeo(Box::new({
+            let mut r = geo_pb();
+            r.obstacles = vec![pb::GeoObstacle {
+                id: None,
+                polygon: Vec::new(),
+                footprint: Some(pb::Footprint {
+                    radius_m: Some(3.0),
+                    polygon: Vec::new(),
+                }),
+                track: vec![pb::GeoFix {
+                    tslc_s: Some(86_400.0),
+                    ..fix_pb.clone()
+                }],
+                motion: 0,
+                altitude_m: None,
+            }];
+            r
+        })),
+        (Code::InvalidArgument, "obstacles[0].track[0].tslc_s"),
+    );
     add(
         "body 1 MiB over the size limit",
         plan(&|v| v["pad"] = "x".repeat(BODY_LIMIT + (1 << 20)).into()),
