@@ -1124,7 +1124,8 @@ components:
             (NAV commands in a global frame) are the path, in order, with their altitudes
             (relative ones above the planned home); the planned home is the default origin;
             geofence exclusion polygons and circles are obstacles, inclusion ones are kept
-            by walls outside their edges. Complex items are refused.
+            by walls outside their edges. A survey or corridor scan (ComplexItem) is flown as
+            its own items; complex items without them are refused.
         obstacles:
           type: array
           items:

@@ -775,7 +775,11 @@ fn a_replanned_qgc_plan_is_the_mission_with_its_detours_spliced_in() {
     let items = positioned(&out);
     assert_eq!(items.len(), resp.path.len());
     for (item, p) in items.iter().zip(&resp.path) {
-        assert_eq!((item.0, item.1), (p.latitude_deg, p.longitude_deg));
+        // Kept items are the request's own numbers, the path their round trip (≤ 1e-13°).
+        assert!(
+            (item.0 - p.latitude_deg).abs() < 1e-9 && (item.1 - p.longitude_deg).abs() < 1e-9,
+            "{item:?} {p:?}"
+        );
     }
     // The original items come back in order, unchanged but for their doJumpId; the new
     // ones are NAV_WAYPOINTs in the frame and at the altitude of the leg (30 m above home).
@@ -1069,4 +1073,197 @@ fn qgc_frames_and_the_version_1_fence_are_read_as_documented() {
     // 488 + 30 and 600; the terrain-relative item's altitude is not comparable.
     let band = resp.altitude_m.expect("a band");
     assert_eq!((band.min, band.max), (518.0, 600.0));
+}
+
+/// A mission with a survey (QGroundControl's ComplexItem layout, version 5) on its second
+/// leg and a DO_JUMP back to the waypoint after it; an exclusion box at `box_east` on
+/// the path.
+fn survey_plan(box_east: f64) -> serde_json::Value {
+    let at = offset;
+    let wp = |id: u32, command: u32, p: (f64, f64)| {
+        json!({"autoContinue": true, "command": command, "doJumpId": id, "frame": 3,
+               "params": [0, 0, 0, null, p.0, p.1, 30], "type": "SimpleItem",
+               "AMSLAltAboveTerrain": null, "Altitude": 30, "AltitudeMode": 1})
+    };
+    let corners = [(400.0, -50.0), (400.0, 50.0), (450.0, 50.0), (450.0, -50.0)];
+    let inner: Vec<_> = corners
+        .iter()
+        .enumerate()
+        .map(|(k, &(e, n))| wp(3 + k as u32, 16, at(e, n)))
+        .collect();
+    let visual: Vec<_> = corners
+        .iter()
+        .map(|&(e, n)| {
+            let (lat, lon) = at(e, n);
+            json!([lat, lon])
+        })
+        .collect();
+    let ll = |e: f64, n: f64| {
+        let (lat, lon) = at(e, n);
+        json!([lat, lon])
+    };
+    json!({
+        "fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
+        "mission": {"version": 2, "firmwareType": 12, "vehicleType": 2, "hoverSpeed": 5,
+            "cruiseSpeed": 15, "plannedHomePosition": [HOME.0, HOME.1, 488.0], "items": [
+            wp(1, 22, at(0.0, 0.0)),
+            wp(2, 16, at(300.0, 0.0)),
+            {"type": "ComplexItem", "complexItemType": "survey", "version": 5, "angle": 0,
+             "entryLocation": 0, "flyAlternateTransects": false, "splitConcavePolygons": false,
+             "polygon": [ll(395.0, -55.0), ll(455.0, -55.0), ll(455.0, 55.0), ll(395.0, 55.0)],
+             "TransectStyleComplexItem": {"CameraCalc": {"DistanceToSurface": 30, "version": 2},
+                "CameraShots": 8, "CameraTriggerInTurnAround": true, "HoverAndCapture": false,
+                "Items": inner, "Refly90Degrees": false, "TurnAroundDistance": 0,
+                "VisualTransectPoints": visual, "version": 2}},
+            wp(7, 16, at(800.0, 0.0)),
+            {"autoContinue": true, "command": 177, "doJumpId": 8, "frame": 2,
+             "params": [7, 1, 0, 0, 0, 0, 0], "type": "SimpleItem"}
+        ]},
+        "geoFence": {"version": 2, "circles": [], "polygons": [
+            {"inclusion": false, "version": 1, "polygon": [ll(box_east - 10.0, -10.0),
+                ll(box_east + 10.0, -10.0), ll(box_east + 10.0, 10.0), ll(box_east - 10.0, 10.0)]}
+        ]}
+    })
+}
+
+/// Every SimpleItem's (latitude, longitude, doJumpId) in sequence order, a complex item's
+/// own items included, positioned ones only.
+fn flown_items(plan: &serde_json::Value) -> Vec<(f64, f64, u64)> {
+    let mut out = Vec::new();
+    for item in plan["mission"]["items"].as_array().expect("items") {
+        let own = item["TransectStyleComplexItem"]["Items"]
+            .as_array()
+            .cloned()
+            .unwrap_or_else(|| vec![item.clone()]);
+        for i in own {
+            if let (Some(lat), Some(lon)) = (i["params"][4].as_f64(), i["params"][5].as_f64())
+                && i["frame"] != 2
+            {
+                out.push((lat, lon, i["doJumpId"].as_u64().expect("id")));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_survey_is_flown_as_it_is_and_renumbered_around_a_detour_before_it() {
+    let plan = survey_plan(150.0);
+    let resp = plan_geo(&with_outputs(plan_request(plan.clone()))).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Replanned);
+    // The survey's four corners are waypoints of the path.
+    let global = resp
+        .local
+        .path
+        .iter()
+        .filter(|p| p.source == veer::model::SourceMsg::Global)
+        .count();
+    assert!(global >= 7, "{global}");
+    let out = resp.qgc_plan.expect("a .plan");
+    let flown = flown_items(&out);
+    assert_eq!(flown.len(), resp.path.len());
+    for (item, p) in flown.iter().zip(&resp.path) {
+        // Kept items are the request's own numbers, the path their round trip (≤ 1e-13°).
+        assert!(
+            (item.0 - p.latitude_deg).abs() < 1e-9 && (item.1 - p.longitude_deg).abs() < 1e-9,
+            "{item:?} {p:?}"
+        );
+    }
+    // Numbered 1, 2, … through the survey's own items; the survey otherwise unchanged.
+    let items = out["mission"]["items"].as_array().expect("items");
+    let mut ids = Vec::new();
+    for item in items {
+        match item["TransectStyleComplexItem"]["Items"].as_array() {
+            Some(inner) => ids.extend(inner.iter().map(|i| i["doJumpId"].clone())),
+            None => ids.push(item["doJumpId"].clone()),
+        }
+    }
+    let expected: Vec<_> = (1..=ids.len()).map(|n| json!(n)).collect();
+    assert_eq!(ids, expected);
+    let survey = items
+        .iter()
+        .find(|i| i["type"] == "ComplexItem")
+        .expect("the survey");
+    let original = &plan["mission"]["items"][2];
+    let strip = |v: &serde_json::Value| {
+        let mut v = v.clone();
+        for i in v["TransectStyleComplexItem"]["Items"]
+            .as_array_mut()
+            .expect("items")
+        {
+            i["doJumpId"] = json!(null);
+        }
+        v
+    };
+    assert_eq!(strip(survey), strip(original));
+    // The DO_JUMP still targets the waypoint after the survey.
+    let jump = items.last().expect("the jump");
+    let target = items[items.len() - 2]["doJumpId"].clone();
+    assert_eq!(jump["params"][0], target);
+    assert_ne!(target, json!(7), "the detour moved it");
+}
+
+#[test]
+fn a_detour_into_a_survey_is_refused_naming_it() {
+    // The box sits on the survey's first transect.
+    match plan_geo(&with_outputs(plan_request(survey_plan(400.0)))) {
+        Err(Error::Invalid(e)) => {
+            assert_eq!(e.violations[0].field, "qgc_plan.mission.items[2]");
+            assert!(e.violations[0].message.contains("survey"), "{e:?}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_mission_version_1_plan_keeps_its_layout() {
+    // QGroundControl's older layout: `coordinate` beside 4 params.
+    let at = offset;
+    let item = |id: u32, command: u32, p: (f64, f64)| {
+        json!({"autoContinue": true, "command": command, "coordinate": [p.0, p.1, 20],
+               "doJumpId": id, "frame": 3, "params": [0, 0, 0, null], "type": "SimpleItem"})
+    };
+    let ll = |e: f64, n: f64| {
+        let (lat, lon) = at(e, n);
+        json!([lat, lon])
+    };
+    let plan = json!({
+        "fileType": "Plan", "groundStation": "QGroundControl", "version": 1,
+        "mission": {"version": 1, "plannedHomePosition": [HOME.0, HOME.1, 20], "items": [
+            item(1, 22, at(0.0, 0.0)),
+            {"autoContinue": true, "command": 205, "coordinate": [0, 0, 2], "doJumpId": 2,
+             "frame": 2, "params": [0, 0, 0, 0], "type": "SimpleItem"},
+            item(3, 16, at(600.0, 0.0))
+        ]},
+        "geoFence": {"version": 1, "polygon": []},
+        "obstacles": []
+    });
+    let mut req = plan_request(plan);
+    req["obstacles"] = json!([{"id": "box", "polygon": [
+        {"latitude_deg": ll(280.0, -20.0)[0], "longitude_deg": ll(280.0, -20.0)[1]},
+        {"latitude_deg": ll(320.0, -20.0)[0], "longitude_deg": ll(320.0, -20.0)[1]},
+        {"latitude_deg": ll(320.0, 20.0)[0], "longitude_deg": ll(320.0, 20.0)[1]},
+        {"latitude_deg": ll(280.0, 20.0)[0], "longitude_deg": ll(280.0, 20.0)[1]}]}]);
+    req["qgc_plan"]
+        .as_object_mut()
+        .expect("a plan")
+        .remove("obstacles");
+    let resp = plan_geo(&with_outputs(req)).expect("valid");
+    assert_eq!(resp.local.status, StatusMsg::Replanned);
+    let out = resp.qgc_plan.expect("a .plan");
+    let items = out["mission"]["items"].as_array().expect("items");
+    assert!(items.len() > 3);
+    for (i, item) in items.iter().enumerate() {
+        assert_eq!(
+            item["params"].as_array().expect("params").len(),
+            4,
+            "{item}"
+        );
+        assert!(item["coordinate"].is_array(), "{item}");
+        assert_eq!(item["doJumpId"], json!(i + 1));
+    }
+    // The mount command still follows the takeoff; new waypoints come after it, at 20 m.
+    assert_eq!(items[1]["command"], 205);
+    assert_eq!(items[2]["command"], 16);
+    assert_eq!(items[2]["coordinate"][2], json!(20.0));
 }

@@ -1,7 +1,10 @@
 //! QGroundControl `.plan` documents in (DESIGN §9.5): the mission's coordinate-bearing
 //! items as the global path, its planned home as the default origin and altitude
 //! reference, its geofence as obstacles (exclusion areas) and walls (inclusion areas).
-//! The document itself is JSON; only the parts read here are interpreted.
+//! The document itself is JSON; only the parts read here are interpreted. Mission items come
+//! in both of QGroundControl's layouts: params 5-7 as the position (mission version 2), or
+//! a `coordinate` beside 4 params (version 1). A survey or corridor scan (ComplexItem) is
+//! the positioned items it flies.
 
 use serde_json::Value;
 
@@ -64,13 +67,14 @@ pub fn read(field: &str, doc: &Value) -> Result<Mission, Vec<(String, String)>> 
                         Ok(None) => {}
                         Err(why) => bad.push((at, why)),
                     },
-                    Some("ComplexItem") => bad.push((
-                        at,
-                        "complex items (survey, corridor or structure scan) are not planned \
-                         around: a detour could skip their flight lines; plan the legs \
-                         without them"
-                            .into(),
-                    )),
+                    Some("ComplexItem") => match complex_item(item, home_altitude) {
+                        Ok(positions) => {
+                            mission
+                                .waypoints
+                                .extend(positions.into_iter().map(|p| (i, p)));
+                        }
+                        Err(why) => bad.push((at, why)),
+                    },
                     _ => bad.push((
                         format!("{at}.type"),
                         "must be \"SimpleItem\" or \"ComplexItem\"".into(),
@@ -99,7 +103,53 @@ fn coordinate(v: &Value) -> Option<GeoPosition> {
     })
 }
 
-/// The position of a SimpleItem, if it has one.
+/// The flight path of a ComplexItem (survey, corridor scan): the positioned items it
+/// flies (`TransectStyleComplexItem.Items`), else its transects' ends
+/// (`VisualTransectPoints`, altitudes unknown).
+fn complex_item(item: &Value, home_altitude: Option<Real>) -> Result<Vec<GeoPosition>, String> {
+    let kind = item
+        .get("complexItemType")
+        .and_then(Value::as_str)
+        .unwrap_or("unnamed");
+    let transects = item.get("TransectStyleComplexItem");
+    let mut positions = Vec::new();
+    for inner in transects
+        .and_then(|t| t.get("Items"))
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+    {
+        if let Some(p) = simple_item(inner, home_altitude)
+            .map_err(|why| format!("TransectStyleComplexItem.Items: {why}"))?
+        {
+            positions.push(p);
+        }
+    }
+    if positions.is_empty() {
+        positions = transects
+            .and_then(|t| t.get("VisualTransectPoints"))
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .filter_map(coordinate)
+            .map(|p| GeoPosition {
+                altitude_m: None,
+                ..p
+            })
+            .collect();
+    }
+    if positions.is_empty() {
+        return Err(format!(
+            "the {kind} complex item has no flight path in the document \
+             (`TransectStyleComplexItem.Items` or `VisualTransectPoints`); plan the legs \
+             without it"
+        ));
+    }
+    Ok(positions)
+}
+
+/// The position of a SimpleItem, if it has one: params 5-7 (mission version 2), or
+/// `coordinate` beside 4 params (version 1).
 fn simple_item(item: &Value, home_altitude: Option<Real>) -> Result<Option<GeoPosition>, String> {
     let command = item
         .get("command")
@@ -112,19 +162,29 @@ fn simple_item(item: &Value, home_altitude: Option<Real>) -> Result<Option<GeoPo
     let params = item
         .get("params")
         .and_then(Value::as_array)
-        .filter(|p| p.len() == 7)
-        .ok_or("needs `params`, 7 numbers or nulls")?;
+        .filter(|p| p.len() == 7 || p.len() == 4)
+        .ok_or("needs `params`, 7 numbers or nulls (or 4 beside a `coordinate`)")?;
+    let place: Vec<&Value> = if params.len() == 7 {
+        params[4..].iter().collect()
+    } else {
+        item.get("coordinate")
+            .and_then(Value::as_array)
+            .filter(|c| c.len() == 3)
+            .ok_or("needs a `coordinate` [lat, lon, alt] beside 4 params")?
+            .iter()
+            .collect()
+    };
     if !NAV_WITH_POSITION.contains(&command) || frame == FRAME_MISSION {
         return Ok(None);
     }
-    let (Some(lat), Some(lon)) = (params[4].as_f64(), params[5].as_f64()) else {
+    let (Some(lat), Some(lon)) = (place[0].as_f64(), place[1].as_f64()) else {
         return Ok(None);
     };
     // MAVLink's "here": a takeoff or landing at 0, 0 happens wherever the vehicle is.
     if lat == 0.0 && lon == 0.0 {
         return Ok(None);
     }
-    let altitude = params[6].as_f64().and_then(|a| match frame {
+    let altitude = place[2].as_f64().and_then(|a| match frame {
         // MAV_FRAME_GLOBAL and its _INT twin: metres above mean sea level.
         0 | 5 => Some(a),
         // MAV_FRAME_GLOBAL_RELATIVE_ALT (and _INT): above home.
@@ -144,8 +204,12 @@ fn geofence(field: &str, fence: &Value, mission: &mut Mission, bad: &mut Vec<(St
     let ring = |v: Option<&Value>| -> Option<Vec<GeoPosition>> {
         v?.as_array()?.iter().map(coordinate).collect()
     };
-    // Version 1 had one inclusion polygon.
-    if let Some(p) = fence.get("polygon") {
+    // Version 1 had one inclusion polygon, empty when there is no fence (as QGroundControl
+    // writes it).
+    if let Some(p) = fence
+        .get("polygon")
+        .filter(|p| p.as_array().is_none_or(|a| !a.is_empty()))
+    {
         match ring(Some(p)) {
             Some(r) => mission.inclusions.push((format!("{at}.polygon"), r)),
             None => bad.push((format!("{at}.polygon"), "must be [[lat, lon], …]".into())),

@@ -45,7 +45,8 @@ pub struct MissionWaypoint {
 /// are kept with the non-spatial items after them, the path's other points become
 /// NAV_WAYPOINT items in the frame of the leg they replace at its altitude (interpolated
 /// along the leg when both ends share a frame). A skipped waypoint that is not a plain
-/// NAV_WAYPOINT, has items after it or is a DO_JUMP target is refused, with its field path.
+/// NAV_WAYPOINT, has items after it or is a DO_JUMP target is refused, with its field path,
+/// and so is a detour into or past a complex item's flight path.
 pub fn replanned(
     field: &str,
     doc: &Value,
@@ -62,15 +63,34 @@ pub fn replanned(
     let Some(first) = waypoints.first() else {
         return Ok(doc.clone());
     };
-    let jump_targets: Vec<u64> = items
-        .iter()
+    let jump_targets: Vec<u64> = all_items(items)
         .filter(|i| command(i) == Some(DO_JUMP))
         .filter_map(|i| param(i, 0).map(|p| p as u64))
         .collect();
-    // Each waypoint owns its item and the non-spatial items up to the next waypoint.
+    // Each item with waypoints (a complex item has several) owns them and the non-spatial
+    // items up to the next such item.
     let group = |k: usize| {
-        let end = waypoints.get(k + 1).map_or(items.len(), |w| w.item);
-        waypoints[k].item..end
+        let item = waypoints[k].item;
+        let end = waypoints[k..]
+            .iter()
+            .find(|w| w.item != item)
+            .map_or(items.len(), |w| w.item);
+        item..end
+    };
+    let complex = |k: usize| is_complex(&items[waypoints[k].item]);
+    let cut_into = |k: usize| {
+        let item = &items[waypoints[k].item];
+        let kind = item
+            .get("complexItemType")
+            .and_then(Value::as_str)
+            .unwrap_or("complex item");
+        (
+            format!("{field}.mission.items[{}]", waypoints[k].item),
+            format!(
+                "a detour would cut into this {kind}'s flight path, which veer does not \
+                 rewrite; move the obstacle's margin off it or plan without it (DESIGN §9.6)"
+            ),
+        )
     };
     // (old index or None for a new item, item).
     let mut out: Vec<(Option<usize>, Value)> = (0..first.item)
@@ -97,7 +117,21 @@ pub fn replanned(
             pending.push((*pt, arc));
             continue;
         };
+        if let Some((p, _)) = previous
+            && waypoints[p].item == waypoints[k].item
+        {
+            // Within one complex item nothing may be added or left out.
+            if !pending.is_empty() || k != p + 1 {
+                return Err(cut_into(k));
+            }
+            previous = Some((k, arc));
+            next = k + 1;
+            continue;
+        }
         for s in next..k {
+            if complex(s) {
+                return Err(cut_into(s));
+            }
             skippable(field, items, group(s), &jump_targets)?;
             dropped = true;
         }
@@ -111,6 +145,9 @@ pub fn replanned(
         next = k + 1;
     }
     for s in next..waypoints.len() {
+        if complex(s) {
+            return Err(cut_into(s));
+        }
         skippable(field, items, group(s), &jump_targets)?;
         dropped = true;
     }
@@ -124,12 +161,40 @@ pub fn replanned(
     Ok(with_items(doc, renumbered(out)))
 }
 
+fn is_complex(item: &Value) -> bool {
+    item.get("type").and_then(Value::as_str) == Some("ComplexItem")
+}
+
+/// A complex item's own mission items (a survey's `TransectStyleComplexItem.Items`).
+fn inner_items(item: &Value) -> &[Value] {
+    item.get("TransectStyleComplexItem")
+        .and_then(|t| t.get("Items"))
+        .and_then(Value::as_array)
+        .map_or(&[], Vec::as_slice)
+}
+
+/// Every SimpleItem of the mission in sequence order, complex items' own included.
+fn all_items(items: &[Value]) -> impl Iterator<Item = &Value> {
+    items.iter().flat_map(|i| {
+        if is_complex(i) {
+            inner_items(i).iter().collect::<Vec<_>>()
+        } else {
+            vec![i]
+        }
+    })
+}
+
 fn command(item: &Value) -> Option<u64> {
     item.get("command").and_then(Value::as_u64)
 }
 
+/// Param `k + 1` of an item; params 5-7 of a mission version 1 item are its `coordinate`.
 fn param(item: &Value, k: usize) -> Option<Real> {
-    item.get("params")?.as_array()?.get(k)?.as_f64()
+    let params = item.get("params")?.as_array()?;
+    if params.len() == 4 && k >= 4 {
+        return item.get("coordinate")?.as_array()?.get(k - 4)?.as_f64();
+    }
+    params.get(k)?.as_f64()
 }
 
 /// Whether the waypoint whose items are `group` may be left out of the mission.
@@ -184,8 +249,18 @@ fn new_item(
     p: FlownPoint,
     s: Real,
 ) -> Value {
-    let from = leg.0.map(|(k, a)| (&items[waypoints[k].item], a));
-    let to = leg.1.map(|(k, a)| (&items[waypoints[k].item], a));
+    // A complex item's end is its first or last own item.
+    let end = |k: usize, last: bool| {
+        let item = &items[waypoints[k].item];
+        if is_complex(item) {
+            let inner = inner_items(item);
+            if last { inner.last() } else { inner.first() }
+        } else {
+            Some(item)
+        }
+    };
+    let from = leg.0.and_then(|(k, a)| Some((end(k, true)?, a)));
+    let to = leg.1.and_then(|(k, a)| Some((end(k, false)?, a)));
     let Some((template, _)) = from.or(to) else {
         return waypoint_item(None, FRAME_GLOBAL, p, None);
     };
@@ -231,50 +306,76 @@ fn waypoint_item(
     item.insert("command".into(), json!(NAV_WAYPOINT));
     item.insert("doJumpId".into(), json!(0));
     item.insert("frame".into(), json!(frame));
-    item.insert(
-        "params".into(),
-        json!([0, 0, 0, null, p.latitude_deg, p.longitude_deg, altitude]),
-    );
+    if template.is_some_and(|t| t.get("coordinate").is_some()) {
+        // Mission version 1: the position beside 4 params.
+        item.insert(
+            "coordinate".into(),
+            json!([p.latitude_deg, p.longitude_deg, altitude]),
+        );
+        item.insert("params".into(), json!([0, 0, 0, null]));
+    } else {
+        item.insert(
+            "params".into(),
+            json!([0, 0, 0, null, p.latitude_deg, p.longitude_deg, altitude]),
+        );
+    }
     item.insert("type".into(), json!("SimpleItem"));
     Value::Object(item)
 }
 
-/// Items numbered 1, 2, … in order (QGroundControl's sequence, the planned home being 0),
-/// DO_JUMP targets following their items.
-fn renumbered(out: Vec<(Option<usize>, Value)>) -> Vec<Value> {
-    let new_id = |old: u64| {
-        out.iter()
-            .position(|(o, item)| {
-                o.is_some() && item.get("doJumpId").and_then(Value::as_u64) == Some(old)
-            })
-            .map(|i| i as u64 + 1)
-    };
-    let ids: Vec<Option<u64>> = out
-        .iter()
-        .map(|(_, item)| {
-            (command(item) == Some(DO_JUMP))
-                .then(|| param(item, 0))
-                .flatten()
-                .and_then(|target| new_id(target as u64))
-        })
-        .collect();
-    out.into_iter()
-        .zip(ids)
-        .enumerate()
-        .map(|(i, ((_, mut item), target))| {
-            if let Some(obj) = item.as_object_mut() {
-                if obj.contains_key("doJumpId") {
-                    obj.insert("doJumpId".into(), json!(i + 1));
-                }
-                if let (Some(t), Some(params)) =
-                    (target, obj.get_mut("params").and_then(Value::as_array_mut))
-                {
-                    params[0] = json!(t);
-                }
+/// Items numbered 1, 2, … in sequence order (QGroundControl's sequence, the planned home
+/// being 0; a complex item's own items take their numbers in it), DO_JUMP targets following
+/// their items.
+fn renumbered(mut out: Vec<(Option<usize>, Value)>) -> Vec<Value> {
+    // Old number → new, for the items that were there before.
+    let mut ids = std::collections::HashMap::new();
+    let mut n = 0u64;
+    for (old, item) in &out {
+        let own = if is_complex(item) {
+            inner_items(item).iter().collect()
+        } else {
+            vec![item]
+        };
+        for i in own {
+            n += 1;
+            if let (Some(_), Some(id)) = (old, i.get("doJumpId").and_then(Value::as_u64)) {
+                ids.insert(id, n);
             }
-            item
-        })
-        .collect()
+        }
+    }
+    let mut n = 0u64;
+    let mut number = |i: &mut Value| {
+        n += 1;
+        if let Some(obj) = i.as_object_mut() {
+            if obj.contains_key("doJumpId") {
+                obj.insert("doJumpId".into(), json!(n));
+            }
+            let jump = obj.get("command").and_then(Value::as_u64) == Some(DO_JUMP);
+            if let Some(params) = obj.get_mut("params").and_then(Value::as_array_mut)
+                && jump
+                && let Some(target) = params
+                    .first()
+                    .and_then(Value::as_f64)
+                    .and_then(|t| ids.get(&(t as u64)))
+            {
+                params[0] = json!(target);
+            }
+        }
+    };
+    for (_, item) in &mut out {
+        if is_complex(item) {
+            if let Some(inner) = item
+                .get_mut("TransectStyleComplexItem")
+                .and_then(|t| t.get_mut("Items"))
+                .and_then(Value::as_array_mut)
+            {
+                inner.iter_mut().for_each(&mut number);
+            }
+        } else {
+            number(item);
+        }
+    }
+    out.into_iter().map(|(_, item)| item).collect()
 }
 
 fn with_items(doc: &Value, items: Vec<Value>) -> Value {

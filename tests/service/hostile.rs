@@ -388,7 +388,7 @@ fn cases() -> Vec<Case> {
             {"type": "ComplexItem", "complexItemType": "survey", "version": 5}]}})
     };
     add(
-        "geo: .plan with a survey (complex item)",
+        "geo: .plan with a survey missing its flight path",
         Rest::Json("/v1/geo/plan", {
             let mut v = geo_json();
             v.as_object_mut().unwrap().remove("global_path");
