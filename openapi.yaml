@@ -784,6 +784,34 @@ components:
             a replanned path visits every global waypoint
           items:
             type: string
+        escape:
+          $ref: '#/components/schemas/Escape'
+    Escape:
+      type: object
+      description: >-
+        When infeasible: the best move there is, NOT a safe path. Of the short paths the UAV
+        can fly from its start (straight on, or two legs), the one whose shortfall below the
+        required margin over the next `horizon_s` seconds is least (its worst plus its mean),
+        the nearest to the mission among equals. Fly it rather than a path veer found
+        unsafe, and ask again.
+      additionalProperties: false
+      required: [path, horizon_s, shortfall_m]
+      properties:
+        path:
+          type: array
+          items:
+            $ref: '#/components/schemas/PathPoint'
+        horizon_s:
+          type: number
+          description: How far ahead it was judged, seconds
+        shortfall_m:
+          type: number
+          description: >-
+            Its worst shortfall of clearance below the required margin, metres (0: it keeps
+            every margin over the horizon, but no safe path was found on from there)
+        min_clearance_m:
+          type: number
+          description: Its smallest distance to any obstacle, metres (negative inside one)
     PredictRequest:
       type: object
       additionalProperties: false
@@ -1198,6 +1226,11 @@ components:
           $ref: '#/components/schemas/QgcPlan'
         geojson:
           $ref: '#/components/schemas/GeoJsonAnswer'
+        escape:
+          type: array
+          description: When infeasible, `local.escape` in degrees (not a safe path)
+          items:
+            $ref: '#/components/schemas/GeoPathPoint'
     QgcPlan:
       type: object
       description: >-

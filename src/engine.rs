@@ -7,7 +7,7 @@ use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ConvergencePoint, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg,
+    ConvergencePoint, EscapeMsg, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg,
     ObstaclePrediction, ObstacleResult, PathPoint, PlanRequest, PlanResponse, Point,
     PredictRequest, PredictResponse, PredictedPoint, SourceMsg, StatusMsg, StopReasonMsg,
     WindowResult,
@@ -95,6 +95,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
         reason,
         conflicting_obstacles,
         warnings,
+        escape,
     } = out;
     PlanResponse {
         status: match status {
@@ -102,18 +103,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
             Status::Replanned => StatusMsg::Replanned,
             Status::Infeasible => StatusMsg::Infeasible,
         },
-        path: path
-            .iter()
-            .map(|w| PathPoint {
-                x: w.position.x,
-                y: w.position.y,
-                t: w.t,
-                source: match w.source {
-                    Source::Global => SourceMsg::Global,
-                    Source::Local => SourceMsg::Local,
-                },
-            })
-            .collect(),
+        path: path.iter().map(path_point).collect(),
         obstacles: obstacles
             .into_iter()
             .map(|o| ObstacleResult {
@@ -163,6 +153,24 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
         reason,
         conflicting_obstacles,
         warnings,
+        escape: escape.map(|e| EscapeMsg {
+            path: e.path.iter().map(path_point).collect(),
+            horizon_s: e.horizon,
+            shortfall_m: e.shortfall,
+            min_clearance_m: finite(e.min_clearance),
+        }),
+    }
+}
+
+fn path_point(w: &crate::planning::report::TimedWaypoint) -> PathPoint {
+    PathPoint {
+        x: w.position.x,
+        y: w.position.y,
+        t: w.t,
+        source: match w.source {
+            Source::Global => SourceMsg::Global,
+            Source::Local => SourceMsg::Local,
+        },
     }
 }
 

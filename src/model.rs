@@ -493,6 +493,24 @@ pub struct PlanResponse {
     pub conflicting_obstacles: Vec<String>,
     /// Numerical trouble worked around.
     pub warnings: Vec<String>,
+    /// When infeasible: the best move there is, which does not keep every margin (DESIGN
+    /// §5.5). Fly it rather than a path veer found unsafe, and ask again.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub escape: Option<EscapeMsg>,
+}
+
+/// The escape move of an `infeasible` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EscapeMsg {
+    /// From the start, timed.
+    pub path: Vec<PathPoint>,
+    /// How far ahead it was judged, seconds.
+    pub horizon_s: f64,
+    /// Its worst shortfall of clearance below the required margin, metres (0: it keeps
+    /// every margin over the horizon, but no safe path was found from there).
+    pub shortfall_m: f64,
+    /// Its smallest distance to any obstacle, metres (negative: inside one).
+    pub min_clearance_m: Option<f64>,
 }
 
 /// `POST /v1/predict` body.

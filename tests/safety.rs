@@ -286,6 +286,24 @@ proptest! {
             StatusMsg::Infeasible => {
                 prop_assert!(resp.reason.as_deref().is_some_and(|r| !r.is_empty()));
                 prop_assert!(resp.path.is_empty());
+                // Something to fly, from the start, unless the global path cannot be flown
+                // at all; among static obstacles its shortfall is the checker's.
+                let flyable = !resp.reason.as_deref().is_some_and(|r| r.contains("cannot be flown"));
+                prop_assert_eq!(resp.escape.is_some(), flyable, "{:?}", resp.reason);
+                if let Some(e) = &resp.escape {
+                    prop_assert_eq!((e.path[0].x, e.path[0].y), (g[0].x, g[0].y));
+                    prop_assert!(e.path.windows(2).all(|w| w[1].t > w[0].t));
+                    if req.obstacles.iter().all(|o| o.track.is_empty()) {
+                        let flown = veer::model::PlanResponse { path: e.path.clone(), ..resp.clone() };
+                        let checked = (-worst_excess(&req, &flown)).max(0.0);
+                        prop_assert!(
+                            (checked - e.shortfall_m).abs() <= 1e-3 * (1.0 + checked),
+                            "escape short by {} by veer's count, {} by the checker's",
+                            e.shortfall_m,
+                            checked
+                        );
+                    }
+                }
                 // Among static obstacles veer's model is the truth, so `infeasible` must
                 // mean that no route keeps the safety distance: the checker's own
                 // visibility-graph search (with 2 % to spare) must fail too. Only without a

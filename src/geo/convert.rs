@@ -1086,10 +1086,8 @@ impl Context {
         self.epoch.and_then(|e| time::format(e, t))
     }
 
-    fn plan_response(self, local: PlanResponse) -> Result<GeoPlanResponse, Error> {
-        let path = local
-            .path
-            .iter()
+    fn geo_path(&self, path: &[crate::model::PathPoint]) -> Vec<GeoPathPoint> {
+        path.iter()
             .map(|q| {
                 let (lat, lon) = self.position(q.x, q.y);
                 GeoPathPoint {
@@ -1100,7 +1098,15 @@ impl Context {
                     source: q.source,
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    fn plan_response(self, local: PlanResponse) -> Result<GeoPlanResponse, Error> {
+        let path = self.geo_path(&local.path);
+        let escape = local
+            .escape
+            .as_ref()
+            .map_or_else(Vec::new, |e| self.geo_path(&e.path));
         let obstacles = self
             .altitudes
             .iter()
@@ -1193,6 +1199,7 @@ impl Context {
             warnings,
             qgc_plan,
             geojson,
+            escape,
         })
     }
 

@@ -360,6 +360,9 @@ pub struct GeoPlanResponse {
     /// The answer as GeoJSON (when asked for in `outputs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geojson: Option<geojson::FeatureCollection>,
+    /// When infeasible: the escape move of `local.escape` in degrees (not a safe path).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub escape: Vec<GeoPathPoint>,
 }
 
 /// `POST /v1/geo/predict` body.

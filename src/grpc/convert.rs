@@ -7,11 +7,11 @@
 
 use super::pb;
 use crate::model::{
-    ConvergencePoint, EncodingMsg, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, MotionMsg,
-    NoiseSourceMsg, ObservationMsg, ObstacleMsg, ObstaclePrediction, ObstacleResult, OnDeadlineMsg,
-    PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point, PredictRequest, PredictResponse,
-    PredictedPoint, PresetMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg,
-    WindowResult,
+    ConvergencePoint, EncodingMsg, EscapeMsg, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg,
+    MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg, ObstaclePrediction, ObstacleResult,
+    OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point, PredictRequest,
+    PredictResponse, PredictedPoint, PresetMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg,
+    UavMsg, WindowResult,
 };
 use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
@@ -473,6 +473,32 @@ fn noise_in(field: &str, n: pb::MeasurementNoise) -> Result<MeasurementNoiseMsg,
     Ok(MeasurementNoiseMsg { sigma, source, dof })
 }
 
+fn path_point_out(p: PathPoint) -> pb::PathPoint {
+    let PathPoint { x, y, t, source } = p;
+    pb::PathPoint {
+        x,
+        y,
+        t,
+        source: source_out(source),
+    }
+}
+
+fn path_in(field: &str, path: Vec<pb::PathPoint>) -> Result<Vec<PathPoint>, ResponseError> {
+    path.into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pb::PathPoint { x, y, t, source } = p;
+            let Some(source) = source_in(source) else {
+                return Err(bad(
+                    format!("{field}[{i}].source"),
+                    format!("enum value {source}"),
+                ));
+            };
+            Ok(PathPoint { x, y, t, source })
+        })
+        .collect()
+}
+
 /// The core's plan response as a wire message.
 #[must_use]
 pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
@@ -490,25 +516,29 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
         reason,
         conflicting_obstacles,
         warnings,
+        escape,
     } = r;
     pb::PlanResponse {
+        escape: escape.map(|e| {
+            let EscapeMsg {
+                path,
+                horizon_s,
+                shortfall_m,
+                min_clearance_m,
+            } = e;
+            pb::Escape {
+                path: path.into_iter().map(path_point_out).collect(),
+                horizon_s,
+                shortfall_m,
+                min_clearance_m,
+            }
+        }),
         status: match status {
             StatusMsg::Clear => pb::Status::Clear,
             StatusMsg::Replanned => pb::Status::Replanned,
             StatusMsg::Infeasible => pb::Status::Infeasible,
         } as i32,
-        path: path
-            .into_iter()
-            .map(|p| {
-                let PathPoint { x, y, t, source } = p;
-                pb::PathPoint {
-                    x,
-                    y,
-                    t,
-                    source: source_out(source),
-                }
-            })
-            .collect(),
+        path: path.into_iter().map(path_point_out).collect(),
         obstacles: obstacles
             .into_iter()
             .map(|o| {
@@ -700,7 +730,24 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         reason,
         conflicting_obstacles,
         warnings,
+        escape,
     } = r;
+    let escape = escape
+        .map(|e| {
+            let pb::Escape {
+                path,
+                horizon_s,
+                shortfall_m,
+                min_clearance_m,
+            } = e;
+            Ok::<_, ResponseError>(EscapeMsg {
+                path: path_in("escape.path", path)?,
+                horizon_s,
+                shortfall_m,
+                min_clearance_m,
+            })
+        })
+        .transpose()?;
     let status = match pb::Status::try_from(status) {
         Ok(pb::Status::Clear) => StatusMsg::Clear,
         Ok(pb::Status::Replanned) => StatusMsg::Replanned,
@@ -709,20 +756,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
             return Err(bad("status", format!("enum value {status}")));
         }
     };
-    let path = path
-        .into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let pb::PathPoint { x, y, t, source } = p;
-            let Some(source) = source_in(source) else {
-                return Err(bad(
-                    format!("path[{i}].source"),
-                    format!("enum value {source}"),
-                ));
-            };
-            Ok(PathPoint { x, y, t, source })
-        })
-        .collect::<Result<_, _>>()?;
+    let path = path_in("path", path)?;
     let obstacles = obstacles
         .into_iter()
         .enumerate()
@@ -821,6 +855,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         reason,
         conflicting_obstacles,
         warnings,
+        escape,
     })
 }
 

@@ -396,8 +396,10 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         warnings,
         qgc_plan,
         geojson,
+        escape,
     } = r;
     pb::GeoPlanResponse {
+        escape: escape.into_iter().map(geo_path_point_out).collect(),
         qgc_plan: qgc_plan.map(|doc| doc.to_string()),
         geojson: geojson.map(|fc| fc.to_string()),
         obstacles: obstacles
@@ -420,28 +422,57 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         altitude_m: altitude_m.map(band_out),
         origin: Some(position_out(origin)),
         epoch,
-        path: path
-            .into_iter()
-            .map(|p| {
-                let GeoPathPoint {
-                    latitude_deg,
-                    longitude_deg,
-                    t,
-                    time,
-                    source,
-                } = p;
-                pb::GeoPathPoint {
-                    latitude_deg,
-                    longitude_deg,
-                    t,
-                    time,
-                    source: source_out(source),
-                }
-            })
-            .collect(),
+        path: path.into_iter().map(geo_path_point_out).collect(),
         local: Some(convert::plan_response_out(local)),
         warnings,
     }
+}
+
+fn geo_path_point_out(p: GeoPathPoint) -> pb::GeoPathPoint {
+    let GeoPathPoint {
+        latitude_deg,
+        longitude_deg,
+        t,
+        time,
+        source,
+    } = p;
+    pb::GeoPathPoint {
+        latitude_deg,
+        longitude_deg,
+        t,
+        time,
+        source: source_out(source),
+    }
+}
+
+fn geo_path_in(
+    field: &str,
+    path: Vec<pb::GeoPathPoint>,
+) -> Result<Vec<GeoPathPoint>, ResponseError> {
+    path.into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pb::GeoPathPoint {
+                latitude_deg,
+                longitude_deg,
+                t,
+                time,
+                source,
+            } = p;
+            Ok(GeoPathPoint {
+                latitude_deg,
+                longitude_deg,
+                t,
+                time,
+                source: source_in(source).ok_or_else(|| {
+                    bad(
+                        format!("{field}[{i}].source"),
+                        format!("enum value {source}"),
+                    )
+                })?,
+            })
+        })
+        .collect()
 }
 
 /// A wire geographic plan answer as the core's message (for clients).
@@ -456,6 +487,7 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         altitude_m,
         qgc_plan,
         geojson,
+        escape,
     } = r;
     let qgc_plan = qgc_plan
         .map(|text| serde_json::from_str(&text))
@@ -482,28 +514,8 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
             }
         })
         .collect();
-    let path = path
-        .into_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let pb::GeoPathPoint {
-                latitude_deg,
-                longitude_deg,
-                t,
-                time,
-                source,
-            } = p;
-            Ok(GeoPathPoint {
-                latitude_deg,
-                longitude_deg,
-                t,
-                time,
-                source: source_in(source).ok_or_else(|| {
-                    bad(format!("path[{i}].source"), format!("enum value {source}"))
-                })?,
-            })
-        })
-        .collect::<Result<Vec<_>, ResponseError>>()?;
+    let path = geo_path_in("path", path)?;
+    let escape = geo_path_in("escape", escape)?;
     Ok(GeoPlanResponse {
         origin: position_in(origin.ok_or_else(|| bad("origin", "missing"))?),
         epoch,
@@ -514,6 +526,7 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         warnings,
         qgc_plan,
         geojson,
+        escape,
     })
 }
 

@@ -5,6 +5,7 @@
 //! window's search, `report` what a plan answers.
 pub(crate) mod cost;
 pub(crate) mod decision;
+pub(crate) mod escape;
 pub(crate) mod field;
 pub(crate) mod ga;
 pub(crate) mod input;

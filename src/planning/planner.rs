@@ -8,6 +8,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::decision::{ConflictWindow, Decision, Legs, decide};
+use super::escape::escape;
 use super::field::{FieldInput, ObstacleField};
 use super::input::{Control, Interrupt, PlanInput};
 use super::report::{Infeasible, PlanOutput, Report, Spliced, TimedWaypoint, WindowReport};
@@ -79,7 +80,10 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     match replan(&windows, &global_decision, global_times, &mut rng)? {
         Ok(spliced) => Ok(report.planned(&global_decision, spliced)),
-        Err(why) => Ok(report.infeasible(Some(&global_decision), why)),
+        Err(why) => Ok(PlanOutput {
+            escape: escape(input, &field),
+            ..report.infeasible(Some(&global_decision), why)
+        }),
     }
 }
 

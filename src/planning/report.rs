@@ -3,6 +3,7 @@
 //! the `infeasible` one, from the same pieces.
 
 use super::decision::Decision;
+use super::escape::Escape;
 use super::ga::{GenerationStat, StopReason};
 use super::input::PlanInput;
 use super::splice::Source;
@@ -102,6 +103,8 @@ pub struct PlanOutput {
     pub conflicting_obstacles: Vec<String>,
     /// Numerical trouble worked around.
     pub warnings: Vec<String>,
+    /// When infeasible: the best move there is (DESIGN §5.5).
+    pub escape: Option<Escape>,
 }
 
 /// Why no safe path was found, and what was tried.
@@ -194,6 +197,7 @@ impl Report<'_> {
             reason: None,
             conflicting_obstacles: Vec::new(),
             warnings,
+            escape: None,
         }
     }
 
@@ -222,6 +226,7 @@ impl Report<'_> {
             reason: Some(reason),
             conflicting_obstacles: conflicting,
             warnings: self.warnings,
+            escape: None,
         }
     }
 

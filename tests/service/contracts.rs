@@ -396,6 +396,7 @@ const MIRRORS: &[(&str, &str)] = &[
     ("Window", "WindowResult"),
     ("PathPointXY", "Point"),
     ("PlanResponse", "PlanResponse"),
+    ("Escape", "Escape"),
     ("PredictRequest", "PredictRequest"),
     ("Estimate", "Estimate"),
     ("ObstaclePrediction", "ObstaclePrediction"),
