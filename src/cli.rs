@@ -30,6 +30,15 @@ pub enum Command {
     /// a `request` field) and print the PlanResponse (or geographic answer) JSON; or plan a
     /// ground station's mission (`--qgc`) and write it back replanned (`-o`, `--geojson`).
     Plan(PlanArgs),
+    /// Fly a simulation scenario (`scenarios/sim-*.json`) in closed loop against the
+    /// obstacles' true motion; write `summary.json`, `log.jsonl` and figures into `--out`.
+    Simulate {
+        /// The simulation scenario file.
+        scenario: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "simulation")]
+        out: PathBuf,
+    },
     /// Regenerate the article's figures (SVG) and a summary table of the scenarios.
     Reproduce {
         /// Output directory.
@@ -140,6 +149,7 @@ pub fn run(command: Command) -> i32 {
             crate::healthcheck::run(http_addr, &path, &probe)
         }
         Command::Plan(args) => plan(&args),
+        Command::Simulate { scenario, out } => simulate(&scenario, &out),
         Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
             Ok(()) => {
                 println!("wrote figures and summary.md to {}", out.display());
@@ -341,6 +351,57 @@ fn write_documents(args: &PlanArgs, resp: &crate::geo::model::GeoPlanResponse) -
         written.join(", ")
     );
     0
+}
+
+/// `veer simulate`: 0 when the run ended without touching an obstacle, 1 on an I/O or
+/// planning failure, 2 for a bad scenario, 4 when the vehicle collided.
+fn simulate(scenario: &std::path::Path, out: &std::path::Path) -> i32 {
+    let name = scenario.display().to_string();
+    let parsed = std::fs::read_to_string(scenario)
+        .map_err(|e| format!("{name}: {e}"))
+        .and_then(|text| {
+            serde_json::from_str::<crate::simulate::scenario::SimScenario>(&text)
+                .map_err(|e| format!("{name}: {e}"))
+        })
+        .and_then(|s| s.check().map(|()| s).map_err(|e| format!("{name}: {e}")));
+    let s = match parsed {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("veer: {e}");
+            return 2;
+        }
+    };
+    let written = crate::simulate::run(&s).and_then(|run| {
+        crate::simulate::write(out, &name, &s, &run)?;
+        Ok(run.summary)
+    });
+    match written {
+        Ok(summary) => {
+            println!(
+                "{}: {} replans, {} escapes, min true clearance {:.2} m, {:.1} s inside the \
+                 safety distance, {} side switches over {} encounters; wrote {}",
+                if summary.collided {
+                    "COLLIDED"
+                } else if summary.arrived {
+                    "arrived"
+                } else {
+                    "stopped"
+                },
+                summary.replans,
+                summary.escapes_flown,
+                summary.min_true_clearance_m,
+                summary.time_inside_safety_s,
+                summary.side_switches,
+                summary.encounters,
+                out.display()
+            );
+            if summary.collided { 4 } else { 0 }
+        }
+        Err(e) => {
+            eprintln!("veer: {e}");
+            1
+        }
+    }
 }
 
 fn encode<T: serde::Serialize>(value: &T, pretty: bool) -> Result<String, serde_json::Error> {

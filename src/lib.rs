@@ -34,6 +34,7 @@ pub mod rest;
 pub mod scenario;
 pub mod serve;
 pub mod service;
+pub mod simulate;
 pub mod tls;
 pub mod validate;
 

@@ -338,6 +338,30 @@ pub struct PathPoint {
     pub source: SourceMsg,
 }
 
+/// Where a timed path is at time `t`, `(x, y)`: interpolated between its waypoints, held
+/// at its ends; `None` for an empty path.
+#[must_use]
+pub fn position_at(path: &[PathPoint], t: f64) -> Option<(f64, f64)> {
+    let first = path.first()?;
+    if t <= first.t {
+        return Some((first.x, first.y));
+    }
+    for w in path.windows(2) {
+        if t <= w[1].t {
+            let f = if w[1].t > w[0].t {
+                (t - w[0].t) / (w[1].t - w[0].t)
+            } else {
+                1.0
+            };
+            return Some((
+                w[0].x + f * (w[1].x - w[0].x),
+                w[0].y + f * (w[1].y - w[0].y),
+            ));
+        }
+    }
+    path.last().map(|l| (l.x, l.y))
+}
+
 /// A predicted reference-point position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PredictedPoint {

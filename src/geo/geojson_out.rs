@@ -200,26 +200,9 @@ fn feature<'k>(
     }
 }
 
-/// Where the UAV is at `t` along its timed path (held at the ends).
+/// Where the UAV is at `t` along its timed path.
 fn uav_at(path: &[PathPoint], t: Real) -> Option<Vec2> {
-    let first = path.first()?;
-    if t <= first.t {
-        return Some(Vec2::new(first.x, first.y));
-    }
-    for w in path.windows(2) {
-        if t <= w[1].t {
-            let f = if w[1].t > w[0].t {
-                (t - w[0].t) / (w[1].t - w[0].t)
-            } else {
-                1.0
-            };
-            return Some(Vec2::new(
-                w[0].x + f * (w[1].x - w[0].x),
-                w[0].y + f * (w[1].y - w[0].y),
-            ));
-        }
-    }
-    path.last().map(|l| Vec2::new(l.x, l.y))
+    crate::model::position_at(path, t).map(|(x, y)| Vec2::new(x, y))
 }
 
 /// The prediction sample nearest the UAV at its own time (the answer samples each mover

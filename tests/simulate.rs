@@ -1,0 +1,145 @@
+//! Closed loops against the obstacles' true motion (DESIGN §10): the bundled simulation
+//! scenarios and a fixed set of random encounters never touch the truth, a run is
+//! deterministic, and `veer simulate` writes what it says.
+mod support;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::json;
+use veer::simulate::scenario::SimScenario;
+
+fn scenario(name: &str) -> SimScenario {
+    let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).expect("a scenario")).expect("a simulation")
+}
+
+#[test]
+fn the_bundled_closed_loops_arrive_without_touching_the_truth() {
+    let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("scenarios/")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with("sim-"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9, "{names:?}");
+    for name in names {
+        let run = veer::simulate::run(&scenario(&name)).expect("a run");
+        let s = &run.summary;
+        assert!(!s.collided, "{name}: {s:?}");
+        assert!(s.arrived, "{name}: {s:?}");
+        assert!(s.min_true_clearance_m > 0.0, "{name}");
+        assert_eq!(s.replans, run.log.len());
+        // The flown path is at least the mission (it starts and ends where it does).
+        assert!(
+            s.flown_length_m >= s.global_length_m - 1e-6,
+            "{name}: {s:?}"
+        );
+        if s.escapes_flown > 0 {
+            assert!(
+                s.escape_min_true_clearance_m.is_some_and(|c| c > 0.0),
+                "{name}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_run_is_the_same_run_for_the_same_seed() {
+    let s = scenario("sim-crossing-from-the-left.json");
+    let (a, b) = (
+        veer::simulate::run(&s).expect("a run"),
+        veer::simulate::run(&s).expect("a run"),
+    );
+    assert_eq!(a.flown, b.flown);
+    let statuses =
+        |r: &veer::simulate::Run| r.log.iter().map(|l| (l.status, l.flew)).collect::<Vec<_>>();
+    assert_eq!(statuses(&a), statuses(&b));
+    let mut other = s.clone();
+    other.seed = 2;
+    let c = veer::simulate::run(&other).expect("a run");
+    assert_ne!(a.flown, c.flown, "another seed draws other sensor noise");
+}
+
+/// A random encounter: a target crossing, meeting or overtaking the UAV's mission near
+/// where the UAV gets there, at 0.3-3 m of sensor noise.
+fn encounter(seed: u64) -> SimScenario {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let meet_x = 200.0 + 200.0 * rng.random::<f64>();
+    let meet_t = meet_x / 10.0;
+    let heading = 360.0 * rng.random::<f64>();
+    let speed = 2.0 + 8.0 * rng.random::<f64>();
+    let h = heading.to_radians();
+    let start = (meet_x - speed * meet_t * h.cos(), -speed * meet_t * h.sin());
+    let sigma = [0.3, 1.0, 3.0][(seed % 3) as usize];
+    serde_json::from_value(json!({
+        "seed": seed,
+        "global_path": [{"x": 0, "y": 0}, {"x": 600, "y": 0}],
+        "uav": {"speed": 10, "safety_distance": 10},
+        "obstacles": [{"id": "target", "start": {"x": start.0, "y": start.1},
+            "heading_deg": heading, "speed": speed,
+            "footprint": [{"x": -5, "y": -5}, {"x": 5, "y": -5}, {"x": 5, "y": 5}, {"x": -5, "y": 5}],
+            "sensor": {"rate_hz": 1, "sigma_m": sigma}}]
+    }))
+    .expect("a simulation")
+}
+
+#[test]
+fn random_encounters_never_touch_the_truth() {
+    let mut inside = 0.0;
+    for seed in 0..24 {
+        let run = veer::simulate::run(&encounter(seed)).expect("a run");
+        let s = &run.summary;
+        assert!(!s.collided, "seed {seed}: {s:?}");
+        assert!(s.arrived, "seed {seed}: {s:?}");
+        inside += s.time_inside_safety_s;
+    }
+    eprintln!("24 random encounters: {inside:.1} s inside the safety distance in all");
+}
+
+#[test]
+fn veer_simulate_writes_its_summary_log_and_figures() {
+    let out = std::env::temp_dir().join(format!("veer-simulate-{}", std::process::id()));
+    let path = format!("{}/scenarios/sim-head-on.json", env!("CARGO_MANIFEST_DIR"));
+    let done = support::veer_command()
+        .args(["simulate", &path, "--out"])
+        .arg(&out)
+        .output()
+        .expect("veer runs");
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    assert!(String::from_utf8_lossy(&done.stdout).starts_with("arrived: "));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("JSON");
+    let log = std::fs::read_to_string(out.join("log.jsonl")).expect("log");
+    assert_eq!(
+        log.lines().count() as u64,
+        summary["replans"].as_u64().expect("replans")
+    );
+    for line in log.lines() {
+        let r: serde_json::Value = serde_json::from_str(line).expect("one JSON object per line");
+        assert!(r["status"].is_string() && r["flew"].is_string());
+    }
+    for fig in ["flown.svg", "clearance.svg"] {
+        let svg = std::fs::read_to_string(out.join(fig)).expect(fig);
+        assert!(
+            svg.starts_with("<svg") && svg.contains("#FF0000") || fig == "clearance.svg",
+            "{fig}"
+        );
+    }
+    // A bad scenario exits 2 naming what is wrong.
+    let bad = out.join("bad.json");
+    std::fs::write(&bad, r#"{"global_path": [{"x": 0, "y": 0}], "uav": {"speed": 10, "safety_distance": 5}, "obstacles": []}"#).expect("write");
+    let done = support::veer_command()
+        .args(["simulate"])
+        .arg(&bad)
+        .output()
+        .expect("veer runs");
+    assert_eq!(done.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&done.stderr).contains("global_path"));
+    std::fs::remove_dir_all(&out).ok();
+}
