@@ -565,6 +565,13 @@ components:
           description: >
             What to answer when the request's deadline comes first: `fail` (504, the
             default) or `best_effort` (stop searching early, answer the best safe path)
+        switch_margin:
+          type: number
+          minimum: 0
+          maximum: 1
+          description: >-
+            With `previous_plan`: how much faster (a fraction of flight time) a new path
+            must be to replace the previous one (default 0.02)
     PlanRequest:
       type: object
       additionalProperties: false
@@ -590,6 +597,24 @@ components:
           $ref: '#/components/schemas/Tracking'
         planner:
           $ref: '#/components/schemas/Planner'
+        previous_plan:
+          $ref: '#/components/schemas/PreviousPlan'
+    PreviousPlan:
+      type: object
+      description: >-
+        The path the vehicle is flying now, as veer answered it (send the last answer's
+        `path` back, with `global_path` still the mission from where the vehicle is). It is
+        kept, from the vehicle's position on, unless a new path is faster by more than
+        `planner.switch_margin`, it no longer keeps the margins, or it no longer visits the
+        mission's waypoints and ends where the mission does; `continuity` says which.
+      additionalProperties: false
+      required: [path]
+      properties:
+        path:
+          type: array
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/PathPoint'
     PathPoint:
       type: object
       additionalProperties: false
@@ -786,6 +811,22 @@ components:
             type: string
         escape:
           $ref: '#/components/schemas/Escape'
+        continuity:
+          $ref: '#/components/schemas/Continuity'
+    Continuity:
+      type: object
+      description: With `previous_plan`, whether the answer keeps it
+      additionalProperties: false
+      required: [kind, reason]
+      properties:
+        kind:
+          type: string
+          enum: [kept, switched, new]
+          description: >-
+            `kept`: the answer is the previous path from where the vehicle is; `switched`:
+            replaced (unsafe, or beaten by the switch margin); `new`: it could not be compared
+        reason:
+          type: string
     Escape:
       type: object
       description: >-

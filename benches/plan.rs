@@ -120,6 +120,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
             max_turn_deg: None,
         },
         tracking: None,
+        previous_plan: None,
         planner: Some(PlannerMsg {
             seed: Some(seed),
             ..PlannerMsg::default()

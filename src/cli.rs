@@ -38,6 +38,9 @@ pub enum Command {
         /// Output directory.
         #[arg(long, default_value = "simulation")]
         out: PathBuf,
+        /// Send no `previous_plan`: every replan starts afresh.
+        #[arg(long)]
+        without_previous_plan: bool,
     },
     /// Regenerate the article's figures (SVG) and a summary table of the scenarios.
     Reproduce {
@@ -149,7 +152,11 @@ pub fn run(command: Command) -> i32 {
             crate::healthcheck::run(http_addr, &path, &probe)
         }
         Command::Plan(args) => plan(&args),
-        Command::Simulate { scenario, out } => simulate(&scenario, &out),
+        Command::Simulate {
+            scenario,
+            out,
+            without_previous_plan,
+        } => simulate(&scenario, &out, !without_previous_plan),
         Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
             Ok(()) => {
                 println!("wrote figures and summary.md to {}", out.display());
@@ -355,7 +362,7 @@ fn write_documents(args: &PlanArgs, resp: &crate::geo::model::GeoPlanResponse) -
 
 /// `veer simulate`: 0 when the run ended without touching an obstacle, 1 on an I/O or
 /// planning failure, 2 for a bad scenario, 4 when the vehicle collided.
-fn simulate(scenario: &std::path::Path, out: &std::path::Path) -> i32 {
+fn simulate(scenario: &std::path::Path, out: &std::path::Path, previous_plan: bool) -> i32 {
     let name = scenario.display().to_string();
     let parsed = std::fs::read_to_string(scenario)
         .map_err(|e| format!("{name}: {e}"))
@@ -365,7 +372,10 @@ fn simulate(scenario: &std::path::Path, out: &std::path::Path) -> i32 {
         })
         .and_then(|s| s.check().map(|()| s).map_err(|e| format!("{name}: {e}")));
     let s = match parsed {
-        Ok(s) => s,
+        Ok(s) => crate::simulate::scenario::SimScenario {
+            send_previous_plan: s.send_previous_plan && previous_plan,
+            ..s
+        },
         Err(e) => {
             eprintln!("veer: {e}");
             return 2;

@@ -7,11 +7,12 @@ use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ConvergencePoint, EscapeMsg, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg,
-    ObstaclePrediction, ObstacleResult, PathPoint, PlanRequest, PlanResponse, Point,
-    PredictRequest, PredictResponse, PredictedPoint, SourceMsg, StatusMsg, StopReasonMsg,
-    WindowResult,
+    ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EscapeMsg, EstimateMsg,
+    MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg, ObstaclePrediction, ObstacleResult,
+    PathPoint, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint,
+    SourceMsg, StatusMsg, StopReasonMsg, WindowResult,
 };
+use crate::planning::continuity::Kind;
 use crate::planning::ga::StopReason;
 pub use crate::planning::input::Control;
 use crate::planning::planner;
@@ -96,6 +97,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
         conflicting_obstacles,
         warnings,
         escape,
+        continuity,
     } = out;
     PlanResponse {
         status: match status {
@@ -158,6 +160,14 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
             horizon_s: e.horizon,
             shortfall_m: e.shortfall,
             min_clearance_m: finite(e.min_clearance),
+        }),
+        continuity: continuity.map(|c| ContinuityMsg {
+            kind: match c.kind {
+                Kind::Kept => ContinuityKindMsg::Kept,
+                Kind::Switched => ContinuityKindMsg::Switched,
+                Kind::New => ContinuityKindMsg::New,
+            },
+            reason: c.reason,
         }),
     }
 }

@@ -268,6 +268,43 @@ pub struct PlannerMsg {
         deserialize_with = "present"
     )]
     pub on_deadline: Option<OnDeadlineMsg>,
+    /// With `previous_plan`: how much better (a fraction of flight time) a new path must be
+    /// to replace the previous one (default 0.02).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub switch_margin: Option<f64>,
+}
+
+/// The path the vehicle is flying now (DESIGN §5.6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreviousPlanMsg {
+    /// As veer answered it, with its times: ≥ 2 points, times not decreasing.
+    pub path: Vec<PathPoint>,
+}
+
+/// What became of the previous plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContinuityKindMsg {
+    /// The answer is the previous path from where the vehicle is.
+    Kept,
+    /// The previous path was replaced (the reason says why).
+    Switched,
+    /// The previous path could not be compared (the reason says why).
+    New,
+}
+
+/// Whether the answer keeps the previous plan, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContinuityMsg {
+    /// Kept, switched or new.
+    pub kind: ContinuityKindMsg,
+    /// Why.
+    pub reason: String,
 }
 
 /// `POST /v1/plan` body.
@@ -301,6 +338,14 @@ pub struct PlanRequest {
         deserialize_with = "present"
     )]
     pub planner: Option<PlannerMsg>,
+    /// The path the vehicle is flying now: kept unless a new one is better by
+    /// `planner.switch_margin` or it is no longer safe (DESIGN §5.6).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub previous_plan: Option<PreviousPlanMsg>,
 }
 
 /// Plan outcome.
@@ -521,6 +566,9 @@ pub struct PlanResponse {
     /// §5.5). Fly it rather than a path veer found unsafe, and ask again.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub escape: Option<EscapeMsg>,
+    /// With `previous_plan`: whether the answer keeps it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuity: Option<ContinuityMsg>,
 }
 
 /// The escape move of an `infeasible` answer.

@@ -8,13 +8,14 @@ use crate::geometry::Polygon;
 use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, Vec2};
 use crate::model::{
     EncodingMsg, MotionMsg, ObstacleMsg, OnDeadlineMsg, PlanRequest, PlannerMsg, Point,
-    PredictRequest, PresetMsg, TrackingMsg,
+    PredictRequest, PresetMsg, SourceMsg, TrackingMsg,
 };
 use crate::planning::ga::{Encoding, GaParams};
 use crate::planning::input::{
-    DEFAULT_MAX_TURN_DEG, DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS, OnDeadline, PlanInput,
-    PlannerParams,
+    DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS,
+    OnDeadline, PlanInput, PlannerParams,
 };
+use crate::planning::splice::Source;
 use crate::planning::timing::Flight;
 use crate::prediction::{Motion, Observation, ObstacleInput, Track, TrackingParams};
 
@@ -367,6 +368,9 @@ fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerP
             OnDeadlineMsg::BestEffort => OnDeadline::BestEffort,
         },
         seed: p.seed,
+        switch_margin: p.switch_margin.map_or(DEFAULT_SWITCH_MARGIN, |v| {
+            c.number("planner.switch_margin", v, 0.0, 1.0)
+        }),
     }
 }
 
@@ -419,6 +423,25 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
     }
     let tracking = tracking(&mut c, req.tracking.as_ref());
     let planner = planner(&mut c, req.planner.as_ref(), limits);
+    let previous = req.previous_plan.as_ref().map(|p| {
+        let mut out = Vec::with_capacity(p.path.len());
+        if c.count("previous_plan.path", p.path.len(), 2, limits.max_path) {
+            for (i, q) in p.path.iter().enumerate() {
+                let f = format!("previous_plan.path[{i}]");
+                let at = c.point(&f, &Point { x: q.x, y: q.y });
+                let t = c.number(&format!("{f}.t"), q.t, -TIME_LIMIT, TIME_LIMIT);
+                if out.last().is_some_and(|&(_, before, _)| t < before) {
+                    c.fail(format!("{f}.t"), "must not be before the previous point's");
+                }
+                let source = match q.source {
+                    SourceMsg::Global => Source::Global,
+                    SourceMsg::Local => Source::Local,
+                };
+                out.push((at, t, source));
+            }
+        }
+        out
+    });
     c.finish(PlanInput {
         global_path,
         obstacles,
@@ -428,6 +451,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
         max_turn_deg,
         tracking,
         planner,
+        previous,
     })
 }
 

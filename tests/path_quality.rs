@@ -89,6 +89,7 @@ fn random_static_obstacles_are_near_optimal() {
                 start_time: None,
                 max_turn_deg: None,
             },
+            previous_plan: None,
             tracking: None,
             planner: Some(PlannerMsg {
                 seed: Some(case),
@@ -130,6 +131,7 @@ fn one_leg(obstacles: Vec<veer::model::ObstacleMsg>, path: Vec<Point>, margin: f
             // The optimum below knows no turn limit.
             max_turn_deg: Some(180.0),
         },
+        previous_plan: None,
         tracking: None,
         planner: Some(PlannerMsg {
             seed: Some(7),

@@ -68,6 +68,7 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                     start_time: None,
                     max_turn_deg: None,
                 },
+                previous_plan: None,
                 tracking: None,
                 planner: Some(PlannerMsg {
                     seed: Some(seed),

@@ -175,6 +175,7 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                         max_turn_deg: turn,
                     },
                     tracking,
+                    previous_plan: None,
                     planner: Some(PlannerMsg {
                         preset,
                         seed: Some(seed),

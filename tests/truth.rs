@@ -130,6 +130,7 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
                 max_turn_deg: None,
             },
             wind: None,
+            previous_plan: None,
             tracking: None,
             planner: None,
         }

@@ -920,6 +920,7 @@ fn plan_to_local(
         },
         tracking: req.tracking,
         planner: req.planner,
+        previous_plan: None,
     };
     v.finish((
         local,

@@ -7,11 +7,11 @@
 
 use super::pb;
 use crate::model::{
-    ConvergencePoint, EncodingMsg, EscapeMsg, EstimateMsg, MeasurementNoiseMsg, MotionClassMsg,
-    MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg, ObstaclePrediction, ObstacleResult,
-    OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point, PredictRequest,
-    PredictResponse, PredictedPoint, PresetMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg,
-    UavMsg, WindowResult,
+    ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EncodingMsg, EscapeMsg, EstimateMsg,
+    MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg,
+    ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse,
+    PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg, PreviousPlanMsg,
+    SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
 };
 use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
@@ -181,8 +181,10 @@ pub(super) fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMs
         stall_generations,
         time_budget_ms,
         on_deadline,
+        switch_margin,
     } = p;
     PlannerMsg {
+        switch_margin,
         preset: enum_field(
             v,
             || "planner.preset".into(),
@@ -241,8 +243,10 @@ pub(super) fn planner_out(p: PlannerMsg) -> pb::PlannerOptions {
         stall_generations,
         time_budget_ms,
         on_deadline,
+        switch_margin,
     } = p;
     pb::PlannerOptions {
+        switch_margin,
         preset: match preset {
             None => pb::Preset::Unspecified,
             Some(PresetMsg::Default) => pb::Preset::Default,
@@ -280,6 +284,7 @@ pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationErro
         uav,
         tracking,
         planner,
+        previous_plan,
     } = r;
     let mut v = Violations::default();
     let obstacles = obstacles
@@ -289,6 +294,29 @@ pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationErro
         .collect();
     let planner = planner.map(|p| planner_in(&mut v, p));
     let uav = uav_in(&mut v, uav);
+    let previous_plan = previous_plan.map(|p| PreviousPlanMsg {
+        path: p
+            .path
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, q)| {
+                let pb::PathPoint { x, y, t, source } = q;
+                let source = source_in(source);
+                if source.is_none() {
+                    v.add(
+                        format!("previous_plan.path[{i}].source"),
+                        "must be SOURCE_GLOBAL or SOURCE_LOCAL",
+                    );
+                }
+                Some(PathPoint {
+                    x,
+                    y,
+                    t,
+                    source: source?,
+                })
+            })
+            .collect(),
+    });
     v.finish(PlanRequest {
         global_path: global_path.into_iter().map(point_in).collect(),
         obstacles,
@@ -296,6 +324,7 @@ pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationErro
         uav,
         tracking: tracking.map(tracking_in),
         planner,
+        previous_plan,
     })
 }
 
@@ -371,8 +400,12 @@ pub fn plan_request_out(r: PlanRequest) -> pb::PlanRequest {
         uav,
         tracking,
         planner,
+        previous_plan,
     } = r;
     pb::PlanRequest {
+        previous_plan: previous_plan.map(|p| pb::PreviousPlan {
+            path: p.path.into_iter().map(path_point_out).collect(),
+        }),
         global_path: global_path.into_iter().map(point_out).collect(),
         obstacles: obstacles.into_iter().map(obstacle_out).collect(),
         wind: wind.map(point_out),
@@ -517,8 +550,20 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
         conflicting_obstacles,
         warnings,
         escape,
+        continuity,
     } = r;
     pb::PlanResponse {
+        continuity: continuity.map(|c| {
+            let ContinuityMsg { kind, reason } = c;
+            pb::Continuity {
+                kind: match kind {
+                    ContinuityKindMsg::Kept => pb::ContinuityKind::Kept,
+                    ContinuityKindMsg::Switched => pb::ContinuityKind::Switched,
+                    ContinuityKindMsg::New => pb::ContinuityKind::New,
+                } as i32,
+                reason,
+            }
+        }),
         escape: escape.map(|e| {
             let EscapeMsg {
                 path,
@@ -731,7 +776,22 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         conflicting_obstacles,
         warnings,
         escape,
+        continuity,
     } = r;
+    let continuity = continuity
+        .map(|c| {
+            let pb::Continuity { kind, reason } = c;
+            let kind = match pb::ContinuityKind::try_from(kind) {
+                Ok(pb::ContinuityKind::Kept) => ContinuityKindMsg::Kept,
+                Ok(pb::ContinuityKind::Switched) => ContinuityKindMsg::Switched,
+                Ok(pb::ContinuityKind::New) => ContinuityKindMsg::New,
+                Ok(pb::ContinuityKind::Unspecified) | Err(_) => {
+                    return Err(bad("continuity.kind", format!("enum value {kind}")));
+                }
+            };
+            Ok(ContinuityMsg { kind, reason })
+        })
+        .transpose()?;
     let escape = escape
         .map(|e| {
             let pb::Escape {
@@ -856,6 +916,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         conflicting_obstacles,
         warnings,
         escape,
+        continuity,
     })
 }
 

@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::ga::GaParams;
+use super::splice::Source;
 use super::timing::Flight;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::prediction::{ObstacleInput, TrackingParams};
@@ -43,7 +44,13 @@ pub struct PlannerParams {
     pub on_deadline: OnDeadline,
     /// The caller's RNG seed; without one the front end draws a seed and reports it.
     pub seed: Option<u64>,
+    /// How much better a new path must be to replace the previous plan (fraction of
+    /// flight time).
+    pub switch_margin: Real,
 }
+
+/// The default of [`PlannerParams::switch_margin`] (DESIGN §5.6).
+pub const DEFAULT_SWITCH_MARGIN: Real = 0.02;
 
 impl PlannerParams {
     /// When the search must stop, for a plan started at `started` under `deadline`: the time
@@ -83,6 +90,8 @@ pub struct PlanInput {
     pub tracking: TrackingParams,
     /// Planner settings.
     pub planner: PlannerParams,
+    /// The path the vehicle is flying now, timed, with its labels.
+    pub previous: Option<Vec<(Vec2, Seconds, Source)>>,
 }
 
 /// Why planning stopped before it finished.

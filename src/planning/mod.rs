@@ -3,6 +3,7 @@
 //!
 //! `input` is what a plan is asked, `planner` the pipeline, `window` one conflict
 //! window's search, `report` what a plan answers.
+pub(crate) mod continuity;
 pub(crate) mod cost;
 pub(crate) mod decision;
 pub(crate) mod escape;

@@ -7,6 +7,7 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::continuity;
 use super::decision::{ConflictWindow, Decision, Legs, decide};
 use super::escape::escape;
 use super::field::{FieldInput, ObstacleField};
@@ -78,13 +79,16 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         control,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    match replan(&windows, &global_decision, global_times, &mut rng)? {
-        Ok(spliced) => Ok(report.planned(&global_decision, spliced)),
-        Err(why) => Ok(PlanOutput {
+    let outcome = replan(&windows, &global_decision, global_times, &mut rng)?;
+    let (outcome, continuity) = continuity::choose(input, &field, outcome);
+    let out = match outcome {
+        Ok(spliced) => report.planned(&global_decision, spliced),
+        Err(why) => PlanOutput {
             escape: escape(input, &field),
             ..report.infeasible(Some(&global_decision), why)
-        }),
-    }
+        },
+    };
+    Ok(PlanOutput { continuity, ..out })
 }
 
 /// Plans the first conflict window of the working path, splices its detour in, decides
@@ -288,7 +292,7 @@ fn waypoints_between(points: &[LabeledPoint], a: Metres, b: Metres) -> Vec<Vec2>
 }
 
 /// Where the caller's waypoints lie along the working path.
-fn legs_of(points: &[LabeledPoint]) -> Legs {
+pub(super) fn legs_of(points: &[LabeledPoint]) -> Legs {
     let (waypoints, total) = waypoint_arcs(points);
     Legs::new(waypoints.into_iter().map(|(_, s)| s).collect(), total)
 }

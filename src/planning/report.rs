@@ -2,6 +2,7 @@
 //! was decided, predicted and searched. `Report` builds both answers, the planned one and
 //! the `infeasible` one, from the same pieces.
 
+use super::continuity::Continuity;
 use super::decision::Decision;
 use super::escape::Escape;
 use super::ga::{GenerationStat, StopReason};
@@ -105,6 +106,8 @@ pub struct PlanOutput {
     pub warnings: Vec<String>,
     /// When infeasible: the best move there is (DESIGN §5.5).
     pub escape: Option<Escape>,
+    /// With a previous plan: whether the answer keeps it (DESIGN §5.6).
+    pub continuity: Option<Continuity>,
 }
 
 /// Why no safe path was found, and what was tried.
@@ -181,7 +184,8 @@ impl Report<'_> {
             .map(|o| o.min_clearance)
             .reduce(Real::min);
         PlanOutput {
-            status: if windows.is_empty() {
+            // A kept previous detour has no window of its own, but is one.
+            status: if windows.is_empty() && path.iter().all(|w| w.source == Source::Global) {
                 Status::Clear
             } else {
                 Status::Replanned
@@ -198,6 +202,7 @@ impl Report<'_> {
             conflicting_obstacles: Vec::new(),
             warnings,
             escape: None,
+            continuity: None,
         }
     }
 
@@ -227,6 +232,7 @@ impl Report<'_> {
             conflicting_obstacles: conflicting,
             warnings: self.warnings,
             escape: None,
+            continuity: None,
         }
     }
 

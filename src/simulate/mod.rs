@@ -17,7 +17,7 @@ use serde::Serialize;
 use crate::engine::{self, Control};
 use crate::model::{
     ObservationMsg, ObstacleMsg, PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point,
-    StatusMsg, UavMsg,
+    PreviousPlanMsg, StatusMsg, UavMsg,
 };
 use crate::validate::Limits;
 use scenario::SimScenario;
@@ -51,6 +51,9 @@ pub struct Replan {
     pub sides: BTreeMap<String, i8>,
     /// The smallest true clearance until the next replan, metres.
     pub min_true_clearance_m: f64,
+    /// With a previous plan: `kept`, `switched` or `new`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continuity: Option<crate::model::ContinuityKindMsg>,
 }
 
 /// The run's outcome.
@@ -144,7 +147,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
     let (mut collided, mut inside, mut min_clearance) = (false, 0.0, f64::INFINITY);
     let mut escape_clearance: Option<f64> = None;
     while t < max_duration {
-        let req = request(
+        let mut req = request(
             s,
             t,
             position,
@@ -153,6 +156,9 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             &fixes,
             log.len(),
         );
+        if s.send_previous_plan {
+            req.previous_plan = previous.clone().map(|path| PreviousPlanMsg { path });
+        }
         let started = Instant::now();
         let resp = engine::plan(&req, &limits, Control::none())
             .map_err(|e| format!("replan at t = {t:.1} s: {e}"))?;
@@ -216,10 +222,11 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             elapsed_ms,
             sides: sides(&resp),
             min_true_clearance_m: step_min,
+            continuity: resp.continuity.as_ref().map(|c| c.kind),
         });
-        if flew == "plan" {
-            previous = Some(path);
-        }
+        // What the vehicle flies on is what it sends next time; after an escape it is on
+        // none of veer's plans.
+        previous = (flew == "plan").then_some(path);
         if next_waypoint >= mission.len() {
             arrived = true;
             t = stop;
@@ -362,6 +369,7 @@ fn request(
         },
         tracking: s.tracking,
         planner: Some(planner),
+        previous_plan: None,
     }
 }
 

@@ -36,6 +36,14 @@ pub struct SimScenario {
     pub planner: Option<PlannerMsg>,
     /// The obstacles.
     pub obstacles: Vec<SimObstacle>,
+    /// Whether each request carries the path being flown as `previous_plan` (default
+    /// true; `veer simulate --without-previous-plan` turns it off).
+    #[serde(default = "yes")]
+    pub send_previous_plan: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_replan_period() -> f64 {

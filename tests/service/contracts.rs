@@ -397,6 +397,8 @@ const MIRRORS: &[(&str, &str)] = &[
     ("PathPointXY", "Point"),
     ("PlanResponse", "PlanResponse"),
     ("Escape", "Escape"),
+    ("PreviousPlan", "PreviousPlan"),
+    ("Continuity", "Continuity"),
     ("PredictRequest", "PredictRequest"),
     ("Estimate", "Estimate"),
     ("ObstaclePrediction", "ObstaclePrediction"),

@@ -448,6 +448,7 @@ pub fn static_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
             max_turn_deg: Some(180.0),
         },
         tracking: None,
+        previous_plan: None,
         planner: Some(PlannerMsg {
             seed: Some(seed),
             ..Default::default()

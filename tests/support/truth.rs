@@ -391,6 +391,7 @@ pub fn plan_case(seed: u64) -> PlanCase {
             max_turn_deg: None,
         },
         tracking: tracking(told, sigma),
+        previous_plan: None,
         planner: Some(PlannerMsg {
             seed: Some(seed),
             ..PlannerMsg::default()

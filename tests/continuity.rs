@@ -1,0 +1,164 @@
+//! Continuity with the previous plan (DESIGN §5.6): kept while it is safe and not beaten by
+//! the switch margin, switched (saying why) otherwise, and in closed loop no weaving.
+
+use serde_json::json;
+use veer::engine::{self, Control};
+use veer::error::Error;
+use veer::model::{ContinuityKindMsg, PlanRequest, PlanResponse, StatusMsg};
+use veer::validate::Limits;
+
+fn plan(v: &serde_json::Value) -> Result<PlanResponse, Error> {
+    let req: PlanRequest = serde_json::from_value(v.clone()).expect("a request");
+    engine::plan(&req, &Limits::default(), Control::none())
+}
+
+fn boxed(x0: f64, x1: f64, y0: f64, y1: f64) -> serde_json::Value {
+    json!({"polygon": [{"x": x0, "y": y0}, {"x": x1, "y": y0}, {"x": x1, "y": y1}, {"x": x0, "y": y1}]})
+}
+
+fn request() -> serde_json::Value {
+    json!({
+        "global_path": [{"x": 0, "y": 0}, {"x": 400, "y": 0}],
+        "obstacles": [boxed(180.0, 220.0, -60.0, 60.0)],
+        "uav": {"speed": 10, "safety_distance": 5}, "planner": {"seed": 3}
+    })
+}
+
+#[test]
+fn a_previous_plan_that_is_still_good_is_kept_as_it_was() {
+    let first = plan(&request()).expect("valid");
+    assert_eq!(first.status, StatusMsg::Replanned);
+    assert!(
+        first.continuity.is_none(),
+        "no previous plan, nothing to say"
+    );
+    // A second later, from where the plan put the vehicle, another seed.
+    let at = veer::model::position_at(&first.path, 1.0).expect("a position");
+    let mut again = request();
+    again["global_path"][0] = json!({"x": at.0, "y": at.1});
+    again["uav"]["start_time"] = json!(1.0);
+    again["planner"]["seed"] = json!(4);
+    again["previous_plan"] = json!({"path": first.path});
+    let second = plan(&again).expect("valid");
+    let c = second.continuity.as_ref().expect("continuity");
+    assert_eq!(c.kind, ContinuityKindMsg::Kept, "{c:?}");
+    assert_eq!(second.status, StatusMsg::Replanned);
+    // The same points from the vehicle on, at the same times.
+    let later: Vec<_> = first.path.iter().filter(|p| p.t > 1.0).collect();
+    assert_eq!(second.path.len(), later.len() + 1);
+    for (a, b) in second.path[1..].iter().zip(later) {
+        assert_eq!((a.x, a.y, a.source), (b.x, b.y, b.source));
+        assert!((a.t - b.t).abs() < 1e-6, "{a:?} {b:?}");
+    }
+}
+
+#[test]
+fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says_why() {
+    let first = plan(&request()).expect("valid");
+    // A new obstacle on the previous detour.
+    let detour = first
+        .path
+        .iter()
+        .find(|p| p.source == veer::model::SourceMsg::Local)
+        .expect("a detour");
+    let mut unsafe_now = request();
+    unsafe_now["obstacles"]
+        .as_array_mut()
+        .expect("obstacles")
+        .push(boxed(
+            detour.x - 3.0,
+            detour.x + 3.0,
+            detour.y - 3.0,
+            detour.y + 3.0,
+        ));
+    unsafe_now["previous_plan"] = json!({"path": first.path});
+    let resp = plan(&unsafe_now).expect("valid");
+    let c = resp.continuity.expect("continuity");
+    assert_eq!(c.kind, ContinuityKindMsg::Switched);
+    assert!(c.reason.contains("no longer keeps the margins"), "{c:?}");
+    // The obstacle gone: the straight path is about 5 % faster than the detour, past the 2 %
+    // default margin, but not past a margin of 10 %.
+    let mut gone = request();
+    gone["obstacles"] = json!([]);
+    gone["previous_plan"] = json!({"path": first.path});
+    let excess = first.flight_time / 40.0 - 1.0;
+    let resp = plan(&gone).expect("valid");
+    let c = resp.continuity.expect("continuity");
+    assert_eq!(
+        (c.kind, resp.status),
+        (ContinuityKindMsg::Switched, StatusMsg::Clear),
+        "{c:?} ({excess})"
+    );
+    assert!(c.reason.contains("faster"), "{c:?}");
+    gone["planner"]["switch_margin"] = json!(0.1);
+    let resp = plan(&gone).expect("valid");
+    assert_eq!(
+        resp.continuity.expect("continuity").kind,
+        ContinuityKindMsg::Kept
+    );
+    // A previous path for another mission cannot be compared.
+    let mut elsewhere = request();
+    elsewhere["global_path"][1] = json!({"x": 400, "y": 50});
+    elsewhere["previous_plan"] = json!({"path": first.path});
+    let c = plan(&elsewhere)
+        .expect("valid")
+        .continuity
+        .expect("continuity");
+    assert_eq!(c.kind, ContinuityKindMsg::New);
+    assert!(c.reason.contains("end where the mission does"), "{c:?}");
+}
+
+#[test]
+fn a_bad_previous_plan_names_its_field() {
+    let first = plan(&request()).expect("valid");
+    let mut bad = request();
+    let mut path = serde_json::to_value(&first.path).expect("JSON");
+    path[1]["t"] = json!(-5.0);
+    bad["previous_plan"] = json!({"path": path});
+    bad["planner"]["switch_margin"] = json!(2.0);
+    match plan(&bad) {
+        Err(Error::Invalid(e)) => {
+            let fields: Vec<_> = e.violations.iter().map(|v| v.field.as_str()).collect();
+            assert_eq!(fields, ["planner.switch_margin", "previous_plan.path[1].t"]);
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn in_closed_loop_the_previous_plan_stops_the_weaving_at_little_cost() {
+    let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let (mut with_switches, mut without_switches, mut encounters) = (0, 0, 0);
+    for entry in std::fs::read_dir(dir).expect("scenarios/") {
+        let name = entry
+            .expect("an entry")
+            .file_name()
+            .into_string()
+            .expect("a name");
+        if !name.starts_with("sim-") {
+            continue;
+        }
+        let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+        let mut s: veer::simulate::scenario::SimScenario =
+            serde_json::from_str(&std::fs::read_to_string(path).expect("a file"))
+                .expect("a scenario");
+        s.send_previous_plan = true;
+        let with = veer::simulate::run(&s).expect("a run").summary;
+        s.send_previous_plan = false;
+        let without = veer::simulate::run(&s).expect("a run").summary;
+        assert!(!with.collided && with.arrived, "{name}: {with:?}");
+        assert!(
+            with.flown_length_m <= without.flown_length_m * 1.01,
+            "{name}: {} m against {} m",
+            with.flown_length_m,
+            without.flown_length_m
+        );
+        with_switches += with.side_switches;
+        without_switches += without.side_switches;
+        encounters += with.encounters;
+    }
+    eprintln!(
+        "side switches over {encounters} encounters: {with_switches} with the previous plan, {without_switches} without"
+    );
+    assert_eq!(with_switches, 0);
+}
