@@ -1218,6 +1218,21 @@ components:
           items:
             type: string
             enum: [qgc_plan, geojson]
+        previous_plan:
+          $ref: '#/components/schemas/GeoPreviousPlan'
+    GeoPreviousPlan:
+      type: object
+      description: >-
+        The path the vehicle is flying now: the last answer's `path` (its `t` is read), with
+        `global_path` the mission from where the vehicle is; as `PreviousPlan`
+      additionalProperties: false
+      required: [path]
+      properties:
+        path:
+          type: array
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/GeoPathPoint'
     GeoPathPoint:
       type: object
       additionalProperties: false

@@ -52,6 +52,7 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
         obstacles_geojson: None,
         qgc_plan: None,
         outputs: Vec::new(),
+        previous_plan: None,
         // At the origin the frame's axes are true east and north.
         wind: req.wind.map(|w| GeoWind {
             north_m_s: w.y,
@@ -1266,4 +1267,24 @@ fn a_mission_version_1_plan_keeps_its_layout() {
     assert_eq!(items[1]["command"], 205);
     assert_eq!(items[2]["command"], 16);
     assert_eq!(items[2]["coordinate"][2], json!(20.0));
+}
+
+#[test]
+fn a_previous_plan_in_degrees_is_kept_as_in_metres() {
+    let first = plan_geo(&serde_json::from_value(crossing()).expect("a request")).expect("valid");
+    assert_eq!(first.local.status, StatusMsg::Replanned);
+    let mut again = crossing();
+    again["origin"] = serde_json::to_value(first.origin).expect("JSON");
+    again["previous_plan"] = json!({"path": first.path});
+    again["planner"]["seed"] = json!(9);
+    let second = plan_geo(&serde_json::from_value(again).expect("a request")).expect("valid");
+    let c = second.local.continuity.as_ref().expect("continuity");
+    assert_eq!(c.kind, veer::model::ContinuityKindMsg::Kept, "{c:?}");
+    assert_eq!(second.path.len(), first.path.len());
+    for (a, b) in second.path.iter().zip(&first.path) {
+        assert!(
+            (a.latitude_deg - b.latitude_deg).abs() < 1e-9
+                && (a.longitude_deg - b.longitude_deg).abs() < 1e-9
+        );
+    }
 }

@@ -3,9 +3,6 @@
 //! deterministic, and `veer simulate` writes what it says.
 mod support;
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use serde_json::json;
 use veer::simulate::scenario::SimScenario;
 
 fn scenario(name: &str) -> SimScenario {
@@ -61,34 +58,12 @@ fn a_run_is_the_same_run_for_the_same_seed() {
     assert_ne!(a.flown, c.flown, "another seed draws other sensor noise");
 }
 
-/// A random encounter: a target crossing, meeting or overtaking the UAV's mission near
-/// where the UAV gets there, at 0.3-3 m of sensor noise.
-fn encounter(seed: u64) -> SimScenario {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let meet_x = 200.0 + 200.0 * rng.random::<f64>();
-    let meet_t = meet_x / 10.0;
-    let heading = 360.0 * rng.random::<f64>();
-    let speed = 2.0 + 8.0 * rng.random::<f64>();
-    let h = heading.to_radians();
-    let start = (meet_x - speed * meet_t * h.cos(), -speed * meet_t * h.sin());
-    let sigma = [0.3, 1.0, 3.0][(seed % 3) as usize];
-    serde_json::from_value(json!({
-        "seed": seed,
-        "global_path": [{"x": 0, "y": 0}, {"x": 600, "y": 0}],
-        "uav": {"speed": 10, "safety_distance": 10},
-        "obstacles": [{"id": "target", "start": {"x": start.0, "y": start.1},
-            "heading_deg": heading, "speed": speed,
-            "footprint": [{"x": -5, "y": -5}, {"x": 5, "y": -5}, {"x": 5, "y": 5}, {"x": -5, "y": 5}],
-            "sensor": {"rate_hz": 1, "sigma_m": sigma}}]
-    }))
-    .expect("a simulation")
-}
-
 #[test]
 fn random_encounters_never_touch_the_truth() {
     let mut inside = 0.0;
     for seed in 0..24 {
-        let run = veer::simulate::run(&encounter(seed)).expect("a run");
+        let (_, _, scenario) = support::closed_loop::encounter(seed);
+        let run = veer::simulate::run(&scenario).expect("a run");
         let s = &run.summary;
         assert!(!s.collided, "seed {seed}: {s:?}");
         assert!(s.arrived, "seed {seed}: {s:?}");

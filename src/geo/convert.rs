@@ -21,7 +21,7 @@ use crate::error::Error;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::model::{
     ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse,
-    StatusMsg, UavMsg,
+    PreviousPlanMsg, StatusMsg, UavMsg,
 };
 use crate::validate::{FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
 
@@ -908,6 +908,24 @@ fn plan_to_local(
             .and_then(|t| t.confidence)
             .unwrap_or(crate::prediction::DEFAULT_CONFIDENCE),
     };
+    let previous_plan = req.previous_plan.as_ref().map(|prev| PreviousPlanMsg {
+        path: prev
+            .path
+            .iter()
+            .enumerate()
+            .filter_map(|(i, q)| {
+                let field = format!("previous_plan.path[{i}]");
+                let ll = v.lat_lon(&field, q.latitude_deg, q.longitude_deg)?;
+                let l = p.local(&mut v, &field, ll);
+                Some(crate::model::PathPoint {
+                    x: l.x,
+                    y: l.y,
+                    t: q.t,
+                    source: q.source,
+                })
+            })
+            .collect(),
+    });
     let local = PlanRequest {
         global_path,
         obstacles,
@@ -920,7 +938,7 @@ fn plan_to_local(
         },
         tracking: req.tracking,
         planner: req.planner,
-        previous_plan: None,
+        previous_plan,
     };
     v.finish((
         local,

@@ -305,6 +305,21 @@ pub struct GeoPlanRequest {
     /// Documents to add to the answer.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub outputs: Vec<OutputMsg>,
+    /// The path the vehicle is flying now, as the last answer's `path` (DESIGN §5.6).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub previous_plan: Option<GeoPreviousPlanMsg>,
+}
+
+/// The path the vehicle is flying now, in degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoPreviousPlanMsg {
+    /// As veer answered it (`t` is read; `time` is informative).
+    pub path: Vec<GeoPathPoint>,
 }
 
 /// A document the answer can carry besides its path.

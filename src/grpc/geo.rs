@@ -10,7 +10,7 @@ use super::pb;
 use crate::geo::model::{
     AltitudeBand, FootprintMsg, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
     GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
-    GeoPredictResponse, GeoPredictedPoint, GeoUavMsg, GeoWind, OutputMsg,
+    GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg, GeoWind, OutputMsg,
 };
 use crate::validate::ValidationError;
 
@@ -234,8 +234,39 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         obstacles_geojson,
         qgc_plan,
         outputs,
+        previous_plan,
     } = r;
     let mut v = Violations::default();
+    let previous_plan = previous_plan.map(|p| GeoPreviousPlanMsg {
+        path: p
+            .path
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, q)| {
+                let pb::GeoPathPoint {
+                    latitude_deg,
+                    longitude_deg,
+                    t,
+                    time,
+                    source,
+                } = q;
+                let source = source_in(source);
+                if source.is_none() {
+                    v.add(
+                        format!("previous_plan.path[{i}].source"),
+                        "must be SOURCE_GLOBAL or SOURCE_LOCAL",
+                    );
+                }
+                Some(GeoPathPoint {
+                    latitude_deg,
+                    longitude_deg,
+                    t,
+                    time,
+                    source: source?,
+                })
+            })
+            .collect(),
+    });
     let outputs = outputs
         .into_iter()
         .enumerate()
@@ -286,6 +317,7 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         tracking: tracking.map(tracking_in),
         planner,
         outputs,
+        previous_plan,
     })
 }
 
@@ -319,8 +351,12 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         tracking,
         planner,
         outputs,
+        previous_plan,
     } = r;
     pb::GeoPlanRequest {
+        previous_plan: previous_plan.map(|p| pb::GeoPreviousPlan {
+            path: p.path.into_iter().map(geo_path_point_out).collect(),
+        }),
         origin: origin.map(position_out),
         epoch,
         global_path: global_path.into_iter().map(position_out).collect(),

@@ -399,6 +399,7 @@ const MIRRORS: &[(&str, &str)] = &[
     ("Escape", "Escape"),
     ("PreviousPlan", "PreviousPlan"),
     ("Continuity", "Continuity"),
+    ("GeoPreviousPlan", "GeoPreviousPlan"),
     ("PredictRequest", "PredictRequest"),
     ("Estimate", "Estimate"),
     ("ObstaclePrediction", "ObstaclePrediction"),

@@ -9,6 +9,7 @@ use veer::model::{
 };
 use veer::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
 
+pub mod closed_loop;
 pub mod truth;
 
 /// Plain (x, y) pairs: nothing here uses the library's geometry.

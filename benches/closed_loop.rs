@@ -1,0 +1,163 @@
+//! The closed-loop battery (DESIGN §10): random encounters flown in closed loop against the
+//! true motion, with and without `previous_plan`, on two threads.
+//!
+//! `cargo bench --bench closed_loop` (1000 encounters); `VEER_CLOSED_LOOP_RUNS=N` changes
+//! the count, `VEER_CLOSED_LOOP_SEED` the first seed.
+#[path = "../tests/support/mod.rs"]
+mod support;
+
+use std::collections::BTreeMap;
+
+use support::closed_loop::encounter;
+use veer::simulate::{Summary, run};
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// One encounter flown both ways.
+struct Pair {
+    kind: &'static str,
+    sigma: f64,
+    with: Summary,
+    without: Summary,
+    ms_with: Vec<f64>,
+    ms_without: Vec<f64>,
+}
+
+fn fly(seed: u64) -> Pair {
+    let (kind, sigma, mut s) = encounter(seed);
+    s.send_previous_plan = true;
+    let with = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+    s.send_previous_plan = false;
+    let without = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+    Pair {
+        kind,
+        sigma,
+        ms_with: with.log.iter().map(|r| r.elapsed_ms).collect(),
+        ms_without: without.log.iter().map(|r| r.elapsed_ms).collect(),
+        with: with.summary,
+        without: without.summary,
+    }
+}
+
+fn pct(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(((v.len() as f64 - 1.0) * q).round() as usize)
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
+fn main() {
+    let runs = env("VEER_CLOSED_LOOP_RUNS", 1000);
+    let first = env("VEER_CLOSED_LOOP_SEED", 0);
+    let seeds: Vec<u64> = (first..first + runs).collect();
+    let pairs: Vec<Pair> = std::thread::scope(|scope| {
+        let halves: Vec<_> = seeds
+            .chunks(seeds.len().div_ceil(2).max(1))
+            .map(|chunk| scope.spawn(move || chunk.iter().map(|&s| fly(s)).collect::<Vec<_>>()))
+            .collect();
+        halves
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    println!(
+        "closed-loop battery: {} encounters, seeds {first}..{}",
+        pairs.len(),
+        first + runs
+    );
+    println!();
+    println!(
+        "| set | runs | collisions | runs inside the safety distance | time inside (s, total) | switches per encounter | escapes flown | worst true clearance (m) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut groups: BTreeMap<String, Vec<&Pair>> = BTreeMap::new();
+    for p in &pairs {
+        groups
+            .entry(format!("{} at {} m", p.kind, p.sigma))
+            .or_default()
+            .push(p);
+        groups.entry(format!("all {}", p.kind)).or_default().push(p);
+        groups.entry("all".into()).or_default().push(p);
+    }
+    for (name, set) in &groups {
+        for (mode, pick) in [("with", true), ("without", false)] {
+            let get = |p: &&Pair| {
+                if pick {
+                    p.with.clone()
+                } else {
+                    p.without.clone()
+                }
+            };
+            let s: Vec<Summary> = set.iter().map(get).collect();
+            let encounters: usize = s.iter().map(|x| x.encounters).sum();
+            let switches: usize = s.iter().map(|x| x.side_switches).sum();
+            println!(
+                "| {name}, {mode} previous_plan | {} | {} | {} | {:.1} | {:.3} | {} | {:.2} |",
+                s.len(),
+                s.iter().filter(|x| x.collided).count(),
+                s.iter().filter(|x| x.time_inside_safety_s > 0.0).count(),
+                s.iter().map(|x| x.time_inside_safety_s).sum::<f64>(),
+                switches as f64 / encounters.max(1) as f64,
+                s.iter().map(|x| x.escapes_flown).sum::<usize>(),
+                s.iter()
+                    .map(|x| x.min_true_clearance_m)
+                    .fold(f64::INFINITY, f64::min),
+            );
+        }
+    }
+    let ratio: Vec<f64> = pairs
+        .iter()
+        .map(|p| p.with.flown_length_m / p.without.flown_length_m)
+        .collect();
+    let mut sorted = ratio.clone();
+    println!();
+    println!(
+        "flown length with / without previous_plan: median {:.4}, p95 {:.4}, worst {:.4}",
+        pct(&mut sorted, 0.5),
+        pct(&mut sorted, 0.95),
+        pct(&mut sorted, 1.0)
+    );
+    let encounters_switching = |with: bool| {
+        pairs
+            .iter()
+            .filter(|p| if with { p.with.side_switches } else { p.without.side_switches } > 0)
+            .count()
+    };
+    println!(
+        "encounters with a side switch: {} with, {} without (of {})",
+        encounters_switching(true),
+        encounters_switching(false),
+        pairs.len()
+    );
+    let mut with: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| p.ms_with.iter().copied())
+        .collect();
+    let mut without: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| p.ms_without.iter().copied())
+        .collect();
+    println!(
+        "plan time, ms: with previous_plan p50 {:.2} p99 {:.1} max {:.1}; without p50 {:.2} p99 {:.1} max {:.1} ({} and {} plans)",
+        pct(&mut with, 0.5),
+        pct(&mut with, 0.99),
+        pct(&mut with, 1.0),
+        pct(&mut without, 0.5),
+        pct(&mut without, 0.99),
+        pct(&mut without, 1.0),
+        with.len(),
+        without.len()
+    );
+    let collided: Vec<u64> = pairs
+        .iter()
+        .zip(&seeds)
+        .filter(|(p, _)| p.with.collided || p.without.collided)
+        .map(|(_, s)| *s)
+        .collect();
+    println!("seeds that collided (either way): {collided:?}");
+}
