@@ -205,6 +205,7 @@ pub fn run(out: &Path, scenarios: &Path) -> Fallible<()> {
             geo_map_figure(&out.join(format!("{map_name}.svg")), file, fc)?;
         }
     }
+    closed_loops(out, scenarios, &mut summary)?;
     std::fs::write(out.join("summary.md"), summary)
         .map_err(|e| format!("writing summary.md: {e}"))?;
     Ok(())
@@ -577,6 +578,56 @@ fn draw_map(
             .border_style(BLACK)
             .draw()
             .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// The article's two moving scenarios flown in closed loop (`veer simulate`): figures 15-16
+/// (flown path, true clearance) and a row each in `summary`.
+fn closed_loops(out: &Path, scenarios: &Path, summary: &mut String) -> Fallible<()> {
+    summary.push_str(
+        "\n## The moving scenarios in closed loop\n\n\
+         | scenario | arrived | collided | replans | min true clearance | side switches | flown / mission |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for (file, fig) in [
+        (
+            "sim-paper-5.2-uniform-moving.json",
+            "fig15-uniform-moving-closed-loop",
+        ),
+        (
+            "sim-paper-5.2-accelerating.json",
+            "fig16-accelerating-closed-loop",
+        ),
+    ] {
+        let path = scenarios.join(file);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("reading {}: {e}", path.display()))?;
+        let s: crate::simulate::scenario::SimScenario =
+            serde_json::from_str(&text).map_err(|e| format!("{file}: {e}"))?;
+        let run = crate::simulate::run(&s).map_err(|e| format!("{file}: {e}"))?;
+        let m = &run.summary;
+        let _ = writeln!(
+            summary,
+            "| {file} | {} | {} | {} | {:.3} | {} | {:.4} |",
+            m.arrived,
+            m.collided,
+            m.replans,
+            m.min_true_clearance_m,
+            m.side_switches,
+            m.flown_length_m / m.global_length_m
+        );
+        let mission: Vec<(f64, f64)> = s.global_path.iter().map(|p| (p.x, p.y)).collect();
+        crate::simulate::figures::write(
+            (
+                &out.join(format!("{fig}.svg")),
+                &out.join(format!("{fig}-clearance.svg")),
+            ),
+            file,
+            &run,
+            &mission,
+            s.uav.safety_distance,
+        )?;
     }
     Ok(())
 }

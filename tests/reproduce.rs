@@ -27,6 +27,8 @@ fn reproduce_writes_figures_and_summary() {
         "fig12b-accelerating-convergence",
         "fig13-geo-mast-and-survey-drone",
         "fig14-geo-qgc-mission-with-adsb-traffic",
+        "fig15-uniform-moving-closed-loop",
+        "fig16-accelerating-closed-loop",
     ] {
         let svg = std::fs::read_to_string(out.join(format!("{fig}.svg"))).unwrap();
         // Every figure's main series (prediction, estimate, error, planned path, best
@@ -44,5 +46,7 @@ fn reproduce_writes_figures_and_summary() {
         "{summary}"
     );
     assert!(summary.contains("~200") && summary.contains("~600"));
+    // Both closed loops arrive without touching the truth.
+    assert_eq!(summary.matches("| true | false |").count(), 2, "{summary}");
     std::fs::remove_dir_all(&out).ok();
 }

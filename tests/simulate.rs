@@ -19,7 +19,7 @@ fn the_bundled_closed_loops_arrive_without_touching_the_truth() {
         .filter(|n| n.starts_with("sim-"))
         .collect();
     names.sort();
-    assert!(names.len() >= 9, "{names:?}");
+    assert!(names.len() >= 11, "{names:?}");
     for name in names {
         let run = veer::simulate::run(&scenario(&name)).expect("a run");
         let s = &run.summary;

@@ -50,7 +50,7 @@ pub(super) fn choose(
     let Some(previous) = &input.previous else {
         return (new, None);
     };
-    let kept = match remainder(input, previous) {
+    let (kept, skipped) = match remainder(input, previous) {
         Ok(points) => points,
         Err(why) => return (new, because(Kind::New, why)),
     };
@@ -124,19 +124,19 @@ pub(super) fn choose(
             path,
             decision,
             windows: Vec::new(),
-            skipped: Vec::new(),
+            skipped,
         }),
         because(Kind::Kept, reason),
     )
 }
 
 /// The previous path from where the vehicle is now: its start, then the previous path's
-/// points after the start time; it must visit the mission's remaining waypoints in order
-/// and end where the mission does.
+/// points after the start time, with the mission's waypoints it leaves out; it must visit
+/// the others in order and end where the mission does.
 fn remainder(
     input: &PlanInput,
     previous: &[(Vec2, Seconds, Source)],
-) -> Result<Vec<LabeledPoint>, String> {
+) -> Result<(Vec<LabeledPoint>, Vec<Vec2>), String> {
     let mission = &input.global_path;
     let (Some(&start), Some(&goal)) = (mission.first(), mission.last()) else {
         return Err("no mission".into());
@@ -147,15 +147,18 @@ fn remainder(
         waypoint: true,
     }];
     let mut next = 1;
+    let mut skipped = Vec::new();
     for &(p, t, source) in previous {
         if t <= input.start_time || (p - start).norm() <= SAME_POINT_M {
             continue;
         }
-        let waypoint = mission
-            .get(next)
-            .is_some_and(|w| (w - p).norm() <= SAME_POINT_M);
-        if waypoint {
-            next += 1;
+        // A waypoint later on the mission: the ones before it were left out (the plan
+        // that did so said so).
+        let found = (next..mission.len()).find(|&j| (mission[j] - p).norm() <= SAME_POINT_M);
+        let waypoint = found.is_some();
+        if let Some(j) = found {
+            skipped.extend_from_slice(&mission[next..j]);
+            next = j + 1;
         }
         out.push(LabeledPoint {
             position: p,
@@ -177,5 +180,5 @@ fn remainder(
             "the previous path does not visit waypoint {next} of the mission"
         ));
     }
-    Ok(out)
+    Ok((out, skipped))
 }

@@ -12,11 +12,17 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> String {
     format!("drawing: {e:?}")
 }
 
-/// Writes `flown.svg` and `clearance.svg` of `run` (mission `mission`, safety distance
-/// `safety`) into `dir`.
-pub fn write(dir: &Path, name: &str, run: &Run, mission: &[Xy], safety: f64) -> Result<(), String> {
-    flown(&dir.join("flown.svg"), name, run, mission)?;
-    clearance(&dir.join("clearance.svg"), name, run, safety)
+/// Writes the flown-path map and the clearance plot of `run` (mission `mission`, safety
+/// distance `safety`) to the files `paths.0` and `paths.1`.
+pub fn write(
+    paths: (&Path, &Path),
+    name: &str,
+    run: &Run,
+    mission: &[Xy],
+    safety: f64,
+) -> Result<(), String> {
+    flown(paths.0, name, run, mission)?;
+    clearance(paths.1, name, run, safety)
 }
 
 const COLOURS: [RGBColor; 6] = [

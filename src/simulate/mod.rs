@@ -202,15 +202,15 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
         if flew == "escape" {
             escape_clearance = Some(escape_clearance.map_or(step_min, |c: f64| c.min(step_min)));
         }
-        // Waypoints passed on a plan.
-        if flew == "plan" {
-            while next_waypoint < mission.len()
-                && path.iter().any(|p| {
-                    dist((p.x, p.y), mission[next_waypoint]) <= REACHED_M && p.t <= stop + 1e-9
-                })
-            {
-                next_waypoint += 1;
-            }
+        // Waypoints passed on a plan; one the plan left out (with a warning) is given up
+        // once a later one is passed.
+        if flew == "plan"
+            && let Some(j) = (next_waypoint..mission.len()).rev().find(|&j| {
+                path.iter()
+                    .any(|p| dist((p.x, p.y), mission[j]) <= REACHED_M && p.t <= stop + 1e-9)
+            })
+        {
+            next_waypoint = j + 1;
         }
         log.push(Replan {
             t,
@@ -284,7 +284,13 @@ pub fn write(dir: &std::path::Path, name: &str, s: &SimScenario, run: &Run) -> R
     }
     std::fs::write(dir.join("log.jsonl"), lines).map_err(io)?;
     let mission: Vec<Xy> = s.global_path.iter().map(|p| (p.x, p.y)).collect();
-    figures::write(dir, name, run, &mission, s.uav.safety_distance)
+    figures::write(
+        (&dir.join("flown.svg"), &dir.join("clearance.svg")),
+        name,
+        run,
+        &mission,
+        s.uav.safety_distance,
+    )
 }
 
 fn dist(a: Xy, b: Xy) -> f64 {
