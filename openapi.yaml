@@ -572,6 +572,14 @@ components:
           description: >-
             With `previous_plan`: how much faster (a fraction of flight time) a new path
             must be to replace the previous one (default 0.02)
+        commit_horizon_s:
+          type: number
+          minimum: 0
+          maximum: 60
+          description: >-
+            With `previous_plan`: seconds ahead of the vehicle within which the previous
+            path is kept as it is while it stays safe (default 1); 0 lets every answer
+            move the next waypoint
     PlanRequest:
       type: object
       additionalProperties: false
@@ -817,7 +825,7 @@ components:
       type: object
       description: With `previous_plan`, whether the answer keeps it
       additionalProperties: false
-      required: [kind, reason]
+      required: [kind, cause, reason]
       properties:
         kind:
           type: string
@@ -825,6 +833,15 @@ components:
           description: >-
             `kept`: the answer is the previous path from where the vehicle is; `switched`:
             replaced (unsafe, or beaten by the switch margin); `new`: it could not be compared
+        cause:
+          type: string
+          enum: [still_safe, nothing_better, faster, unsafe, unflyable, not_comparable]
+          description: >-
+            Why, as a class: kept because `still_safe` (no new path beats it by the switch
+            margin) or `nothing_better` (the new search found no safe path); switched because
+            a new path is `faster` by more than the margin, the previous one is `unsafe`
+            under the new prediction or `unflyable` in this wind; new because it is
+            `not_comparable` (not a path for this mission from here)
         reason:
           type: string
     Escape:

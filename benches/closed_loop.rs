@@ -72,9 +72,9 @@ fn main() {
     );
     println!();
     println!(
-        "| set | runs | collisions | runs inside the safety distance | time inside (s, total) | switches per encounter | escapes flown | worst true clearance (m) |"
+        "| set | runs | collisions | runs inside the safety distance | time inside (s, total) | switches per encounter | of them forced | escapes flown | worst true clearance (m) |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut groups: BTreeMap<String, Vec<&Pair>> = BTreeMap::new();
     for p in &pairs {
         groups
@@ -96,8 +96,9 @@ fn main() {
             let s: Vec<Summary> = set.iter().map(get).collect();
             let encounters: usize = s.iter().map(|x| x.encounters).sum();
             let switches: usize = s.iter().map(|x| x.side_switches).sum();
+            let forced: usize = s.iter().map(|x| x.forced_switches).sum();
             println!(
-                "| {name}, {mode} previous_plan | {} | {} | {} | {:.1} | {:.3} | {} | {:.2} |",
+                "| {name}, {mode} previous_plan | {} | {} | {} | {:.1} | {:.3} | {forced} | {} | {:.2} |",
                 s.len(),
                 s.iter().filter(|x| x.collided).count(),
                 s.iter().filter(|x| x.time_inside_safety_s > 0.0).count(),
@@ -132,6 +133,21 @@ fn main() {
         "encounters with a side switch: {} with, {} without (of {})",
         encounters_switching(true),
         encounters_switching(false),
+        pairs.len()
+    );
+    let unforced = |with: bool| {
+        pairs
+            .iter()
+            .filter(|p| {
+                let s = if with { &p.with } else { &p.without };
+                s.side_switches > s.forced_switches
+            })
+            .count()
+    };
+    println!(
+        "encounters with a switch that was not forced (the kept side unsafe, or flying an escape): {} with, {} without (of {})",
+        unforced(true),
+        unforced(false),
         pairs.len()
     );
     let mut with: Vec<f64> = pairs

@@ -7,12 +7,12 @@ use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EscapeMsg, EstimateMsg,
+    ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EscapeMsg, EstimateMsg,
     MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg, ObstaclePrediction, ObstacleResult,
     PathPoint, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint,
     SourceMsg, StatusMsg, StopReasonMsg, WindowResult,
 };
-use crate::planning::continuity::Kind;
+use crate::planning::continuity::{Cause, Kind};
 use crate::planning::ga::StopReason;
 pub use crate::planning::input::Control;
 use crate::planning::planner;
@@ -166,6 +166,14 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
                 Kind::Kept => ContinuityKindMsg::Kept,
                 Kind::Switched => ContinuityKindMsg::Switched,
                 Kind::New => ContinuityKindMsg::New,
+            },
+            cause: match c.cause {
+                Cause::StillSafe => ContinuityCauseMsg::StillSafe,
+                Cause::NothingBetter => ContinuityCauseMsg::NothingBetter,
+                Cause::Faster => ContinuityCauseMsg::Faster,
+                Cause::Unsafe => ContinuityCauseMsg::Unsafe,
+                Cause::Unflyable => ContinuityCauseMsg::Unflyable,
+                Cause::NotComparable => ContinuityCauseMsg::NotComparable,
             },
             reason: c.reason,
         }),

@@ -276,6 +276,14 @@ pub struct PlannerMsg {
         deserialize_with = "present"
     )]
     pub switch_margin: Option<f64>,
+    /// With `previous_plan`: seconds ahead of the vehicle within which the previous path
+    /// is kept as it is while it stays safe (default 1).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub commit_horizon_s: Option<f64>,
 }
 
 /// The path the vehicle is flying now (DESIGN §5.6).
@@ -303,8 +311,28 @@ pub enum ContinuityKindMsg {
 pub struct ContinuityMsg {
     /// Kept, switched or new.
     pub kind: ContinuityKindMsg,
+    /// Why, as a class.
+    pub cause: ContinuityCauseMsg,
     /// Why.
     pub reason: String,
+}
+
+/// Why the previous plan was kept or not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContinuityCauseMsg {
+    /// Kept: still safe, and no new path beats it by the switch margin.
+    StillSafe,
+    /// Kept: still safe, and the new search found no safe path.
+    NothingBetter,
+    /// Switched: a new path is faster by more than the switch margin.
+    Faster,
+    /// Switched: it no longer keeps the new prediction's margins.
+    Unsafe,
+    /// Switched: it cannot be flown in this wind.
+    Unflyable,
+    /// New: it is not a path for this mission from here.
+    NotComparable,
 }
 
 /// `POST /v1/plan` body.

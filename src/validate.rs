@@ -12,8 +12,8 @@ use crate::model::{
 };
 use crate::planning::ga::{Encoding, GaParams};
 use crate::planning::input::{
-    DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS,
-    OnDeadline, PlanInput, PlannerParams,
+    DEFAULT_COMMIT_HORIZON_S, DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS,
+    DEFAULT_WAYPOINTS, MAX_COMMIT_HORIZON_S, OnDeadline, PlanInput, PlannerParams,
 };
 use crate::planning::splice::Source;
 use crate::planning::timing::Flight;
@@ -370,6 +370,9 @@ fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerP
         seed: p.seed,
         switch_margin: p.switch_margin.map_or(DEFAULT_SWITCH_MARGIN, |v| {
             c.number("planner.switch_margin", v, 0.0, 1.0)
+        }),
+        commit_horizon: p.commit_horizon_s.map_or(DEFAULT_COMMIT_HORIZON_S, |v| {
+            c.number("planner.commit_horizon_s", v, 0.0, MAX_COMMIT_HORIZON_S)
         }),
     }
 }

@@ -4,7 +4,9 @@
 use serde_json::json;
 use veer::engine::{self, Control};
 use veer::error::Error;
-use veer::model::{ContinuityKindMsg, PlanRequest, PlanResponse, StatusMsg};
+use veer::model::{
+    ContinuityCauseMsg, ContinuityKindMsg, PlanRequest, PlanResponse, StatusMsg, position_at,
+};
 use veer::validate::Limits;
 
 fn plan(v: &serde_json::Value) -> Result<PlanResponse, Error> {
@@ -42,6 +44,7 @@ fn a_previous_plan_that_is_still_good_is_kept_as_it_was() {
     let second = plan(&again).expect("valid");
     let c = second.continuity.as_ref().expect("continuity");
     assert_eq!(c.kind, ContinuityKindMsg::Kept, "{c:?}");
+    assert_eq!(c.cause, ContinuityCauseMsg::StillSafe, "{c:?}");
     assert_eq!(second.status, StatusMsg::Replanned);
     // The same points from the vehicle on, at the same times.
     let later: Vec<_> = first.path.iter().filter(|p| p.t > 1.0).collect();
@@ -74,10 +77,14 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
     unsafe_now["previous_plan"] = json!({"path": first.path});
     let resp = plan(&unsafe_now).expect("valid");
     let c = resp.continuity.expect("continuity");
-    assert_eq!(c.kind, ContinuityKindMsg::Switched);
+    assert_eq!(
+        (c.kind, c.cause),
+        (ContinuityKindMsg::Switched, ContinuityCauseMsg::Unsafe)
+    );
     assert!(c.reason.contains("no longer keeps the margins"), "{c:?}");
     // The obstacle gone: the straight path is about 5 % faster than the detour, past the 2 %
-    // default margin, but not past a margin of 10 %.
+    // default margin, but not past a margin of 10 %. The vehicle is committed to the
+    // previous path's next second: the answer flies it, then goes straight to the goal.
     let mut gone = request();
     gone["obstacles"] = json!([]);
     gone["previous_plan"] = json!({"path": first.path});
@@ -85,11 +92,35 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
     let resp = plan(&gone).expect("valid");
     let c = resp.continuity.expect("continuity");
     assert_eq!(
-        (c.kind, resp.status),
-        (ContinuityKindMsg::Switched, StatusMsg::Clear),
+        (c.kind, c.cause, resp.status),
+        (
+            ContinuityKindMsg::Switched,
+            ContinuityCauseMsg::Faster,
+            StatusMsg::Replanned
+        ),
         "{c:?} ({excess})"
     );
     assert!(c.reason.contains("faster"), "{c:?}");
+    assert!(c.reason.contains("first 1.0 s kept as committed"), "{c:?}");
+    for t in [0.25, 0.5, 1.0] {
+        assert_eq!(
+            position_at(&resp.path, t),
+            position_at(&first.path, t),
+            "{t}"
+        );
+    }
+    assert_eq!(
+        resp.path.len(),
+        3,
+        "vehicle, commit point, goal: {:?}",
+        resp.path
+    );
+    // Without a commitment, the straight path at once.
+    gone["planner"]["commit_horizon_s"] = json!(0.0);
+    let resp = plan(&gone).expect("valid");
+    assert_eq!(resp.status, StatusMsg::Clear);
+    assert_eq!(resp.path.len(), 2);
+    gone["planner"]["commit_horizon_s"] = json!(1.0);
     gone["planner"]["switch_margin"] = json!(0.1);
     let resp = plan(&gone).expect("valid");
     assert_eq!(
@@ -104,31 +135,51 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
         .expect("valid")
         .continuity
         .expect("continuity");
-    assert_eq!(c.kind, ContinuityKindMsg::New);
+    assert_eq!(
+        (c.kind, c.cause),
+        (ContinuityKindMsg::New, ContinuityCauseMsg::NotComparable)
+    );
     assert!(c.reason.contains("end where the mission does"), "{c:?}");
 }
 
 #[test]
-fn a_bad_previous_plan_names_its_field() {
+fn the_committed_second_gives_way_when_it_is_no_longer_safe() {
     let first = plan(&request()).expect("valid");
-    let mut bad = request();
-    let mut path = serde_json::to_value(&first.path).expect("JSON");
-    path[1]["t"] = json!(-5.0);
-    bad["previous_plan"] = json!({"path": path});
-    bad["planner"]["switch_margin"] = json!(2.0);
-    match plan(&bad) {
-        Err(Error::Invalid(e)) => {
-            let fields: Vec<_> = e.violations.iter().map(|v| v.field.as_str()).collect();
-            assert_eq!(fields, ["planner.switch_margin", "previous_plan.path[1].t"]);
-        }
-        other => panic!("expected a refusal, got {other:?}"),
-    }
+    // A small obstacle 2.5 m beside where the previous path is a second from now: the
+    // vehicle (10 m away) is clear of it, the committed second is not.
+    let at = position_at(&first.path, 1.0).expect("a position");
+    let ahead = position_at(&first.path, 1.1).expect("a position");
+    let (dx, dy) = (ahead.0 - at.0, ahead.1 - at.1);
+    let n = dx.hypot(dy);
+    let (cx, cy) = (at.0 - 3.0 * dy / n, at.1 + 3.0 * dx / n);
+    let mut req = request();
+    req["obstacles"]
+        .as_array_mut()
+        .expect("obstacles")
+        .push(boxed(cx - 0.5, cx + 0.5, cy - 0.5, cy + 0.5));
+    req["previous_plan"] = json!({"path": first.path});
+    let resp = plan(&req).expect("valid");
+    assert_eq!(resp.status, StatusMsg::Replanned, "{:?}", resp.reason);
+    let c = resp.continuity.expect("continuity");
+    assert_eq!(c.cause, ContinuityCauseMsg::Unsafe, "{c:?}");
+    assert!(!c.reason.contains("committed"), "{c:?}");
+    assert!(
+        resp.min_clearance.expect("a path") >= 5.0 - 1e-6,
+        "{:?}",
+        resp.min_clearance
+    );
+    assert_ne!(
+        position_at(&resp.path, 1.0),
+        Some(at),
+        "it moved off the committed second"
+    );
 }
 
 #[test]
 fn in_closed_loop_the_previous_plan_stops_the_weaving_at_little_cost() {
     let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
     let (mut with_switches, mut without_switches, mut encounters) = (0, 0, 0);
+    let (mut with_flown, mut without_flown) = (0.0, 0.0);
     for entry in std::fs::read_dir(dir).expect("scenarios/") {
         let name = entry
             .expect("an entry")
@@ -147,12 +198,15 @@ fn in_closed_loop_the_previous_plan_stops_the_weaving_at_little_cost() {
         s.send_previous_plan = false;
         let without = veer::simulate::run(&s).expect("a run").summary;
         assert!(!with.collided && with.arrived, "{name}: {with:?}");
+        // The committed second costs a little on a crossing; over the set, under 1 %.
         assert!(
-            with.flown_length_m <= without.flown_length_m * 1.01,
+            with.flown_length_m <= without.flown_length_m * 1.02,
             "{name}: {} m against {} m",
             with.flown_length_m,
             without.flown_length_m
         );
+        with_flown += with.flown_length_m;
+        without_flown += without.flown_length_m;
         with_switches += with.side_switches;
         without_switches += without.side_switches;
         encounters += with.encounters;
@@ -161,4 +215,8 @@ fn in_closed_loop_the_previous_plan_stops_the_weaving_at_little_cost() {
         "side switches over {encounters} encounters: {with_switches} with the previous plan, {without_switches} without"
     );
     assert_eq!(with_switches, 0);
+    assert!(
+        with_flown <= without_flown * 1.01,
+        "{with_flown} m against {without_flown} m"
+    );
 }

@@ -107,6 +107,29 @@ pub fn vertices_with_arcs(points: &[Vec2], a: Metres, b: Metres) -> Vec<(Vec2, M
     out
 }
 
+/// The arc length of the point of a polyline of ≥ 2 points nearest to `q` (the first such
+/// point where several are equally near).
+#[must_use]
+pub fn nearest_arc_length(points: &[Vec2], q: Vec2) -> Metres {
+    let mut best = (Real::INFINITY, 0.0);
+    let mut s = 0.0;
+    for w in points.windows(2) {
+        let d = w[1] - w[0];
+        let len2 = d.norm_squared();
+        let f = if len2 > 0.0 {
+            ((q - w[0]).dot(&d) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let gap = (w[0] + d * f - q).norm();
+        if gap < best.0 {
+            best = (gap, s + f * len2.sqrt());
+        }
+        s += len2.sqrt();
+    }
+    best.1
+}
+
 /// The unit direction of segment `segment`, if it exists and has a length.
 #[must_use]
 pub fn segment_direction(points: &[Vec2], segment: usize) -> Option<Vec2> {
@@ -182,5 +205,8 @@ mod tests {
         assert_eq!(polyline_length(&path), 4.0);
         assert_eq!(point_at_arc_length(&path, 3.0), (v(2., 1.), 1));
         assert_eq!(point_at_arc_length(&path, 9.0).0, v(2., 2.));
+        assert_eq!(nearest_arc_length(&path, v(1.0, -3.0)), 1.0);
+        assert_eq!(nearest_arc_length(&path, v(5.0, 1.5)), 3.5);
+        assert_eq!(nearest_arc_length(&path, v(-1.0, 0.0)), 0.0);
     }
 }

@@ -7,11 +7,11 @@
 
 use super::pb;
 use crate::model::{
-    ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EncodingMsg, EscapeMsg, EstimateMsg,
-    MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg,
-    ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse,
-    PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg, PreviousPlanMsg,
-    SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
+    ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EncodingMsg, EscapeMsg,
+    EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg,
+    ObstacleMsg, ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest,
+    PlanResponse, PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg,
+    PreviousPlanMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
 };
 use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
@@ -182,9 +182,11 @@ pub(super) fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMs
         time_budget_ms,
         on_deadline,
         switch_margin,
+        commit_horizon_s,
     } = p;
     PlannerMsg {
         switch_margin,
+        commit_horizon_s,
         preset: enum_field(
             v,
             || "planner.preset".into(),
@@ -244,9 +246,11 @@ pub(super) fn planner_out(p: PlannerMsg) -> pb::PlannerOptions {
         time_budget_ms,
         on_deadline,
         switch_margin,
+        commit_horizon_s,
     } = p;
     pb::PlannerOptions {
         switch_margin,
+        commit_horizon_s,
         preset: match preset {
             None => pb::Preset::Unspecified,
             Some(PresetMsg::Default) => pb::Preset::Default,
@@ -554,12 +558,24 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
     } = r;
     pb::PlanResponse {
         continuity: continuity.map(|c| {
-            let ContinuityMsg { kind, reason } = c;
+            let ContinuityMsg {
+                kind,
+                cause,
+                reason,
+            } = c;
             pb::Continuity {
                 kind: match kind {
                     ContinuityKindMsg::Kept => pb::ContinuityKind::Kept,
                     ContinuityKindMsg::Switched => pb::ContinuityKind::Switched,
                     ContinuityKindMsg::New => pb::ContinuityKind::New,
+                } as i32,
+                cause: match cause {
+                    ContinuityCauseMsg::StillSafe => pb::ContinuityCause::StillSafe,
+                    ContinuityCauseMsg::NothingBetter => pb::ContinuityCause::NothingBetter,
+                    ContinuityCauseMsg::Faster => pb::ContinuityCause::Faster,
+                    ContinuityCauseMsg::Unsafe => pb::ContinuityCause::Unsafe,
+                    ContinuityCauseMsg::Unflyable => pb::ContinuityCause::Unflyable,
+                    ContinuityCauseMsg::NotComparable => pb::ContinuityCause::NotComparable,
                 } as i32,
                 reason,
             }
@@ -780,7 +796,11 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
     } = r;
     let continuity = continuity
         .map(|c| {
-            let pb::Continuity { kind, reason } = c;
+            let pb::Continuity {
+                kind,
+                cause,
+                reason,
+            } = c;
             let kind = match pb::ContinuityKind::try_from(kind) {
                 Ok(pb::ContinuityKind::Kept) => ContinuityKindMsg::Kept,
                 Ok(pb::ContinuityKind::Switched) => ContinuityKindMsg::Switched,
@@ -789,7 +809,22 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                     return Err(bad("continuity.kind", format!("enum value {kind}")));
                 }
             };
-            Ok(ContinuityMsg { kind, reason })
+            let cause = match pb::ContinuityCause::try_from(cause) {
+                Ok(pb::ContinuityCause::StillSafe) => ContinuityCauseMsg::StillSafe,
+                Ok(pb::ContinuityCause::NothingBetter) => ContinuityCauseMsg::NothingBetter,
+                Ok(pb::ContinuityCause::Faster) => ContinuityCauseMsg::Faster,
+                Ok(pb::ContinuityCause::Unsafe) => ContinuityCauseMsg::Unsafe,
+                Ok(pb::ContinuityCause::Unflyable) => ContinuityCauseMsg::Unflyable,
+                Ok(pb::ContinuityCause::NotComparable) => ContinuityCauseMsg::NotComparable,
+                Ok(pb::ContinuityCause::Unspecified) | Err(_) => {
+                    return Err(bad("continuity.cause", format!("enum value {cause}")));
+                }
+            };
+            Ok(ContinuityMsg {
+                kind,
+                cause,
+                reason,
+            })
         })
         .transpose()?;
     let escape = escape

@@ -9,6 +9,7 @@ use super::input::PlanInput;
 use super::planner::legs_of;
 use super::report::{Infeasible, Spliced, TimedWaypoint};
 use super::splice::{LabeledPoint, Source};
+use crate::geometry::polyline::{nearest_arc_length, vertices_between};
 use crate::math::{Real, Seconds, Vec2};
 
 /// A waypoint this close to one of the mission's is that waypoint, metres.
@@ -25,18 +26,63 @@ pub enum Kind {
     New,
 }
 
+/// Why the previous plan was kept or not, for a client to act on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cause {
+    /// Kept: still safe, and no new path beats it by the switch margin.
+    StillSafe,
+    /// Kept: still safe, and the new search found no safe path.
+    NothingBetter,
+    /// Switched: a new path is faster by more than the switch margin.
+    Faster,
+    /// Switched: the previous path no longer keeps the new prediction's margins.
+    Unsafe,
+    /// Switched: the previous path cannot be flown in this wind.
+    Unflyable,
+    /// New: the previous path is not a path for this mission from here.
+    NotComparable,
+}
+
+impl Cause {
+    /// What the cause makes of the previous plan.
+    #[must_use]
+    pub fn kind(self) -> Kind {
+        match self {
+            Cause::StillSafe | Cause::NothingBetter => Kind::Kept,
+            Cause::Faster | Cause::Unsafe | Cause::Unflyable => Kind::Switched,
+            Cause::NotComparable => Kind::New,
+        }
+    }
+}
+
 /// Whether the answer keeps the previous plan, and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Continuity {
     /// Kept, switched or new.
     pub kind: Kind,
-    /// Why.
+    /// Why, as a class.
+    pub cause: Cause,
+    /// Why, in words.
     pub reason: String,
 }
 
-fn because(kind: Kind, reason: impl Into<String>) -> Option<Continuity> {
+impl Continuity {
+    /// The same, said of an answer whose first `horizon` seconds are the previous path's.
+    pub(super) fn committed(self, horizon: Seconds) -> Self {
+        Continuity {
+            reason: format!(
+                "{}; its first {horizon:.1} s kept as committed",
+                self.reason
+            ),
+            ..self
+        }
+    }
+}
+
+fn because(cause: Cause, reason: impl Into<String>) -> Option<Continuity> {
     Some(Continuity {
-        kind,
+        kind: cause.kind(),
+        cause,
         reason: reason.into(),
     })
 }
@@ -52,14 +98,14 @@ pub(super) fn choose(
     };
     let (kept, skipped) = match remainder(input, previous) {
         Ok(points) => points,
-        Err(why) => return (new, because(Kind::New, why)),
+        Err(why) => return (new, because(Cause::NotComparable, why)),
     };
     let positions: Vec<Vec2> = kept.iter().map(|p| p.position).collect();
     let Ok(times) = input.flight.arrival_times(&positions, input.start_time) else {
         return (
             new,
             because(
-                Kind::Switched,
+                Cause::Unflyable,
                 "the previous path cannot be flown in this wind",
             ),
         );
@@ -72,14 +118,14 @@ pub(super) fn choose(
         return (
             new,
             because(
-                Kind::Switched,
+                Cause::Unsafe,
                 "the previous path no longer keeps the margins of the new prediction",
             ),
         );
     }
     let kept_time: Seconds = times.last().copied().unwrap_or(input.start_time);
     let margin = input.planner.switch_margin;
-    let reason = match &new {
+    let (cause, reason) = match &new {
         Ok(spliced) => {
             let new_time = spliced.path.last().map_or(input.start_time, |w| w.t);
             let (a, b) = (kept_time - input.start_time, new_time - input.start_time);
@@ -88,7 +134,7 @@ pub(super) fn choose(
                 return (
                     new,
                     because(
-                        Kind::Switched,
+                        Cause::Faster,
                         format!(
                             "the new path is {better:.1} % faster (more than the switch margin of {:.1} %)",
                             100.0 * margin
@@ -96,12 +142,18 @@ pub(super) fn choose(
                     ),
                 );
             }
-            format!(
-                "still safe, and the new path is not more than {:.1} % faster",
-                100.0 * margin
+            (
+                Cause::StillSafe,
+                format!(
+                    "still safe, and the new path is not more than {:.1} % faster",
+                    100.0 * margin
+                ),
             )
         }
-        Err(_) => "still safe, and the new search found no safe path".to_string(),
+        Err(_) => (
+            Cause::NothingBetter,
+            "still safe, and the new search found no safe path".to_string(),
+        ),
     };
     let decision = decide(
         &positions,
@@ -126,8 +178,186 @@ pub(super) fn choose(
             windows: Vec::new(),
             skipped,
         }),
-        because(Kind::Kept, reason),
+        because(cause, reason),
     )
+}
+
+/// The part of the previous path the vehicle is committed to (DESIGN §5.6): its first
+/// `planner.commit_horizon_s` from the vehicle, and the request from where that ends.
+pub(super) struct Commit {
+    /// From the vehicle to the commit point C, timed, C included.
+    pub prefix: Vec<TimedWaypoint>,
+    /// Whether each prefix point is one of the mission's waypoints.
+    pub prefix_waypoints: Vec<bool>,
+    /// Mission waypoints the previous plan left out before C.
+    pub skipped: Vec<Vec2>,
+    /// The same request from C at its arrival time, with the mission left after C and the
+    /// previous path after C.
+    pub rest: PlanInput,
+}
+
+impl Commit {
+    /// The answer from the vehicle: the prefix, then the answer from C.
+    pub fn join(&self, field: &ObstacleField, from_c: Spliced) -> Spliced {
+        let Spliced {
+            path,
+            windows,
+            mut skipped,
+            ..
+        } = from_c;
+        let mut labeled: Vec<LabeledPoint> = self
+            .prefix
+            .iter()
+            .zip(&self.prefix_waypoints)
+            .map(|(p, &waypoint)| LabeledPoint {
+                position: p.position,
+                source: p.source,
+                waypoint,
+            })
+            .collect();
+        let mut joined = self.prefix.clone();
+        let mission = &self.rest.global_path;
+        for w in path.into_iter().skip(1) {
+            labeled.push(LabeledPoint {
+                position: w.position,
+                source: w.source,
+                waypoint: mission[1..]
+                    .iter()
+                    .any(|m| (m - w.position).norm() <= SAME_POINT_M),
+            });
+            joined.push(w);
+        }
+        // C is only where the commitment ends: where the answer goes straight on through
+        // it, it is no waypoint (a clear answer stays the caller's path, vertex for vertex).
+        let c = self.prefix.len() - 1;
+        if let (Some(a), Some(b)) = (joined.get(c - 1), joined.get(c + 1))
+            && goes_straight_through(a.position, joined[c].position, b.position)
+            && b.source == joined[c].source
+        {
+            joined.remove(c);
+            labeled.remove(c);
+        }
+        let positions: Vec<Vec2> = joined.iter().map(|w| w.position).collect();
+        let times: Vec<Seconds> = joined.iter().map(|w| w.t).collect();
+        let decision = decide(
+            &positions,
+            &times,
+            field,
+            self.rest.safety_distance,
+            &legs_of(&labeled),
+        );
+        let mut all_skipped = self.skipped.clone();
+        all_skipped.append(&mut skipped);
+        Spliced {
+            path: joined,
+            decision,
+            windows,
+            skipped: all_skipped,
+        }
+    }
+}
+
+/// Whether `b` lies on the segment from `a` to `c`, up to rounding.
+fn goes_straight_through(a: Vec2, b: Vec2, c: Vec2) -> bool {
+    let (ab, bc) = (b - a, c - b);
+    let scale = ab.norm() * bc.norm();
+    scale > 0.0 && ab.dot(&bc) > 0.0 && (ab.x * bc.y - ab.y * bc.x).abs() <= 1e-9 * scale
+}
+
+/// What the vehicle is committed to: the previous path's first `planner.commit_horizon_s`
+/// from the vehicle, if it still keeps the margins of the new prediction and goes on past
+/// it (else the whole plan is open, as safety requires).
+pub(super) fn commit(input: &PlanInput, field: &ObstacleField) -> Option<Commit> {
+    let horizon = input.planner.commit_horizon;
+    let previous = input.previous.as_ref()?;
+    if horizon <= 0.0 {
+        return None;
+    }
+    let (kept, _) = remainder(input, previous).ok()?;
+    let positions: Vec<Vec2> = kept.iter().map(|p| p.position).collect();
+    let times = input
+        .flight
+        .arrival_times(&positions, input.start_time)
+        .ok()?;
+    let t_c = input.start_time + horizon;
+    // The segment C lies on, strictly before the last point: a previous path that ends
+    // within the horizon is kept or replaced whole.
+    let i = times.windows(2).position(|t| t[1] > t_c)?;
+    let f = (t_c - times[i]) / (times[i + 1] - times[i]);
+    let c = positions[i] + (positions[i + 1] - positions[i]) * f;
+    let mut prefix: Vec<TimedWaypoint> = (0..=i)
+        .map(|k| TimedWaypoint {
+            position: positions[k],
+            t: times[k],
+            source: kept[k].source,
+        })
+        .collect();
+    prefix.push(TimedWaypoint {
+        position: c,
+        t: t_c,
+        source: kept[i + 1].source,
+    });
+    let safe = prefix
+        .windows(2)
+        .all(|w| field.is_clear(w[0].position, w[0].t, w[1].position, w[1].t));
+    if !safe {
+        return None;
+    }
+    // The mission's waypoints the prefix visits, and those the previous plan left out
+    // before them.
+    let mission = &input.global_path;
+    let mut next = 1;
+    let mut skipped = Vec::new();
+    let mut prefix_waypoints = vec![true];
+    for p in &prefix[1..] {
+        let found =
+            (next..mission.len()).find(|&j| (mission[j] - p.position).norm() <= SAME_POINT_M);
+        if let Some(j) = found {
+            skipped.extend_from_slice(&mission[next..j]);
+            next = j + 1;
+        }
+        prefix_waypoints.push(found.is_some());
+    }
+    let mut global_path = vec![c];
+    global_path.extend_from_slice(&mission[next.min(mission.len())..]);
+    if global_path.len() < 2 {
+        return None;
+    }
+    let rest_previous = (i + 1..kept.len())
+        .map(|k| (positions[k], times[k], kept[k].source))
+        .collect();
+    Some(Commit {
+        prefix,
+        prefix_waypoints,
+        skipped,
+        rest: PlanInput {
+            global_path,
+            start_time: t_c,
+            previous: Some(rest_previous),
+            ..input.clone()
+        },
+    })
+}
+
+/// The previous path ahead of the vehicle: from the segment it is on at `start_time` to
+/// the end (what the warm start draws its seeds from).
+pub(super) fn ahead(previous: &[(Vec2, Seconds, Source)], start_time: Seconds) -> Vec<Vec2> {
+    let from = previous
+        .iter()
+        .rposition(|(_, t, _)| *t <= start_time)
+        .unwrap_or(0);
+    previous[from..].iter().map(|(p, _, _)| *p).collect()
+}
+
+/// The warm start's seed for a window from `p` to `q` (DESIGN §5.6): the previous path's
+/// vertices between its points nearest to P and to Q, if it turns there at all.
+pub(super) fn warm_seed(ahead: &[Vec2], p: Vec2, q: Vec2) -> Option<Vec<Vec2>> {
+    if ahead.len() < 2 {
+        return None;
+    }
+    let (s_p, s_q) = (nearest_arc_length(ahead, p), nearest_arc_length(ahead, q));
+    let interior = vertices_between(ahead, s_p, s_q);
+    (s_q > s_p && !interior.is_empty()).then_some(interior)
 }
 
 /// The previous path from where the vehicle is now: its start, then the previous path's
@@ -181,4 +411,61 @@ fn remainder(
         ));
     }
     Ok((out, skipped))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: Real, y: Real) -> Vec2 {
+        Vec2::new(x, y)
+    }
+
+    #[test]
+    fn the_warm_seed_is_the_previous_detour_between_the_points_nearest_p_and_q() {
+        let previous = [
+            (v(0.0, 0.0), 0.0, Source::Global),
+            (v(10.0, 0.0), 1.0, Source::Global),
+            (v(20.0, 8.0), 2.3, Source::Local),
+            (v(30.0, 8.0), 3.3, Source::Local),
+            (v(40.0, 0.0), 4.6, Source::Global),
+            (v(60.0, 0.0), 6.6, Source::Global),
+        ];
+        // From the segment the vehicle is on at t = 1.5 s.
+        let ahead = ahead(&previous, 1.5);
+        assert_eq!(ahead[0], v(10.0, 0.0));
+        assert_eq!(ahead.len(), 5);
+        // P and Q on the mission, beside the previous path: its two turns between them.
+        assert_eq!(
+            warm_seed(&ahead, v(12.0, 0.0), v(45.0, 0.0)),
+            Some(vec![v(20.0, 8.0), v(30.0, 8.0), v(40.0, 0.0)])
+        );
+        assert_eq!(
+            warm_seed(&ahead, v(45.0, 1.0), v(55.0, -1.0)),
+            None,
+            "straight between the nearest points: no seed beyond the straight line"
+        );
+        assert_eq!(warm_seed(&ahead, v(45.0, 0.0), v(12.0, 0.0)), None);
+        assert_eq!(warm_seed(&ahead[..1], v(12.0, 0.0), v(45.0, 0.0)), None);
+    }
+
+    #[test]
+    fn a_point_the_commitment_ends_on_a_straight_leg_is_no_waypoint() {
+        assert!(goes_straight_through(v(0.0, 0.0), v(3.0, 0.0), v(9.0, 0.0)));
+        assert!(!goes_straight_through(
+            v(0.0, 0.0),
+            v(3.0, 0.0),
+            v(9.0, 0.1)
+        ));
+        assert!(!goes_straight_through(
+            v(0.0, 0.0),
+            v(3.0, 0.0),
+            v(1.0, 0.0)
+        ));
+        assert!(!goes_straight_through(
+            v(0.0, 0.0),
+            v(0.0, 0.0),
+            v(1.0, 0.0)
+        ));
+    }
 }

@@ -47,10 +47,17 @@ pub struct PlannerParams {
     /// How much better a new path must be to replace the previous plan (fraction of
     /// flight time).
     pub switch_margin: Real,
+    /// How far ahead of the vehicle, seconds, the previous path is kept as it is while it
+    /// stays safe.
+    pub commit_horizon: Seconds,
 }
 
 /// The default of [`PlannerParams::switch_margin`] (DESIGN §5.6).
 pub const DEFAULT_SWITCH_MARGIN: Real = 0.02;
+/// The default of [`PlannerParams::commit_horizon`], seconds (DESIGN §5.6).
+pub const DEFAULT_COMMIT_HORIZON_S: Seconds = 1.0;
+/// The largest [`PlannerParams::commit_horizon`] accepted, seconds.
+pub const MAX_COMMIT_HORIZON_S: Seconds = 60.0;
 
 impl PlannerParams {
     /// When the search must stop, for a plan started at `started` under `deadline`: the time

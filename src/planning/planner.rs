@@ -7,7 +7,7 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::continuity;
+use super::continuity::{self, Continuity};
 use super::decision::{ConflictWindow, Decision, Legs, decide};
 use super::escape::escape;
 use super::field::{FieldInput, ObstacleField};
@@ -71,16 +71,32 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         input.safety_distance,
         &legs_of(&caller_path(global)),
     );
-    let windows = WindowPlanner {
-        input,
-        field: &field,
-        visibility: Visibility::new(&field),
-        search_end: input.planner.search_end(started, control.deadline),
-        control,
-    };
+    let search_end = input.planner.search_end(started, control.deadline);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let outcome = replan(&windows, &global_decision, global_times, &mut rng)?;
-    let (outcome, continuity) = continuity::choose(input, &field, outcome);
+    // Committed to the previous path's next seconds: plan from where they end, and fly
+    // them first; from the vehicle itself when that finds nothing.
+    let committed = match continuity::commit(input, &field) {
+        Some(commit) => {
+            let (outcome, continuity) =
+                search(&commit.rest, &field, None, search_end, control, &mut rng)?;
+            outcome.ok().map(|spliced| {
+                let continuity = continuity.map(|c| c.committed(input.planner.commit_horizon));
+                (Ok(commit.join(&field, spliced)), continuity)
+            })
+        }
+        None => None,
+    };
+    let (outcome, continuity) = match committed {
+        Some(answer) => answer,
+        None => search(
+            input,
+            &field,
+            Some((global_times, &global_decision)),
+            search_end,
+            control,
+            &mut rng,
+        )?,
+    };
     let out = match outcome {
         Ok(spliced) => report.planned(&global_decision, spliced),
         Err(why) => PlanOutput {
@@ -89,6 +105,55 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         },
     };
     Ok(PlanOutput { continuity, ..out })
+}
+
+/// Plans `input` from its start (with its global path's times and decision when the
+/// caller has them), then weighs the answer against the previous plan.
+fn search(
+    input: &PlanInput,
+    field: &ObstacleField,
+    global: Option<(Vec<Seconds>, &Decision)>,
+    search_end: Instant,
+    control: &Control<'_>,
+    rng: &mut ChaCha8Rng,
+) -> Result<(Result<Spliced, Infeasible>, Option<Continuity>), Interrupt> {
+    let computed;
+    let (times, decision) = match global {
+        Some(g) => g,
+        None => {
+            let times = match input
+                .flight
+                .arrival_times(&input.global_path, input.start_time)
+            {
+                Ok(t) => t,
+                Err(e) => {
+                    let why = Infeasible::before_planning(format!("global path {e}"));
+                    return Ok((Err(why), None));
+                }
+            };
+            computed = decide(
+                &input.global_path,
+                &times,
+                field,
+                input.safety_distance,
+                &legs_of(&caller_path(&input.global_path)),
+            );
+            (times, &computed)
+        }
+    };
+    let windows = WindowPlanner {
+        input,
+        field,
+        visibility: Visibility::new(field),
+        search_end,
+        control,
+        previous: input
+            .previous
+            .as_deref()
+            .map(|p| continuity::ahead(p, input.start_time)),
+    };
+    let outcome = replan(&windows, decision, times, rng)?;
+    Ok(continuity::choose(input, field, outcome))
 }
 
 /// Plans the first conflict window of the working path, splices its detour in, decides

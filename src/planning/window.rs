@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use rand_chacha::ChaCha8Rng;
 
+use super::continuity;
 use super::cost::LocalProblem;
 use super::decision::ConflictWindow;
 use super::field::ObstacleField;
@@ -27,6 +28,14 @@ pub(super) const WIDENINGS: usize = 4;
 
 /// Stall limit (generations) of a GA seeded with the visibility graph's shortest path.
 const SEEDED_STALL: u32 = 10;
+
+/// Stall limit (generations) of a GA seeded with a safe detour from the previous plan: it
+/// starts in the basin it found a second ago (DESIGN §5.6).
+const WARM_STALL: u32 = 20;
+
+/// A warm seed with more vertices than this many times the operator's is not used: the
+/// chromosome would grow with every replan.
+const WARM_MAX_GROWTH: usize = 2;
 
 /// Time step (s) of the check that the path's end is blocked until the horizon: a gap
 /// shorter than this is no arrival a detour could aim for.
@@ -83,6 +92,8 @@ pub(super) struct WindowPlanner<'a> {
     pub search_end: Instant,
     /// The caller's deadline and cancellation.
     pub control: &'a Control<'a>,
+    /// The previous plan ahead of the vehicle, if the request sent one: the warm start.
+    pub previous: Option<Vec<Vec2>>,
 }
 
 /// One attempt over one choice of P and Q.
@@ -361,16 +372,35 @@ impl WindowPlanner<'_> {
             .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
         // The shortest path's many arc corners do not set the chromosome's length: it is
         // resampled like the others, and kept whole as the candidate after the GA.
-        let n = detours
+        let base_n = detours
             .iter()
             .map(|d| d.waypoints.len())
             .max()
             .unwrap_or(0)
             .max(input.planner.waypoints);
+        // The previous plan's detour over this window, where it fits the box and does not
+        // grow the chromosome much: the GA starts where it ended a second ago.
+        let warm = self
+            .previous
+            .as_deref()
+            .and_then(|ahead| continuity::warm_seed(ahead, p, q))
+            .filter(|w| w.len() <= WARM_MAX_GROWTH * base_n)
+            .map(|w| {
+                let n = base_n.max(w.len());
+                let w = resample(&w, p, q, n);
+                (problem.evaluate(&w), w)
+            });
+        if let Some((_, w)) = &warm {
+            problem.bounds = w
+                .iter()
+                .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
+        }
+        let n = base_n.max(warm.as_ref().map_or(0, |(_, w)| w.len()));
         let seeds: Vec<Vec<Vec2>> = detours
             .iter()
             .map(|d| d.waypoints.as_slice())
             .chain(shortest.as_deref())
+            .chain(warm.as_ref().map(|(_, w)| w.as_slice()))
             .map(|w| resample(w, p, q, n))
             .collect();
         let best_detour = detours
@@ -379,9 +409,13 @@ impl WindowPlanner<'_> {
 
         // Among static obstacles the visibility seed is the answer up to its arc polygons
         // and the turn penalty: the GA only has to confirm it, so a stall ends it sooner.
+        // A safe warm seed is last second's answer: the GA only has to confirm it too.
         let mut params = input.planner.ga;
         if shortest.is_some() {
             params.stall_generations = params.stall_generations.map(|s| s.min(SEEDED_STALL));
+        }
+        if warm.as_ref().is_some_and(|(e, _)| e.is_safe()) {
+            params.stall_generations = params.stall_generations.map(|s| s.min(WARM_STALL));
         }
         let mut interrupted = None;
         let mut outcome = ga::run(&problem, &seeds, n, &params, rng, || {
@@ -404,11 +438,18 @@ impl WindowPlanner<'_> {
         let shortest_evals = u64::from(shortest.is_some());
         // The answer is never worse than the operator's own detour: the binary coding can
         // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
+        // Nor worse than the warm seed, for the same reason.
         if let Some(d) = best_detour
             && d.evaluation.cost < outcome.evaluation.cost
         {
             outcome.waypoints = d.waypoints.clone();
             outcome.evaluation = d.evaluation;
+        }
+        if let Some((e, w)) = &warm
+            && e.cost < outcome.evaluation.cost
+        {
+            outcome.waypoints = w.clone();
+            outcome.evaluation = *e;
         }
         // Polish the better of the two with the minimum search: the GA (or the operator's
         // seed-grade search) finds the basin, the parabolic search finds its bottom (and

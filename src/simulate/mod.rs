@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use crate::engine::{self, Control};
 use crate::model::{
-    ObservationMsg, ObstacleMsg, PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point,
-    PreviousPlanMsg, StatusMsg, UavMsg,
+    ContinuityCauseMsg, ObservationMsg, ObstacleMsg, PathPoint, PlanRequest, PlanResponse,
+    PlannerMsg, Point, PreviousPlanMsg, StatusMsg, UavMsg,
 };
 use crate::validate::Limits;
 use scenario::SimScenario;
@@ -54,6 +54,12 @@ pub struct Replan {
     /// With a previous plan: `kept`, `switched` or `new`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub continuity: Option<crate::model::ContinuityKindMsg>,
+    /// Why, as a class.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continuity_cause: Option<crate::model::ContinuityCauseMsg>,
+    /// Why, in words.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continuity_reason: Option<String>,
 }
 
 /// The run's outcome.
@@ -82,6 +88,9 @@ pub struct Summary {
     pub encounters: usize,
     /// Changes of the side of passing between consecutive answers, over all encounters.
     pub side_switches: usize,
+    /// Of those, the ones the vehicle had no plan to keep for: the previous path no longer
+    /// kept the margins (the answer says so), or the vehicle was flying an escape.
+    pub forced_switches: usize,
     /// Length flown, metres.
     pub flown_length_m: f64,
     /// The mission's length, metres.
@@ -202,14 +211,15 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
         if flew == "escape" {
             escape_clearance = Some(escape_clearance.map_or(step_min, |c: f64| c.min(step_min)));
         }
-        // Waypoints passed on a plan; one the plan left out (with a warning) is given up
-        // once a later one is passed.
-        if flew == "plan"
-            && let Some(j) = (next_waypoint..mission.len()).rev().find(|&j| {
-                path.iter()
+        // Waypoints passed, on a plan or on an escape that follows the mission; one a plan
+        // left out (with a warning) is given up once a later one is passed.
+        // The vehicle where a waypoint is has reached it, however close to the time.
+        if let Some(j) = (next_waypoint..mission.len()).rev().find(|&j| {
+            dist(position, mission[j]) <= REACHED_M
+                || path
+                    .iter()
                     .any(|p| dist((p.x, p.y), mission[j]) <= REACHED_M && p.t <= stop + 1e-9)
-            })
-        {
+        }) {
             next_waypoint = j + 1;
         }
         log.push(Replan {
@@ -223,6 +233,8 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             sides: sides(&resp),
             min_true_clearance_m: step_min,
             continuity: resp.continuity.as_ref().map(|c| c.kind),
+            continuity_cause: resp.continuity.as_ref().map(|c| c.cause),
+            continuity_reason: resp.continuity.as_ref().map(|c| c.reason.clone()),
         });
         // What the vehicle flies on is what it sends next time; after an escape it is on
         // none of veer's plans.
@@ -435,13 +447,20 @@ fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome) -> Summary {
         *statuses.entry(name).or_insert(0) += 1;
     }
     let mut last: BTreeMap<&str, i8> = BTreeMap::new();
-    let mut switches = 0;
-    for r in log {
+    let (mut switches, mut forced) = (0, 0);
+    for (i, r) in log.iter().enumerate() {
+        let on_a_plan = i > 0 && log[i - 1].flew == "plan";
+        let had_to = !on_a_plan
+            || matches!(
+                r.continuity_cause,
+                Some(ContinuityCauseMsg::Unsafe | ContinuityCauseMsg::Unflyable)
+            );
         for (id, side) in &r.sides {
             if let Some(before) = last.insert(id, *side)
                 && before != *side
             {
                 switches += 1;
+                forced += usize::from(had_to);
             }
         }
     }
@@ -464,6 +483,7 @@ fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome) -> Summary {
         escape_min_true_clearance_m: o.escape_clearance,
         encounters: last.len(),
         side_switches: switches,
+        forced_switches: forced,
         flown_length_m: flown.windows(2).map(|w| dist(w[0].1, w[1].1)).sum(),
         global_length_m: o.global_length,
         plan_ms_p50: pct(0.5),
