@@ -176,6 +176,59 @@ fn the_committed_second_gives_way_when_it_is_no_longer_safe() {
 }
 
 #[test]
+fn a_new_path_keeps_the_previous_side_when_that_side_is_nearly_as_good() {
+    // A target head-on along the mission, symmetric: passing above or below costs the
+    // same, and a fresh search picks either by its seed. The previous path passed above, wide; the
+    // answer is a better path, and above, whatever the seed.
+    let t = |x: f64, y: f64, t: f64| json!({"x": x, "y": y, "t": t, "source": "local"});
+    let wide = [
+        json!({"x": 0.0, "y": 0.0, "t": 0.0, "source": "global"}),
+        t(150.0, 90.0, 17.492_855_684_535_9),
+        t(250.0, 90.0, 27.492_855_684_535_9),
+        json!({"x": 400.0, "y": 0.0, "t": 44.985_711_369_071_8, "source": "global"}),
+    ];
+    let above = |r: &PlanResponse| {
+        let ys: Vec<f64> = r.path.iter().map(|p| p.y).collect();
+        let (lo, hi) = ys
+            .iter()
+            .fold((0.0_f64, 0.0_f64), |(a, b), &y| (a.min(y), b.max(y)));
+        assert!(lo > -1.0 || hi < 1.0, "one side: {ys:?}");
+        hi > 1.0
+    };
+    // A target flying head-on along the mission: no visibility graph decides the side.
+    let track: Vec<_> = (0..6)
+        .map(|k| json!({"t": -5.0 + f64::from(k), "x": 320.0 - 4.0 * f64::from(k), "y": 0.0}))
+        .collect();
+    let mut cold_sides = Vec::new();
+    for seed in 0..8 {
+        let mut req = request();
+        req["obstacles"] = json!([{
+            "polygon": [{"x": -10, "y": -10}, {"x": 10, "y": -10}, {"x": 10, "y": 10}, {"x": -10, "y": 10}],
+            "track": track
+        }]);
+        req["planner"]["seed"] = json!(seed);
+        req["planner"]["commit_horizon_s"] = json!(0.0);
+        let cold = plan(&req).expect("valid");
+        cold_sides.push(above(&cold));
+        req["previous_plan"] = json!({"path": wide});
+        let warm = plan(&req).expect("valid");
+        let c = warm.continuity.as_ref().expect("continuity");
+        assert_eq!(c.cause, ContinuityCauseMsg::Faster, "seed {seed}: {c:?}");
+        assert!(above(&warm), "seed {seed}: {:?}", warm.path);
+        assert!(
+            warm.flight_time <= cold.flight_time * 1.02,
+            "seed {seed}: {} s against {} s",
+            warm.flight_time,
+            cold.flight_time
+        );
+    }
+    assert!(
+        cold_sides.contains(&false),
+        "the fresh searches all passed above ({cold_sides:?}): the case shows nothing"
+    );
+}
+
+#[test]
 fn in_closed_loop_the_previous_plan_stops_the_weaving_at_little_cost() {
     let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
     let (mut with_switches, mut without_switches, mut encounters) = (0, 0, 0);

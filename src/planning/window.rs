@@ -474,6 +474,24 @@ impl WindowPlanner<'_> {
             outcome.waypoints = w;
             outcome.evaluation = evaluation;
         }
+        // Hysteresis per window (DESIGN §5.6): the previous detour, polished, stays the
+        // answer unless the search beat it by more than the switch margin; a fresh best a
+        // few per cent better on the other side of an obstacle is how a vehicle weaves.
+        let mut warm_evals = 0;
+        if let Some((e, w)) = warm.filter(|(e, _)| e.is_safe()) {
+            let mut polished = w.clone();
+            warm_evals = refine(&problem, &mut polished) + 1;
+            let polished_eval = problem.evaluate(&polished);
+            let (best, candidate) = if polished_eval.is_safe() && polished_eval.cost <= e.cost {
+                (polished_eval, polished)
+            } else {
+                (e, w)
+            };
+            if best.cost <= outcome.evaluation.cost * (1.0 + input.planner.switch_margin) {
+                outcome.waypoints = candidate;
+                outcome.evaluation = best;
+            }
+        }
         let report = WindowReport {
             obstacle_ids: Vec::new(),
             entry: p,
@@ -482,7 +500,11 @@ impl WindowPlanner<'_> {
             generations: outcome.curve.len() as u32,
             converged_at: outcome.converged_at,
             stop_reason: outcome.stop_reason,
-            evaluations: outcome.evaluations + operator_evals + polish_evals + shortest_evals,
+            evaluations: outcome.evaluations
+                + operator_evals
+                + polish_evals
+                + shortest_evals
+                + warm_evals,
             convergence: outcome.curve,
         };
         Ok(Attempt::Searched(Box::new(Search {
