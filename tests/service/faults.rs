@@ -165,6 +165,17 @@ async fn flood(
                         Err(s) if s.code() == Code::Cancelled => {
                             Err(format!("unsent: {:?}: {}", s.code(), s.message()))
                         }
+                        // A call the client started as the server's GOAWAY or its closing
+                        // connection reached it: tonic says INTERNAL "h2 protocol error" or
+                        // UNKNOWN "transport error", and the server never took it (the
+                        // count of plans answered shows it). Retried like a reset.
+                        Err(s)
+                            if matches!(s.code(), Code::Internal | Code::Unknown)
+                                && (s.message().starts_with("h2 protocol error")
+                                    || s.message() == "transport error") =>
+                        {
+                            Err(format!("unsent: {:?}: {}", s.code(), s.message()))
+                        }
                         Err(s) => Err(format!("{:?}", s.code())),
                     }
                 };
