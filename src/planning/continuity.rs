@@ -15,6 +15,39 @@ use crate::math::{Real, Seconds, Vec2};
 /// A waypoint this close to one of the mission's is that waypoint, metres.
 const SAME_POINT_M: Real = 1e-6;
 
+/// A walk along the mission's waypoints, in order, by the points of a path: a point at a
+/// later waypoint visits it, and the ones before it are left out (the plan that did so
+/// said so).
+struct MissionWalk<'a> {
+    mission: &'a [Vec2],
+    /// The next waypoint to visit.
+    next: usize,
+    /// Those left out so far.
+    skipped: Vec<Vec2>,
+}
+
+impl<'a> MissionWalk<'a> {
+    /// A walk that starts at the mission's first waypoint.
+    fn new(mission: &'a [Vec2]) -> Self {
+        MissionWalk {
+            mission,
+            next: 1,
+            skipped: Vec::new(),
+        }
+    }
+
+    /// Steps to `p`: whether it is one of the mission's waypoints.
+    fn visit(&mut self, p: Vec2) -> bool {
+        let found =
+            (self.next..self.mission.len()).find(|&j| (self.mission[j] - p).norm() <= SAME_POINT_M);
+        if let Some(j) = found {
+            self.skipped.extend_from_slice(&self.mission[self.next..j]);
+            self.next = j + 1;
+        }
+        found.is_some()
+    }
+}
+
 /// What became of the previous plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -306,20 +339,13 @@ pub(super) fn commit(input: &PlanInput, field: &ObstacleField) -> Option<Commit>
     // The mission's waypoints the prefix visits, and those the previous plan left out
     // before them.
     let mission = &input.global_path;
-    let mut next = 1;
-    let mut skipped = Vec::new();
+    let mut walk = MissionWalk::new(mission);
     let mut prefix_waypoints = vec![true];
     for p in &prefix[1..] {
-        let found =
-            (next..mission.len()).find(|&j| (mission[j] - p.position).norm() <= SAME_POINT_M);
-        if let Some(j) = found {
-            skipped.extend_from_slice(&mission[next..j]);
-            next = j + 1;
-        }
-        prefix_waypoints.push(found.is_some());
+        prefix_waypoints.push(walk.visit(p.position));
     }
     let mut global_path = vec![c];
-    global_path.extend_from_slice(&mission[next.min(mission.len())..]);
+    global_path.extend_from_slice(&mission[walk.next.min(mission.len())..]);
     if global_path.len() < 2 {
         return None;
     }
@@ -329,7 +355,7 @@ pub(super) fn commit(input: &PlanInput, field: &ObstacleField) -> Option<Commit>
     Some(Commit {
         prefix,
         prefix_waypoints,
-        skipped,
+        skipped: walk.skipped,
         rest: PlanInput {
             global_path,
             start_time: t_c,
@@ -376,24 +402,15 @@ fn remainder(
         source: Source::Global,
         waypoint: true,
     }];
-    let mut next = 1;
-    let mut skipped = Vec::new();
+    let mut walk = MissionWalk::new(mission);
     for &(p, t, source) in previous {
         if t <= input.start_time || (p - start).norm() <= SAME_POINT_M {
             continue;
         }
-        // A waypoint later on the mission: the ones before it were left out (the plan
-        // that did so said so).
-        let found = (next..mission.len()).find(|&j| (mission[j] - p).norm() <= SAME_POINT_M);
-        let waypoint = found.is_some();
-        if let Some(j) = found {
-            skipped.extend_from_slice(&mission[next..j]);
-            next = j + 1;
-        }
         out.push(LabeledPoint {
             position: p,
             source,
-            waypoint,
+            waypoint: walk.visit(p),
         });
     }
     if out.len() < 2 {
@@ -405,12 +422,13 @@ fn remainder(
     {
         return Err("the previous path does not end where the mission does".into());
     }
-    if next < mission.len() {
+    if walk.next < mission.len() {
         return Err(format!(
-            "the previous path does not visit waypoint {next} of the mission"
+            "the previous path does not visit waypoint {} of the mission",
+            walk.next
         ));
     }
-    Ok((out, skipped))
+    Ok((out, walk.skipped))
 }
 
 #[cfg(test)]

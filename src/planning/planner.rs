@@ -38,12 +38,9 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         seed,
         warnings,
     };
-    let global_times = match input.flight.arrival_times(global, input.start_time) {
+    let global_times = match global_times(input) {
         Ok(t) => t,
-        Err(e) => {
-            let why = Infeasible::before_planning(format!("global path {e}"));
-            return Ok(report.infeasible(None, why));
-        }
+        Err(why) => return Ok(report.infeasible(None, why)),
     };
     let global_time = global_times.last().copied().unwrap_or(input.start_time) - input.start_time;
     let horizon = (4.0 * global_time).max(global_time + 60.0);
@@ -64,13 +61,7 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         input.start_time,
         input.start_time + horizon,
     );
-    let global_decision = decide(
-        global,
-        &global_times,
-        &field,
-        input.safety_distance,
-        &legs_of(&caller_path(global)),
-    );
+    let global_decision = global_decision(input, &global_times, &field);
     let search_end = input.planner.search_end(started, control.deadline);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // Committed to the previous path's next seconds: plan from where they end, and fly
@@ -121,23 +112,11 @@ fn search(
     let (times, decision) = match global {
         Some(g) => g,
         None => {
-            let times = match input
-                .flight
-                .arrival_times(&input.global_path, input.start_time)
-            {
+            let times = match global_times(input) {
                 Ok(t) => t,
-                Err(e) => {
-                    let why = Infeasible::before_planning(format!("global path {e}"));
-                    return Ok((Err(why), None));
-                }
+                Err(why) => return Ok((Err(why), None)),
             };
-            computed = decide(
-                &input.global_path,
-                &times,
-                field,
-                input.safety_distance,
-                &legs_of(&caller_path(&input.global_path)),
-            );
+            computed = global_decision(input, &times, field);
             (times, &computed)
         }
     };
@@ -154,6 +133,25 @@ fn search(
     };
     let outcome = replan(&windows, decision, times, rng)?;
     Ok(continuity::choose(input, field, outcome))
+}
+
+/// The UAV's arrival times along the request's global path.
+fn global_times(input: &PlanInput) -> Result<Vec<Seconds>, Infeasible> {
+    input
+        .flight
+        .arrival_times(&input.global_path, input.start_time)
+        .map_err(|e| Infeasible::before_planning(format!("global path {e}")))
+}
+
+/// The decision over the request's global path flown at `times`.
+fn global_decision(input: &PlanInput, times: &[Seconds], field: &ObstacleField) -> Decision {
+    decide(
+        &input.global_path,
+        times,
+        field,
+        input.safety_distance,
+        &legs_of(&caller_path(&input.global_path)),
+    )
 }
 
 /// Plans the first conflict window of the working path, splices its detour in, decides

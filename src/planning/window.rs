@@ -364,12 +364,6 @@ impl WindowPlanner<'_> {
                 self.visibility
                     .shortest_detour(&anywhere, &window.obstacles)
             });
-        // The bounding box must hold the seeds, or the GA could not represent them.
-        problem.bounds = detours
-            .iter()
-            .flat_map(|d| d.waypoints.iter())
-            .chain(shortest.iter().flatten())
-            .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
         // The shortest path's many arc corners do not set the chromosome's length: it is
         // resampled like the others, and kept whole as the candidate after the GA.
         let base_n = detours
@@ -390,11 +384,13 @@ impl WindowPlanner<'_> {
                 let w = resample(&w, p, q, n);
                 (problem.evaluate(&w), w)
             });
-        if let Some((_, w)) = &warm {
-            problem.bounds = w
-                .iter()
-                .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
-        }
+        // The bounding box must hold the seeds, or the GA could not represent them.
+        problem.bounds = detours
+            .iter()
+            .flat_map(|d| d.waypoints.iter())
+            .chain(shortest.iter().flatten())
+            .chain(warm.iter().flat_map(|(_, w)| w.iter()))
+            .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
         let n = base_n.max(warm.as_ref().map_or(0, |(_, w)| w.len()));
         let seeds: Vec<Vec<Vec2>> = detours
             .iter()

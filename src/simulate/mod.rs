@@ -211,9 +211,9 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
         if flew == "escape" {
             escape_clearance = Some(escape_clearance.map_or(step_min, |c: f64| c.min(step_min)));
         }
-        // Waypoints passed, on a plan or on an escape that follows the mission; one a plan
-        // left out (with a warning) is given up once a later one is passed.
-        // The vehicle where a waypoint is has reached it, however close to the time.
+        // Waypoints passed, on a plan or on an escape that follows the mission, or where
+        // the vehicle ended the stretch (however close to the replan time); one a plan left
+        // out (with a warning) is given up once a later one is passed.
         if let Some(j) = (next_waypoint..mission.len()).rev().find(|&j| {
             dist(position, mission[j]) <= REACHED_M
                 || path
