@@ -571,7 +571,7 @@ components:
           maximum: 1
           description: >-
             With `previous_plan`: how much faster (a fraction of flight time) a new path
-            must be to replace the previous one (default 0.02)
+            must be to replace the previous one (default 0.1)
         commit_horizon_s:
           type: number
           minimum: 0
@@ -835,11 +835,13 @@ components:
             replaced (unsafe, or beaten by the switch margin); `new`: it could not be compared
         cause:
           type: string
-          enum: [still_safe, nothing_better, faster, unsafe, unflyable, not_comparable]
+          enum: [still_safe, nothing_better, faster, refined, unsafe, unflyable, not_comparable]
           description: >-
             Why, as a class: kept because `still_safe` (no new path beats it by the switch
             margin) or `nothing_better` (the new search found no safe path); switched because
-            a new path is `faster` by more than the margin, the previous one is `unsafe`
+            a new path is `faster` by more than the margin, or `refined` (it passes every
+            obstacle on the same side as the previous one and is faster by more than
+            0.5 %), the previous one is `unsafe`
             under the new prediction or `unflyable` in this wind; new because it is
             `not_comparable` (not a path for this mission from here)
         reason:

@@ -176,4 +176,13 @@ fn main() {
         .map(|(_, s)| *s)
         .collect();
     println!("seeds that collided (either way): {collided:?}");
+    let inside: Vec<(u64, f64, f64)> = pairs
+        .iter()
+        .zip(&seeds)
+        .filter(|(p, _)| p.with.time_inside_safety_s > 0.0)
+        .map(|(p, s)| (*s, p.with.time_inside_safety_s, p.with.min_true_clearance_m))
+        .collect();
+    println!(
+        "seeds inside the safety distance with previous_plan (seed, s, closest m): {inside:?}"
+    );
 }

@@ -171,6 +171,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
                 Cause::StillSafe => ContinuityCauseMsg::StillSafe,
                 Cause::NothingBetter => ContinuityCauseMsg::NothingBetter,
                 Cause::Faster => ContinuityCauseMsg::Faster,
+                Cause::Refined => ContinuityCauseMsg::Refined,
                 Cause::Unsafe => ContinuityCauseMsg::Unsafe,
                 Cause::Unflyable => ContinuityCauseMsg::Unflyable,
                 Cause::NotComparable => ContinuityCauseMsg::NotComparable,

@@ -269,7 +269,7 @@ pub struct PlannerMsg {
     )]
     pub on_deadline: Option<OnDeadlineMsg>,
     /// With `previous_plan`: how much better (a fraction of flight time) a new path must be
-    /// to replace the previous one (default 0.02).
+    /// to replace the previous one (default 0.1).
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
@@ -327,6 +327,8 @@ pub enum ContinuityCauseMsg {
     NothingBetter,
     /// Switched: a new path is faster by more than the switch margin.
     Faster,
+    /// Switched: a new path passes every obstacle on the same side and is faster.
+    Refined,
     /// Switched: it no longer keeps the new prediction's margins.
     Unsafe,
     /// Switched: it cannot be flown in this wind.

@@ -21,7 +21,7 @@ fn boxed(x0: f64, x1: f64, y0: f64, y1: f64) -> serde_json::Value {
 fn request() -> serde_json::Value {
     json!({
         "global_path": [{"x": 0, "y": 0}, {"x": 400, "y": 0}],
-        "obstacles": [boxed(180.0, 220.0, -60.0, 60.0)],
+        "obstacles": [boxed(180.0, 220.0, -80.0, 80.0)],
         "uav": {"speed": 10, "safety_distance": 5}, "planner": {"seed": 3}
     })
 }
@@ -82,9 +82,9 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
         (ContinuityKindMsg::Switched, ContinuityCauseMsg::Unsafe)
     );
     assert!(c.reason.contains("no longer keeps the margins"), "{c:?}");
-    // The obstacle gone: the straight path is about 5 % faster than the detour, past the 2 %
-    // default margin, but not past a margin of 10 %. The vehicle is committed to the
-    // previous path's next second: the answer flies it, then goes straight to the goal.
+    // The obstacle gone: the straight path is faster and passes no obstacle on another side,
+    // a refinement, which needs no switch margin. The vehicle is committed to the previous
+    // path's next second: the answer flies it, then goes straight to the goal.
     let mut gone = request();
     gone["obstacles"] = json!([]);
     gone["previous_plan"] = json!({"path": first.path});
@@ -95,12 +95,12 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
         (c.kind, c.cause, resp.status),
         (
             ContinuityKindMsg::Switched,
-            ContinuityCauseMsg::Faster,
+            ContinuityCauseMsg::Refined,
             StatusMsg::Replanned
         ),
         "{c:?} ({excess})"
     );
-    assert!(c.reason.contains("faster"), "{c:?}");
+    assert!(c.reason.contains("same side"), "{c:?}");
     assert!(c.reason.contains("first 1.0 s kept as committed"), "{c:?}");
     for t in [0.25, 0.5, 1.0] {
         assert_eq!(
@@ -120,12 +120,13 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
     let resp = plan(&gone).expect("valid");
     assert_eq!(resp.status, StatusMsg::Clear);
     assert_eq!(resp.path.len(), 2);
+    // However wide the switch margin.
     gone["planner"]["commit_horizon_s"] = json!(1.0);
-    gone["planner"]["switch_margin"] = json!(0.1);
+    gone["planner"]["switch_margin"] = json!(1.0);
     let resp = plan(&gone).expect("valid");
     assert_eq!(
-        resp.continuity.expect("continuity").kind,
-        ContinuityKindMsg::Kept
+        resp.continuity.expect("continuity").cause,
+        ContinuityCauseMsg::Refined
     );
     // A previous path for another mission cannot be compared.
     let mut elsewhere = request();
@@ -140,6 +141,52 @@ fn a_previous_plan_is_replaced_when_unsafe_or_clearly_beaten_and_the_answer_says
         (ContinuityKindMsg::New, ContinuityCauseMsg::NotComparable)
     );
     assert!(c.reason.contains("end where the mission does"), "{c:?}");
+}
+
+#[test]
+fn passing_on_the_other_side_must_beat_the_switch_margin() {
+    // A box reaching far above the mission and a little below it. The previous path passes
+    // above, safely but 22 % slower than passing below (48.8 s against about 40.1 s).
+    let mut req = request();
+    req["obstacles"] = json!([boxed(180.0, 220.0, -10.0, 120.0)]);
+    let leg = 170.0_f64.hypot(130.0) / 10.0;
+    req["previous_plan"] = json!({"path": [
+        {"x": 0.0, "y": 0.0, "t": 0.0, "source": "global"},
+        {"x": 170.0, "y": 130.0, "t": leg, "source": "local"},
+        {"x": 230.0, "y": 130.0, "t": leg + 6.0, "source": "local"},
+        {"x": 400.0, "y": 0.0, "t": 2.0 * leg + 6.0, "source": "global"},
+    ]});
+    req["planner"]["commit_horizon_s"] = json!(0.0);
+    let above = |r: &PlanResponse| r.path.iter().any(|p| p.y > 100.0);
+    // Past the default margin of 10 %: the answer passes below, and says why.
+    let resp = plan(&req).expect("valid");
+    let c = resp.continuity.as_ref().expect("continuity");
+    assert_eq!(c.cause, ContinuityCauseMsg::Faster, "{c:?}");
+    assert!(!above(&resp), "{:?}", resp.path);
+    let longer: f64 = c
+        .reason
+        .split("takes ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .expect("a figure in the reason");
+    assert!(
+        (longer - 100.0 * (48.8 / resp.flight_time - 1.0)).abs() < 0.5,
+        "{longer} % for {} s",
+        resp.flight_time
+    );
+    // Not past a margin of 30 %: the vehicle stays above (on a tighter path above, perhaps).
+    req["planner"]["switch_margin"] = json!(0.3);
+    let resp = plan(&req).expect("valid");
+    let c = resp.continuity.as_ref().expect("continuity");
+    assert!(
+        matches!(
+            c.cause,
+            ContinuityCauseMsg::StillSafe | ContinuityCauseMsg::Refined
+        ),
+        "{c:?}"
+    );
+    assert!(above(&resp), "{:?}", resp.path);
 }
 
 #[test]
@@ -213,7 +260,8 @@ fn a_new_path_keeps_the_previous_side_when_that_side_is_nearly_as_good() {
         req["previous_plan"] = json!({"path": wide});
         let warm = plan(&req).expect("valid");
         let c = warm.continuity.as_ref().expect("continuity");
-        assert_eq!(c.cause, ContinuityCauseMsg::Faster, "seed {seed}: {c:?}");
+        // A better path on the same side: a refinement, not a switch of side.
+        assert_eq!(c.cause, ContinuityCauseMsg::Refined, "seed {seed}: {c:?}");
         assert!(above(&warm), "seed {seed}: {:?}", warm.path);
         assert!(
             warm.flight_time <= cold.flight_time * 1.02,

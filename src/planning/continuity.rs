@@ -9,8 +9,9 @@ use super::input::PlanInput;
 use super::planner::legs_of;
 use super::report::{Infeasible, Spliced, TimedWaypoint};
 use super::splice::{LabeledPoint, Source};
-use crate::geometry::polyline::{nearest_arc_length, vertices_between};
-use crate::math::{Real, Seconds, Vec2};
+use crate::geometry::Aabb;
+use crate::geometry::polyline::{nearest_arc_length, point_at_arc_length, vertices_between};
+use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// A waypoint this close to one of the mission's is that waypoint, metres.
 const SAME_POINT_M: Real = 1e-6;
@@ -68,6 +69,9 @@ pub enum Cause {
     NothingBetter,
     /// Switched: a new path is faster by more than the switch margin.
     Faster,
+    /// Switched: a new path passes every obstacle on the same side and is faster by more
+    /// than [`REFINE_MARGIN`].
+    Refined,
     /// Switched: the previous path no longer keeps the new prediction's margins.
     Unsafe,
     /// Switched: the previous path cannot be flown in this wind.
@@ -82,7 +86,7 @@ impl Cause {
     pub fn kind(self) -> Kind {
         match self {
             Cause::StillSafe | Cause::NothingBetter => Kind::Kept,
-            Cause::Faster | Cause::Unsafe | Cause::Unflyable => Kind::Switched,
+            Cause::Faster | Cause::Refined | Cause::Unsafe | Cause::Unflyable => Kind::Switched,
             Cause::NotComparable => Kind::New,
         }
     }
@@ -156,20 +160,45 @@ pub(super) fn choose(
             ),
         );
     }
-    let kept_time: Seconds = times.last().copied().unwrap_or(input.start_time);
     let margin = input.planner.switch_margin;
     let (cause, reason) = match &new {
         Ok(spliced) => {
-            let new_time = spliced.path.last().map_or(input.start_time, |w| w.t);
-            let (a, b) = (kept_time - input.start_time, new_time - input.start_time);
+            let (a, b) = until_rejoined(
+                &input.global_path,
+                (&positions, &times),
+                &spliced.path,
+                input.start_time,
+            );
+            let refined = a > b * (1.0 + REFINE_MARGIN)
+                && same_sides(
+                    field,
+                    input.safety_distance,
+                    (&positions, &times),
+                    &spliced.path,
+                );
+            if refined {
+                let longer = 100.0 * (a - b) / b;
+                return (
+                    new,
+                    because(
+                        Cause::Refined,
+                        format!(
+                            "the new path passes every obstacle on the same side and is faster: \
+                             the previous one takes {longer:.1} % longer"
+                        ),
+                    ),
+                );
+            }
             if a > b * (1.0 + margin) {
-                let better = if a > 0.0 { 100.0 * (a - b) / a } else { 0.0 };
+                // The same ratio as the rule, so that the figure and the margin compare.
+                let longer = if b > 0.0 { 100.0 * (a - b) / b } else { 0.0 };
                 return (
                     new,
                     because(
                         Cause::Faster,
                         format!(
-                            "the new path is {better:.1} % faster (more than the switch margin of {:.1} %)",
+                            "the new path is faster: the previous one takes {longer:.1} % \
+                             longer (more than the switch margin of {:.1} %)",
                             100.0 * margin
                         ),
                     ),
@@ -178,7 +207,7 @@ pub(super) fn choose(
             (
                 Cause::StillSafe,
                 format!(
-                    "still safe, and the new path is not more than {:.1} % faster",
+                    "still safe, and the previous path takes not more than {:.1} % longer than the new one",
                     100.0 * margin
                 ),
             )
@@ -213,6 +242,140 @@ pub(super) fn choose(
         }),
         because(cause, reason),
     )
+}
+
+/// How much faster a path on the same side of every obstacle must be to replace the
+/// previous one: a refinement does not make the vehicle weave, so it needs no switch margin,
+/// only enough to leave alone the GA's jitter from one answer to the next.
+pub const REFINE_MARGIN: Real = 0.005;
+
+/// How densely a path is sampled to find where it passes each obstacle, seconds.
+const SIDE_STEP: Seconds = 0.25;
+
+/// Whether the kept path (positions, times) and the new one pass every obstacle that either
+/// comes near on the same side.
+fn same_sides(
+    field: &ObstacleField,
+    safety: Metres,
+    kept: (&[Vec2], &[Seconds]),
+    new: &[TimedWaypoint],
+) -> bool {
+    let new_positions: Vec<Vec2> = new.iter().map(|w| w.position).collect();
+    let new_times: Vec<Seconds> = new.iter().map(|w| w.t).collect();
+    let a = passing_sides(field, safety, kept.0, kept.1);
+    let b = passing_sides(field, safety, &new_positions, &new_times);
+    a.iter().zip(&b).all(|(a, b)| match (a, b) {
+        (Some((left_a, near_a)), Some((left_b, near_b))) => {
+            left_a == left_b || !(*near_a || *near_b)
+        }
+        _ => true,
+    })
+}
+
+/// Per obstacle of the field, where the path comes closest to it (by its bounding box): on
+/// which side (`true`: the obstacle on the path's left) and whether it comes within the
+/// obstacle's margin plus one safety distance; `None` for a path with nothing to sample.
+fn passing_sides(
+    field: &ObstacleField,
+    safety: Metres,
+    positions: &[Vec2],
+    times: &[Seconds],
+) -> Vec<Option<(bool, bool)>> {
+    field
+        .obstacles
+        .iter()
+        .map(|o| {
+            // (gap beyond the margin, time, position, direction) at the closest sample.
+            let mut closest: Option<(Metres, Seconds, Vec2, Vec2)> = None;
+            for (p, t) in positions.windows(2).zip(times.windows(2)) {
+                let (dir, dt) = (p[1] - p[0], t[1] - t[0]);
+                if dt.is_nan() || dt <= 0.0 {
+                    continue;
+                }
+                let n = (dt / SIDE_STEP).ceil().clamp(1.0, 1e4) as usize;
+                for k in 0..=n {
+                    let f = k as Real / n as Real;
+                    let (here, at) = (p[0] + dir * f, t[0] + dt * f);
+                    if at > field.t_end {
+                        break;
+                    }
+                    let (bounds, margin) = o.aabb_at(at);
+                    let gap = Aabb::of_segment(here, here).distance_to(&bounds) - margin;
+                    if closest.is_none_or(|c| gap < c.0) {
+                        closest = Some((gap, at, here, dir));
+                    }
+                }
+            }
+            closest.map(|(gap, at, here, dir)| {
+                let to = o.at(at).0.centroid() - here;
+                (dir.x * to.y - dir.y * to.x > 0.0, gap <= safety)
+            })
+        })
+        .collect()
+}
+
+/// How far off the mission a point may be and still be on it, metres.
+const ON_MISSION_M: Real = 1e-3;
+
+/// The flight times, from `t0`, of the kept and the new path up to where both are back on
+/// the mission for good (DESIGN §5.6). From there on they fly the same legs in the same
+/// wind, so the times differ as the whole paths' do; measured this way the switch margin is
+/// a fraction of the stretch the choice is about, not of a mission that may go on for
+/// kilometres (against the whole path, a detour kept after its obstacle had gone cost a
+/// crossing 3 % of its flight).
+fn until_rejoined(
+    mission: &[Vec2],
+    kept: (&[Vec2], &[Seconds]),
+    new: &[TimedWaypoint],
+    t0: Seconds,
+) -> (Seconds, Seconds) {
+    let new_positions: Vec<Vec2> = new.iter().map(|w| w.position).collect();
+    let new_times: Vec<Seconds> = new.iter().map(|w| w.t).collect();
+    let on_mission = |p: Vec2| {
+        let (q, _) = point_at_arc_length(mission, nearest_arc_length(mission, p));
+        (q - p).norm() <= ON_MISSION_M
+    };
+    // The arc length along the mission of each path's first point after its last one off
+    // the mission.
+    let rejoin = |points: &[Vec2]| {
+        let back = points.iter().rev().take_while(|p| on_mission(**p)).count();
+        points.len().saturating_sub(back)
+    };
+    let (jk, jn) = (rejoin(kept.0), rejoin(&new_positions));
+    let arc = |points: &[Vec2], j: usize| {
+        points
+            .get(j)
+            .map_or(Real::INFINITY, |p| nearest_arc_length(mission, *p))
+    };
+    let s = arc(kept.0, jk).max(arc(&new_positions, jn));
+    // When the path passes the mission's arc length `s`, on its legs from `j` on.
+    let time_at = |points: &[Vec2], times: &[Seconds], j: usize| -> Option<Seconds> {
+        let arcs: Vec<Real> = points[j..]
+            .iter()
+            .map(|p| nearest_arc_length(mission, *p))
+            .collect();
+        if arcs.first().is_some_and(|&a| s <= a) {
+            return times.get(j).copied();
+        }
+        arcs.windows(2).enumerate().find_map(|(i, w)| {
+            (w[0] <= s && s <= w[1]).then(|| {
+                let f = if w[1] > w[0] {
+                    (s - w[0]) / (w[1] - w[0])
+                } else {
+                    1.0
+                };
+                times[j + i] + f * (times[j + i + 1] - times[j + i])
+            })
+        })
+    };
+    let whole = |times: &[Seconds]| times.last().copied().unwrap_or(t0) - t0;
+    match (
+        time_at(kept.0, kept.1, jk),
+        time_at(&new_positions, &new_times, jn),
+    ) {
+        (Some(a), Some(b)) if s.is_finite() => (a - t0, b - t0),
+        _ => (whole(kept.1), whole(&new_times)),
+    }
 }
 
 /// The part of the previous path the vehicle is committed to (DESIGN §5.6): its first

@@ -53,7 +53,7 @@ pub struct PlannerParams {
 }
 
 /// The default of [`PlannerParams::switch_margin`] (DESIGN §5.6).
-pub const DEFAULT_SWITCH_MARGIN: Real = 0.02;
+pub const DEFAULT_SWITCH_MARGIN: Real = 0.1;
 /// The default of [`PlannerParams::commit_horizon`], seconds (DESIGN §5.6).
 pub const DEFAULT_COMMIT_HORIZON_S: Seconds = 1.0;
 /// The largest [`PlannerParams::commit_horizon`] accepted, seconds.

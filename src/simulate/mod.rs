@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use crate::engine::{self, Control};
 use crate::model::{
-    ContinuityCauseMsg, ObservationMsg, ObstacleMsg, PathPoint, PlanRequest, PlanResponse,
-    PlannerMsg, Point, PreviousPlanMsg, StatusMsg, UavMsg,
+    ContinuityCauseMsg, ContinuityKindMsg, ObservationMsg, ObstacleMsg, PathPoint, PlanRequest,
+    PlanResponse, PlannerMsg, Point, PreviousPlanMsg, StatusMsg, UavMsg,
 };
 use crate::validate::Limits;
 use scenario::SimScenario;
@@ -450,6 +450,11 @@ fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome) -> Summary {
     let (mut switches, mut forced) = (0, 0);
     for (i, r) in log.iter().enumerate() {
         let on_a_plan = i > 0 && log[i - 1].flew == "plan";
+        // A kept answer is the path the vehicle was already flying: whatever side the
+        // moved prediction now puts its closest approach on, the vehicle did not turn.
+        if on_a_plan && r.continuity == Some(ContinuityKindMsg::Kept) {
+            continue;
+        }
         let had_to = !on_a_plan
             || matches!(
                 r.continuity_cause,
