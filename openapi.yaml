@@ -109,6 +109,51 @@ paths:
           $ref: '#/components/responses/Internal'
         '401':
           $ref: '#/components/responses/Unauthenticated'
+  /v1/fleet/plan:
+    post:
+      operationId: planFleet
+      summary: Plan a fleet, deconflicting its UAVs
+      description: |
+        Plans the UAVs one after another, highest `priority` first (ties in request order),
+        each against the shared obstacles and, as obstacles with an intent (`uav:<id>`), the
+        final paths of the UAVs planned before it: a polygon whose inscribed circle is that
+        UAV's safety distance plus both footprints. One `infeasible` UAV does not fail the
+        others (the later ones avoid its escape, or its global path without one). The
+        answer has every UAV's plan and every pair's closest approach while both fly.
+        Every UAV is planned with the same seed: the same request gives the same answer,
+        and a UAV that meets no other gets the path it would get alone. The request's one
+        deadline covers the whole fleet.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/FleetPlanRequest'
+      responses:
+        '200':
+          description: Every UAV's plan and the pairwise separations
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/FleetPlanResponse'
+        '400':
+          $ref: '#/components/responses/Malformed'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Invalid'
+        '429':
+          $ref: '#/components/responses/Overloaded'
+        '503':
+          $ref: '#/components/responses/ShuttingDown'
+        '504':
+          $ref: '#/components/responses/DeadlineExceeded'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /v1/geo/plan:
     post:
       operationId: planGeo
@@ -446,8 +491,8 @@ components:
         polygon:
           type: array
           description: >
-            A simple polygon, at least 3 vertices; world coordinates when `track` is absent
-            or empty, otherwise relative to the tracked reference point
+            A simple polygon, at least 3 vertices; world coordinates when `track` and
+            `intent` are absent or empty, otherwise relative to the reference point
           minItems: 3
           items:
             $ref: '#/components/schemas/Point'
@@ -458,6 +503,41 @@ components:
             $ref: '#/components/schemas/Observation'
         motion:
           $ref: '#/components/schemas/Motion'
+        intent:
+          type: array
+          description: >
+            The timed path the obstacle declared (a fleet member's plan, an operational
+            intent): at least 2 points, times strictly increasing. Predicted along it,
+            held at its first point before and at its last after; with a `track`, the
+            track checks it and wins (with a warning) when they disagree. Leave `motion` out
+          items:
+            $ref: '#/components/schemas/IntentPoint'
+        intent_sigma_m:
+          type: number
+          minimum: 0
+          maximum: 10000
+          description: With `intent`, its 1-σ position accuracy, metres (default 0)
+        intent_sigma_growth_m_s:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: >-
+            With `intent`, how fast that σ grows after the intent's first point, m/s
+            (default 0)
+    IntentPoint:
+      type: object
+      additionalProperties: false
+      required: [x, y, t]
+      properties:
+        x:
+          $ref: '#/components/schemas/Coordinate'
+        y:
+          $ref: '#/components/schemas/Coordinate'
+        t:
+          type: number
+          minimum: -1000000000
+          maximum: 1000000000
+          description: Time, seconds
     Uav:
       type: object
       additionalProperties: false
@@ -607,6 +687,113 @@ components:
           $ref: '#/components/schemas/Planner'
         previous_plan:
           $ref: '#/components/schemas/PreviousPlan'
+    FleetUav:
+      type: object
+      additionalProperties: false
+      required: [id, global_path, uav]
+      properties:
+        id:
+          type: string
+          minLength: 1
+          maxLength: 120
+          description: Unique in the fleet; the UAV is `uav:<id>` among the later ones' obstacles
+        global_path:
+          type: array
+          minItems: 2
+          items:
+            $ref: '#/components/schemas/Point'
+        uav:
+          $ref: '#/components/schemas/Uav'
+        priority:
+          type: integer
+          format: int64
+          description: Higher plans first (default 0; ties in request order)
+        footprint_radius_m:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: The radius of its body, metres (default 0), added to each separation it needs
+        previous_plan:
+          $ref: '#/components/schemas/PreviousPlan'
+    FleetPlanRequest:
+      type: object
+      additionalProperties: false
+      required: [uavs]
+      properties:
+        uavs:
+          type: array
+          minItems: 1
+          maxItems: 50
+          description: The UAVs (at most `--max-fleet`, default 50)
+          items:
+            $ref: '#/components/schemas/FleetUav'
+        obstacles:
+          type: array
+          description: Obstacles every UAV avoids
+          items:
+            $ref: '#/components/schemas/Obstacle'
+        wind:
+          $ref: '#/components/schemas/Point'
+        tracking:
+          $ref: '#/components/schemas/Tracking'
+        planner:
+          $ref: '#/components/schemas/Planner'
+    FleetUavResult:
+      type: object
+      additionalProperties: false
+      required: [id, order, plan]
+      properties:
+        id:
+          type: string
+        order:
+          type: integer
+          minimum: 0
+          description: Its place in the planning order, 0 first
+        plan:
+          $ref: '#/components/schemas/PlanResponse'
+    Separation:
+      type: object
+      additionalProperties: false
+      required: [a, b, min_distance_m, t, required_m]
+      properties:
+        a:
+          type: string
+        b:
+          type: string
+        min_distance_m:
+          type: [number, 'null']
+          description: >-
+            Their smallest distance while both fly (from the later start to the earlier
+            arrival), metres; null when their flights do not overlap
+        t:
+          type: [number, 'null']
+          description: When, seconds
+        required_m:
+          type: number
+          description: The sum of their safety distances and footprints, metres
+    FleetPlanResponse:
+      type: object
+      additionalProperties: false
+      required: [uavs, separations, deconflicted, seed, elapsed_ms]
+      properties:
+        uavs:
+          type: array
+          description: One per UAV, in request order
+          items:
+            $ref: '#/components/schemas/FleetUavResult'
+        separations:
+          type: array
+          description: Every pair, the least spare separation first
+          items:
+            $ref: '#/components/schemas/Separation'
+        deconflicted:
+          type: boolean
+          description: Every pair keeps its required separation and no UAV is infeasible
+        seed:
+          type: integer
+          format: uint64
+        elapsed_ms:
+          type: number
     PreviousPlan:
       type: object
       description: >-
@@ -681,7 +868,7 @@ components:
           description: Degrees of freedom of an estimate
     MotionClass:
       type: string
-      enum: [static, linear, maneuvering]
+      enum: [static, linear, maneuvering, intent]
     ObstacleResult:
       type: object
       additionalProperties: false

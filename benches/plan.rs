@@ -98,6 +98,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
                     })
                     .collect(),
                 motion: None,
+                ..ObstacleMsg::default()
             }
         } else {
             ObstacleMsg {
@@ -105,6 +106,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
                 polygon: square(cx, cy),
                 track: Vec::new(),
                 motion: None,
+                ..ObstacleMsg::default()
             }
         };
         obstacles.push(obstacle);

@@ -86,6 +86,9 @@ pub struct ServeConfig {
     /// Largest `planner.time_budget_ms` accepted.
     #[arg(long, env = "VEER_MAX_TIME_BUDGET_MS", default_value_t = Limits::default().max_time_budget_ms)]
     pub max_time_budget_ms: u64,
+    /// UAVs per fleet request.
+    #[arg(long, env = "VEER_MAX_FLEET", default_value_t = Limits::default().max_fleet)]
+    pub max_fleet: usize,
     /// Plan and predict requests read and decoded at once, over both transports; more wait
     /// unread in their connections. Bounds memory: at most this many bodies of
     /// `--max-body-bytes` are held at a time.
@@ -144,6 +147,7 @@ impl Default for ServeConfig {
             max_generations: limits.max_generations,
             max_population: limits.max_population,
             max_time_budget_ms: limits.max_time_budget_ms,
+            max_fleet: limits.max_fleet,
             max_in_flight: DEFAULT_MAX_IN_FLIGHT,
             api_tokens_file: None,
             api_tokens: Vec::new(),
@@ -200,6 +204,7 @@ impl ServeConfig {
             max_generations: self.max_generations,
             max_population: self.max_population,
             max_time_budget_ms: self.max_time_budget_ms,
+            max_fleet: self.max_fleet,
             ..Limits::default()
         }
     }

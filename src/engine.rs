@@ -50,6 +50,7 @@ fn class(c: MotionClass) -> MotionClassMsg {
         MotionClass::Static => MotionClassMsg::Static,
         MotionClass::Linear => MotionClassMsg::Linear,
         MotionClass::Maneuvering => MotionClassMsg::Maneuvering,
+        MotionClass::Intent => MotionClassMsg::Intent,
     }
 }
 

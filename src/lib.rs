@@ -20,6 +20,7 @@ pub mod config;
 pub mod engine;
 pub mod error;
 pub mod executor;
+pub mod fleet;
 pub mod geo;
 pub mod geometry;
 pub mod grpc;

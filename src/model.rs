@@ -58,8 +58,20 @@ pub enum MotionMsg {
     Maneuvering,
 }
 
-/// An obstacle: polygon and observation history.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One point of an intent: where the obstacle will be, and when.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntentPointMsg {
+    /// East.
+    pub x: f64,
+    /// North.
+    pub y: f64,
+    /// Time, seconds.
+    pub t: f64,
+}
+
+/// An obstacle: polygon and observation history, or the timed path it declared.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleMsg {
     /// Caller's id (default `obstacle-<index>`).
@@ -69,7 +81,7 @@ pub struct ObstacleMsg {
         deserialize_with = "present"
     )]
     pub id: Option<String>,
-    /// World coordinates without a track, else relative to the tracked reference point.
+    /// World coordinates without a track or intent, else relative to the reference point.
     pub polygon: Vec<Point>,
     /// Observation history, oldest first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -81,6 +93,23 @@ pub struct ObstacleMsg {
         deserialize_with = "present"
     )]
     pub motion: Option<MotionMsg>,
+    /// The timed path the obstacle declared (DESIGN §3.7): ≥ 2 points, times increasing.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub intent: Vec<IntentPointMsg>,
+    /// With `intent`: its 1-σ position accuracy, metres (default 0).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub intent_sigma_m: Option<f64>,
+    /// With `intent`: how fast that σ grows after the intent's first point, m/s (default 0).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub intent_sigma_growth_m_s: Option<f64>,
 }
 
 /// The UAV.
@@ -491,6 +520,8 @@ pub enum MotionClassMsg {
     Linear,
     /// CTRA.
     Maneuvering,
+    /// Its declared timed path.
+    Intent,
 }
 
 /// What was decided for one obstacle.
@@ -670,4 +701,111 @@ pub struct PredictResponse {
     pub obstacles: Vec<ObstaclePrediction>,
     /// Numerical trouble worked around.
     pub warnings: Vec<String>,
+}
+
+/// One UAV of a fleet request.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetUavMsg {
+    /// The caller's id, unique in the fleet.
+    pub id: String,
+    /// Its global path, ≥ 2 waypoints.
+    pub global_path: Vec<Point>,
+    /// Its speed, safety distance and start time.
+    pub uav: UavMsg,
+    /// Higher plans first (default 0; ties in request order).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub priority: Option<i64>,
+    /// The radius of its body, metres (default 0): added to every separation it needs.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub footprint_radius_m: Option<f64>,
+    /// The path it is flying now (DESIGN §5.6).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub previous_plan: Option<PreviousPlanMsg>,
+}
+
+/// `POST /v1/fleet/plan` body (DESIGN §5.7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetPlanRequest {
+    /// The UAVs, at least one.
+    pub uavs: Vec<FleetUavMsg>,
+    /// Obstacles every UAV avoids (may be empty).
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleMsg>,
+    /// Wind, m/s (default calm).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub wind: Option<Point>,
+    /// Filter tuning.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub tracking: Option<TrackingMsg>,
+    /// Planner options, the same for every UAV (one seed for all).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub planner: Option<PlannerMsg>,
+}
+
+/// One UAV's answer in a fleet.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FleetUavResult {
+    /// Its id.
+    pub id: String,
+    /// Its place in the planning order (0 first).
+    pub order: u32,
+    /// Its plan, made against the obstacles and the UAVs planned before it.
+    pub plan: PlanResponse,
+}
+
+/// The closest two UAVs' final paths come, in time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeparationMsg {
+    /// One UAV's id.
+    pub a: String,
+    /// The other's.
+    pub b: String,
+    /// Their smallest distance while both fly, metres (none when their flights do not
+    /// overlap in time).
+    pub min_distance_m: Option<f64>,
+    /// When, seconds.
+    pub t: Option<f64>,
+    /// What they need: the sum of their safety distances and footprints, metres.
+    pub required_m: f64,
+}
+
+/// `POST /v1/fleet/plan` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FleetPlanResponse {
+    /// One per UAV, in request order.
+    pub uavs: Vec<FleetUavResult>,
+    /// Every pair's closest approach, closest first.
+    pub separations: Vec<SeparationMsg>,
+    /// Whether every pair keeps its required separation and no UAV is `infeasible`.
+    pub deconflicted: bool,
+    /// The seed every UAV was planned with.
+    pub seed: u64,
+    /// Wall time, ms.
+    pub elapsed_ms: f64,
 }

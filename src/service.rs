@@ -8,12 +8,15 @@ use std::time::{Duration, Instant};
 use crate::engine;
 use crate::error::Error;
 use crate::executor::Executor;
+use crate::fleet;
 use crate::geo::{
     self,
     model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse},
 };
 use crate::metrics::{Metrics, Transport, TransportLabels};
-use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
+use crate::model::{
+    FleetPlanRequest, FleetPlanResponse, PlanRequest, PlanResponse, PredictRequest, PredictResponse,
+};
 use crate::validate::Limits;
 
 /// State shared by both transports.
@@ -132,6 +135,30 @@ impl Service {
             .await;
         if let Ok(resp) = &answer {
             self.record_plan(transport, started, resp);
+        }
+        answer
+    }
+
+    /// Plans a fleet on the pool (DESIGN §5.7): one worker plans its UAVs one after
+    /// another, under the request's one admission and deadline.
+    pub async fn plan_fleet(
+        &self,
+        transport: Transport,
+        req: FleetPlanRequest,
+        deadline: Instant,
+    ) -> Result<FleetPlanResponse, Error> {
+        let started = Instant::now();
+        let limits = self.limits;
+        let answer = self
+            .executor
+            .run(Some(deadline), move |control| {
+                fleet::plan(&req, &limits, control)
+            })
+            .await;
+        if let Ok(resp) = &answer {
+            for u in &resp.uavs {
+                self.record_plan(transport, started, &u.plan);
+            }
         }
         answer
     }

@@ -17,7 +17,7 @@ use crate::planning::input::{
 };
 use crate::planning::splice::Source;
 use crate::planning::timing::Flight;
-use crate::prediction::{Motion, Observation, ObstacleInput, Track, TrackingParams};
+use crate::prediction::{Intent, Motion, Observation, ObstacleInput, Track, TrackingParams};
 
 /// Bounds on request sizes; the service may configure them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +42,8 @@ pub struct Limits {
     pub max_time_budget_ms: u64,
     /// Prediction times per predict request.
     pub max_times: usize,
+    /// UAVs per fleet request.
+    pub max_fleet: usize,
 }
 
 impl Default for Limits {
@@ -57,6 +59,7 @@ impl Default for Limits {
             max_sa_iterations: 100_000,
             max_time_budget_ms: 600_000,
             max_times: 10_000,
+            max_fleet: 50,
         }
     }
 }
@@ -260,7 +263,13 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
             MotionMsg::Linear => Motion::Linear,
             MotionMsg::Maneuvering => Motion::Maneuvering,
         };
-        if matches!(motion, Motion::Linear | Motion::Maneuvering) && o.track.len() < 2 {
+        let intent = intent(c, &field, o, limits);
+        if intent.is_some() && motion != Motion::Auto {
+            c.fail(
+                format!("{field}.motion"),
+                "an obstacle with an intent moves along it: leave motion out",
+            );
+        } else if matches!(motion, Motion::Linear | Motion::Maneuvering) && o.track.len() < 2 {
             c.fail(
                 format!("{field}.motion"),
                 "a moving model needs a track of at least 2 observations",
@@ -272,10 +281,64 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                 polygon,
                 track,
                 motion,
+                intent,
             });
         }
     }
     out
+}
+
+/// An obstacle's intent, checked point by point (DESIGN §3.7); `None` without one.
+fn intent(c: &mut Checker, field: &str, o: &ObstacleMsg, limits: &Limits) -> Option<Intent> {
+    if o.intent.is_empty() {
+        for (name, given) in [
+            ("intent_sigma_m", o.intent_sigma_m.is_some()),
+            (
+                "intent_sigma_growth_m_s",
+                o.intent_sigma_growth_m_s.is_some(),
+            ),
+        ] {
+            if given {
+                c.fail(format!("{field}.{name}"), "applies only with an intent");
+            }
+        }
+        return None;
+    }
+    let before = c.failures;
+    if !c.count(
+        &format!("{field}.intent"),
+        o.intent.len(),
+        2,
+        limits.max_path,
+    ) {
+        return None;
+    }
+    let mut points = Vec::with_capacity(o.intent.len());
+    for (j, p) in o.intent.iter().enumerate() {
+        let f = format!("{field}.intent[{j}]");
+        c.number(&format!("{f}.t"), p.t, -TIME_LIMIT, TIME_LIMIT);
+        let at = c.point(&f, &Point { x: p.x, y: p.y });
+        if j > 0 && p.t.is_finite() && o.intent[j - 1].t.is_finite() && p.t <= o.intent[j - 1].t {
+            c.fail(format!("{f}.t"), "intent times must strictly increase");
+        }
+        points.push((p.t, at));
+    }
+    let sigma = o.intent_sigma_m.map_or(0.0, |v| {
+        c.number(&format!("{field}.intent_sigma_m"), v, 0.0, MAX_SIGMA)
+    });
+    let growth = o.intent_sigma_growth_m_s.map_or(0.0, |v| {
+        c.number(&format!("{field}.intent_sigma_growth_m_s"), v, 0.0, 1e3)
+    });
+    if c.failures > before {
+        return None;
+    }
+    match Intent::new(points, sigma, growth) {
+        Ok(i) => Some(i),
+        Err(e) => {
+            c.fail(format!("{field}.intent"), e.to_string());
+            None
+        }
+    }
 }
 
 fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerParams {
@@ -404,7 +467,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
     // request whose obstacles are otherwise valid is worth the check.
     if let (Some(start), true) = (global_path.first(), c.failures == 0) {
         for o in &obstacles {
-            if !o.is_tracked() && o.polygon.contains(*start) {
+            if !o.is_relative() && o.polygon.contains(*start) {
                 c.fail(
                     "global_path[0]",
                     format!("the start lies inside obstacle {:?}", o.id),

@@ -159,6 +159,7 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                                 polygon: pts(&shape),
                                 track: track(moving, c),
                                 motion: None,
+                                ..ObstacleMsg::default()
                             },
                         }
                     })

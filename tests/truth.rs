@@ -122,6 +122,7 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
                 polygon: support::pts(&[(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]),
                 track,
                 motion: None,
+                ..ObstacleMsg::default()
             }],
             uav: UavMsg {
                 speed: 10.0,

@@ -375,6 +375,7 @@ fn obstacle(
         polygon: polygon.iter().map(|q| Point { x: q.x, y: q.y }).collect(),
         track,
         motion: o.motion,
+        ..ObstacleMsg::default()
     }
 }
 

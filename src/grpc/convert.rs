@@ -8,10 +8,11 @@
 use super::pb;
 use crate::model::{
     ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EncodingMsg, EscapeMsg,
-    EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg,
-    ObstacleMsg, ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest,
-    PlanResponse, PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg,
-    PreviousPlanMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
+    EstimateMsg, FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResult, IntentPointMsg,
+    MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg,
+    ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse,
+    PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg, PreviousPlanMsg,
+    SeparationMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
 };
 use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
@@ -73,6 +74,9 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> ObstacleMsg {
         polygon,
         track,
         motion,
+        intent,
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
     } = o;
     let motion = motion_in(v, || format!("obstacles[{i}].motion"), motion);
     ObstacleMsg {
@@ -86,6 +90,15 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> ObstacleMsg {
             })
             .collect(),
         motion,
+        intent: intent
+            .into_iter()
+            .map(|p| {
+                let pb::IntentPoint { x, y, t } = p;
+                IntentPointMsg { x, y, t }
+            })
+            .collect(),
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
     }
 }
 
@@ -95,6 +108,9 @@ fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
         polygon,
         track,
         motion,
+        intent,
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
     } = o;
     pb::Obstacle {
         id,
@@ -107,6 +123,15 @@ fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
             })
             .collect(),
         motion: motion_out(motion),
+        intent: intent
+            .into_iter()
+            .map(|p| {
+                let IntentPointMsg { x, y, t } = p;
+                pb::IntentPoint { x, y, t }
+            })
+            .collect(),
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
     }
 }
 
@@ -459,6 +484,7 @@ fn class_out(c: MotionClassMsg) -> i32 {
         MotionClassMsg::Static => pb::MotionClass::Static,
         MotionClassMsg::Linear => pb::MotionClass::Linear,
         MotionClassMsg::Maneuvering => pb::MotionClass::Maneuvering,
+        MotionClassMsg::Intent => pb::MotionClass::Intent,
     };
     class as i32
 }
@@ -753,6 +779,7 @@ fn class_in(field: &str, raw: i32) -> Result<MotionClassMsg, ResponseError> {
         Ok(pb::MotionClass::Static) => Ok(MotionClassMsg::Static),
         Ok(pb::MotionClass::Linear) => Ok(MotionClassMsg::Linear),
         Ok(pb::MotionClass::Maneuvering) => Ok(MotionClassMsg::Maneuvering),
+        Ok(pb::MotionClass::Intent) => Ok(MotionClassMsg::Intent),
         Ok(pb::MotionClass::Unspecified) | Err(_) => Err(bad(field, format!("enum value {raw}"))),
     }
 }
@@ -1001,5 +1028,208 @@ pub fn predict_response_in(r: pb::PredictResponse) -> Result<PredictResponse, Re
     Ok(PredictResponse {
         obstacles,
         warnings,
+    })
+}
+
+/// A wire fleet request as the core's message (DESIGN §5.7): each UAV's part read as a plan
+/// request's would be, its violations named under `uavs[i]`.
+pub fn fleet_request_in(r: pb::FleetPlanRequest) -> Result<FleetPlanRequest, ValidationError> {
+    let pb::FleetPlanRequest {
+        uavs,
+        obstacles,
+        wind,
+        tracking,
+        planner,
+    } = r;
+    let mut v = Violations::default();
+    let shared = plan_request_in(pb::PlanRequest {
+        obstacles,
+        wind,
+        uav: Some(pb::Uav::default()),
+        tracking,
+        planner,
+        ..Default::default()
+    });
+    let shared = match shared {
+        Ok(s) => Some(s),
+        Err(e) => {
+            for f in e.violations {
+                v.add(f.field, f.message);
+            }
+            None
+        }
+    };
+    let mut out = Vec::with_capacity(uavs.len());
+    for (i, u) in uavs.into_iter().enumerate() {
+        let pb::FleetUav {
+            id,
+            global_path,
+            uav,
+            priority,
+            footprint_radius_m,
+            previous_plan,
+        } = u;
+        match plan_request_in(pb::PlanRequest {
+            global_path,
+            uav,
+            previous_plan,
+            ..Default::default()
+        }) {
+            Ok(own) => out.push(FleetUavMsg {
+                id,
+                global_path: own.global_path,
+                uav: own.uav,
+                priority,
+                footprint_radius_m,
+                previous_plan: own.previous_plan,
+            }),
+            Err(e) => {
+                for f in e.violations {
+                    v.add(format!("uavs[{i}].{}", f.field), f.message);
+                }
+            }
+        }
+    }
+    match shared {
+        Some(s) => v.finish(FleetPlanRequest {
+            uavs: out,
+            obstacles: s.obstacles,
+            wind: s.wind,
+            tracking: s.tracking,
+            planner: s.planner,
+        }),
+        None => Err(ValidationError { violations: v.0 }),
+    }
+}
+
+/// The core's fleet request on the wire.
+pub fn fleet_request_out(r: FleetPlanRequest) -> pb::FleetPlanRequest {
+    let FleetPlanRequest {
+        uavs,
+        obstacles,
+        wind,
+        tracking,
+        planner,
+    } = r;
+    pb::FleetPlanRequest {
+        uavs: uavs
+            .into_iter()
+            .map(|u| {
+                let FleetUavMsg {
+                    id,
+                    global_path,
+                    uav,
+                    priority,
+                    footprint_radius_m,
+                    previous_plan,
+                } = u;
+                let own = plan_request_out(PlanRequest {
+                    global_path,
+                    obstacles: Vec::new(),
+                    wind: None,
+                    uav,
+                    tracking: None,
+                    planner: None,
+                    previous_plan,
+                });
+                pb::FleetUav {
+                    id,
+                    global_path: own.global_path,
+                    uav: own.uav,
+                    priority,
+                    footprint_radius_m,
+                    previous_plan: own.previous_plan,
+                }
+            })
+            .collect(),
+        obstacles: obstacles.into_iter().map(obstacle_out).collect(),
+        wind: wind.map(point_out),
+        tracking: tracking.map(tracking_out),
+        planner: planner.map(planner_out),
+    }
+}
+
+/// The core's fleet answer on the wire.
+pub fn fleet_response_out(r: FleetPlanResponse) -> pb::FleetPlanResponse {
+    let FleetPlanResponse {
+        uavs,
+        separations,
+        deconflicted,
+        seed,
+        elapsed_ms,
+    } = r;
+    pb::FleetPlanResponse {
+        uavs: uavs
+            .into_iter()
+            .map(|u| pb::FleetUavResult {
+                id: u.id,
+                order: u.order,
+                plan: Some(plan_response_out(u.plan)),
+            })
+            .collect(),
+        separations: separations
+            .into_iter()
+            .map(|s| {
+                let SeparationMsg {
+                    a,
+                    b,
+                    min_distance_m,
+                    t,
+                    required_m,
+                } = s;
+                pb::Separation {
+                    a,
+                    b,
+                    min_distance_m,
+                    t,
+                    required_m,
+                }
+            })
+            .collect(),
+        deconflicted,
+        seed,
+        elapsed_ms,
+    }
+}
+
+/// A wire fleet answer as the core's message (for clients and tests).
+pub fn fleet_response_in(r: pb::FleetPlanResponse) -> Result<FleetPlanResponse, ResponseError> {
+    let pb::FleetPlanResponse {
+        uavs,
+        separations,
+        deconflicted,
+        seed,
+        elapsed_ms,
+    } = r;
+    let uavs = uavs
+        .into_iter()
+        .enumerate()
+        .map(|(i, u)| {
+            let plan = u
+                .plan
+                .ok_or_else(|| bad(format!("uavs[{i}].plan"), "missing"))
+                .and_then(plan_response_in)?;
+            Ok(FleetUavResult {
+                id: u.id,
+                order: u.order,
+                plan,
+            })
+        })
+        .collect::<Result<Vec<_>, ResponseError>>()?;
+    Ok(FleetPlanResponse {
+        uavs,
+        separations: separations
+            .into_iter()
+            .map(|s| SeparationMsg {
+                a: s.a,
+                b: s.b,
+                min_distance_m: s.min_distance_m,
+                t: s.t,
+                required_m: s.required_m,
+            })
+            .collect(),
+        deconflicted,
+        seed,
+        elapsed_ms,
     })
 }

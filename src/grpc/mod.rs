@@ -167,6 +167,27 @@ impl pb::planner_server::Planner for PlannerService {
         answer
     }
 
+    async fn plan_fleet(
+        &self,
+        request: Request<pb::FleetPlanRequest>,
+    ) -> Result<Response<pb::FleetPlanResponse>, Status> {
+        let arrived = Instant::now();
+        let deadline = self
+            .service
+            .deadline(arrived, client_timeout(request.metadata()));
+        let answer = match convert::fleet_request_in(request.into_inner()) {
+            Ok(req) => self
+                .service
+                .plan_fleet(Transport::Grpc, req, deadline)
+                .await
+                .map(|r| Response::new(convert::fleet_response_out(r)))
+                .map_err(|e| status(&e)),
+            Err(v) => Err(status(&Error::Invalid(v))),
+        };
+        self.count("/veer.v1.Planner/PlanFleet", &answer);
+        answer
+    }
+
     async fn predict(
         &self,
         request: Request<pb::PredictRequest>,

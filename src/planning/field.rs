@@ -486,7 +486,11 @@ fn prepare(
         .enumerate()
         .map(|(i, w)| {
             let base = w[0].1.max(w[1].1);
-            if nonlinear {
+            if prediction.class == MotionClass::Intent {
+                // Between knots the intent's corners leave the chord (DESIGN §3.7).
+                let t0 = t_start + i as Real * step;
+                base + prediction.chord_error(t0, t0 + step)
+            } else if nonlinear {
                 // The midpoint's deviation from the chord bounds a near-quadratic arc's
                 // deviation anywhere on the stretch; σ is not convex here, so include it.
                 // Checking at the mid heading misses at most half the stretch's turn.

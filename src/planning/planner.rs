@@ -51,7 +51,7 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         .map(|(o, p)| FieldInput {
             polygon: &o.polygon,
             prediction: p,
-            relative: o.is_tracked(),
+            relative: o.is_relative(),
         })
         .collect();
     let field = ObstacleField::new(

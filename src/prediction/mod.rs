@@ -6,6 +6,7 @@ pub mod classify;
 pub mod ctra;
 pub mod eq32;
 pub mod fit;
+pub mod intent;
 pub mod kalman;
 pub mod noise;
 mod obstacle;
@@ -16,8 +17,9 @@ use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use crate::math::{Real, Seconds, Vec2, wrap_angle};
+use crate::math::{Metres, Real, Seconds, Vec2, wrap_angle};
 pub use classify::Classification;
+pub use intent::{Intent, IntentError};
 use kalman::ConstantVelocityKf;
 pub use noise::{MeasurementNoise, NoiseSource};
 pub use obstacle::{ObstacleInput, ObstaclePredictions, predict_obstacles};
@@ -47,6 +49,8 @@ pub enum MotionClass {
     Linear,
     /// Turning and/or accelerating.
     Maneuvering,
+    /// Flying a timed path it declared (DESIGN §3.7).
+    Intent,
 }
 
 /// Filter tuning shared by all obstacles of a request (DESIGN §3.1, §3.3, §3.5).
@@ -184,7 +188,16 @@ enum Model {
         line: Box<Model>,
         w_turn: Real,
     },
+    /// The obstacle's own timed path (DESIGN §3.7).
+    Intent(Intent),
 }
+
+/// A track disagrees with its obstacle's intent when the filtered position at the last fix
+/// is farther from the intent's position then than this many combined σ (DESIGN §3.7).
+pub const CONFORMANCE_K: Real = 3.0;
+/// Added to that bound, metres: an intent with σ = 0 and a precise track still allow a
+/// path-following error of this size.
+pub const CONFORMANCE_FLOOR_M: Metres = 2.0;
 
 /// An obstacle's motion model fitted to its track, able to predict any future time.
 #[derive(Debug, Clone)]
@@ -219,6 +232,65 @@ impl Prediction {
         }
     }
 
+    /// The prediction of an obstacle that declared `intent`; with a `track` (fitted as
+    /// [`Prediction::from_track`] would), the track checks that the obstacle conforms, and
+    /// one that does not is predicted from its track, with a warning (DESIGN §3.7).
+    #[must_use]
+    pub fn from_intent(
+        intent: &Intent,
+        track: &Track,
+        motion: Motion,
+        params: &TrackingParams,
+    ) -> Self {
+        let own = |reason: String, noise: Option<MeasurementNoise>| Prediction {
+            class: MotionClass::Intent,
+            reason,
+            noise,
+            warnings: Vec::new(),
+            model: Model::Intent(intent.clone()),
+        };
+        let Some(last) = track.observations().last() else {
+            return own("intent: the declared timed path".to_string(), None);
+        };
+        let mut tracked = Prediction::from_track(track, motion, params);
+        let here = tracked.at(last.t);
+        let noise = tracked.noise.as_ref().map_or(0.0, |n| n.sigma);
+        let gap = (here.position - intent.position(last.t)).norm();
+        let allowed = CONFORMANCE_K
+            * (intent.sigma(last.t).powi(2) + here.sigma.powi(2) + noise.powi(2)).sqrt()
+            + CONFORMANCE_FLOOR_M;
+        let said = format!(
+            "the track is {gap:.1} m from the intent at its last fix (t = {:.2} s; {allowed:.1} m \
+             allowed)",
+            last.t
+        );
+        if gap.is_finite() && gap <= allowed {
+            let mut out = own(
+                format!("intent: conforms to the track ({said})"),
+                tracked.noise,
+            );
+            out.warnings = tracked.warnings;
+            out
+        } else {
+            tracked.warnings.push(format!(
+                "intent not followed: {said}; predicted from the track"
+            ));
+            tracked.reason = format!("{}; intent not followed", tracked.reason);
+            tracked
+        }
+    }
+
+    /// What sampling the prediction only at `t0` and `t1` and moving in a straight line
+    /// between misses, metres: the intent's corners in between; 0 for the filters' models,
+    /// whose own chord error the planner's field bounds (DESIGN §3.5).
+    #[must_use]
+    pub fn chord_error(&self, t0: Seconds, t1: Seconds) -> Metres {
+        match &self.model {
+            Model::Intent(intent) => intent.chord_error(t0, t1),
+            _ => 0.0,
+        }
+    }
+
     /// Fits the model the caller asked for (or the one `auto` picks) to the track.
     #[must_use]
     pub fn from_track(track: &Track, motion: Motion, params: &TrackingParams) -> Self {
@@ -245,7 +317,8 @@ impl Prediction {
             Motion::Maneuvering => (MotionClass::Maneuvering, "requested".to_string()),
         };
         let model = match class {
-            MotionClass::Static => Some(stationary(obs, &noise)),
+            // A track alone is never classed as an intent.
+            MotionClass::Static | MotionClass::Intent => Some(stationary(obs, &noise)),
             MotionClass::Linear => linear(obs, &noise, params),
             MotionClass::Maneuvering if obs.len() < 3 => {
                 warnings.push(format!(
@@ -275,6 +348,7 @@ impl Prediction {
                 @ (Model::Maneuvering { .. } | Model::Accelerating { .. } | Model::Mixture { .. }),
             ) => (MotionClass::Maneuvering, m),
             Some(m @ Model::Static { .. }) => (MotionClass::Static, m),
+            Some(m @ Model::Intent(_)) => (MotionClass::Intent, m),
             None => (MotionClass::Static, stationary(obs, &noise)),
         };
         Prediction {
@@ -399,6 +473,14 @@ impl Model {
                 }
             }
             Model::Mixture { turn, line, w_turn } => mix(turn.at(t), line.at(t), *w_turn),
+            Model::Intent(intent) => {
+                let sigma = intent.sigma(t);
+                position_with_cov(
+                    t,
+                    intent.position(t),
+                    Matrix2::from_diagonal_element(sigma * sigma),
+                )
+            }
         }
     }
 
@@ -440,6 +522,20 @@ impl Model {
                     turn.estimate()
                 } else {
                     line.estimate()
+                }
+            }
+            // Where the intent puts the obstacle at its first point, and how fast it goes.
+            Model::Intent(intent) => {
+                let t = intent.start();
+                let (p, v) = (intent.position(t), intent.velocity(t));
+                let var = intent.sigma(t).powi(2);
+                Estimate {
+                    t: Some(t),
+                    labels: &["x", "y", "vx", "vy"],
+                    state: vec![p.x, p.y, v.x, v.y],
+                    covariance: rows(&nalgebra::Matrix4::from_diagonal(&nalgebra::Vector4::new(
+                        var, var, 0.0, 0.0,
+                    ))),
                 }
             }
         }

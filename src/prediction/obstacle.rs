@@ -1,7 +1,7 @@
 //! An obstacle as a validated request gives it, and the one rule that turns every obstacle
 //! into a [`Prediction`] (DESIGN §3.4): the planner, the reports and `predict` all use it.
 
-use super::{Motion, Prediction, Track, TrackingParams};
+use super::{Intent, Motion, Prediction, Track, TrackingParams};
 use crate::geometry::Polygon;
 
 /// One obstacle of a validated request.
@@ -9,20 +9,22 @@ use crate::geometry::Polygon;
 pub struct ObstacleInput {
     /// Caller's id.
     pub id: String,
-    /// World polygon without a track, else relative to the tracked reference point.
+    /// World polygon without a track or intent, else relative to the reference point.
     pub polygon: Polygon,
     /// Observation history (may be empty).
     pub track: Track,
     /// Requested motion class.
     pub motion: Motion,
+    /// The timed path it declared, if any (DESIGN §3.7).
+    pub intent: Option<Intent>,
 }
 
 impl ObstacleInput {
-    /// Whether the obstacle has a track, so that its polygon is relative to the tracked
-    /// reference point rather than in world coordinates.
+    /// Whether the obstacle has a track or an intent, so that its polygon is relative to
+    /// the reference point rather than in world coordinates.
     #[must_use]
-    pub fn is_tracked(&self) -> bool {
-        !self.track.is_empty()
+    pub fn is_relative(&self) -> bool {
+        !self.track.is_empty() || self.intent.is_some()
     }
 }
 
@@ -46,7 +48,9 @@ pub fn predict_obstacles(
     let predictions: Vec<Prediction> = obstacles
         .iter()
         .map(|o| {
-            if o.is_tracked() {
+            if let Some(intent) = &o.intent {
+                Prediction::from_intent(intent, &o.track, o.motion, tracking)
+            } else if o.is_relative() {
                 Prediction::from_track(&o.track, o.motion, tracking)
             } else {
                 Prediction::fixed(o.polygon.centroid(), "no track")

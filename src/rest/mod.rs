@@ -25,7 +25,9 @@ use crate::geo::model::{
     GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse, OutputMsg,
 };
 use crate::metrics::Transport;
-use crate::model::{PlanRequest, PlanResponse, PredictRequest, PredictResponse};
+use crate::model::{
+    FleetPlanRequest, FleetPlanResponse, PlanRequest, PlanResponse, PredictRequest, PredictResponse,
+};
 use crate::service::Service;
 use crate::validate::{FieldViolation, ValidationError};
 use problem::Problem;
@@ -37,6 +39,7 @@ pub const OPENAPI_YAML: &str = include_str!("../../openapi.yaml");
 pub const ROUTES: &[(&str, &str)] = &[
     ("POST", "/v1/plan"),
     ("POST", "/v1/predict"),
+    ("POST", "/v1/fleet/plan"),
     ("POST", "/v1/geo/plan"),
     ("POST", "/v1/geo/predict"),
     ("GET", "/healthz"),
@@ -73,6 +76,7 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
     let mut app = Router::new()
         .route("/v1/plan", post(plan))
         .route("/v1/predict", post(predict))
+        .route("/v1/fleet/plan", post(plan_fleet))
         .route("/v1/geo/plan", post(plan_geo))
         .route("/v1/geo/predict", post(predict_geo))
         .route("/healthz", get(healthz))
@@ -253,6 +257,21 @@ async fn plan(
     let req: PlanRequest = decode(&headers, body, state.max_body_bytes)?;
     let deadline = state.service.deadline(arrived, None);
     let resp = state.service.plan(Transport::Rest, req, deadline).await?;
+    Ok(Json(resp))
+}
+
+async fn plan_fleet(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<FleetPlanResponse>, Error> {
+    let arrived = Instant::now();
+    let req: FleetPlanRequest = decode(&headers, body, state.max_body_bytes)?;
+    let deadline = state.service.deadline(arrived, None);
+    let resp = state
+        .service
+        .plan_fleet(Transport::Rest, req, deadline)
+        .await?;
     Ok(Json(resp))
 }
 

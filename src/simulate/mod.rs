@@ -349,6 +349,7 @@ fn request(
                     .collect(),
                 track: Vec::new(),
                 motion: None,
+                ..ObstacleMsg::default()
             }),
             Some(sensor) => {
                 let track: Vec<ObservationMsg> = fx
@@ -369,6 +370,7 @@ fn request(
                     polygon: o.footprint.clone(),
                     track,
                     motion: None,
+                    ..ObstacleMsg::default()
                 });
             }
         }

@@ -210,6 +210,7 @@ fn cases() -> Vec<Case> {
             })
             .collect(),
         motion: 0,
+        ..Default::default()
     };
     add(
         "non-increasing track times",
@@ -217,6 +218,29 @@ fn cases() -> Vec<Case> {
         (422, "obstacles[1].track[2].t"),
         pbplan(&|r| r.obstacles.push(tracked_pb.clone())),
         (Code::InvalidArgument, "obstacles[1].track[2].t"),
+    );
+    let declared = json!({"id": "flier", "polygon": [{"x": -0.5, "y": -0.5}, {"x": 0.5, "y": -0.5}, {"x": 0, "y": 0.5}],
+        "intent": [{"x": 3, "y": 3, "t": 0}, {"x": 4, "y": 3, "t": 2}, {"x": 5, "y": 3, "t": 1}]});
+    let declared_pb = pb::Obstacle {
+        id: Some("flier".into()),
+        polygon: tracked_pb.polygon.clone(),
+        intent: [(0.0, 3.0), (2.0, 4.0), (1.0, 5.0)]
+            .iter()
+            .map(|&(t, x)| pb::IntentPoint { x, y: 3.0, t })
+            .collect(),
+        ..Default::default()
+    };
+    add(
+        "intent times decreasing",
+        plan(&|v| {
+            v["obstacles"]
+                .as_array_mut()
+                .unwrap()
+                .push(declared.clone())
+        }),
+        (422, "obstacles[1].intent[2].t"),
+        pbplan(&|r| r.obstacles.push(declared_pb.clone())),
+        (Code::InvalidArgument, "obstacles[1].intent[2].t"),
     );
     add(
         "10^6 waypoints",
@@ -243,6 +267,7 @@ fn cases() -> Vec<Case> {
         ],
         track: Vec::new(),
         motion: 0,
+        ..Default::default()
     };
     add(
         "10^6 obstacles",

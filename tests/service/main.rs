@@ -7,6 +7,7 @@ mod common;
 mod contracts;
 mod deploy;
 mod faults;
+mod fleet;
 mod grpc;
 mod hostile;
 mod lifecycle;

@@ -10,6 +10,7 @@ use veer::model::{
 use veer::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
 
 pub mod closed_loop;
+pub mod fleet;
 pub mod truth;
 
 /// Plain (x, y) pairs: nothing here uses the library's geometry.
@@ -340,6 +341,7 @@ pub fn static_obstacle(id: &str, poly: &[P]) -> ObstacleMsg {
         polygon: pts(poly),
         track: Vec::new(),
         motion: Some(veer::model::MotionMsg::Static),
+        ..ObstacleMsg::default()
     }
 }
 
@@ -362,6 +364,7 @@ pub fn moving_obstacle(id: &str, shape: &[P], at_zero: P, v: P) -> ObstacleMsg {
         polygon: pts(shape),
         track,
         motion: None,
+        ..ObstacleMsg::default()
     }
 }
 

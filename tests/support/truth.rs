@@ -257,6 +257,7 @@ pub fn track_case(seed: u64, kind: Kind, sigma: f64) -> TrackCase {
             polygon: pts(&convex_polygon((0.0, 0.0), 2.0, 1.0, 6, 0.0)),
             track,
             motion: None,
+            ..ObstacleMsg::default()
         }],
         tracking: tracking(told, sigma),
         times: HORIZONS.to_vec(),
@@ -375,6 +376,7 @@ pub fn plan_case(seed: u64) -> PlanCase {
             polygon: pts(&shape),
             track,
             motion: None,
+            ..ObstacleMsg::default()
         });
         truths.push(truth);
         shapes.push(shape);
