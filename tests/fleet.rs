@@ -112,6 +112,15 @@ fn over_random_fleets_no_two_final_paths_come_closer_than_they_need() {
                     a.id
                 );
             }
+            // Against the shared obstacles as a single plan is held to (the mover by its
+            // predicted margin, sampled densely by the tests' own geometry).
+            let own: PlanRequest = serde_json::from_value(json!({
+                "global_path": req["uavs"][i]["global_path"], "obstacles": req["obstacles"],
+                "uav": req["uavs"][i]["uav"]
+            }))
+            .expect("a request");
+            let excess = support::worst_excess(&own, &a.plan);
+            assert!(excess >= -1e-3, "seed {seed} {}: {excess} m inside", a.id);
             for (j, b) in resp.uavs.iter().enumerate().skip(i + 1) {
                 if b.plan.status == StatusMsg::Infeasible {
                     continue;
