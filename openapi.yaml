@@ -1262,8 +1262,9 @@ components:
     GeoObstacle:
       type: object
       description: >-
-        A static obstacle (`polygon` in degrees, no `track`) or a tracked one (`track` with
-        `footprint`, or with `polygon` in degrees drawn at the latest fix)
+        A static obstacle (`polygon` in degrees, no `track`), a tracked one (`track` with
+        `footprint`, or with `polygon` in degrees drawn at the latest fix), or one that
+        declared its `intent`
       additionalProperties: false
       properties:
         id:
@@ -1284,6 +1285,38 @@ components:
           $ref: '#/components/schemas/Motion'
         altitude_m:
           $ref: '#/components/schemas/AltitudeBand'
+        intent:
+          type: array
+          description: >-
+            The timed path it declared, at least 2 points, times strictly increasing (an
+            RFC 3339 `time` needs the request's `epoch`); with `footprint`, or `polygon` in
+            degrees drawn at the latest fix or, without a track, at the intent's first point
+          items:
+            $ref: '#/components/schemas/GeoIntentPoint'
+        intent_sigma_m:
+          type: number
+          minimum: 0
+          maximum: 10000
+          description: With `intent`, its 1-σ position accuracy, metres (default 0)
+        intent_sigma_growth_m_s:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: With `intent`, how fast that σ grows after its first point, m/s (default 0)
+    GeoIntentPoint:
+      type: object
+      additionalProperties: false
+      required: [latitude_deg, longitude_deg]
+      properties:
+        time:
+          $ref: '#/components/schemas/DateTime'
+        t:
+          type: number
+          description: Seconds after the epoch
+        latitude_deg:
+          $ref: '#/components/schemas/Latitude'
+        longitude_deg:
+          $ref: '#/components/schemas/Longitude'
     GeoUav:
       type: object
       description: >-

@@ -107,6 +107,7 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
             .collect(),
         motion: o.motion,
         altitude_m: None,
+        ..GeoObstacleMsg::default()
     }
 }
 
@@ -257,6 +258,43 @@ fn the_latest_fix_sets_the_epoch_when_none_is_given() {
         "{:?}",
         resp.warnings
     );
+}
+
+#[test]
+fn an_intent_in_degrees_and_clock_times_arrives_in_metres_and_seconds() {
+    // A drone declares it flies from 500 m east, 300 m south to 500 m east, 300 m north
+    // between 12:00:20 and 12:01:20: it crosses the mission where the UAV gets at t = 50.
+    let at = |east: f64, north: f64, time: &str| {
+        let (lat, lon) = offset(east, north);
+        json!({"latitude_deg": lat, "longitude_deg": lon, "time": time})
+    };
+    let mut v = crossing();
+    v["obstacles"] = json!([{"id": "declared", "footprint": {"radius_m": 5.0},
+        "intent": [at(500.0, -300.0, "2026-05-04T12:00:20Z"), at(500.0, 300.0, "2026-05-04T14:01:20+02:00")],
+        "intent_sigma_m": 1.5}]);
+    let req: GeoPlanRequest = serde_json::from_value(v.clone()).expect("a request");
+    let local = veer::geo::local_plan_request(&req, &Limits::default()).expect("valid");
+    let intent = &local.obstacles[0].intent;
+    assert_eq!((intent[0].t, intent[1].t), (20.0, 80.0));
+    for (q, (x, y)) in intent.iter().zip([(500.0, -300.0), (500.0, 300.0)]) {
+        assert!((q.x - x).abs() < 0.05 && (q.y - y).abs() < 0.05, "{q:?}");
+    }
+    assert_eq!(local.obstacles[0].intent_sigma_m, Some(1.5));
+    let resp = plan_geo(&req).expect("valid");
+    assert_eq!(
+        resp.local.status,
+        StatusMsg::Replanned,
+        "{:?}",
+        resp.local.reason
+    );
+    assert_eq!(
+        resp.local.obstacles[0].motion,
+        veer::model::MotionClassMsg::Intent
+    );
+    // Without an epoch nothing places a clock time: refused, naming the intent.
+    v.as_object_mut().expect("an object").remove("epoch");
+    let fields: Vec<String> = violations(v).into_iter().map(|(f, _)| f).collect();
+    assert_eq!(fields, ["obstacles[0].intent"]);
 }
 
 fn violations(v: serde_json::Value) -> Vec<(String, String)> {

@@ -20,8 +20,8 @@ use crate::engine::{self, Control};
 use crate::error::Error;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::model::{
-    ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse,
-    PreviousPlanMsg, StatusMsg, UavMsg,
+    IntentPointMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point, PredictRequest,
+    PredictResponse, PreviousPlanMsg, StatusMsg, UavMsg,
 };
 use crate::validate::{FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
 
@@ -340,11 +340,13 @@ fn obstacle(
             })
             .collect()
     };
-    let polygon: Vec<Vec2> = match (&o.footprint, o.polygon.is_empty(), o.track.is_empty()) {
+    let intent = intent(v, p, epoch, field, o);
+    let untracked = o.track.is_empty() && o.intent.is_empty();
+    let polygon: Vec<Vec2> = match (&o.footprint, o.polygon.is_empty(), untracked) {
         (Some(_), _, true) => {
             v.fail(
                 format!("{field}.footprint"),
-                "a footprint is drawn around a tracked point: give `track`, or `polygon` in degrees",
+                "a footprint is drawn around a tracked point: give `track` or `intent`, or `polygon` in degrees",
             );
             Vec::new()
         }
@@ -358,8 +360,13 @@ fn obstacle(
         (Some(fp), true, false) => footprint(v, &format!("{field}.footprint"), fp),
         (None, _, true) => outline(v, p),
         (None, false, false) => {
-            // Drawn at the latest fix: relative to it.
-            let at = track.last().map_or(Vec2::zeros(), |f| Vec2::new(f.x, f.y));
+            // Drawn at the latest fix (or, without a track, at the intent's first point):
+            // relative to it.
+            let at = match (track.last(), intent.first()) {
+                (Some(f), _) => Vec2::new(f.x, f.y),
+                (None, Some(q)) => Vec2::new(q.x, q.y),
+                (None, None) => Vec2::zeros(),
+            };
             outline(v, p).into_iter().map(|q| q - at).collect()
         }
         (None, true, false) => {
@@ -375,18 +382,21 @@ fn obstacle(
         polygon: polygon.iter().map(|q| Point { x: q.x, y: q.y }).collect(),
         track,
         motion: o.motion,
-        ..ObstacleMsg::default()
+        intent,
+        intent_sigma_m: o.intent_sigma_m,
+        intent_sigma_growth_m_s: o.intent_sigma_growth_m_s,
     }
 }
 
-fn fix(
+/// A time given as RFC 3339 `time` (against `epoch`) or as `t` seconds after it.
+fn time_of(
     v: &mut Violations,
-    p: &mut Projector<'_>,
     epoch: Option<Timestamp>,
     field: &str,
-    f: &GeoFix,
-) -> Option<ObservationMsg> {
-    let t = match (&f.time, f.t, epoch) {
+    time: Option<&str>,
+    t: Option<f64>,
+) -> Option<Real> {
+    match (time, t, epoch) {
         (Some(_), Some(_), _) => {
             v.fail(field, "give either `time` or `t`, not both");
             None
@@ -413,7 +423,51 @@ fn fix(
             );
             None
         }
-    };
+    }
+}
+
+/// An obstacle's intent in the local frame (DESIGN §3.7), checked by the core afterwards.
+fn intent(
+    v: &mut Violations,
+    p: &mut Projector<'_>,
+    epoch: Option<Timestamp>,
+    field: &str,
+    o: &GeoObstacleMsg,
+) -> Vec<IntentPointMsg> {
+    let before = v.0.len();
+    let points: Vec<Option<IntentPointMsg>> = o
+        .intent
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let f = format!("{field}.intent[{i}]");
+            let t = time_of(v, epoch, &f, q.time.as_deref(), q.t);
+            let at = v.lat_lon(&f, q.latitude_deg, q.longitude_deg)?;
+            let at = p.local(v, &f, at);
+            Some(IntentPointMsg {
+                x: at.x,
+                y: at.y,
+                t: t?,
+            })
+        })
+        .collect();
+    if points.iter().any(Option::is_none) && v.0.len() == before {
+        v.fail(
+            format!("{field}.intent"),
+            "an intent's `time` needs the request's `epoch` (or give `t`)",
+        );
+    }
+    points.into_iter().flatten().collect()
+}
+
+fn fix(
+    v: &mut Violations,
+    p: &mut Projector<'_>,
+    epoch: Option<Timestamp>,
+    field: &str,
+    f: &GeoFix,
+) -> Option<ObservationMsg> {
+    let t = time_of(v, epoch, field, f.time.as_deref(), f.t);
     let tslc = match f.tslc_s {
         Some(s) if !(s.is_finite() && (0.0..=MAX_TSLC_S).contains(&s)) => {
             v.fail(
@@ -679,6 +733,7 @@ fn fence_walls(
                     track: Vec::new(),
                     motion: None,
                     altitude_m: None,
+                    ..GeoObstacleMsg::default()
                 },
             ))
         })

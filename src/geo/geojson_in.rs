@@ -79,6 +79,7 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
         track: Vec::new(),
         motion: None,
         altitude_m: band,
+        ..GeoObstacleMsg::default()
     };
     let Some(geometry) = &feature.geometry else {
         out.violations

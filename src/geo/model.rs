@@ -138,7 +138,7 @@ pub struct FootprintMsg {
 
 /// An obstacle: a polygon in degrees (static), or a track of fixes with a footprint or a
 /// polygon in degrees drawn at the latest fix (moving).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoObstacleMsg {
     /// Caller's id (default `obstacle-<index>`).
@@ -175,6 +175,47 @@ pub struct GeoObstacleMsg {
         deserialize_with = "present"
     )]
     pub altitude_m: Option<AltitudeBand>,
+    /// The timed path it declared (DESIGN §3.7), ≥ 2 points, times increasing.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub intent: Vec<GeoIntentPoint>,
+    /// With `intent`: its 1-σ position accuracy, metres (default 0).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub intent_sigma_m: Option<f64>,
+    /// With `intent`: how fast that σ grows after its first point, m/s (default 0).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub intent_sigma_growth_m_s: Option<f64>,
+}
+
+/// One point of a geographic intent: where the obstacle will be, and when.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoIntentPoint {
+    /// When, RFC 3339 (needs the request's `epoch`, or a fix's time that sets it).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub time: Option<String>,
+    /// When, seconds after the epoch (instead of `time`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub t: Option<f64>,
+    /// Latitude, degrees north.
+    pub latitude_deg: f64,
+    /// Longitude, degrees east.
+    pub longitude_deg: f64,
 }
 
 /// The UAV: the local API's, with its altitude.

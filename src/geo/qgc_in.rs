@@ -288,5 +288,6 @@ fn fence_obstacle(id: String, polygon: Vec<GeoPosition>) -> GeoObstacleMsg {
         track: Vec::new(),
         motion: None,
         altitude_m: None,
+        ..GeoObstacleMsg::default()
     }
 }

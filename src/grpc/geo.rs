@@ -8,9 +8,10 @@ use super::convert::{
 };
 use super::pb;
 use crate::geo::model::{
-    AltitudeBand, FootprintMsg, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
-    GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
-    GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg, GeoWind, OutputMsg,
+    AltitudeBand, FootprintMsg, GeoFix, GeoIntentPoint, GeoObstacleMsg, GeoObstaclePrediction,
+    GeoObstacleResult, GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition,
+    GeoPredictRequest, GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg,
+    GeoWind, OutputMsg,
 };
 use crate::validate::ValidationError;
 
@@ -107,8 +108,30 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
         track,
         motion,
         altitude_m,
+        intent,
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
     } = o;
     GeoObstacleMsg {
+        intent: intent
+            .into_iter()
+            .map(|q| {
+                let pb::GeoIntentPoint {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                } = q;
+                GeoIntentPoint {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                }
+            })
+            .collect(),
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
         altitude_m: altitude_m.map(band_in),
         id,
         polygon: polygon.into_iter().map(position_in).collect(),
@@ -164,8 +187,30 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
         track,
         motion,
         altitude_m,
+        intent,
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
     } = o;
     pb::GeoObstacle {
+        intent: intent
+            .into_iter()
+            .map(|q| {
+                let GeoIntentPoint {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                } = q;
+                pb::GeoIntentPoint {
+                    time,
+                    t,
+                    latitude_deg,
+                    longitude_deg,
+                }
+            })
+            .collect(),
+        intent_sigma_m,
+        intent_sigma_growth_m_s,
         altitude_m: altitude_m.map(band_out),
         id,
         polygon: polygon.into_iter().map(position_out).collect(),

@@ -417,6 +417,7 @@ const MIRRORS: &[(&str, &str)] = &[
     ("GeoFix", "GeoFix"),
     ("Footprint", "Footprint"),
     ("GeoObstacle", "GeoObstacle"),
+    ("GeoIntentPoint", "GeoIntentPoint"),
     ("GeoWind", "GeoWind"),
     ("GeoPlanRequest", "GeoPlanRequest"),
     ("GeoPathPoint", "GeoPathPoint"),

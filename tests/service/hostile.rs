@@ -403,6 +403,7 @@ fn cases() -> Vec<Case> {
                 track: vec![fix_pb.clone(); 1_000_000],
                 motion: 0,
                 altitude_m: None,
+                ..Default::default()
             }];
             r
         })),
@@ -469,6 +470,7 @@ fn cases() -> Vec<Case> {
                 }],
                 motion: 0,
                 altitude_m: None,
+                ..Default::default()
             }];
             r
         })),
