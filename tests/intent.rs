@@ -46,25 +46,7 @@ fn l_position(t: f64) -> P {
 
 /// The path's position at `t` (held at its ends).
 fn on_path(resp: &PlanResponse, t: f64) -> P {
-    let p = &resp.path;
-    if t <= p[0].t {
-        return (p[0].x, p[0].y);
-    }
-    for w in p.windows(2) {
-        if t <= w[1].t {
-            let f = if w[1].t > w[0].t {
-                (t - w[0].t) / (w[1].t - w[0].t)
-            } else {
-                1.0
-            };
-            return (
-                w[0].x + f * (w[1].x - w[0].x),
-                w[0].y + f * (w[1].y - w[0].y),
-            );
-        }
-    }
-    let last = &p[p.len() - 1];
-    (last.x, last.y)
+    support::fleet::at(&resp.path, t)
 }
 
 /// The smallest distance from the flown path to the square flying the L, every 10 ms.

@@ -163,19 +163,15 @@ pub(super) fn choose(
     let margin = input.planner.switch_margin;
     let (cause, reason) = match &new {
         Ok(spliced) => {
-            let (a, b) = until_rejoined(
-                &input.global_path,
-                (&positions, &times),
-                &spliced.path,
-                input.start_time,
+            let new_positions: Vec<Vec2> = spliced.path.iter().map(|w| w.position).collect();
+            let new_times: Vec<Seconds> = spliced.path.iter().map(|w| w.t).collect();
+            let (kept, found) = (
+                (&positions[..], &times[..]),
+                (&new_positions[..], &new_times[..]),
             );
+            let (a, b) = until_rejoined(&input.global_path, kept, found, input.start_time);
             let refined = a > b * (1.0 + REFINE_MARGIN)
-                && same_sides(
-                    field,
-                    input.safety_distance,
-                    (&positions, &times),
-                    &spliced.path,
-                );
+                && same_sides(field, input.safety_distance, kept, found);
             if refined {
                 let longer = 100.0 * (a - b) / b;
                 return (
@@ -258,12 +254,10 @@ fn same_sides(
     field: &ObstacleField,
     safety: Metres,
     kept: (&[Vec2], &[Seconds]),
-    new: &[TimedWaypoint],
+    new: (&[Vec2], &[Seconds]),
 ) -> bool {
-    let new_positions: Vec<Vec2> = new.iter().map(|w| w.position).collect();
-    let new_times: Vec<Seconds> = new.iter().map(|w| w.t).collect();
     let a = passing_sides(field, safety, kept.0, kept.1);
-    let b = passing_sides(field, safety, &new_positions, &new_times);
+    let b = passing_sides(field, safety, new.0, new.1);
     a.iter().zip(&b).all(|(a, b)| match (a, b) {
         (Some((left_a, near_a)), Some((left_b, near_b))) => {
             left_a == left_b || !(*near_a || *near_b)
@@ -326,11 +320,10 @@ const ON_MISSION_M: Real = 1e-3;
 fn until_rejoined(
     mission: &[Vec2],
     kept: (&[Vec2], &[Seconds]),
-    new: &[TimedWaypoint],
+    new: (&[Vec2], &[Seconds]),
     t0: Seconds,
 ) -> (Seconds, Seconds) {
-    let new_positions: Vec<Vec2> = new.iter().map(|w| w.position).collect();
-    let new_times: Vec<Seconds> = new.iter().map(|w| w.t).collect();
+    let (new_positions, new_times) = new;
     let on_mission = |p: Vec2| {
         let (q, _) = point_at_arc_length(mission, nearest_arc_length(mission, p));
         (q - p).norm() <= ON_MISSION_M
@@ -341,13 +334,13 @@ fn until_rejoined(
         let back = points.iter().rev().take_while(|p| on_mission(**p)).count();
         points.len().saturating_sub(back)
     };
-    let (jk, jn) = (rejoin(kept.0), rejoin(&new_positions));
+    let (jk, jn) = (rejoin(kept.0), rejoin(new_positions));
     let arc = |points: &[Vec2], j: usize| {
         points
             .get(j)
             .map_or(Real::INFINITY, |p| nearest_arc_length(mission, *p))
     };
-    let s = arc(kept.0, jk).max(arc(&new_positions, jn));
+    let s = arc(kept.0, jk).max(arc(new_positions, jn));
     // When the path passes the mission's arc length `s`, on its legs from `j` on.
     let time_at = |points: &[Vec2], times: &[Seconds], j: usize| -> Option<Seconds> {
         let arcs: Vec<Real> = points[j..]
@@ -371,10 +364,10 @@ fn until_rejoined(
     let whole = |times: &[Seconds]| times.last().copied().unwrap_or(t0) - t0;
     match (
         time_at(kept.0, kept.1, jk),
-        time_at(&new_positions, &new_times, jn),
+        time_at(new_positions, new_times, jn),
     ) {
         (Some(a), Some(b)) if s.is_finite() => (a - t0, b - t0),
-        _ => (whole(kept.1), whole(&new_times)),
+        _ => (whole(kept.1), whole(new_times)),
     }
 }
 
