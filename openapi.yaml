@@ -263,6 +263,51 @@ paths:
           $ref: '#/components/responses/Internal'
         '401':
           $ref: '#/components/responses/Unauthenticated'
+  /v1/geo/fleet/plan:
+    post:
+      operationId: planGeoFleet
+      summary: Plan a fleet in WGS84 degrees, deconflicting its UAVs
+      description: |
+        `/v1/fleet/plan` for UAVs given as geographic requests: each UAV carries its own
+        part of a `/v1/geo/plan` request (path or `.plan`, UAV with its altitude, previous
+        plan, outputs), the fleet the shared part (obstacles, GeoJSON, wind, tracking,
+        planner). One frame for all, about `origin` (default: the first UAV's first
+        waypoint), and one epoch. Each UAV sees the shared obstacles through its own
+        altitude band, as `/v1/geo/plan` does. Two UAVs whose altitude bands are further
+        apart than their vertical safety distances together are not planned against each
+        other; their separation says why (`clear_by_altitude`). A bad field is named by its
+        place in the fleet (`uavs[1].global_path[0].latitude_deg`, `obstacles[2].track`).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/GeoFleetPlanRequest'
+      responses:
+        '200':
+          description: Every UAV's geographic plan and the pairwise separations
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GeoFleetPlanResponse'
+        '400':
+          $ref: '#/components/responses/Malformed'
+        '413':
+          $ref: '#/components/responses/TooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/Invalid'
+        '429':
+          $ref: '#/components/responses/Overloaded'
+        '503':
+          $ref: '#/components/responses/ShuttingDown'
+        '504':
+          $ref: '#/components/responses/DeadlineExceeded'
+        '500':
+          $ref: '#/components/responses/Internal'
+        '401':
+          $ref: '#/components/responses/Unauthenticated'
   /healthz:
     get:
       operationId: healthz
@@ -771,6 +816,12 @@ components:
         required_m:
           type: number
           description: The sum of their safety distances and footprints, metres
+        clear_by_altitude:
+          type: string
+          description: >-
+            Geographic fleets: why the pair cannot meet whatever their paths (their altitude
+            bands are further apart than their vertical safety distances together); such a
+            pair is not planned against each other
     FleetPlanResponse:
       type: object
       additionalProperties: false
@@ -1459,6 +1510,115 @@ components:
             enum: [qgc_plan, geojson]
         previous_plan:
           $ref: '#/components/schemas/GeoPreviousPlan'
+    GeoFleetUav:
+      type: object
+      description: One UAV of a geographic fleet, its own part of a `GeoPlanRequest`
+      additionalProperties: false
+      required: [id, uav]
+      properties:
+        id:
+          type: string
+          minLength: 1
+          maxLength: 120
+          description: Unique in the fleet; the UAV is `uav:<id>` among the later ones' obstacles
+        global_path:
+          type: array
+          description: Its waypoints (or `qgc_plan`)
+          items:
+            $ref: '#/components/schemas/GeoPosition'
+        qgc_plan:
+          type: object
+          description: Its mission as a QGroundControl `.plan`, as in `GeoPlanRequest`
+        uav:
+          $ref: '#/components/schemas/GeoUav'
+        priority:
+          type: integer
+          format: int64
+          description: Higher plans first (default 0; ties in request order)
+        footprint_radius_m:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: The radius of its body, metres (default 0), added to each separation it needs
+        previous_plan:
+          $ref: '#/components/schemas/GeoPreviousPlan'
+        outputs:
+          type: array
+          description: Documents to add to its answer, as in `GeoPlanRequest`
+          items:
+            type: string
+            enum: [qgc_plan, geojson]
+    GeoFleetPlanRequest:
+      type: object
+      additionalProperties: false
+      required: [uavs]
+      properties:
+        origin:
+          $ref: '#/components/schemas/GeoPosition'
+        epoch:
+          $ref: '#/components/schemas/DateTime'
+        uavs:
+          type: array
+          minItems: 1
+          maxItems: 50
+          description: The UAVs (at most `--max-fleet`, default 50)
+          items:
+            $ref: '#/components/schemas/GeoFleetUav'
+        obstacles:
+          type: array
+          description: Obstacles every UAV avoids, each cleared by altitude per UAV
+          items:
+            $ref: '#/components/schemas/GeoObstacle'
+        obstacles_geojson:
+          $ref: '#/components/schemas/GeoJsonFeatureCollection'
+        wind:
+          $ref: '#/components/schemas/GeoWind'
+        tracking:
+          $ref: '#/components/schemas/Tracking'
+        planner:
+          $ref: '#/components/schemas/Planner'
+    GeoFleetUavResult:
+      type: object
+      additionalProperties: false
+      required: [id, order, plan]
+      properties:
+        id:
+          type: string
+        order:
+          type: integer
+          minimum: 0
+          description: Its place in the planning order, 0 first
+        plan:
+          $ref: '#/components/schemas/GeoPlanResponse'
+    GeoFleetPlanResponse:
+      type: object
+      additionalProperties: false
+      required: [origin, uavs, separations, deconflicted, seed, elapsed_ms]
+      properties:
+        origin:
+          $ref: '#/components/schemas/GeoPosition'
+        epoch:
+          $ref: '#/components/schemas/DateTime'
+        uavs:
+          type: array
+          description: One per UAV, in request order
+          items:
+            $ref: '#/components/schemas/GeoFleetUavResult'
+        separations:
+          type: array
+          description: Every pair in metres, the least spare separation first
+          items:
+            $ref: '#/components/schemas/Separation'
+        deconflicted:
+          type: boolean
+          description: >-
+            Every pair keeps its required separation or is clear by altitude, and no UAV is
+            infeasible
+        seed:
+          type: integer
+          format: uint64
+        elapsed_ms:
+          type: number
     GeoPreviousPlan:
       type: object
       description: >-

@@ -26,6 +26,31 @@ const MAX_FOOTPRINT_M: f64 = 1.0e3;
 /// Id prefix of the obstacle that stands for another UAV.
 pub const UAV_OBSTACLE_PREFIX: &str = "uav:";
 
+/// One UAV as the fleet planner sees it: its id, its place in the order, and its own plan
+/// request with the obstacles it avoids (the UAVs planned before it are added to them).
+#[derive(Debug, Clone)]
+pub struct Member {
+    /// The caller's id, unique in the fleet.
+    pub id: String,
+    /// Higher plans first; ties in member order.
+    pub priority: i64,
+    /// The radius of its body, metres.
+    pub footprint_m: f64,
+    /// Its plan request, already checked.
+    pub request: PlanRequest,
+}
+
+/// What planning a fleet's members gave.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Per member, in member order: its place in the planning order and its plan.
+    pub plans: Vec<(u32, PlanResponse)>,
+    /// Every pair's closest approach, the least spare separation first.
+    pub separations: Vec<SeparationMsg>,
+    /// Whether every pair keeps its required separation and no member is `infeasible`.
+    pub deconflicted: bool,
+}
+
 /// Validates and plans a fleet. Without `planner.seed` one is drawn and every UAV is planned
 /// with it.
 ///
@@ -39,81 +64,120 @@ pub fn plan(
 ) -> Result<FleetPlanResponse, Error> {
     let started = Instant::now();
     check(req, limits)?;
-    let seed = req
-        .planner
-        .and_then(|p| p.seed)
-        .unwrap_or_else(|| rand::rng().random());
+    let seed = seed_of(req.planner);
     let planner = PlannerMsg {
         seed: Some(seed),
         ..req.planner.unwrap_or_default()
     };
-    // The UAVs planned before add one obstacle each to the shared ones.
-    let inner = Limits {
-        max_obstacles: limits.max_obstacles + limits.max_fleet,
-        ..*limits
-    };
-    let mut order: Vec<usize> = (0..req.uavs.len()).collect();
-    order.sort_by_key(|&i| std::cmp::Reverse(req.uavs[i].priority.unwrap_or(0)));
-    let mut plans: Vec<Option<(u32, PlanResponse)>> = vec![None; req.uavs.len()];
-    let mut flown: Vec<(usize, Vec<IntentPointMsg>)> = Vec::with_capacity(req.uavs.len());
-    for (rank, &i) in order.iter().enumerate() {
-        if let Some(interrupt) = control.interrupt() {
-            return Err(interrupt.into());
-        }
-        let u = &req.uavs[i];
-        let mut obstacles = req.obstacles.clone();
-        obstacles.extend(
-            flown
-                .iter()
-                .map(|(j, path)| as_obstacle(&req.uavs[*j], u, path)),
-        );
-        let resp = engine::plan(&request_for(req, u, obstacles, planner), &inner, control)?;
-        flown.push((i, timed_path(&resp, u)));
-        plans[i] = Some((u32::try_from(rank).unwrap_or(u32::MAX), resp));
-    }
-    let mut separations = Vec::new();
-    for (x, (a, path_a)) in flown.iter().enumerate() {
-        for (b, path_b) in &flown[x + 1..] {
-            let (ua, ub) = (&req.uavs[*a], &req.uavs[*b]);
-            let closest = closest_approach(path_a, path_b);
-            separations.push(SeparationMsg {
-                a: ua.id.clone(),
-                b: ub.id.clone(),
-                min_distance_m: closest.map(|c| c.0),
-                t: closest.map(|c| c.1),
-                required_m: needs(ua) + needs(ub),
-            });
-        }
-    }
-    // The least margin first; pairs never in the air together last.
-    let spare = |s: &SeparationMsg| s.min_distance_m.map_or(f64::INFINITY, |d| d - s.required_m);
-    separations.sort_by(|p, q| spare(p).total_cmp(&spare(q)));
-    let uavs: Vec<FleetUavResult> = req
+    let members: Vec<Member> = req
         .uavs
         .iter()
-        .zip(plans)
-        .filter_map(|(u, p)| {
-            p.map(|(order, plan)| FleetUavResult {
-                id: u.id.clone(),
-                order,
-                plan,
-            })
+        .map(|u| Member {
+            id: u.id.clone(),
+            priority: u.priority.unwrap_or(0),
+            footprint_m: u.footprint_radius_m.unwrap_or(0.0),
+            request: request_for(req, u, req.obstacles.clone(), planner),
         })
         .collect();
-    let deconflicted = separations.iter().all(|s| spare(s) >= -1e-6)
-        && uavs.iter().all(|u| u.plan.status != StatusMsg::Infeasible);
+    let outcome = plan_members(&members, &|_, _| None, limits, control)?;
+    let uavs = members
+        .into_iter()
+        .zip(outcome.plans)
+        .map(|(m, (order, plan))| FleetUavResult {
+            id: m.id,
+            order,
+            plan,
+        })
+        .collect();
     Ok(FleetPlanResponse {
         uavs,
-        separations,
-        deconflicted,
+        separations: outcome.separations,
+        deconflicted: outcome.deconflicted,
         seed,
         elapsed_ms: started.elapsed().as_secs_f64() * 1e3,
     })
 }
 
-/// The separation a UAV brings to every pair: its safety distance and its body's radius.
-fn needs(u: &FleetUavMsg) -> f64 {
-    u.uav.safety_distance + u.footprint_radius_m.unwrap_or(0.0)
+/// The request's seed, or a fresh one: every member is planned with the same.
+#[must_use]
+pub fn seed_of(planner: Option<PlannerMsg>) -> u64 {
+    planner
+        .and_then(|p| p.seed)
+        .unwrap_or_else(|| rand::rng().random())
+}
+
+/// Plans checked members in priority order, each against its own obstacles and the final
+/// paths of the members planned before it, and measures every pair. `apart(a, b)` says why
+/// members `a` and `b` cannot meet whatever their paths (the geographic front end's altitude
+/// bands): such a pair is neither planned against each other nor required to keep apart.
+///
+/// # Errors
+/// The interruption that stopped the plans (deadline, cancellation), or a plan's own error.
+pub fn plan_members(
+    members: &[Member],
+    apart: &dyn Fn(usize, usize) -> Option<String>,
+    limits: &Limits,
+    control: Control<'_>,
+) -> Result<Outcome, Error> {
+    // The members planned before add one obstacle each to a member's own.
+    let inner = Limits {
+        max_obstacles: limits.max_obstacles + limits.max_fleet,
+        ..*limits
+    };
+    let mut order: Vec<usize> = (0..members.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(members[i].priority));
+    let mut plans: Vec<Option<(u32, PlanResponse)>> = vec![None; members.len()];
+    let mut flown: Vec<(usize, Vec<IntentPointMsg>)> = Vec::with_capacity(members.len());
+    for (rank, &i) in order.iter().enumerate() {
+        if let Some(interrupt) = control.interrupt() {
+            return Err(interrupt.into());
+        }
+        let m = &members[i];
+        let mut req = m.request.clone();
+        req.obstacles.extend(
+            flown
+                .iter()
+                .filter(|(j, _)| apart(*j, i).is_none())
+                .map(|(j, path)| as_obstacle(&members[*j], m, path)),
+        );
+        let resp = engine::plan(&req, &inner, control)?;
+        flown.push((i, timed_path(&resp, &m.request)));
+        plans[i] = Some((u32::try_from(rank).unwrap_or(u32::MAX), resp));
+    }
+    let mut separations = Vec::new();
+    for (x, (a, path_a)) in flown.iter().enumerate() {
+        for (b, path_b) in &flown[x + 1..] {
+            let (ma, mb) = (&members[*a], &members[*b]);
+            let closest = closest_approach(path_a, path_b);
+            separations.push(SeparationMsg {
+                a: ma.id.clone(),
+                b: mb.id.clone(),
+                min_distance_m: closest.map(|c| c.0),
+                t: closest.map(|c| c.1),
+                required_m: needs(ma) + needs(mb),
+                clear_by_altitude: apart(*a, *b),
+            });
+        }
+    }
+    // The least margin first; pairs that cannot meet last.
+    let spare = |s: &SeparationMsg| match (s.min_distance_m, &s.clear_by_altitude) {
+        (Some(d), None) => d - s.required_m,
+        _ => f64::INFINITY,
+    };
+    separations.sort_by(|p, q| spare(p).total_cmp(&spare(q)));
+    let plans: Vec<(u32, PlanResponse)> = plans.into_iter().flatten().collect();
+    let deconflicted = separations.iter().all(|s| spare(s) >= -1e-6)
+        && plans.iter().all(|(_, p)| p.status != StatusMsg::Infeasible);
+    Ok(Outcome {
+        plans,
+        separations,
+        deconflicted,
+    })
+}
+
+/// The separation a member brings to every pair: its safety distance and its body's radius.
+fn needs(m: &Member) -> f64 {
+    m.request.uav.safety_distance + m.footprint_m
 }
 
 /// UAV `u`'s own plan request, with `obstacles`.
@@ -134,60 +198,14 @@ fn request_for(
     }
 }
 
-/// The fleet's own checks, then every UAV's request as a plan would check it, each
-/// violation named once by its place in the fleet request.
+/// The fleet's own checks, then every UAV's request as a plan would check it.
 fn check(req: &FleetPlanRequest, limits: &Limits) -> Result<(), ValidationError> {
-    let mut violations: Vec<FieldViolation> = Vec::new();
-    let mut fail = |field: String, message: String| {
-        if violations.len() < MAX_VIOLATIONS
-            && !violations
-                .iter()
-                .any(|v| v.field == field && v.message == message)
-        {
-            violations.push(FieldViolation { field, message });
-        }
-    };
-    let n = req.uavs.len();
-    if n == 0 || n > limits.max_fleet {
-        fail(
-            "uavs".into(),
-            format!(
-                "must have between 1 and {} elements, got {n}",
-                limits.max_fleet
-            ),
-        );
-        return Err(ValidationError {
-            violations: std::mem::take(&mut violations),
-        });
+    let mut checker = Checker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
+    if !checker.size(req.uavs.len(), limits) {
+        return checker.finish();
     }
-    let shared: BTreeSet<&str> = req
-        .obstacles
-        .iter()
-        .filter_map(|o| o.id.as_deref())
-        .collect();
-    let mut seen = BTreeSet::new();
     for (i, u) in req.uavs.iter().enumerate() {
-        if u.id.is_empty() || u.id.len() > 120 {
-            fail(format!("uavs[{i}].id"), "must be 1 to 120 bytes".into());
-        } else if !seen.insert(u.id.as_str()) {
-            fail(format!("uavs[{i}].id"), format!("duplicate id {:?}", u.id));
-        } else if shared.contains(format!("{UAV_OBSTACLE_PREFIX}{}", u.id).as_str()) {
-            fail(
-                format!("uavs[{i}].id"),
-                format!(
-                    "an obstacle is called {UAV_OBSTACLE_PREFIX}{}, the name this UAV takes as an obstacle",
-                    u.id
-                ),
-            );
-        }
-        if let Some(f) = u.footprint_radius_m
-            && !(f.is_finite() && (0.0..=MAX_FOOTPRINT_M).contains(&f))
-        {
-            fail(
-                format!("uavs[{i}].footprint_radius_m"),
-                format!("must be within [0, {MAX_FOOTPRINT_M}], got {f}"),
-            );
-        }
+        checker.uav(i, &u.id, u.footprint_radius_m);
         let alone = request_for(
             req,
             u,
@@ -195,30 +213,120 @@ fn check(req: &FleetPlanRequest, limits: &Limits) -> Result<(), ValidationError>
             req.planner.unwrap_or_default(),
         );
         if let Err(e) = validate::plan_input(&alone, limits) {
-            for v in e.violations {
-                let own = ["global_path", "uav", "previous_plan"]
-                    .iter()
-                    .any(|p| v.field.starts_with(p));
-                let field = if own {
-                    format!("uavs[{i}].{}", v.field)
-                } else {
-                    v.field
-                };
-                fail(field, v.message);
-            }
+            checker.member(i, e, &["global_path", "uav", "previous_plan"]);
         }
     }
-    if violations.is_empty() {
-        Ok(())
-    } else {
-        Err(ValidationError { violations })
+    checker.finish()
+}
+
+/// Collects a fleet request's violations in request order, each named once by its place in
+/// the fleet request (a shared obstacle's fault is found once per UAV and reported once).
+#[derive(Debug, Default)]
+pub struct Checker {
+    violations: Vec<FieldViolation>,
+    /// The ids seen so far.
+    seen: BTreeSet<String>,
+    /// The shared obstacles' ids.
+    obstacle_ids: BTreeSet<String>,
+}
+
+impl Checker {
+    /// A checker for a fleet whose shared obstacles have `obstacle_ids`.
+    pub fn new<'a>(obstacle_ids: impl Iterator<Item = &'a str>) -> Self {
+        Checker {
+            obstacle_ids: obstacle_ids.map(str::to_owned).collect(),
+            ..Checker::default()
+        }
+    }
+
+    /// Adds a violation unless it is there already.
+    pub fn fail(&mut self, field: String, message: String) {
+        if self.violations.len() < MAX_VIOLATIONS
+            && !self
+                .violations
+                .iter()
+                .any(|v| v.field == field && v.message == message)
+        {
+            self.violations.push(FieldViolation { field, message });
+        }
+    }
+
+    /// The fleet's size: false when it is out of bounds (and said so), when nothing else is
+    /// worth checking.
+    pub fn size(&mut self, n: usize, limits: &Limits) -> bool {
+        let ok = (1..=limits.max_fleet).contains(&n);
+        if !ok {
+            self.fail(
+                "uavs".into(),
+                format!(
+                    "must have between 1 and {} elements, got {n}",
+                    limits.max_fleet
+                ),
+            );
+        }
+        ok
+    }
+
+    /// UAV `i`'s fleet fields: its id is unique and not taken as a UAV's obstacle name by a
+    /// shared obstacle, its footprint in bounds.
+    pub fn uav(&mut self, i: usize, id: &str, footprint: Option<f64>) {
+        if id.is_empty() || id.len() > 120 {
+            self.fail(format!("uavs[{i}].id"), "must be 1 to 120 bytes".into());
+        } else if !self.seen.insert(id.to_owned()) {
+            self.fail(format!("uavs[{i}].id"), format!("duplicate id {id:?}"));
+        } else if self
+            .obstacle_ids
+            .contains(&format!("{UAV_OBSTACLE_PREFIX}{id}"))
+        {
+            self.fail(
+                format!("uavs[{i}].id"),
+                format!(
+                    "an obstacle is called {UAV_OBSTACLE_PREFIX}{id}, the name this UAV takes as an obstacle"
+                ),
+            );
+        }
+        if let Some(f) = footprint
+            && !(f.is_finite() && (0.0..=MAX_FOOTPRINT_M).contains(&f))
+        {
+            self.fail(
+                format!("uavs[{i}].footprint_radius_m"),
+                format!("must be within [0, {MAX_FOOTPRINT_M}], got {f}"),
+            );
+        }
+    }
+
+    /// UAV `i`'s request's violations: those of its own fields (`own`, the prefixes of the
+    /// fields a fleet UAV carries) under `uavs[i].`, the shared ones as they are.
+    pub fn member(&mut self, i: usize, e: ValidationError, own: &[&str]) {
+        for v in e.violations {
+            let field = if own.iter().any(|p| v.field.starts_with(p)) {
+                format!("uavs[{i}].{}", v.field)
+            } else {
+                v.field
+            };
+            self.fail(field, v.message);
+        }
+    }
+
+    /// Ok when nothing was found.
+    ///
+    /// # Errors
+    /// Every violation found.
+    pub fn finish(self) -> Result<(), ValidationError> {
+        if self.violations.is_empty() {
+            Ok(())
+        } else {
+            Err(ValidationError {
+                violations: self.violations,
+            })
+        }
     }
 }
 
 /// Where UAV `u` will be, as veer answered it: its path, or the escape of an `infeasible`
 /// answer (what the README tells it to fly), or else its global path at its airspeed (what it
 /// flies without a new plan). Times strictly increase; at least two points.
-fn timed_path(resp: &PlanResponse, u: &FleetUavMsg) -> Vec<IntentPointMsg> {
+fn timed_path(resp: &PlanResponse, u: &PlanRequest) -> Vec<IntentPointMsg> {
     let from = |path: &[PathPoint]| -> Vec<IntentPointMsg> {
         path.iter()
             .map(|p| IntentPointMsg {
@@ -257,11 +365,9 @@ fn timed_path(resp: &PlanResponse, u: &FleetUavMsg) -> Vec<IntentPointMsg> {
 /// UAV `earlier`, planned before, as an obstacle for `later`: a polygon about its path whose
 /// inscribed circle is `earlier`'s safety distance plus both footprints, so that `later`
 /// keeping its own safety distance from it keeps the pair's required separation.
-fn as_obstacle(earlier: &FleetUavMsg, later: &FleetUavMsg, path: &[IntentPointMsg]) -> ObstacleMsg {
-    let inscribed = (earlier.uav.safety_distance
-        + earlier.footprint_radius_m.unwrap_or(0.0)
-        + later.footprint_radius_m.unwrap_or(0.0))
-    .max(MIN_UAV_RADIUS_M);
+fn as_obstacle(earlier: &Member, later: &Member, path: &[IntentPointMsg]) -> ObstacleMsg {
+    let inscribed = (earlier.request.uav.safety_distance + earlier.footprint_m + later.footprint_m)
+        .max(MIN_UAV_RADIUS_M);
     let n = UAV_POLYGON_SIDES as f64;
     let circumscribed = inscribed / (std::f64::consts::PI / n).cos();
     let polygon = (0..UAV_POLYGON_SIDES)

@@ -793,6 +793,10 @@ pub struct SeparationMsg {
     pub t: Option<f64>,
     /// What they need: the sum of their safety distances and footprints, metres.
     pub required_m: f64,
+    /// Why they cannot meet whatever their paths, when their altitude bands keep them apart
+    /// (geographic fleets only): such a pair is not planned against each other.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clear_by_altitude: Option<String>,
 }
 
 /// `POST /v1/fleet/plan` answer.

@@ -11,7 +11,10 @@ use crate::executor::Executor;
 use crate::fleet;
 use crate::geo::{
     self,
-    model::{GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse},
+    model::{
+        GeoFleetPlanRequest, GeoFleetPlanResponse, GeoPlanRequest, GeoPlanResponse,
+        GeoPredictRequest, GeoPredictResponse,
+    },
 };
 use crate::metrics::{Metrics, Transport, TransportLabels};
 use crate::model::{
@@ -158,6 +161,29 @@ impl Service {
         if let Ok(resp) = &answer {
             for u in &resp.uavs {
                 self.record_plan(transport, started, &u.plan);
+            }
+        }
+        answer
+    }
+
+    /// Plans a geographic fleet on the pool, as [`Service::plan_fleet`] does.
+    pub async fn plan_geo_fleet(
+        &self,
+        transport: Transport,
+        req: GeoFleetPlanRequest,
+        deadline: Instant,
+    ) -> Result<GeoFleetPlanResponse, Error> {
+        let started = Instant::now();
+        let limits = self.limits;
+        let answer = self
+            .executor
+            .run(Some(deadline), move |control| {
+                geo::fleet::plan(&req, &limits, control)
+            })
+            .await;
+        if let Ok(resp) = &answer {
+            for u in &resp.uavs {
+                self.record_plan(transport, started, &u.plan.local);
             }
         }
         answer

@@ -741,7 +741,7 @@ fn fence_walls(
 }
 
 /// The local plan request and the context to convert its answer.
-fn plan_to_local(
+pub(super) fn plan_to_local(
     req: &GeoPlanRequest,
     limits: &Limits,
 ) -> Result<(PlanRequest, Context), ValidationError> {
@@ -1133,14 +1133,26 @@ fn kept_indices(
 }
 
 impl Context {
-    /// The core's error with its field paths in the geographic request's terms.
-    fn fields(&self, e: Error) -> Error {
-        let Error::Invalid(mut v) = e else { return e };
+    /// The core's violations with their field paths in the geographic request's terms.
+    pub(super) fn field_names(&self, mut v: ValidationError) -> ValidationError {
         let kept = kept_indices(&self.altitudes, self.names.len());
         for f in &mut v.violations {
             f.field = geo_field(&f.field, &kept, &self.names, &self.path_names);
         }
-        Error::Invalid(v)
+        v
+    }
+
+    /// The UAV's altitude band, when known.
+    pub(super) fn uav_band(&self) -> Option<AltitudeBand> {
+        self.uav_band
+    }
+
+    /// The core's error with its field paths in the geographic request's terms.
+    fn fields(&self, e: Error) -> Error {
+        match e {
+            Error::Invalid(v) => Error::Invalid(self.field_names(v)),
+            other => other,
+        }
     }
 
     fn position(&self, x: Real, y: Real) -> (Real, Real) {
@@ -1148,7 +1160,7 @@ impl Context {
         (ll.lat, ll.lon)
     }
 
-    fn origin(&self) -> GeoPosition {
+    pub(super) fn origin(&self) -> GeoPosition {
         let o = self.frame.origin();
         GeoPosition {
             latitude_deg: o.lat,
@@ -1157,7 +1169,7 @@ impl Context {
         }
     }
 
-    fn time(&self, t: Real) -> Option<String> {
+    pub(super) fn time(&self, t: Real) -> Option<String> {
         self.epoch.and_then(|e| time::format(e, t))
     }
 
@@ -1176,7 +1188,8 @@ impl Context {
             .collect()
     }
 
-    fn plan_response(self, local: PlanResponse) -> Result<GeoPlanResponse, Error> {
+    /// The local answer in degrees, with the documents asked for.
+    pub(super) fn plan_response(self, local: PlanResponse) -> Result<GeoPlanResponse, Error> {
         let path = self.geo_path(&local.path);
         let escape = local
             .escape

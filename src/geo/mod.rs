@@ -5,6 +5,7 @@
 pub mod accuracy;
 pub mod altitude;
 mod convert;
+pub mod fleet;
 pub mod frame;
 pub mod geojson_in;
 pub mod geojson_out;

@@ -5,7 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    MotionMsg, PlanResponse, PlannerMsg, Point, PredictResponse, SourceMsg, TrackingMsg, present,
+    MotionMsg, PlanResponse, PlannerMsg, Point, PredictResponse, SeparationMsg, SourceMsg,
+    TrackingMsg, present,
 };
 
 /// A position, degrees (and an altitude, metres, where one is known).
@@ -491,4 +492,135 @@ pub struct GeoPredictResponse {
     pub local: PredictResponse,
     /// What the conversion noticed.
     pub warnings: Vec<String>,
+}
+
+/// One UAV of a geographic fleet: its own part of a [`GeoPlanRequest`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoFleetUavMsg {
+    /// The caller's id, unique in the fleet.
+    pub id: String,
+    /// Its global path, ≥ 2 waypoints (or `qgc_plan`).
+    #[serde(default)]
+    pub global_path: Vec<GeoPosition>,
+    /// Its mission as a QGroundControl `.plan` instead of `global_path`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub qgc_plan: Option<serde_json::Value>,
+    /// Its speed, safety distances, start time and altitude.
+    pub uav: GeoUavMsg,
+    /// Higher plans first (default 0; ties in request order).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub priority: Option<i64>,
+    /// The radius of its body, metres (default 0): added to every separation it needs.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub footprint_radius_m: Option<f64>,
+    /// The path it is flying now, as its last answer's `path`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub previous_plan: Option<GeoPreviousPlanMsg>,
+    /// Documents to add to its answer.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outputs: Vec<OutputMsg>,
+}
+
+/// `POST /v1/geo/fleet/plan` body (DESIGN §5.7, §9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoFleetPlanRequest {
+    /// The frame's origin, one for the whole fleet (default: the first UAV's first
+    /// waypoint).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub origin: Option<GeoPosition>,
+    /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub epoch: Option<String>,
+    /// The UAVs, at least one.
+    pub uavs: Vec<GeoFleetUavMsg>,
+    /// Obstacles every UAV avoids (may be empty), each cleared by altitude per UAV.
+    #[serde(default)]
+    pub obstacles: Vec<GeoObstacleMsg>,
+    /// More static obstacles as a GeoJSON FeatureCollection.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub obstacles_geojson: Option<geojson::FeatureCollection>,
+    /// Wind (default calm).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub wind: Option<GeoWind>,
+    /// Filter tuning, as in the local API.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub tracking: Option<TrackingMsg>,
+    /// Planner options, the same for every UAV (one seed for all).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub planner: Option<PlannerMsg>,
+}
+
+/// One UAV's answer in a geographic fleet.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoFleetUavResult {
+    /// Its id.
+    pub id: String,
+    /// Its place in the planning order (0 first).
+    pub order: u32,
+    /// Its plan, made against the obstacles and the UAVs planned before it (the UAVs are in
+    /// its `obstacles` as `uav:<id>`).
+    pub plan: GeoPlanResponse,
+}
+
+/// `POST /v1/geo/fleet/plan` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoFleetPlanResponse {
+    /// The frame's origin, the one of every UAV's local answer.
+    pub origin: GeoPosition,
+    /// The instant of t = 0, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epoch: Option<String>,
+    /// One per UAV, in request order.
+    pub uavs: Vec<GeoFleetUavResult>,
+    /// Every pair's closest approach in metres, the least spare separation first.
+    pub separations: Vec<SeparationMsg>,
+    /// Whether every pair keeps its required separation (or its altitudes keep it apart)
+    /// and no UAV is `infeasible`.
+    pub deconflicted: bool,
+    /// The seed every UAV was planned with.
+    pub seed: u64,
+    /// Wall time, ms.
+    pub elapsed_ms: f64,
 }

@@ -1167,28 +1167,52 @@ pub fn fleet_response_out(r: FleetPlanResponse) -> pb::FleetPlanResponse {
                 plan: Some(plan_response_out(u.plan)),
             })
             .collect(),
-        separations: separations
-            .into_iter()
-            .map(|s| {
-                let SeparationMsg {
-                    a,
-                    b,
-                    min_distance_m,
-                    t,
-                    required_m,
-                } = s;
-                pb::Separation {
-                    a,
-                    b,
-                    min_distance_m,
-                    t,
-                    required_m,
-                }
-            })
-            .collect(),
+        separations: separations.into_iter().map(separation_out).collect(),
         deconflicted,
         seed,
         elapsed_ms,
+    }
+}
+
+/// A pair's closest approach on the wire.
+#[must_use]
+pub fn separation_out(s: SeparationMsg) -> pb::Separation {
+    let SeparationMsg {
+        a,
+        b,
+        min_distance_m,
+        t,
+        required_m,
+        clear_by_altitude,
+    } = s;
+    pb::Separation {
+        a,
+        b,
+        min_distance_m,
+        t,
+        required_m,
+        clear_by_altitude,
+    }
+}
+
+/// A pair's closest approach from the wire.
+#[must_use]
+pub fn separation_in(s: pb::Separation) -> SeparationMsg {
+    let pb::Separation {
+        a,
+        b,
+        min_distance_m,
+        t,
+        required_m,
+        clear_by_altitude,
+    } = s;
+    SeparationMsg {
+        a,
+        b,
+        min_distance_m,
+        t,
+        required_m,
+        clear_by_altitude,
     }
 }
 
@@ -1218,16 +1242,7 @@ pub fn fleet_response_in(r: pb::FleetPlanResponse) -> Result<FleetPlanResponse, 
         .collect::<Result<Vec<_>, ResponseError>>()?;
     Ok(FleetPlanResponse {
         uavs,
-        separations: separations
-            .into_iter()
-            .map(|s| SeparationMsg {
-                a: s.a,
-                b: s.b,
-                min_distance_m: s.min_distance_m,
-                t: s.t,
-                required_m: s.required_m,
-            })
-            .collect(),
+        separations: separations.into_iter().map(separation_in).collect(),
         deconflicted,
         seed,
         elapsed_ms,

@@ -8,10 +8,10 @@ use super::convert::{
 };
 use super::pb;
 use crate::geo::model::{
-    AltitudeBand, FootprintMsg, GeoFix, GeoIntentPoint, GeoObstacleMsg, GeoObstaclePrediction,
-    GeoObstacleResult, GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition,
-    GeoPredictRequest, GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg,
-    GeoWind, OutputMsg,
+    AltitudeBand, FootprintMsg, GeoFix, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg,
+    GeoFleetUavResult, GeoIntentPoint, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
+    GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
+    GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg, GeoWind, OutputMsg,
 };
 use crate::validate::ValidationError;
 
@@ -699,5 +699,237 @@ pub fn predict_response_in(r: pb::GeoPredictResponse) -> Result<GeoPredictRespon
             .collect(),
         local: convert::predict_response_in(local.ok_or_else(|| bad("local", "missing"))?)?,
         warnings,
+    })
+}
+
+/// A wire geographic fleet request as the core's message: each UAV's part read as a
+/// geographic plan request of its own (its violations under `uavs[i].`), the shared part as
+/// one with the shared fields.
+pub fn fleet_request_in(
+    r: pb::GeoFleetPlanRequest,
+) -> Result<GeoFleetPlanRequest, ValidationError> {
+    let pb::GeoFleetPlanRequest {
+        origin,
+        epoch,
+        uavs,
+        obstacles,
+        obstacles_geojson,
+        wind,
+        tracking,
+        planner,
+    } = r;
+    let mut violations = Vec::new();
+    let shared = plan_request_in(pb::GeoPlanRequest {
+        origin,
+        epoch,
+        obstacles,
+        obstacles_geojson,
+        wind,
+        tracking,
+        planner,
+        uav: Some(pb::GeoUav::default()),
+        ..Default::default()
+    });
+    let shared = match shared {
+        Ok(s) => Some(s),
+        Err(e) => {
+            violations.extend(e.violations);
+            None
+        }
+    };
+    let mut out = Vec::with_capacity(uavs.len());
+    for (i, u) in uavs.into_iter().enumerate() {
+        let pb::GeoFleetUav {
+            id,
+            global_path,
+            qgc_plan,
+            uav,
+            priority,
+            footprint_radius_m,
+            previous_plan,
+            outputs,
+        } = u;
+        match plan_request_in(pb::GeoPlanRequest {
+            global_path,
+            qgc_plan,
+            uav,
+            previous_plan,
+            outputs,
+            ..Default::default()
+        }) {
+            Ok(own) => out.push(GeoFleetUavMsg {
+                id,
+                global_path: own.global_path,
+                qgc_plan: own.qgc_plan,
+                uav: own.uav,
+                priority,
+                footprint_radius_m,
+                previous_plan: own.previous_plan,
+                outputs: own.outputs,
+            }),
+            Err(e) => violations.extend(e.violations.into_iter().map(|mut v| {
+                v.field = format!("uavs[{i}].{}", v.field);
+                v
+            })),
+        }
+    }
+    match shared {
+        Some(s) if violations.is_empty() => Ok(GeoFleetPlanRequest {
+            origin: s.origin,
+            epoch: s.epoch,
+            uavs: out,
+            obstacles: s.obstacles,
+            obstacles_geojson: s.obstacles_geojson,
+            wind: s.wind,
+            tracking: s.tracking,
+            planner: s.planner,
+        }),
+        _ => Err(ValidationError { violations }),
+    }
+}
+
+/// The core's geographic fleet request on the wire (for clients).
+#[must_use]
+pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
+    let GeoFleetPlanRequest {
+        origin,
+        epoch,
+        uavs,
+        obstacles,
+        obstacles_geojson,
+        wind,
+        tracking,
+        planner,
+    } = r;
+    let shared = plan_request_out(GeoPlanRequest {
+        origin,
+        epoch,
+        global_path: Vec::new(),
+        qgc_plan: None,
+        obstacles,
+        obstacles_geojson,
+        wind,
+        uav: GeoUavMsg {
+            speed: 0.0,
+            safety_distance: 0.0,
+            start_time: None,
+            max_turn_deg: None,
+            altitude_m: None,
+            vertical_safety_m: None,
+        },
+        tracking,
+        planner,
+        outputs: Vec::new(),
+        previous_plan: None,
+    });
+    pb::GeoFleetPlanRequest {
+        uavs: uavs
+            .into_iter()
+            .map(|u| {
+                let GeoFleetUavMsg {
+                    id,
+                    global_path,
+                    qgc_plan,
+                    uav,
+                    priority,
+                    footprint_radius_m,
+                    previous_plan,
+                    outputs,
+                } = u;
+                pb::GeoFleetUav {
+                    id,
+                    global_path: global_path.into_iter().map(position_out).collect(),
+                    qgc_plan: qgc_plan.map(|doc| doc.to_string()),
+                    uav: Some(uav_out(uav)),
+                    priority,
+                    footprint_radius_m,
+                    previous_plan: previous_plan.map(|p| pb::GeoPreviousPlan {
+                        path: p.path.into_iter().map(geo_path_point_out).collect(),
+                    }),
+                    outputs: outputs.into_iter().map(output_out).collect(),
+                }
+            })
+            .collect(),
+        origin: shared.origin,
+        epoch: shared.epoch,
+        obstacles: shared.obstacles,
+        obstacles_geojson: shared.obstacles_geojson,
+        wind: shared.wind,
+        tracking: shared.tracking,
+        planner: shared.planner,
+    }
+}
+
+/// The core's geographic fleet answer on the wire.
+#[must_use]
+pub fn fleet_response_out(r: GeoFleetPlanResponse) -> pb::GeoFleetPlanResponse {
+    let GeoFleetPlanResponse {
+        origin,
+        epoch,
+        uavs,
+        separations,
+        deconflicted,
+        seed,
+        elapsed_ms,
+    } = r;
+    pb::GeoFleetPlanResponse {
+        origin: Some(position_out(origin)),
+        epoch,
+        uavs: uavs
+            .into_iter()
+            .map(|u| {
+                let GeoFleetUavResult { id, order, plan } = u;
+                pb::GeoFleetUavResult {
+                    id,
+                    order,
+                    plan: Some(plan_response_out(plan)),
+                }
+            })
+            .collect(),
+        separations: separations
+            .into_iter()
+            .map(convert::separation_out)
+            .collect(),
+        deconflicted,
+        seed,
+        elapsed_ms,
+    }
+}
+
+/// A wire geographic fleet answer as the core's message (for clients and tests).
+pub fn fleet_response_in(
+    r: pb::GeoFleetPlanResponse,
+) -> Result<GeoFleetPlanResponse, ResponseError> {
+    let pb::GeoFleetPlanResponse {
+        origin,
+        epoch,
+        uavs,
+        separations,
+        deconflicted,
+        seed,
+        elapsed_ms,
+    } = r;
+    let uavs = uavs
+        .into_iter()
+        .enumerate()
+        .map(|(i, u)| {
+            let pb::GeoFleetUavResult { id, order, plan } = u;
+            let plan = plan
+                .ok_or_else(|| bad(format!("uavs[{i}].plan"), "missing"))
+                .and_then(plan_response_in)?;
+            Ok(GeoFleetUavResult { id, order, plan })
+        })
+        .collect::<Result<Vec<_>, ResponseError>>()?;
+    Ok(GeoFleetPlanResponse {
+        origin: position_in(origin.ok_or_else(|| bad("origin", "missing"))?),
+        epoch,
+        uavs,
+        separations: separations
+            .into_iter()
+            .map(convert::separation_in)
+            .collect(),
+        deconflicted,
+        seed,
+        elapsed_ms,
     })
 }

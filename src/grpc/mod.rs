@@ -230,6 +230,27 @@ impl pb::planner_server::Planner for PlannerService {
         answer
     }
 
+    async fn plan_geo_fleet(
+        &self,
+        request: Request<pb::GeoFleetPlanRequest>,
+    ) -> Result<Response<pb::GeoFleetPlanResponse>, Status> {
+        let arrived = Instant::now();
+        let deadline = self
+            .service
+            .deadline(arrived, client_timeout(request.metadata()));
+        let answer = match geo::fleet_request_in(request.into_inner()) {
+            Ok(req) => self
+                .service
+                .plan_geo_fleet(Transport::Grpc, req, deadline)
+                .await
+                .map(|r| Response::new(geo::fleet_response_out(r)))
+                .map_err(|e| status(&e)),
+            Err(v) => Err(status(&Error::Invalid(v))),
+        };
+        self.count("/veer.v1.Planner/PlanGeoFleet", &answer);
+        answer
+    }
+
     async fn predict_geo(
         &self,
         request: Request<pb::GeoPredictRequest>,

@@ -22,7 +22,8 @@ use tower_http::timeout::RequestBodyTimeoutLayer;
 use crate::auth::{AuthPolicy, Endpoint};
 use crate::error::Error;
 use crate::geo::model::{
-    GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse, OutputMsg,
+    GeoFleetPlanRequest, GeoFleetPlanResponse, GeoPlanRequest, GeoPlanResponse, GeoPredictRequest,
+    GeoPredictResponse, OutputMsg,
 };
 use crate::metrics::Transport;
 use crate::model::{
@@ -42,6 +43,7 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("POST", "/v1/fleet/plan"),
     ("POST", "/v1/geo/plan"),
     ("POST", "/v1/geo/predict"),
+    ("POST", "/v1/geo/fleet/plan"),
     ("GET", "/healthz"),
     ("GET", "/readyz"),
     ("GET", "/metrics"),
@@ -79,6 +81,7 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
         .route("/v1/fleet/plan", post(plan_fleet))
         .route("/v1/geo/plan", post(plan_geo))
         .route("/v1/geo/predict", post(predict_geo))
+        .route("/v1/geo/fleet/plan", post(plan_geo_fleet))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
@@ -271,6 +274,21 @@ async fn plan_fleet(
     let resp = state
         .service
         .plan_fleet(Transport::Rest, req, deadline)
+        .await?;
+    Ok(Json(resp))
+}
+
+async fn plan_geo_fleet(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<GeoFleetPlanResponse>, Error> {
+    let arrived = Instant::now();
+    let req: GeoFleetPlanRequest = decode(&headers, body, state.max_body_bytes)?;
+    let deadline = state.service.deadline(arrived, None);
+    let resp = state
+        .service
+        .plan_geo_fleet(Transport::Rest, req, deadline)
         .await?;
     Ok(Json(resp))
 }

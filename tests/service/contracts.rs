@@ -426,6 +426,10 @@ const MIRRORS: &[(&str, &str)] = &[
     ("GeoPredictedPoint", "GeoPredictedPoint"),
     ("GeoObstaclePrediction", "GeoObstaclePrediction"),
     ("GeoPredictResponse", "GeoPredictResponse"),
+    ("GeoFleetUav", "GeoFleetUav"),
+    ("GeoFleetPlanRequest", "GeoFleetPlanRequest"),
+    ("GeoFleetUavResult", "GeoFleetUavResult"),
+    ("GeoFleetPlanResponse", "GeoFleetPlanResponse"),
 ];
 
 #[test]

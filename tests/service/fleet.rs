@@ -1,11 +1,13 @@
-//! The fleet endpoint over both transports: the same answer from REST and gRPC for the same
-//! seed, and a bad fleet refused naming its fields.
+//! The fleet endpoints over both transports: the same answer from REST and gRPC for the same
+//! seed, answers that match the OpenAPI document, and a bad fleet refused naming its fields.
 
 use tonic::Code;
 use tonic_types::StatusExt;
+use veer::geo::model::{GeoFleetPlanRequest, GeoFleetPlanResponse};
 use veer::model::{FleetPlanRequest, FleetPlanResponse, StatusMsg};
 
 use crate::common::{TestServer, config, post_json};
+use crate::contracts::assert_matches_spec;
 
 fn request() -> FleetPlanRequest {
     serde_json::from_value(serde_json::json!({
@@ -22,13 +24,37 @@ fn request() -> FleetPlanRequest {
     .expect("a fleet request")
 }
 
+/// The fields a 422 problem names, in order.
+async fn problem_fields(resp: reqwest::Response) -> Vec<String> {
+    let problem: serde_json::Value = resp.json().await.expect("a problem");
+    problem["errors"]
+        .as_array()
+        .expect("errors")
+        .iter()
+        .filter_map(|e| e["field"].as_str().map(str::to_owned))
+        .collect()
+}
+
+/// The fields an INVALID_ARGUMENT status names, in order.
+fn violation_fields(status: &tonic::Status) -> Vec<String> {
+    status
+        .get_details_bad_request()
+        .expect("BadRequest details")
+        .field_violations
+        .into_iter()
+        .map(|v| v.field)
+        .collect()
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_fleet_is_planned_alike_over_rest_and_grpc() {
     let server = TestServer::start(config()).await;
     let body = serde_json::to_vec(&request()).expect("json");
     let resp = post_json(&server, "/v1/fleet/plan", body).await;
     assert_eq!(resp.status(), 200);
-    let rest: FleetPlanResponse = resp.json().await.expect("a fleet answer");
+    let body: serde_json::Value = resp.json().await.expect("JSON");
+    assert_matches_spec("/v1/fleet/plan", "post", 200, &body);
+    let rest: FleetPlanResponse = serde_json::from_value(body).expect("a fleet answer");
     assert!(rest.deconflicted, "{:?}", rest.separations);
     assert_eq!(rest.uavs[1].plan.status, StatusMsg::Replanned);
     let mut client = server.grpc().await;
@@ -62,13 +88,7 @@ async fn a_bad_fleet_is_refused_naming_its_fields_over_both_transports() {
     )
     .await;
     assert_eq!(resp.status(), 422);
-    let problem: serde_json::Value = resp.json().await.expect("a problem");
-    let fields: Vec<&str> = problem["errors"]
-        .as_array()
-        .expect("errors")
-        .iter()
-        .filter_map(|e| e["field"].as_str())
-        .collect();
+    let fields = problem_fields(resp).await;
     assert_eq!(fields, ["uavs[0].uav.speed", "uavs[1].id"]);
     let mut client = server.grpc().await;
     let status = client
@@ -76,13 +96,93 @@ async fn a_bad_fleet_is_refused_naming_its_fields_over_both_transports() {
         .await
         .expect_err("refused");
     assert_eq!(status.code(), Code::InvalidArgument);
-    let fields: Vec<String> = status
-        .get_details_bad_request()
-        .expect("BadRequest details")
-        .field_violations
-        .into_iter()
-        .map(|v| v.field)
-        .collect();
+    let fields = violation_fields(&status);
     assert_eq!(fields, ["uavs[0].uav.speed", "uavs[1].id"]);
+    server.shutdown().await;
+}
+
+/// The crossing of [`request`] about PX4's simulator home in degrees (a degree of latitude
+/// is ~111 km; of longitude, ~75 km there), A at 60 m and B at 150 m so that altitude keeps
+/// them apart, and a mast up to 80 m on A's line.
+fn geo_request() -> GeoFleetPlanRequest {
+    let (lat, lon) = (47.397_742, 8.545_594);
+    let p = |east: f64, north: f64| {
+        serde_json::json!({"latitude_deg": lat + north / 111_200.0,
+                           "longitude_deg": lon + east / 75_300.0})
+    };
+    serde_json::from_value(serde_json::json!({
+        "epoch": "2026-12-18T12:00:00Z",
+        "uavs": [
+            {"id": "east", "global_path": [p(0.0, 0.0), p(200.0, 0.0)],
+             "uav": {"speed": 10, "safety_distance": 5, "altitude_m": 60}, "priority": 1},
+            {"id": "north", "global_path": [p(100.0, -100.0), p(100.0, 100.0)],
+             "uav": {"speed": 10, "safety_distance": 5, "altitude_m": 150},
+             "outputs": ["geojson"]}
+        ],
+        "obstacles": [{"id": "mast", "altitude_m": {"min": 0, "max": 80},
+            "polygon": [p(40.0, -10.0), p(60.0, -10.0), p(60.0, 10.0), p(40.0, 10.0)]}],
+        "planner": {"seed": 11}
+    }))
+    .expect("a geographic fleet request")
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_geographic_fleet_is_planned_alike_over_rest_and_grpc() {
+    let server = TestServer::start(config()).await;
+    let body = serde_json::to_vec(&geo_request()).expect("json");
+    let resp = post_json(&server, "/v1/geo/fleet/plan", body).await;
+    assert_eq!(resp.status(), 200);
+    let body: serde_json::Value = resp.json().await.expect("JSON");
+    assert_matches_spec("/v1/geo/fleet/plan", "post", 200, &body);
+    let rest: GeoFleetPlanResponse = serde_json::from_value(body).expect("a fleet answer");
+    assert!(rest.deconflicted, "{:?}", rest.separations);
+    assert!(rest.separations[0].clear_by_altitude.is_some());
+    assert_eq!(rest.uavs[0].plan.local.status, StatusMsg::Replanned);
+    assert_eq!(rest.uavs[1].plan.local.status, StatusMsg::Clear);
+    assert!(rest.uavs[1].plan.geojson.is_some());
+    assert_eq!(rest.epoch.as_deref(), Some("2026-12-18T12:00:00.000Z"));
+    let mut client = server.grpc().await;
+    let grpc = client
+        .plan_geo_fleet(veer::grpc::geo::fleet_request_out(geo_request()))
+        .await
+        .expect("a fleet answer")
+        .into_inner();
+    let grpc = veer::grpc::geo::fleet_response_in(grpc).expect("a well-formed answer");
+    assert_eq!(grpc.seed, 11);
+    assert_eq!(grpc.origin, rest.origin);
+    for (a, b) in rest.uavs.iter().zip(&grpc.uavs) {
+        assert_eq!(
+            (&a.id, a.order, &a.plan.path, &a.plan.obstacles),
+            (&b.id, b.order, &b.plan.path, &b.plan.obstacles)
+        );
+    }
+    assert_eq!(rest.separations, grpc.separations);
+    server.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_bad_geographic_fleet_is_refused_naming_its_fields_over_both_transports() {
+    let server = TestServer::start(config()).await;
+    let mut bad = geo_request();
+    bad.uavs[1].id = "east".into();
+    bad.uavs[0].global_path[1].latitude_deg = 95.0;
+    let want = ["uavs[0].global_path[1].latitude_deg", "uavs[1].id"];
+    let resp = post_json(
+        &server,
+        "/v1/geo/fleet/plan",
+        serde_json::to_vec(&bad).expect("json"),
+    )
+    .await;
+    assert_eq!(resp.status(), 422);
+    let fields = problem_fields(resp).await;
+    assert_eq!(fields, want);
+    let mut client = server.grpc().await;
+    let status = client
+        .plan_geo_fleet(veer::grpc::geo::fleet_request_out(bad))
+        .await
+        .expect_err("refused");
+    assert_eq!(status.code(), Code::InvalidArgument);
+    let fields = violation_fields(&status);
+    assert_eq!(fields, want);
     server.shutdown().await;
 }

@@ -25,6 +25,7 @@ enum Grpc {
     Plan(Box<pb::PlanRequest>),
     Predict(pb::PredictRequest),
     PlanGeo(Box<pb::GeoPlanRequest>),
+    PlanFleet(pb::FleetPlanRequest),
     Raw(&'static str, Vec<u8>),
     None(&'static str),
 }
@@ -275,6 +276,56 @@ fn cases() -> Vec<Case> {
         (422, "obstacles"),
         pbplan(&|r| r.obstacles = vec![tiny_pb.clone(); 1_000_000]),
         (Code::InvalidArgument, "obstacles"),
+    );
+    // Fleets: each UAV the smallest valid one, so that 10^5 of them fit in the body limit.
+    let fleet_uav = |i: usize| {
+        json!({"id": format!("u{i}"), "global_path": [{"x": 0, "y": i}, {"x": 10, "y": i}],
+               "uav": {"speed": 5, "safety_distance": 1}})
+    };
+    let fleet_uav_pb = |i: usize| pb::FleetUav {
+        id: format!("u{i}"),
+        global_path: vec![
+            pb::Point {
+                x: 0.0,
+                y: i as f64,
+            },
+            pb::Point {
+                x: 10.0,
+                y: i as f64,
+            },
+        ],
+        uav: Some(pb::Uav {
+            speed: 5.0,
+            safety_distance: 1.0,
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    add(
+        "fleet of 10^5 UAVs",
+        Rest::Json(
+            "/v1/fleet/plan",
+            json!({"uavs": (0..100_000).map(fleet_uav).collect::<Vec<_>>()}),
+        ),
+        (422, "uavs"),
+        Grpc::PlanFleet(pb::FleetPlanRequest {
+            uavs: (0..100_000).map(fleet_uav_pb).collect(),
+            ..Default::default()
+        }),
+        (Code::InvalidArgument, "uavs"),
+    );
+    add(
+        "fleet: duplicate UAV ids",
+        Rest::Json(
+            "/v1/fleet/plan",
+            json!({"uavs": [fleet_uav(0), fleet_uav(1), fleet_uav(0)]}),
+        ),
+        (422, "uavs[2].id"),
+        Grpc::PlanFleet(pb::FleetPlanRequest {
+            uavs: vec![fleet_uav_pb(0), fleet_uav_pb(1), fleet_uav_pb(0)],
+            ..Default::default()
+        }),
+        (Code::InvalidArgument, "uavs[2].id"),
     );
     add(
         "10^6 predict times",
@@ -713,6 +764,11 @@ fn hostile_inputs_get_clear_answers_over_both_transports() {
                 ),
                 Grpc::PlanGeo(req) => Some(
                     tokio::time::timeout(BOUND, planner.plan_geo(*req))
+                        .await
+                        .map(|r| r.map(|_| ())),
+                ),
+                Grpc::PlanFleet(req) => Some(
+                    tokio::time::timeout(BOUND, planner.plan_fleet(req))
                         .await
                         .map(|r| r.map(|_| ())),
                 ),

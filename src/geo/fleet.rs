@@ -1,0 +1,197 @@
+//! Geographic fleets (DESIGN §5.7, §9): every UAV converted as a geographic request in one
+//! frame and one epoch, so that each sees the shared obstacles through its own altitude
+//! band, then planned by the fleet core; two UAVs whose bands keep them apart are not planned
+//! against each other.
+
+use std::time::Instant;
+
+use super::convert::{Context, plan_to_local};
+use super::model::{
+    GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg, GeoFleetUavResult,
+    GeoObstacleResult, GeoPlanRequest, GeoPosition,
+};
+use crate::engine::Control;
+use crate::error::Error;
+use crate::fleet::{self, Checker, Member, UAV_OBSTACLE_PREFIX};
+use crate::math::Metres;
+use crate::model::PlannerMsg;
+use crate::validate::{self, Limits, ValidationError};
+
+/// The fields of a geographic plan request that each fleet UAV carries itself: their
+/// violations are named under `uavs[i].`.
+const OWN_FIELDS: [&str; 5] = ["global_path", "qgc_plan", "uav", "previous_plan", "outputs"];
+
+/// A UAV converted: what the fleet core plans, what converts its answer back, and the
+/// vertical clearance it needs.
+struct Converted {
+    member: Member,
+    context: Context,
+    vertical_safety: Metres,
+}
+
+/// Validates, converts and plans a geographic fleet. Without `planner.seed` one is drawn
+/// and every UAV is planned with it.
+///
+/// # Errors
+/// [`Error::Invalid`] naming every bad field (`uavs[1].global_path[0].latitude_deg`,
+/// `obstacles[2]…`), or the interruption that stopped the plans.
+pub fn plan(
+    req: &GeoFleetPlanRequest,
+    limits: &Limits,
+    control: Control<'_>,
+) -> Result<GeoFleetPlanResponse, Error> {
+    let started = Instant::now();
+    let seed = fleet::seed_of(req.planner);
+    let converted = convert(req, limits, seed)?;
+    let apart = |a: usize, b: usize| vertically_apart(&converted[a], &converted[b]);
+    let members: Vec<Member> = converted.iter().map(|c| c.member.clone()).collect();
+    let outcome = fleet::plan_members(&members, &apart, limits, control)?;
+    let mut uav_results: Vec<(u32, Vec<GeoObstacleResult>)> = Vec::new();
+    for (i, (order, local)) in outcome.plans.iter().enumerate() {
+        // The UAVs planned before this one, as its obstacle list reports them.
+        let earlier = outcome
+            .plans
+            .iter()
+            .enumerate()
+            .filter(|(_, (o, _))| o < order)
+            .map(|(j, _)| {
+                let id = format!("{UAV_OBSTACLE_PREFIX}{}", converted[j].member.id);
+                let band = converted[j].context.uav_band();
+                let (threat, reason) = match apart(i, j) {
+                    Some(why) => (false, why),
+                    None => match local.obstacles.iter().find(|o| o.id == id) {
+                        Some(o) if o.threat => (
+                            true,
+                            "its path comes within the separation: planned against".into(),
+                        ),
+                        _ => (false, "its path stays clear of this one's".into()),
+                    },
+                };
+                GeoObstacleResult {
+                    id,
+                    threat,
+                    reason,
+                    altitude_m: band,
+                }
+            })
+            .collect();
+        uav_results.push((*order, earlier));
+    }
+    let origin: GeoPosition = converted[0].context.origin();
+    let epoch = converted[0].context.time(0.0);
+    let mut uavs = Vec::with_capacity(converted.len());
+    for (i, ((c, (_, local)), (order, earlier))) in converted
+        .into_iter()
+        .zip(outcome.plans)
+        .zip(uav_results)
+        .enumerate()
+    {
+        let mut plan = c.context.plan_response(local).map_err(|e| match e {
+            Error::Invalid(mut v) => {
+                for f in &mut v.violations {
+                    f.field = format!("uavs[{i}].{}", f.field);
+                }
+                Error::Invalid(v)
+            }
+            other => other,
+        })?;
+        plan.obstacles.extend(earlier);
+        uavs.push(GeoFleetUavResult {
+            id: c.member.id,
+            order,
+            plan,
+        });
+    }
+    Ok(GeoFleetPlanResponse {
+        origin,
+        epoch,
+        uavs,
+        separations: outcome.separations,
+        deconflicted: outcome.deconflicted,
+        seed,
+        elapsed_ms: started.elapsed().as_secs_f64() * 1e3,
+    })
+}
+
+/// Why two UAVs cannot meet: their altitude bands are further apart than both their
+/// vertical safety distances together (each keeps its own, as horizontally).
+fn vertically_apart(a: &Converted, b: &Converted) -> Option<String> {
+    let (ba, bb) = (a.context.uav_band()?, b.context.uav_band()?);
+    let need = a.vertical_safety + b.vertical_safety;
+    let gap = ba.gap(bb);
+    (gap > need).then(|| {
+        format!(
+            "altitudes {:.0}-{:.0} m and {:.0}-{:.0} m stay {gap:.0} m apart (vertical safety \
+             {need} m together)",
+            ba.min, ba.max, bb.min, bb.max
+        )
+    })
+}
+
+/// UAV `u`'s geographic request: its own fields and the shared ones, in the fleet's frame.
+fn own_request(
+    req: &GeoFleetPlanRequest,
+    u: &GeoFleetUavMsg,
+    origin: Option<GeoPosition>,
+    planner: PlannerMsg,
+) -> GeoPlanRequest {
+    GeoPlanRequest {
+        origin,
+        epoch: req.epoch.clone(),
+        global_path: u.global_path.clone(),
+        qgc_plan: u.qgc_plan.clone(),
+        obstacles: req.obstacles.clone(),
+        obstacles_geojson: req.obstacles_geojson.clone(),
+        wind: req.wind,
+        uav: u.uav,
+        tracking: req.tracking,
+        planner: Some(planner),
+        outputs: u.outputs.clone(),
+        previous_plan: u.previous_plan.clone(),
+    }
+}
+
+/// The fleet's own checks, then every UAV converted and checked as a plan would be; the
+/// first UAV's frame (or the request's `origin`) is every UAV's.
+fn convert(
+    req: &GeoFleetPlanRequest,
+    limits: &Limits,
+    seed: u64,
+) -> Result<Vec<Converted>, ValidationError> {
+    let mut checker = Checker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
+    if !checker.size(req.uavs.len(), limits) {
+        // Said so: nothing is converted.
+        checker.finish()?;
+        return Ok(Vec::new());
+    }
+    let planner = PlannerMsg {
+        seed: Some(seed),
+        ..req.planner.unwrap_or_default()
+    };
+    let mut origin = req.origin;
+    let mut converted = Vec::with_capacity(req.uavs.len());
+    for (i, u) in req.uavs.iter().enumerate() {
+        checker.uav(i, &u.id, u.footprint_radius_m);
+        match plan_to_local(&own_request(req, u, origin, planner), limits) {
+            Err(e) => checker.member(i, e, &OWN_FIELDS),
+            Ok((request, context)) => {
+                origin.get_or_insert_with(|| context.origin());
+                if let Err(e) = validate::plan_input(&request, limits) {
+                    checker.member(i, context.field_names(e), &OWN_FIELDS);
+                }
+                converted.push(Converted {
+                    member: Member {
+                        id: u.id.clone(),
+                        priority: u.priority.unwrap_or(0),
+                        footprint_m: u.footprint_radius_m.unwrap_or(0.0),
+                        request,
+                    },
+                    context,
+                    vertical_safety: u.uav.vertical_safety_m.unwrap_or(u.uav.safety_distance),
+                });
+            }
+        }
+    }
+    checker.finish()?;
+    Ok(converted)
+}
