@@ -109,6 +109,10 @@ pub struct ServeConfig {
     /// Whether `/healthz`, `/readyz` and gRPC health answer without a token.
     #[arg(long, env = "VEER_AUTH_OPEN_HEALTH", default_value_t = true, action = ArgAction::Set)]
     pub auth_open_health: bool,
+    /// Whether `GET /` serves the web viewer (DESIGN §6.4); its API calls still need a
+    /// token when access control is on.
+    #[arg(long, env = "VEER_VIEWER", default_value_t = true, action = ArgAction::Set)]
+    pub viewer: bool,
     /// Whether `/metrics` answers without a token.
     #[arg(long, env = "VEER_AUTH_OPEN_METRICS", default_value_t = false, action = ArgAction::Set)]
     pub auth_open_metrics: bool,
@@ -152,6 +156,7 @@ impl Default for ServeConfig {
             api_tokens_file: None,
             api_tokens: Vec::new(),
             auth_open_health: true,
+            viewer: true,
             auth_open_metrics: false,
             tls_cert: None,
             tls_key: None,

@@ -38,5 +38,6 @@ pub mod service;
 pub mod simulate;
 pub mod tls;
 pub mod validate;
+pub mod viewer;
 
 pub use error::Error;

@@ -90,6 +90,7 @@ pub async fn start(
             max_body_bytes: config.max_body_bytes,
             cors_origins: config.cors_origins.clone(),
             auth,
+            viewer: config.viewer,
         },
     );
 

@@ -59,6 +59,8 @@ pub struct RestOptions {
     pub cors_origins: Vec<String>,
     /// Who may call which route.
     pub auth: AuthPolicy,
+    /// Serve the web viewer at `/` (DESIGN §6.4).
+    pub viewer: bool,
 }
 
 #[derive(Clone)]
@@ -87,7 +89,12 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
         .route("/metrics", get(metrics))
         .route("/openapi.yaml", get(openapi))
         .route_layer(middleware::from_fn_with_state(state.clone(), authorize))
-        .route_layer(middleware::from_fn_with_state(state.clone(), count))
+        .route_layer(middleware::from_fn_with_state(state.clone(), count));
+    // The viewer's static files answer without a token (its API calls carry one).
+    if options.viewer {
+        app = app.merge(crate::viewer::router());
+    }
+    let mut app = app
         .method_not_allowed_fallback(method_not_allowed)
         .fallback(not_found)
         .layer(DefaultBodyLimit::max(options.max_body_bytes))

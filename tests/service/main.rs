@@ -15,3 +15,4 @@ mod process;
 mod rest;
 mod schemathesis;
 mod security;
+mod viewer;

@@ -1,0 +1,486 @@
+//! The web viewer in a real browser: Debian's headless Chromium, driven over the DevTools
+//! protocol (chromiumoxide), against the real binary on a loopback port. The page loads with
+//! no console error and no request leaving loopback; each bundled scenario, planned from the
+//! page, draws exactly the answer's path; the time slider puts each obstacle where the
+//! answer predicts it; a 422 and a 401 are shown with what they name. Screenshots go to
+//! `target/viewer/`.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use chromiumoxide::browser::{Browser, BrowserConfig};
+use chromiumoxide::handler::viewport::Viewport;
+use chromiumoxide::cdp::browser_protocol::log::EventEntryAdded;
+use chromiumoxide::cdp::browser_protocol::network::EventRequestWillBeSent;
+use chromiumoxide::cdp::js_protocol::runtime::{EventConsoleApiCalled, EventExceptionThrown};
+use chromiumoxide::page::{Page, ScreenshotParams};
+use futures::StreamExt;
+use serde_json::Value;
+
+use crate::common::{Binary, http};
+
+/// The browser: `VEER_TEST_CHROMIUM`, else Debian's package.
+fn chromium() -> PathBuf {
+    std::env::var_os("VEER_TEST_CHROMIUM")
+        .map_or_else(|| PathBuf::from("/usr/bin/chromium"), PathBuf::from)
+}
+
+/// Where the screenshots go.
+fn shots() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/viewer");
+    std::fs::create_dir_all(&dir).expect("target/viewer");
+    dir
+}
+
+/// What the page did that a test must see: console errors, exceptions, and every URL it
+/// asked for.
+#[derive(Default)]
+struct Seen {
+    errors: Vec<String>,
+    urls: Vec<String>,
+}
+
+async fn launch() -> (Browser, tokio::task::JoinHandle<()>) {
+    let profile = std::env::temp_dir().join(format!("veer-chromium-{}", std::process::id()));
+    let config = BrowserConfig::builder()
+        .chrome_executable(chromium())
+        .no_sandbox()
+        .new_headless_mode()
+        .window_size(1400, 900)
+        .viewport(Viewport {
+            width: 1400,
+            height: 900,
+            ..Viewport::default()
+        })
+        .user_data_dir(profile)
+        .arg("--disable-gpu")
+        .arg("--disable-dev-shm-usage")
+        .build()
+        .expect("a browser configuration");
+    let (browser, mut handler) = Browser::launch(config)
+        .await
+        .unwrap_or_else(|e| panic!("{} does not start: {e}", chromium().display()));
+    let driver = tokio::spawn(async move { while handler.next().await.is_some() {} });
+    (browser, driver)
+}
+
+/// A page whose console errors, exceptions and requests are recorded in `seen`.
+async fn watched_page(browser: &Browser, seen: &Arc<Mutex<Seen>>) -> Page {
+    let page = browser.new_page("about:blank").await.expect("a page");
+    let mut console = page
+        .event_listener::<EventConsoleApiCalled>()
+        .await
+        .expect("console");
+    let mut thrown = page
+        .event_listener::<EventExceptionThrown>()
+        .await
+        .expect("exceptions");
+    let mut log = page.event_listener::<EventEntryAdded>().await.expect("log");
+    let mut requests = page
+        .event_listener::<EventRequestWillBeSent>()
+        .await
+        .expect("network");
+    page.enable_log().await.expect("the log domain");
+    let s = seen.clone();
+    tokio::spawn(async move {
+        loop {
+            tokio::select! {
+                Some(e) = console.next() => {
+                    if format!("{:?}", e.r#type).to_lowercase().contains("error") {
+                        s.lock().unwrap().errors.push(format!("console: {:?}", e.args));
+                    }
+                }
+                Some(e) = thrown.next() => {
+                    s.lock().unwrap().errors.push(format!("exception: {:?}", e.exception_details));
+                }
+                Some(e) = log.next() => {
+                    let level = format!("{:?}", e.entry.level).to_lowercase();
+                    if level.contains("error") {
+                        s.lock().unwrap().errors.push(format!("log: {} {:?}", e.entry.text, e.entry.url));
+                    }
+                }
+                Some(e) = requests.next() => s.lock().unwrap().urls.push(e.request.url.clone()),
+                else => break,
+            }
+        }
+    });
+    page
+}
+
+/// Evaluates `js` (awaiting a promise) as JSON.
+async fn eval(page: &Page, js: &str) -> Value {
+    page.evaluate(js)
+        .await
+        .unwrap_or_else(|e| panic!("{js}: {e}"))
+        .into_value()
+        .unwrap_or(Value::Null)
+}
+
+/// Waits until `js` is truthy (bounded).
+async fn until(page: &Page, js: &str) {
+    let start = Instant::now();
+    loop {
+        let v = eval(page, js).await;
+        if v.as_bool() == Some(true) {
+            return;
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "never: {js}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// Picks scenario `name` in the page's list, presses Plan and waits for the answer (or the
+/// error box).
+async fn plan_from_page(page: &Page, name: &str) {
+    eval(
+        page,
+        &format!(
+            "(() => {{ window.veer.state.response = null; document.getElementById('problem').hidden = true;
+                 const s = document.getElementById('scenario'); s.value = {name:?};
+                 s.dispatchEvent(new Event('change')); return true; }})()"
+        ),
+    )
+    .await;
+    until(page, &format!("document.getElementById('request').value.length > 0 && document.getElementById('request').dataset.from === {name:?}")).await;
+    press_plan(page).await;
+}
+
+async fn press_plan(page: &Page) {
+    eval(
+        page,
+        "(() => { window.veer.state.response = null; document.getElementById('problem').hidden = true;
+             document.getElementById('plan').click(); return true; })()",
+    )
+    .await;
+    until(
+        page,
+        "window.veer.state.response !== null || !document.getElementById('problem').hidden",
+    )
+    .await;
+}
+
+/// The answer veer gives the same request directly (the viewer adds `outputs: geojson` to a
+/// geographic one, which changes no path).
+async fn direct(base: &str, name: &str) -> Value {
+    let (_, text) = veer::viewer::SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .expect("a bundled scenario");
+    let doc: Value = serde_json::from_str(text).expect("a scenario");
+    let req = &doc["request"];
+    let geo = req.get("qgc_plan").is_some() || req["global_path"][0].get("latitude_deg").is_some();
+    let route = if geo { "/v1/geo/plan" } else { "/v1/plan" };
+    let resp: Value = http()
+        .post(format!("{base}{route}"))
+        .json(req)
+        .send()
+        .await
+        .expect("an answer")
+        .json()
+        .await
+        .expect("JSON");
+    if geo { resp["local"].clone() } else { resp }
+}
+
+fn xy(points: &Value) -> Vec<(f64, f64)> {
+    points
+        .as_array()
+        .expect("points")
+        .iter()
+        .map(|p| {
+            p.as_array().map_or_else(
+                || (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()),
+                |a| (a[0].as_f64().unwrap(), a[1].as_f64().unwrap()),
+            )
+        })
+        .collect()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
+    let started = Instant::now();
+    let server = Binary::spawn(&[]);
+    let base = format!("http://{}", server.http_addr);
+    let (mut browser, driver) = launch().await;
+    let seen = Arc::new(Mutex::new(Seen::default()));
+    let page = watched_page(&browser, &seen).await;
+    page.goto(format!("{base}/")).await.expect("the page loads");
+    until(
+        &page,
+        "document.querySelectorAll('#scenario option').length > 1",
+    )
+    .await;
+    let names: Vec<String> = serde_json::from_value(
+        eval(
+            &page,
+            "Array.from(document.querySelectorAll('#scenario option')).slice(1).map(o => o.value)",
+        )
+        .await,
+    )
+    .expect("names");
+    assert_eq!(names.len(), veer::viewer::SCENARIOS.len());
+    for name in &names {
+        plan_from_page(&page, name).await;
+        let problem = eval(&page, "document.getElementById('problem').hidden ? null : document.getElementById('problem').textContent").await;
+        assert!(problem.is_null(), "{name}: {problem}");
+        let drawn: Value = serde_json::from_str(
+            eval(&page, "document.getElementById('plan-path').dataset.path")
+                .await
+                .as_str()
+                .expect("data-path"),
+        )
+        .expect("JSON");
+        let want = direct(&base, name).await;
+        assert_eq!(xy(&drawn), xy(&want["path"]), "{name}: drawn path");
+        assert!(
+            !want["path"].as_array().unwrap().is_empty(),
+            "{name}: a path"
+        );
+        // The drawn stretches join the same vertices.
+        let stretches = eval(
+            &page,
+            "document.querySelectorAll('#world line.stretch').length",
+        )
+        .await;
+        assert_eq!(
+            stretches.as_u64().unwrap() as usize,
+            want["path"].as_array().unwrap().len() - 1
+        );
+        page.save_screenshot(
+            ScreenshotParams::builder().build(),
+            shots().join(format!("{name}.png")),
+        )
+        .await
+        .expect("a screenshot");
+    }
+
+    // The slider puts each moving obstacle at its predicted position for that time, and the
+    // UAV on the path.
+    plan_from_page(&page, "paper-5.2-uniform-moving").await;
+    let local = eval(&page, "window.veer.state.local").await;
+    let moving: Vec<&Value> = local["obstacles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|o| o["predicted"].as_array().is_some_and(|p| p.len() > 2))
+        .collect();
+    assert!(!moving.is_empty(), "a moving obstacle");
+    for o in moving {
+        let pred = o["predicted"].as_array().unwrap();
+        let q = &pred[pred.len() / 2];
+        let t = q["t"].as_f64().unwrap();
+        let at = eval(
+            &page,
+            &format!(
+                "(() => {{ const s = document.getElementById('time'); s.value = '{t}';
+                    s.dispatchEvent(new Event('input'));
+                    const g = document.querySelector('#dynamic g.obstacle[data-id={id}]');
+                    const u = document.getElementById('uav');
+                    return [Number(g.dataset.x), Number(g.dataset.y), Number(u.dataset.x), Number(u.dataset.y), document.getElementById('time-label').textContent]; }})()",
+                id = o["id"]
+            ),
+        )
+        .await;
+        let (x, y) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
+        assert!(
+            (x - q["x"].as_f64().unwrap()).abs() < 1e-9
+                && (y - q["y"].as_f64().unwrap()).abs() < 1e-9,
+            "{}: at t = {t}: {at}",
+            o["id"]
+        );
+        // The UAV where the path puts it at t.
+        let path = xy(&local["path"]);
+        let times: Vec<f64> = local["path"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["t"].as_f64().unwrap())
+            .collect();
+        let k = times.partition_point(|s| *s <= t).clamp(1, times.len() - 1);
+        let f = (t - times[k - 1]) / (times[k] - times[k - 1]);
+        let want = (
+            path[k - 1].0 + f * (path[k].0 - path[k - 1].0),
+            path[k - 1].1 + f * (path[k].1 - path[k - 1].1),
+        );
+        let got = (at[2].as_f64().unwrap(), at[3].as_f64().unwrap());
+        assert!(
+            (got.0 - want.0).abs() < 1e-6 && (got.1 - want.1).abs() < 1e-6,
+            "UAV at {got:?}, want {want:?}"
+        );
+        assert!(at[4].as_str().unwrap().contains(&format!("{t:.2}")), "{at}");
+    }
+
+    // Loading, planning every scenario and moving the slider logged no error at all.
+    {
+        let seen = seen.lock().unwrap();
+        assert!(seen.errors.is_empty(), "console errors: {:?}", seen.errors);
+    }
+
+    // A 422 shows the fields it names: the first answer names the string where a number
+    // belongs, the second (with that fixed) the negative speed.
+    let problem = "[document.getElementById('problem').dataset.status,
+        Array.from(document.querySelectorAll('#field-errors li')).map(l => l.dataset.field)]";
+    let edit = |change: &str| {
+        format!(
+            "(() => {{ const r = JSON.parse(document.getElementById('request').value); {change};
+                document.getElementById('request').value = JSON.stringify(r); return true; }})()"
+        )
+    };
+    eval(
+        &page,
+        &edit("r.uav.speed = -1; r.global_path[1].x = 'east'"),
+    )
+    .await;
+    press_plan(&page).await;
+    assert_eq!(
+        eval(&page, problem).await,
+        serde_json::json!(["422", ["global_path[1].x"]])
+    );
+    eval(&page, &edit("r.global_path[1].x = 100")).await;
+    press_plan(&page).await;
+    let shown = eval(&page, problem).await;
+    assert_eq!(shown[0], "422");
+    assert!(
+        shown[1]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f == "uav.speed"),
+        "{shown}"
+    );
+    page.save_screenshot(
+        ScreenshotParams::builder().build(),
+        shots().join("error-422.png"),
+    )
+    .await
+    .expect("a screenshot");
+
+    // With access control on, the page still loads, and a plan without a token is a 401 the
+    // page says so; with the token it plans.
+    let guarded = Binary::spawn(&[("VEER_API_TOKENS", "viewer-test-token")]);
+    let guarded_base = format!("http://{}", guarded.http_addr);
+    page.goto(format!("{guarded_base}/viewer"))
+        .await
+        .expect("the page loads without a token");
+    until(
+        &page,
+        "document.querySelectorAll('#scenario option').length > 1",
+    )
+    .await;
+    plan_from_page(&page, "paper-5.1-small-static").await;
+    let status = eval(&page, "document.getElementById('problem').dataset.status").await;
+    assert_eq!(status, "401");
+    let text = eval(&page, "document.getElementById('problem').textContent").await;
+    assert!(text.as_str().unwrap().contains("token"), "{text}");
+    eval(
+        &page,
+        "(() => { document.getElementById('token').value = 'viewer-test-token'; return true; })()",
+    )
+    .await;
+    press_plan(&page).await;
+    let status = eval(&page, "document.getElementById('status').textContent").await;
+    assert_eq!(status, "replanned");
+
+    // Nothing went wrong in the page, and nothing left loopback.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (errors, urls) = {
+        let seen = seen.lock().unwrap();
+        (seen.errors.clone(), seen.urls.clone())
+    };
+    // Only the browser's own note of each refusal provoked above.
+    for e in &errors {
+        assert!(
+            e.starts_with("log: Failed to load resource")
+                && (e.contains("status of 422") || e.contains("status of 401")),
+            "console error: {e}"
+        );
+    }
+    assert_eq!(errors.len(), 3, "{errors:?}");
+    let hosts = [base.as_str(), guarded_base.as_str()];
+    for url in &urls {
+        assert!(
+            url == "about:blank"
+                || url.starts_with("data:")
+                || url.starts_with("blob:")
+                || hosts.iter().any(|h| url.starts_with(&format!("{h}/"))),
+            "a request left loopback: {url}"
+        );
+    }
+    assert!(urls.iter().any(|u| u.ends_with("/v1/geo/plan")));
+    browser.close().await.expect("the browser closes");
+    driver.abort();
+    eprintln!(
+        "browser tests took {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_viewer_is_static_same_origin_and_can_be_turned_off() {
+    let on = Binary::spawn(&[("VEER_API_TOKENS", "t0k3n")]);
+    for path in [
+        "/",
+        "/viewer",
+        "/viewer/viewer.js",
+        "/viewer/viewer.css",
+        "/viewer/scenarios",
+        "/viewer/scenarios/paper-5.1-small-static",
+    ] {
+        let resp = http()
+            .get(format!("http://{}{path}", on.http_addr))
+            .send()
+            .await
+            .expect("an answer");
+        assert_eq!(resp.status(), 200, "{path} without a token");
+        let h = resp.headers();
+        assert_eq!(
+            h["content-security-policy"],
+            veer::viewer::CONTENT_SECURITY_POLICY,
+            "{path}"
+        );
+        assert_eq!(h["x-content-type-options"], "nosniff", "{path}");
+    }
+    let csp = veer::viewer::CONTENT_SECURITY_POLICY;
+    assert!(
+        csp.contains("script-src 'self';") && !csp.contains("unsafe") && !csp.contains("http"),
+        "{csp}"
+    );
+    // The page has no inline script or style for that policy to refuse.
+    let page = http()
+        .get(format!("http://{}/", on.http_addr))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(
+        !page.contains("<script>") && !page.contains("style=") && !page.contains("<style"),
+        "{page}"
+    );
+    // API calls still need the token.
+    let resp = http()
+        .post(format!("http://{}/v1/plan", on.http_addr))
+        .json(&serde_json::json!({}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 401);
+    let missing = http()
+        .get(format!("http://{}/viewer/scenarios/nope", on.http_addr))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(missing.status(), 404);
+
+    let off = Binary::spawn(&[("VEER_VIEWER", "false")]);
+    for path in ["/", "/viewer", "/viewer/viewer.js"] {
+        let resp = http()
+            .get(format!("http://{}{path}", off.http_addr))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(resp.status(), 404, "{path} with the viewer off");
+    }
+}
