@@ -31,7 +31,7 @@ pub enum Command {
     /// ground station's mission (`--qgc`) and write it back replanned (`-o`, `--geojson`).
     Plan(PlanArgs),
     /// Fly a simulation scenario (`scenarios/sim-*.json`) in closed loop against the
-    /// obstacles' true motion; write `summary.json`, `log.jsonl` and figures into `--out`.
+    /// obstacles' true motion; write `summary.json`, `log.jsonl`, `replay.json` and figures into `--out`.
     Simulate {
         /// The simulation scenario file.
         scenario: PathBuf,

@@ -91,6 +91,15 @@ fn veer_simulate_writes_its_summary_log_and_figures() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
             .expect("JSON");
     let log = std::fs::read_to_string(out.join("log.jsonl")).expect("log");
+    let replay: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("replay.json")).expect("replay"))
+            .expect("JSON");
+    assert_eq!(replay["kind"], "veer-simulation-replay");
+    assert_eq!(
+        replay["replans"].as_array().map(Vec::len),
+        log.lines().count().into()
+    );
+    assert_eq!(replay["summary"], summary);
     assert_eq!(
         log.lines().count() as u64,
         summary["replans"].as_u64().expect("replans")

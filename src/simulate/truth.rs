@@ -73,6 +73,12 @@ impl Truth {
         }
     }
 
+    /// The outline about the reference point at the initial heading.
+    #[must_use]
+    pub fn footprint(&self) -> &[Xy] {
+        &self.footprint
+    }
+
     /// The reference point and heading change at `t` (held past the ends).
     #[must_use]
     pub fn state(&self, t: f64) -> (Xy, f64) {

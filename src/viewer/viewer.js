@@ -84,6 +84,7 @@ function loadText(text, name) {
   }
   clearProblem();
   if (doc && doc.kind === 'veer-simulation-replay') {
+    $('request').dataset.from = name;
     showReplay(doc);
     return;
   }
@@ -592,8 +593,9 @@ function showReplay(doc) {
   draw();
 }
 
+// Where a trail of `[t, x, y, (turn)]` is at `t`.
 function trailAt(trail, t) {
-  return interpolate(trail.map((p) => ({ t: p[0], x: p[1], y: p[2] })), t, (p) => [p.x, p.y]);
+  return interpolate(trail.map((p) => ({ t: p[0], v: p.slice(1) })), t, (p) => p.v);
 }
 
 function drawReplay(svg) {
@@ -615,15 +617,18 @@ function drawReplay(svg) {
   const uav = trailAt(r.flown, t);
   const rows = [];
   for (const o of r.obstacles) {
-    const c = o.trail.length ? trailAt(o.trail, t) : [0, 0];
-    const outline = o.trail.length ? o.polygon.map(([u, v]) => [c[0] + u, c[1] + v]) : o.polygon;
+    // The true outline: the footprint turned by the heading change, about the true position.
+    const [x, y, turn] = trailAt(o.trail, t);
+    const c = [x, y];
+    const cs = Math.cos(turn || 0), sn = Math.sin(turn || 0);
+    const outline = o.footprint.map(([u, v]) => [x + cs * u - sn * v, y + sn * u + cs * v]);
     const grp = el('g', { class: 'obstacle', 'data-id': o.id, 'data-x': c[0], 'data-y': c[1] }, dyn);
     el('polygon', { points: pointsAttr(outline), fill: COLORS.obstacle, 'fill-opacity': 0.55, stroke: '#222', 'vector-effect': 'non-scaling-stroke' }, grp);
     rows.push([{ id: o.id, result: null }, uav ? pointPolygonDistance(uav, outline) : null, state.safety]);
   }
   if (uav) {
     const [sx, sy] = toScreen(uav);
-    el('circle', { id: 'uav', cx: sx, cy: sy, r: 6, fill: COLORS.uav, stroke: '#fff', 'stroke-width': 2 }, overlay);
+    el('circle', { id: 'uav', cx: sx, cy: sy, r: 6, fill: COLORS.uav, stroke: '#fff', 'stroke-width': 2, 'data-x': uav[0], 'data-y': uav[1] }, overlay);
   }
   obstacleTable(rows);
   scaleBar(svg);

@@ -10,10 +10,10 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use chromiumoxide::browser::{Browser, BrowserConfig};
-use chromiumoxide::handler::viewport::Viewport;
 use chromiumoxide::cdp::browser_protocol::log::EventEntryAdded;
 use chromiumoxide::cdp::browser_protocol::network::EventRequestWillBeSent;
 use chromiumoxide::cdp::js_protocol::runtime::{EventConsoleApiCalled, EventExceptionThrown};
+use chromiumoxide::handler::viewport::Viewport;
 use chromiumoxide::page::{Page, ScreenshotParams};
 use futures::StreamExt;
 use serde_json::Value;
@@ -310,6 +310,71 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         );
         assert!(at[4].as_str().unwrap().contains(&format!("{t:.2}")), "{at}");
     }
+
+    // A simulation's replay: the slider moves each obstacle along its true trail and the
+    // vehicle along its flown one.
+    let out = std::env::temp_dir().join(format!("veer-viewer-sim-{}", std::process::id()));
+    let status = crate::support::veer_command()
+        .args(["simulate", "scenarios/sim-head-on.json", "--out"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("veer simulate runs");
+    assert!(status.success());
+    let replay = std::fs::read_to_string(out.join("replay.json")).expect("replay.json");
+    std::fs::remove_dir_all(&out).ok();
+    let doc: Value = serde_json::from_str(&replay).expect("JSON");
+    eval(
+        &page,
+        &format!("(() => {{ window.veer.loadText({replay:?}, 'replay.json'); return true; }})()"),
+    )
+    .await;
+    let trail = doc["obstacles"][0]["trail"].as_array().expect("a trail");
+    let sample = &trail[trail.len() / 3];
+    let t = sample[0].as_f64().unwrap();
+    let flown = doc["flown"].as_array().expect("the flown trail");
+    let f = flown
+        .iter()
+        .find(|f| (f[0].as_f64().unwrap() - t).abs() < 1e-9)
+        .expect("a flown sample at that time");
+    let at = eval(
+        &page,
+        &format!(
+            "(() => {{ const s = document.getElementById('time'); s.value = '{t}';
+                s.dispatchEvent(new Event('input'));
+                const g = document.querySelector('#dynamic g.obstacle[data-id={id}]');
+                const u = document.getElementById('uav');
+                return [Number(g.dataset.x), Number(g.dataset.y), Number(u.dataset.x), Number(u.dataset.y),
+                        document.querySelectorAll('#overlay circle.replan').length]; }})()",
+            id = doc["obstacles"][0]["id"]
+        ),
+    )
+    .await;
+    for (k, want) in [
+        sample[1].as_f64(),
+        sample[2].as_f64(),
+        f[1].as_f64(),
+        f[2].as_f64(),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        assert!(
+            (at[k].as_f64().unwrap() - want.unwrap()).abs() < 1e-9,
+            "{k}: {at}"
+        );
+    }
+    assert_eq!(
+        at[4].as_u64().unwrap() as usize,
+        doc["replans"].as_array().unwrap().len()
+    );
+    page.save_screenshot(
+        ScreenshotParams::builder().build(),
+        shots().join("sim-head-on-replay.png"),
+    )
+    .await
+    .expect("a screenshot");
 
     // Loading, planning every scenario and moving the slider logged no error at all.
     {
