@@ -89,7 +89,9 @@ function loadText(text, name) {
     return;
   }
   if (doc && doc.fileType === 'Plan') {
-    showRequest({ qgc_plan: doc, obstacles: [], uav: { speed: 10, safety_distance: 10 } });
+    // The mission's cruise speed where it has one; the safety distance is the operator's to set.
+    const speed = (doc.mission && doc.mission.cruiseSpeed) || 10;
+    showRequest({ qgc_plan: doc, obstacles: [], uav: { speed, safety_distance: 10 } });
     return;
   }
   if (doc && doc.type === 'FeatureCollection') {
@@ -416,6 +418,10 @@ function draw() {
   }
   const dyn = el('g', { id: 'dynamic' }, g);
   for (const o of state.obstacles) {
+    if (o.relative && o.track.length) {
+      const [fx, fy] = o.track[o.track.length - 1];
+      el('polygon', { class: 'as-given', 'data-id': o.id, points: pointsAttr(o.relative.map(([u, v]) => [fx + u, fy + v])), fill: 'none', stroke: COLORS.obstacle, 'stroke-width': 1, 'stroke-dasharray': '2 2', 'vector-effect': 'non-scaling-stroke' }, g);
+    }
     if (o.track.length) {
       el('polyline', { class: 'track', points: pointsAttr(o.track), stroke: COLORS.track, 'stroke-width': 1.5, ...thin }, g);
       for (const p of o.track) el('circle', { cx: p[0], cy: p[1], r: 2 / state.view.scale, fill: COLORS.track }, g);
@@ -680,21 +686,29 @@ function download(blob, name) {
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
-function exportPng() {
+// The picture as PNG, at twice the screen's resolution.
+function pngBlob() {
   const text = exportSvg();
-  const img = new Image();
   const url = URL.createObjectURL(new Blob([text], { type: 'image/svg+xml' }));
-  img.onload = () => {
-    const c = document.createElement('canvas');
-    c.width = $('map').clientWidth * 2;
-    c.height = $('map').clientHeight * 2;
-    const ctx = c.getContext('2d');
-    ctx.scale(2, 2);
-    ctx.drawImage(img, 0, 0);
-    URL.revokeObjectURL(url);
-    c.toBlob((b) => download(b, 'veer-plan.png'), 'image/png');
-  };
-  img.src = url;
+  return new Promise((resolve, reject) => {
+    const img = new Image();
+    img.onload = () => {
+      const c = document.createElement('canvas');
+      c.width = $('map').clientWidth * 2;
+      c.height = $('map').clientHeight * 2;
+      const ctx = c.getContext('2d');
+      ctx.scale(2, 2);
+      ctx.drawImage(img, 0, 0);
+      URL.revokeObjectURL(url);
+      c.toBlob((b) => (b ? resolve(b) : reject(new Error('no PNG'))), 'image/png');
+    };
+    img.onerror = () => reject(new Error('the SVG does not render'));
+    img.src = url;
+  });
+}
+
+async function exportPng() {
+  download(await pngBlob(), 'veer-plan.png');
 }
 
 function wire() {
@@ -750,7 +764,7 @@ function wire() {
 }
 
 // For tests and scripts: the viewer's state and its two entry points.
-window.veer = { state, loadText, plan, setTime };
+window.veer = { state, loadText, plan, setTime, exportSvg, pngBlob };
 
 wire();
 loadScenarioList();

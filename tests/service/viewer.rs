@@ -10,6 +10,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use chromiumoxide::browser::{Browser, BrowserConfig};
+use chromiumoxide::cdp::browser_protocol::dom::SetFileInputFilesParams;
 use chromiumoxide::cdp::browser_protocol::log::EventEntryAdded;
 use chromiumoxide::cdp::browser_protocol::network::EventRequestWillBeSent;
 use chromiumoxide::cdp::js_protocol::runtime::{EventConsoleApiCalled, EventExceptionThrown};
@@ -254,6 +255,60 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         .await
         .expect("a screenshot");
     }
+
+    // Files the operator opens: a QGroundControl `.plan`, then GeoJSON traffic added to it,
+    // planned as the geographic request they make.
+    let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
+    for file in ["mission.plan", "traffic.geojson"] {
+        let input = page.find_element("#file").await.expect("the file input");
+        page.execute(
+            SetFileInputFilesParams::builder()
+                .file(examples.join(file).to_string_lossy())
+                .backend_node_id(input.backend_node_id)
+                .build()
+                .expect("parameters"),
+        )
+        .await
+        .expect("a file chosen");
+    }
+    until(
+        &page,
+        "(() => { try { const r = JSON.parse(document.getElementById('request').value);
+            return Boolean(r.qgc_plan && r.obstacles_geojson); } catch (_) { return false; } })()",
+    )
+    .await;
+    press_plan(&page).await;
+    let sent = eval(&page, "window.veer.state.request").await;
+    let answer: Value = http()
+        .post(format!("{base}/v1/geo/plan"))
+        .json(&sent)
+        .send()
+        .await
+        .expect("an answer")
+        .json()
+        .await
+        .expect("JSON");
+    let drawn: Value = serde_json::from_str(
+        eval(&page, "document.getElementById('plan-path').dataset.path")
+            .await
+            .as_str()
+            .expect("data-path"),
+    )
+    .expect("JSON");
+    assert_eq!(xy(&drawn), xy(&answer["local"]["path"]), "the .plan's path");
+    // The picture exports as SVG and, through a canvas under the page's policy, as PNG.
+    let svg = eval(&page, "window.veer.exportSvg()").await;
+    assert!(
+        svg.as_str()
+            .is_some_and(|s| s.starts_with("<svg") && s.contains("plan-path"))
+    );
+    let png = eval(
+        &page,
+        "(async () => { const b = await window.veer.pngBlob(); return [b.type, b.size]; })()",
+    )
+    .await;
+    assert_eq!(png[0], "image/png");
+    assert!(png[1].as_u64().unwrap() > 10_000, "{png}");
 
     // The slider puts each moving obstacle at its predicted position for that time, and the
     // UAV on the path.
