@@ -3,6 +3,7 @@
 //! equal.
 
 pub mod problem;
+mod too_large;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -98,6 +99,10 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
         .method_not_allowed_fallback(method_not_allowed)
         .fallback(not_found)
         .layer(DefaultBodyLimit::max(options.max_body_bytes))
+        .layer(middleware::from_fn_with_state(
+            options.max_body_bytes,
+            too_large::readable,
+        ))
         // A client that sends its body too slowly cannot hold a connection for ever.
         .layer(RequestBodyTimeoutLayer::new(service.request_timeout()))
         .with_state(state);

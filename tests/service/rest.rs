@@ -211,3 +211,71 @@ async fn metrics_count_requests_and_generations() {
     assert_eq!(metric(&server, "veer_queue_depth").await, 0.0);
     server.shutdown().await;
 }
+
+/// What a client that does not wait for `100 Continue` reads after sending all of `body`
+/// with `framing` (`Content-Length` or chunked) over a raw socket: the status line, or the
+/// error that stopped it.
+fn raw_post(addr: &str, body: &[u8], chunked: bool) -> String {
+    use std::io::{Read, Write};
+    let mut s = std::net::TcpStream::connect(addr).expect("connects");
+    s.set_write_timeout(Some(std::time::Duration::from_secs(20)))
+        .unwrap();
+    s.set_read_timeout(Some(std::time::Duration::from_secs(20)))
+        .unwrap();
+    let framing = if chunked {
+        "Transfer-Encoding: chunked".to_string()
+    } else {
+        format!("Content-Length: {}", body.len())
+    };
+    let head = format!(
+        "POST /v1/plan HTTP/1.1\r\nHost: veer\r\nContent-Type: application/json\r\n{framing}\r\n\r\n"
+    );
+    let sent = s.write_all(head.as_bytes()).and_then(|()| {
+        if chunked {
+            for c in body.chunks(64 * 1024) {
+                s.write_all(format!("{:x}\r\n", c.len()).as_bytes())?;
+                s.write_all(c)?;
+                s.write_all(b"\r\n")?;
+            }
+            s.write_all(b"0\r\n\r\n")
+        } else {
+            s.write_all(body)
+        }
+    });
+    if let Err(e) = sent {
+        return format!("send failed: {e}");
+    }
+    let mut answer = vec![0u8; 512];
+    match s.read(&mut answer) {
+        Ok(n) => String::from_utf8_lossy(&answer[..n])
+            .lines()
+            .next()
+            .unwrap_or("")
+            .to_string(),
+        Err(e) => format!("read failed: {e}"),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_that_sends_its_whole_body_reads_the_413() {
+    let mut c = config();
+    c.max_body_bytes = 1 << 20;
+    let server = TestServer::start(c).await;
+    let addr = server.base.trim_start_matches("http://").to_string();
+    // Three times the limit, with each framing: the body is read and dropped, then the 413.
+    let big = format!("{{\"x\": \"{}\"}}", "a".repeat(3 << 20)).into_bytes();
+    for chunked in [false, true] {
+        let (a, b) = (addr.clone(), big.clone());
+        let line = tokio::task::spawn_blocking(move || raw_post(&a, &b, chunked))
+            .await
+            .unwrap();
+        assert_eq!(line, "HTTP/1.1 413 Payload Too Large", "chunked: {chunked}");
+    }
+    // A chunked body under the limit is planned as before.
+    let small = scenario_json().to_string().into_bytes();
+    let line = tokio::task::spawn_blocking(move || raw_post(&addr, &small, true))
+        .await
+        .unwrap();
+    assert_eq!(line, "HTTP/1.1 200 OK");
+    server.shutdown().await;
+}
