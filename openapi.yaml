@@ -10,6 +10,11 @@ info:
     algorithm, and splices it back into the path. The same messages are served over gRPC
     (`proto/veer/v1/planner.proto`, service `veer.v1.Planner`).
 
+    Every plan route is idempotent for a given `planner.seed`: the same request with the
+    same seed gives the same answer from any replica, so a client (or a balancer) may retry
+    one that was refused (429, 503), cut or timed out. Retry with backoff, and give a seed
+    when you do (a plan without one draws its own and returns it as `seed`).
+
     Errors are RFC 9457 problem documents (`application/problem+json`). Units: metres,
     seconds, m/s; x east, y north.
 

@@ -6,6 +6,7 @@ mod support;
 mod common;
 mod contracts;
 mod deploy;
+mod failover;
 mod faults;
 mod fleet;
 mod grpc;

@@ -1,0 +1,297 @@
+//! Replicas behind the shipped HAProxy configuration (`deploy/haproxy/haproxy.cfg`, Debian's
+//! haproxy) on loopback: a steady load over REST and gRPC through the balancer while one
+//! replica is drained (SIGTERM) and another killed (SIGKILL), then both come back. Clients
+//! retry a refused or cut request with backoff, as the README tells them to. Every request
+//! must end with the answer a direct call with the same seed gives. The test prints the
+//! figures RELIABILITY.md shows.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use veer::grpc::pb::planner_client::PlannerClient;
+use veer::model::PlanResponse;
+
+use crate::common::{Binary, grpc_plan, http, scenario};
+
+/// The balancer: `VEER_TEST_HAPROXY`, else Debian's package.
+fn haproxy() -> PathBuf {
+    std::env::var_os("VEER_TEST_HAPROXY")
+        .map_or_else(|| PathBuf::from("/usr/sbin/haproxy"), PathBuf::from)
+}
+
+/// A free loopback port (bound and released: the balancer binds it next).
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn port(addr: &str) -> String {
+    addr.rsplit(':').next().unwrap().to_string()
+}
+
+/// A replica on the given addresses (`127.0.0.1:0` for any).
+fn replica(http: &str, grpc: &str) -> Binary {
+    Binary::spawn(&[
+        ("VEER_HTTP_ADDR", http),
+        ("VEER_GRPC_ADDR", grpc),
+        ("VEER_DRAIN_TIMEOUT_MS", "5000"),
+    ])
+}
+
+/// One request's end: when it was sent, how long it took with its retries, how many.
+#[derive(Debug, Clone, Copy)]
+struct Outcome {
+    sent_at: f64,
+    latency_ms: f64,
+    retries: u32,
+    correct: bool,
+}
+
+/// The client's policy: retry 429/502/503/504, UNAVAILABLE / RESOURCE_EXHAUSTED and cut or
+/// refused connections, with exponential backoff from 50 ms up to 1 s, at most 30 tries.
+const MAX_TRIES: u32 = 30;
+
+fn backoff(k: u32) -> Duration {
+    Duration::from_millis((50u64 << k.min(5)).min(1000))
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
+    let mut replicas: Vec<Binary> = (0..3)
+        .map(|_| replica("127.0.0.1:0", "127.0.0.1:0"))
+        .collect();
+    let addrs: Vec<(String, String)> = replicas
+        .iter()
+        .map(|r| (r.http_addr.clone(), r.grpc_addr.clone()))
+        .collect();
+    let (lb_rest, lb_grpc) = (
+        format!("127.0.0.1:{}", free_port()),
+        format!("127.0.0.1:{}", free_port()),
+    );
+    let mut cmd = std::process::Command::new(haproxy());
+    cmd.arg("-f")
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("deploy/haproxy/haproxy.cfg"))
+        .arg("-db")
+        .env("VEER_LB_REST", &lb_rest)
+        .env("VEER_LB_GRPC", &lb_grpc)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    for (i, (h, g)) in addrs.iter().enumerate() {
+        cmd.env(format!("VEER_{}_HOST", i + 1), "127.0.0.1")
+            .env(format!("VEER_{}_REST_PORT", i + 1), port(h))
+            .env(format!("VEER_{}_GRPC_PORT", i + 1), port(g));
+    }
+    let mut lb = cmd
+        .spawn()
+        .unwrap_or_else(|e| panic!("{} does not start: {e}", haproxy().display()));
+    // The balancer is up when it answers through to a replica.
+    let start = Instant::now();
+    while http()
+        .get(format!("http://{lb_rest}/readyz"))
+        .send()
+        .await
+        .map_or(true, |r| r.status() != 200)
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "haproxy never answers"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    tokio::time::sleep(Duration::from_secs(1)).await;
+
+    // The request and the answer a direct call gives it.
+    let req = scenario("paper-5.1-small-static.json");
+    let want: PlanResponse = http()
+        .post(format!("http://{}/v1/plan", addrs[0].0))
+        .json(&req)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+
+    let outcomes: Arc<Mutex<Vec<Outcome>>> = Arc::default();
+    let t0 = Instant::now();
+    let run_for = Duration::from_secs(16);
+    let mut clients = Vec::new();
+    for _ in 0..3 {
+        let (req, want, outcomes, lb_rest) = (
+            req.clone(),
+            want.path.clone(),
+            outcomes.clone(),
+            lb_rest.clone(),
+        );
+        clients.push(tokio::spawn(async move {
+            let client = reqwest::Client::new();
+            while t0.elapsed() < run_for {
+                let sent = Instant::now();
+                let mut retries = 0;
+                let correct = loop {
+                    let answer = client
+                        .post(format!("http://{lb_rest}/v1/plan"))
+                        .json(&req)
+                        .timeout(Duration::from_secs(10))
+                        .send()
+                        .await;
+                    match answer {
+                        Ok(r) if r.status() == 200 => {
+                            let got: PlanResponse = r.json().await.unwrap();
+                            break got.path == want;
+                        }
+                        Ok(r) if ![429, 502, 503, 504].contains(&r.status().as_u16()) => {
+                            panic!("not retryable: {}", r.status())
+                        }
+                        _ if retries + 1 >= MAX_TRIES => break false,
+                        _ => {
+                            tokio::time::sleep(backoff(retries)).await;
+                            retries += 1;
+                        }
+                    }
+                };
+                outcomes.lock().unwrap().push(Outcome {
+                    sent_at: (sent - t0).as_secs_f64(),
+                    latency_ms: sent.elapsed().as_secs_f64() * 1e3,
+                    retries,
+                    correct,
+                });
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+        }));
+    }
+    for _ in 0..2 {
+        let (req, want, outcomes, lb_grpc) = (
+            req.clone(),
+            want.path.clone(),
+            outcomes.clone(),
+            lb_grpc.clone(),
+        );
+        clients.push(tokio::spawn(async move {
+            let channel = tonic::transport::Endpoint::from_shared(format!("http://{lb_grpc}"))
+                .unwrap()
+                .connect_lazy();
+            let mut client = PlannerClient::new(channel);
+            while t0.elapsed() < run_for {
+                let sent = Instant::now();
+                let mut retries = 0;
+                let correct = loop {
+                    let mut call = tonic::Request::new(grpc_plan(req.clone()));
+                    call.set_timeout(Duration::from_secs(10));
+                    match client.plan(call).await {
+                        Ok(r) => {
+                            let got = veer::grpc::convert::plan_response_in(r.into_inner())
+                                .expect("a well-formed answer");
+                            break got.path == want;
+                        }
+                        Err(s)
+                            if !matches!(
+                                s.code(),
+                                tonic::Code::Unavailable
+                                    | tonic::Code::ResourceExhausted
+                                    | tonic::Code::Unknown
+                                    | tonic::Code::Internal
+                                    | tonic::Code::Cancelled
+                            ) =>
+                        {
+                            panic!("not retryable: {s:?}")
+                        }
+                        Err(_) if retries + 1 >= MAX_TRIES => break false,
+                        Err(_) => {
+                            tokio::time::sleep(backoff(retries)).await;
+                            retries += 1;
+                        }
+                    }
+                };
+                outcomes.lock().unwrap().push(Outcome {
+                    sent_at: (sent - t0).as_secs_f64(),
+                    latency_ms: sent.elapsed().as_secs_f64() * 1e3,
+                    retries,
+                    correct,
+                });
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+        }));
+    }
+
+    // The faults: at 4 s replica 1 drains (SIGTERM), at 6 s replica 2 dies (SIGKILL); at
+    // 9 s both come back on their addresses.
+    tokio::time::sleep(Duration::from_secs(4)).await;
+    replicas[0].sigterm();
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    replicas[1].child.kill().unwrap();
+    let drained = tokio::task::block_in_place(|| replicas[0].wait());
+    assert_eq!(drained, Some(0), "the drained replica exits cleanly");
+    let _ = replicas[1].child.wait();
+    tokio::time::sleep(Duration::from_secs(3)).await;
+    replicas[0] = replica(&addrs[0].0, &addrs[0].1);
+    replicas[1] = replica(&addrs[1].0, &addrs[1].1);
+    for c in clients {
+        c.await.unwrap();
+    }
+    // Both came back into the pool: each answered plans through the balancer.
+    for r in &replicas[..2] {
+        let metrics = http()
+            .get(format!("http://{}/metrics", r.http_addr))
+            .send()
+            .await
+            .unwrap()
+            .text()
+            .await
+            .unwrap();
+        let plans: f64 = metrics
+            .lines()
+            .find_map(|l| l.strip_prefix("veer_plans_total "))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(0.0);
+        assert!(plans > 10.0, "a replica back in the pool plans: {plans}");
+    }
+    let _ = lb.kill();
+    let _ = lb.wait();
+
+    let outcomes = outcomes.lock().unwrap().clone();
+    let sent = outcomes.len();
+    let failed = outcomes.iter().filter(|o| !o.correct).count();
+    let retried = outcomes.iter().filter(|o| o.retries > 0).count();
+    let retries: u32 = outcomes.iter().map(|o| o.retries).sum();
+    let window = |from: f64, to: f64| {
+        let mut v: Vec<f64> = outcomes
+            .iter()
+            .filter(|o| (from..to).contains(&o.sent_at))
+            .map(|o| o.latency_ms)
+            .collect();
+        (v.len(), percentile(&mut v, 0.5), percentile(&mut v, 0.99))
+    };
+    let before = window(0.0, 4.0);
+    let during = window(4.0, 11.0);
+    let after = window(11.0, 100.0);
+    eprintln!(
+        "| requests sent | answered correctly | retried (retries) | failed | p50 / p99 before | p50 / p99 during faults | p50 / p99 after |"
+    );
+    eprintln!("|---|---|---|---|---|---|---|");
+    eprintln!(
+        "| {sent} | {} | {retried} ({retries}) | {failed} | {:.1} / {:.1} ms | {:.1} / {:.1} ms | {:.1} / {:.1} ms |",
+        sent - failed,
+        before.1,
+        before.2,
+        during.1,
+        during.2,
+        after.1,
+        after.2
+    );
+    assert!(sent > 100, "a steady load: {sent}");
+    assert!(during.0 > 20 && after.0 > 20, "{during:?} {after:?}");
+    assert_eq!(failed, 0, "every request answered correctly in the end");
+}
