@@ -9,13 +9,14 @@
 //!
 //! The service: [`executor`] is the bounded planner pool, [`service`] the endpoint functions
 //! both transports share, [`rest`] and [`grpc`] the thin transports, [`serve`] the wiring
-//! and shutdown, [`config`] the settings, [`auth`] and [`tls`] access control and transport security, `metrics` the Prometheus registry.
+//! and shutdown, [`client`] a balancing and retrying gRPC client, [`config`] the settings, [`auth`] and [`tls`] access control and transport security, `metrics` the Prometheus registry.
 
 // Nothing that came from a request is unwrapped: failures are typed errors (`Error`).
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 pub mod auth;
 pub mod cli;
+pub mod client;
 pub mod config;
 pub mod engine;
 pub mod error;

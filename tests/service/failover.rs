@@ -9,10 +9,10 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use veer::grpc::pb::planner_client::PlannerClient;
+use veer::client::RetryPolicy;
 use veer::model::PlanResponse;
 
-use crate::common::{Binary, grpc_plan, http, scenario};
+use crate::common::{Binary, http, scenario};
 
 /// The balancer: `VEER_TEST_HAPROXY`, else Debian's package.
 fn haproxy() -> PathBuf {
@@ -172,48 +172,28 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
             }
         }));
     }
-    for _ in 0..2 {
-        let (req, want, outcomes, lb_grpc) = (
-            req.clone(),
-            want.path.clone(),
-            outcomes.clone(),
-            lb_grpc.clone(),
-        );
+    // gRPC clients (`veer::client`, as `examples/balanced_client.rs` runs it): two through
+    // the balancer, and two fleet-manager clients that balance over the replicas themselves.
+    let direct: Arc<Mutex<Vec<Outcome>>> = Arc::default();
+    let endpoints: Vec<String> = addrs.iter().map(|(_, g)| format!("http://{g}")).collect();
+    let balanced =
+        veer::client::BalancedPlanner::new(&endpoints, RetryPolicy::default()).expect("endpoints");
+    let via_lb =
+        veer::client::BalancedPlanner::new(&[format!("http://{lb_grpc}")], RetryPolicy::default())
+            .expect("the balancer's endpoint");
+    for (planner, outcomes) in [
+        (via_lb.clone(), outcomes.clone()),
+        (via_lb, outcomes.clone()),
+        (balanced.clone(), direct.clone()),
+        (balanced, direct.clone()),
+    ] {
+        let (req, want) = (req.clone(), want.path.clone());
         clients.push(tokio::spawn(async move {
-            let channel = tonic::transport::Endpoint::from_shared(format!("http://{lb_grpc}"))
-                .unwrap()
-                .connect_lazy();
-            let mut client = PlannerClient::new(channel);
             while t0.elapsed() < run_for {
                 let sent = Instant::now();
-                let mut retries = 0;
-                let correct = loop {
-                    let mut call = tonic::Request::new(grpc_plan(req.clone()));
-                    call.set_timeout(Duration::from_secs(10));
-                    match client.plan(call).await {
-                        Ok(r) => {
-                            let got = veer::grpc::convert::plan_response_in(r.into_inner())
-                                .expect("a well-formed answer");
-                            break got.path == want;
-                        }
-                        Err(s)
-                            if !matches!(
-                                s.code(),
-                                tonic::Code::Unavailable
-                                    | tonic::Code::ResourceExhausted
-                                    | tonic::Code::Unknown
-                                    | tonic::Code::Internal
-                                    | tonic::Code::Cancelled
-                            ) =>
-                        {
-                            panic!("not retryable: {s:?}")
-                        }
-                        Err(_) if retries + 1 >= MAX_TRIES => break false,
-                        Err(_) => {
-                            tokio::time::sleep(backoff(retries)).await;
-                            retries += 1;
-                        }
-                    }
+                let (correct, retries) = match planner.plan(req.clone()).await {
+                    Ok(p) => (p.response.path == want, p.retries),
+                    Err(_) => (false, RetryPolicy::default().max_tries),
                 };
                 outcomes.lock().unwrap().push(Outcome {
                     sent_at: (sent - t0).as_secs_f64(),
@@ -261,7 +241,22 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
     let _ = lb.kill();
     let _ = lb.wait();
 
-    let outcomes = outcomes.lock().unwrap().clone();
+    let through_lb = outcomes.lock().unwrap().clone();
+    let balanced = direct.lock().unwrap().clone();
+    eprintln!(
+        "| clients | requests sent | answered correctly | retried by the client (retries) | failed | p50 / p99 before | p50 / p99 during faults | p50 / p99 after |"
+    );
+    eprintln!("|---|---|---|---|---|---|---|---|");
+    for (who, outcomes) in [
+        ("3 REST + 2 gRPC through HAProxy", &through_lb),
+        ("2 gRPC balancing themselves", &balanced),
+    ] {
+        report(who, outcomes);
+    }
+}
+
+/// Prints one row of the table and asserts that nothing was lost.
+fn report(who: &str, outcomes: &[Outcome]) {
     let sent = outcomes.len();
     let failed = outcomes.iter().filter(|o| !o.correct).count();
     let retried = outcomes.iter().filter(|o| o.retries > 0).count();
@@ -278,11 +273,7 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
     let during = window(4.0, 11.0);
     let after = window(11.0, 100.0);
     eprintln!(
-        "| requests sent | answered correctly | retried (retries) | failed | p50 / p99 before | p50 / p99 during faults | p50 / p99 after |"
-    );
-    eprintln!("|---|---|---|---|---|---|---|");
-    eprintln!(
-        "| {sent} | {} | {retried} ({retries}) | {failed} | {:.1} / {:.1} ms | {:.1} / {:.1} ms | {:.1} / {:.1} ms |",
+        "| {who} | {sent} | {} | {retried} ({retries}) | {failed} | {:.1} / {:.1} ms | {:.1} / {:.1} ms | {:.1} / {:.1} ms |",
         sent - failed,
         before.1,
         before.2,
@@ -291,7 +282,10 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
         after.1,
         after.2
     );
-    assert!(sent > 100, "a steady load: {sent}");
-    assert!(during.0 > 20 && after.0 > 20, "{during:?} {after:?}");
-    assert_eq!(failed, 0, "every request answered correctly in the end");
+    assert!(sent > 100, "{who}: a steady load: {sent}");
+    assert!(during.0 > 20 && after.0 > 20, "{who}: {during:?} {after:?}");
+    assert_eq!(
+        failed, 0,
+        "{who}: every request answered correctly in the end"
+    );
 }
