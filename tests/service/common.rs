@@ -143,15 +143,19 @@ pub async fn post_json(
 
 /// Reads one sample of the Prometheus text at `/metrics`; 0 if absent.
 pub async fn metric(server: &TestServer, sample: &str) -> f64 {
-    let text = http()
-        .get(server.url("/metrics"))
-        .send()
+    metric_at(&server.base, sample).await
+}
+
+/// The body of a GET of `url`, as text.
+pub async fn get_text(url: &str) -> String {
+    http().get(url).send().await.unwrap().text().await.unwrap()
+}
+
+/// [`metric`] of the server at `base` (`http://host:port`).
+pub async fn metric_at(base: &str, sample: &str) -> f64 {
+    get_text(&format!("{base}/metrics"))
         .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
-    text.lines()
+        .lines()
         .find_map(|l| {
             l.strip_prefix(sample)
                 .and_then(|rest| rest.strip_prefix(' '))

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use veer::client::RetryPolicy;
 use veer::model::PlanResponse;
 
-use crate::common::{Binary, http, scenario};
+use crate::common::{Binary, http, metric_at, scenario};
 
 /// The balancer: `VEER_TEST_HAPROXY`, else Debian's package.
 fn haproxy() -> PathBuf {
@@ -57,6 +57,26 @@ const MAX_TRIES: u32 = 30;
 
 fn backoff(k: u32) -> Duration {
     Duration::from_millis((50u64 << k.min(5)).min(1000))
+}
+
+/// A closed-loop client: one plan (`one` answers whether it was right and how many retries
+/// it took), a 20 ms pause, again, until `run_for` after `t0`; each plan recorded.
+async fn steady<F, Fut>(t0: Instant, run_for: Duration, outcomes: Arc<Mutex<Vec<Outcome>>>, one: F)
+where
+    F: Fn() -> Fut,
+    Fut: std::future::Future<Output = (bool, u32)>,
+{
+    while t0.elapsed() < run_for {
+        let sent = Instant::now();
+        let (correct, retries) = one().await;
+        outcomes.lock().unwrap().push(Outcome {
+            sent_at: (sent - t0).as_secs_f64(),
+            latency_ms: sent.elapsed().as_secs_f64() * 1e3,
+            retries,
+            correct,
+        });
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
 }
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -129,48 +149,42 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
     let run_for = Duration::from_secs(16);
     let mut clients = Vec::new();
     for _ in 0..3 {
-        let (req, want, outcomes, lb_rest) = (
-            req.clone(),
-            want.path.clone(),
+        let (req, want, lb_rest) = (req.clone(), want.path.clone(), lb_rest.clone());
+        let client = reqwest::Client::new();
+        clients.push(tokio::spawn(steady(
+            t0,
+            run_for,
             outcomes.clone(),
-            lb_rest.clone(),
-        );
-        clients.push(tokio::spawn(async move {
-            let client = reqwest::Client::new();
-            while t0.elapsed() < run_for {
-                let sent = Instant::now();
-                let mut retries = 0;
-                let correct = loop {
-                    let answer = client
-                        .post(format!("http://{lb_rest}/v1/plan"))
-                        .json(&req)
-                        .timeout(Duration::from_secs(10))
-                        .send()
-                        .await;
-                    match answer {
-                        Ok(r) if r.status() == 200 => {
-                            let got: PlanResponse = r.json().await.unwrap();
-                            break got.path == want;
-                        }
-                        Ok(r) if ![429, 502, 503, 504].contains(&r.status().as_u16()) => {
-                            panic!("not retryable: {}", r.status())
-                        }
-                        _ if retries + 1 >= MAX_TRIES => break false,
-                        _ => {
-                            tokio::time::sleep(backoff(retries)).await;
-                            retries += 1;
+            move || {
+                let (client, req, want, lb_rest) =
+                    (client.clone(), req.clone(), want.clone(), lb_rest.clone());
+                async move {
+                    let mut retries = 0;
+                    loop {
+                        let answer = client
+                            .post(format!("http://{lb_rest}/v1/plan"))
+                            .json(&req)
+                            .timeout(Duration::from_secs(10))
+                            .send()
+                            .await;
+                        match answer {
+                            Ok(r) if r.status() == 200 => {
+                                let got: PlanResponse = r.json().await.unwrap();
+                                return (got.path == want, retries);
+                            }
+                            Ok(r) if ![429, 502, 503, 504].contains(&r.status().as_u16()) => {
+                                panic!("not retryable: {}", r.status())
+                            }
+                            _ if retries + 1 >= MAX_TRIES => return (false, retries),
+                            _ => {
+                                tokio::time::sleep(backoff(retries)).await;
+                                retries += 1;
+                            }
                         }
                     }
-                };
-                outcomes.lock().unwrap().push(Outcome {
-                    sent_at: (sent - t0).as_secs_f64(),
-                    latency_ms: sent.elapsed().as_secs_f64() * 1e3,
-                    retries,
-                    correct,
-                });
-                tokio::time::sleep(Duration::from_millis(20)).await;
-            }
-        }));
+                }
+            },
+        )));
     }
     // gRPC clients (`veer::client`, as `examples/balanced_client.rs` runs it): two through
     // the balancer, and two fleet-manager clients that balance over the replicas themselves.
@@ -188,22 +202,15 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
         (balanced, direct.clone()),
     ] {
         let (req, want) = (req.clone(), want.path.clone());
-        clients.push(tokio::spawn(async move {
-            while t0.elapsed() < run_for {
-                let sent = Instant::now();
-                let (correct, retries) = match planner.plan(req.clone()).await {
+        clients.push(tokio::spawn(steady(t0, run_for, outcomes, move || {
+            let (planner, req, want) = (planner.clone(), req.clone(), want.clone());
+            async move {
+                match planner.plan(req).await {
                     Ok(p) => (p.response.path == want, p.retries),
                     Err(_) => (false, RetryPolicy::default().max_tries),
-                };
-                outcomes.lock().unwrap().push(Outcome {
-                    sent_at: (sent - t0).as_secs_f64(),
-                    latency_ms: sent.elapsed().as_secs_f64() * 1e3,
-                    retries,
-                    correct,
-                });
-                tokio::time::sleep(Duration::from_millis(20)).await;
+                }
             }
-        }));
+        })));
     }
 
     // The faults: at 4 s replica 1 drains (SIGTERM), at 6 s replica 2 dies (SIGKILL); at
@@ -223,19 +230,7 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
     }
     // Both came back into the pool: each answered plans through the balancer.
     for r in &replicas[..2] {
-        let metrics = http()
-            .get(format!("http://{}/metrics", r.http_addr))
-            .send()
-            .await
-            .unwrap()
-            .text()
-            .await
-            .unwrap();
-        let plans: f64 = metrics
-            .lines()
-            .find_map(|l| l.strip_prefix("veer_plans_total "))
-            .and_then(|v| v.trim().parse().ok())
-            .unwrap_or(0.0);
+        let plans = metric_at(&format!("http://{}", r.http_addr), "veer_plans_total").await;
         assert!(plans > 10.0, "a replica back in the pool plans: {plans}");
     }
     let _ = lb.kill();

@@ -19,7 +19,7 @@ use chromiumoxide::page::{Page, ScreenshotParams};
 use futures::StreamExt;
 use serde_json::Value;
 
-use crate::common::{Binary, http};
+use crate::common::{Binary, get_text, http};
 
 /// The browser: `VEER_TEST_CHROMIUM`, else Debian's package.
 fn chromium() -> PathBuf {
@@ -184,6 +184,12 @@ async fn direct(base: &str, name: &str) -> Value {
     if geo { resp["local"].clone() } else { resp }
 }
 
+/// The vertices of the drawn path, as the page keeps them in `data-path`.
+async fn drawn_path(page: &Page) -> Vec<(f64, f64)> {
+    let text = eval(page, "document.getElementById('plan-path').dataset.path").await;
+    xy(&serde_json::from_str(text.as_str().expect("data-path")).expect("JSON"))
+}
+
 fn xy(points: &Value) -> Vec<(f64, f64)> {
     points
         .as_array()
@@ -225,15 +231,9 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         plan_from_page(&page, name).await;
         let problem = eval(&page, "document.getElementById('problem').hidden ? null : document.getElementById('problem').textContent").await;
         assert!(problem.is_null(), "{name}: {problem}");
-        let drawn: Value = serde_json::from_str(
-            eval(&page, "document.getElementById('plan-path').dataset.path")
-                .await
-                .as_str()
-                .expect("data-path"),
-        )
-        .expect("JSON");
+        let drawn = drawn_path(&page).await;
         let want = direct(&base, name).await;
-        assert_eq!(xy(&drawn), xy(&want["path"]), "{name}: drawn path");
+        assert_eq!(drawn, xy(&want["path"]), "{name}: drawn path");
         assert!(
             !want["path"].as_array().unwrap().is_empty(),
             "{name}: a path"
@@ -288,14 +288,8 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         .json()
         .await
         .expect("JSON");
-    let drawn: Value = serde_json::from_str(
-        eval(&page, "document.getElementById('plan-path').dataset.path")
-            .await
-            .as_str()
-            .expect("data-path"),
-    )
-    .expect("JSON");
-    assert_eq!(xy(&drawn), xy(&answer["local"]["path"]), "the .plan's path");
+    let drawn = drawn_path(&page).await;
+    assert_eq!(drawn, xy(&answer["local"]["path"]), "the .plan's path");
     // The picture exports as SVG and, through a canvas under the page's policy, as PNG.
     let svg = eval(&page, "window.veer.exportSvg()").await;
     assert!(
@@ -567,14 +561,7 @@ async fn the_viewer_is_static_same_origin_and_can_be_turned_off() {
         "{csp}"
     );
     // The page has no inline script or style for that policy to refuse.
-    let page = http()
-        .get(format!("http://{}/", on.http_addr))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let page = get_text(&format!("http://{}/", on.http_addr)).await;
     assert!(
         !page.contains("<script>") && !page.contains("style=") && !page.contains("<style"),
         "{page}"
