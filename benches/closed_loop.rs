@@ -9,6 +9,7 @@ mod support;
 use std::collections::BTreeMap;
 
 use support::closed_loop::encounter;
+use support::percentile;
 use veer::simulate::{Summary, run};
 
 fn env(name: &str, default: u64) -> u64 {
@@ -42,13 +43,6 @@ fn fly(seed: u64) -> Pair {
         with: with.summary,
         without: without.summary,
     }
-}
-
-fn pct(v: &mut [f64], q: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(((v.len() as f64 - 1.0) * q).round() as usize)
-        .copied()
-        .unwrap_or(f64::NAN)
 }
 
 fn main() {
@@ -116,12 +110,13 @@ fn main() {
         .map(|p| p.with.flown_length_m / p.without.flown_length_m)
         .collect();
     let mut sorted = ratio.clone();
+    sorted.sort_by(f64::total_cmp);
     println!();
     println!(
         "flown length with / without previous_plan: median {:.4}, p95 {:.4}, worst {:.4}",
-        pct(&mut sorted, 0.5),
-        pct(&mut sorted, 0.95),
-        pct(&mut sorted, 1.0)
+        percentile(&sorted, 0.5),
+        percentile(&sorted, 0.95),
+        percentile(&sorted, 1.0)
     );
     let encounters_switching = |with: bool| {
         pairs
@@ -158,14 +153,16 @@ fn main() {
         .iter()
         .flat_map(|p| p.ms_without.iter().copied())
         .collect();
+    with.sort_by(f64::total_cmp);
+    without.sort_by(f64::total_cmp);
     println!(
         "plan time, ms: with previous_plan p50 {:.2} p99 {:.1} max {:.1}; without p50 {:.2} p99 {:.1} max {:.1} ({} and {} plans)",
-        pct(&mut with, 0.5),
-        pct(&mut with, 0.99),
-        pct(&mut with, 1.0),
-        pct(&mut without, 0.5),
-        pct(&mut without, 0.99),
-        pct(&mut without, 1.0),
+        percentile(&with, 0.5),
+        percentile(&with, 0.99),
+        percentile(&with, 1.0),
+        percentile(&without, 0.5),
+        percentile(&without, 0.99),
+        percentile(&without, 1.0),
         with.len(),
         without.len()
     );

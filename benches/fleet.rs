@@ -9,16 +9,10 @@ use std::time::Instant;
 
 use serde_json::json;
 use support::fleet::{random_fleet, sampled_separation};
+use support::percentile;
 use veer::engine::{self, Control};
 use veer::model::{FleetPlanRequest, PlanRequest, StatusMsg};
 use veer::validate::Limits;
-
-fn pct(v: &mut [f64], q: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(((v.len() as f64 - 1.0) * q).round() as usize)
-        .copied()
-        .unwrap_or(f64::NAN)
-}
 
 fn main() {
     let runs: u64 = std::env::var("VEER_FLEET_RUNS")
@@ -81,13 +75,16 @@ fn main() {
             alone_ms.push(a);
             ratio.push(f / a);
         }
+        for v in [&mut fleet_ms, &mut alone_ms, &mut ratio] {
+            v.sort_by(f64::total_cmp);
+        }
         println!(
             "| {n} | {:.1} / {:.1} | {:.1} / {:.1} | {:.2} | {clean} of {runs} | {alone_clean} of {runs} | {inf_fleet} / {inf_alone} |",
-            pct(&mut fleet_ms, 0.5),
-            pct(&mut fleet_ms, 0.95),
-            pct(&mut alone_ms, 0.5),
-            pct(&mut alone_ms, 0.95),
-            pct(&mut ratio, 0.5),
+            percentile(&fleet_ms, 0.5),
+            percentile(&fleet_ms, 0.95),
+            percentile(&alone_ms, 0.5),
+            percentile(&alone_ms, 0.95),
+            percentile(&ratio, 0.5),
         );
     }
 }

@@ -267,37 +267,33 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|r| r.0 >= 60.0 && r.4.is_finite())
         .collect();
     let x: Vec<f64> = warm.iter().map(|r| r.0 / 3600.0).collect();
-    let series: [(&str, Vec<f64>); 4] = [
-        ("RSS, MiB", warm.iter().map(|r| r.1).collect()),
-        ("open fds", warm.iter().map(|r| r.2 as f64).collect()),
-        ("threads", warm.iter().map(|r| r.3 as f64).collect()),
-        ("p99 latency, ms", warm.iter().map(|r| r.4).collect()),
+    // Each series by the sample field it reads.
+    type Row = (f64, f64, usize, usize, f64);
+    type Series = (&'static str, fn(&Row) -> f64);
+    let series: [Series; 4] = [
+        ("RSS, MiB", |r| r.1),
+        ("open fds", |r| r.2 as f64),
+        ("threads", |r| r.3 as f64),
+        ("p99 latency, ms", |r| r.4),
     ];
     println!(
         "{} samples over {:.0} s; slope per hour after the first minute:",
         rows.len(),
         started.elapsed().as_secs_f64()
     );
-    for (name, y) in &series {
+    for (name, field) in &series {
+        let y: Vec<f64> = warm.iter().map(|r| field(r)).collect();
         let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
-        println!("  {name}: mean {mean:.2}, slope {:+.3}/h", slope(&x, y));
+        println!("  {name}: mean {mean:.2}, slope {:+.3}/h", slope(&x, &y));
     }
     let svg = args.out.join("soak.svg");
     let root = SVGBackend::new(&svg, (900, 800)).into_drawing_area();
     root.fill(&WHITE)?;
     let t_max = rows.last().map_or(1.0, |r| r.0);
-    for (area, (name, _)) in root.split_evenly((4, 1)).iter().zip(&series) {
+    for (area, (name, field)) in root.split_evenly((4, 1)).iter().zip(&series) {
         let values: Vec<(f64, f64)> = rows
             .iter()
-            .map(|r| {
-                let v = match *name {
-                    "RSS, MiB" => r.1,
-                    "open fds" => r.2 as f64,
-                    "threads" => r.3 as f64,
-                    _ => r.4,
-                };
-                (r.0, v)
-            })
+            .map(|r| (r.0, field(r)))
             .filter(|p| p.1.is_finite())
             .collect();
         let hi = values.iter().map(|p| p.1).fold(1.0, f64::max) * 1.2;

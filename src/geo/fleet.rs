@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use super::convert::{Context, plan_to_local};
 use super::model::{
-    GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg, GeoFleetUavResult,
+    AltitudeBand, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg, GeoFleetUavResult,
     GeoObstacleResult, GeoPlanRequest, GeoPosition,
 };
 use crate::engine::Control;
@@ -21,12 +21,13 @@ use crate::validate::{self, Limits, ValidationError};
 /// violations are named under `uavs[i].`.
 const OWN_FIELDS: [&str; 5] = ["global_path", "qgc_plan", "uav", "previous_plan", "outputs"];
 
-/// A UAV converted: what the fleet core plans, what converts its answer back, and the
-/// vertical clearance it needs.
+/// The UAVs converted, in request order: what the fleet core plans, what converts each
+/// answer back, and each UAV's altitude band with the vertical clearance it needs.
+#[derive(Default)]
 struct Converted {
-    member: Member,
-    context: Context,
-    vertical_safety: Metres,
+    members: Vec<Member>,
+    contexts: Vec<Context>,
+    bands: Vec<(Option<AltitudeBand>, Metres)>,
 }
 
 /// Validates, converts and plans a geographic fleet. Without `planner.seed` one is drawn
@@ -42,21 +43,23 @@ pub fn plan(
 ) -> Result<GeoFleetPlanResponse, Error> {
     let started = Instant::now();
     let seed = fleet::seed_of(req.planner);
-    let converted = convert(req, limits, seed)?;
-    let apart = |a: usize, b: usize| vertically_apart(&converted[a], &converted[b]);
-    let members: Vec<Member> = converted.iter().map(|c| c.member.clone()).collect();
+    let Converted {
+        members,
+        contexts,
+        bands,
+    } = convert(req, limits, seed)?;
+    let apart = |a: usize, b: usize| vertically_apart(bands[a], bands[b]);
     let outcome = fleet::plan_members(&members, &apart, limits, control)?;
-    let mut uav_results: Vec<(u32, Vec<GeoObstacleResult>)> = Vec::new();
-    for (i, (order, local)) in outcome.plans.iter().enumerate() {
+    let orders: Vec<u32> = outcome.plans.iter().map(|(order, _)| *order).collect();
+    let origin: GeoPosition = contexts[0].origin();
+    let epoch = contexts[0].time(0.0);
+    let mut uavs = Vec::with_capacity(members.len());
+    for (i, (context, (order, local))) in contexts.into_iter().zip(outcome.plans).enumerate() {
         // The UAVs planned before this one, as its obstacle list reports them.
-        let earlier = outcome
-            .plans
-            .iter()
-            .enumerate()
-            .filter(|(_, (o, _))| o < order)
-            .map(|(j, _)| {
-                let id = format!("{UAV_OBSTACLE_PREFIX}{}", converted[j].member.id);
-                let band = converted[j].context.uav_band();
+        let earlier: Vec<GeoObstacleResult> = (0..members.len())
+            .filter(|&j| orders[j] < order)
+            .map(|j| {
+                let id = format!("{UAV_OBSTACLE_PREFIX}{}", members[j].id);
                 let (threat, reason) = match apart(i, j) {
                     Some(why) => (false, why),
                     None => match local.obstacles.iter().find(|o| o.id == id) {
@@ -71,22 +74,11 @@ pub fn plan(
                     id,
                     threat,
                     reason,
-                    altitude_m: band,
+                    altitude_m: bands[j].0,
                 }
             })
             .collect();
-        uav_results.push((*order, earlier));
-    }
-    let origin: GeoPosition = converted[0].context.origin();
-    let epoch = converted[0].context.time(0.0);
-    let mut uavs = Vec::with_capacity(converted.len());
-    for (i, ((c, (_, local)), (order, earlier))) in converted
-        .into_iter()
-        .zip(outcome.plans)
-        .zip(uav_results)
-        .enumerate()
-    {
-        let mut plan = c.context.plan_response(local).map_err(|e| match e {
+        let mut plan = context.plan_response(local).map_err(|e| match e {
             Error::Invalid(mut v) => {
                 for f in &mut v.violations {
                     f.field = format!("uavs[{i}].{}", f.field);
@@ -97,7 +89,7 @@ pub fn plan(
         })?;
         plan.obstacles.extend(earlier);
         uavs.push(GeoFleetUavResult {
-            id: c.member.id,
+            id: members[i].id.clone(),
             order,
             plan,
         });
@@ -113,11 +105,15 @@ pub fn plan(
     })
 }
 
-/// Why two UAVs cannot meet: their altitude bands are further apart than both their
-/// vertical safety distances together (each keeps its own, as horizontally).
-fn vertically_apart(a: &Converted, b: &Converted) -> Option<String> {
-    let (ba, bb) = (a.context.uav_band()?, b.context.uav_band()?);
-    let need = a.vertical_safety + b.vertical_safety;
+/// Why two UAVs, each an altitude band and the vertical clearance it needs, cannot meet:
+/// their bands are further apart than both clearances together (each keeps its own, as
+/// horizontally).
+fn vertically_apart(
+    (a, need_a): (Option<AltitudeBand>, Metres),
+    (b, need_b): (Option<AltitudeBand>, Metres),
+) -> Option<String> {
+    let (ba, bb) = (a?, b?);
+    let need = need_a + need_b;
     let gap = ba.gap(bb);
     (gap > need).then(|| {
         format!(
@@ -157,19 +153,19 @@ fn convert(
     req: &GeoFleetPlanRequest,
     limits: &Limits,
     seed: u64,
-) -> Result<Vec<Converted>, ValidationError> {
+) -> Result<Converted, ValidationError> {
     let mut checker = Checker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
     if !checker.size(req.uavs.len(), limits) {
         // Said so: nothing is converted.
         checker.finish()?;
-        return Ok(Vec::new());
+        return Ok(Converted::default());
     }
     let planner = PlannerMsg {
         seed: Some(seed),
         ..req.planner.unwrap_or_default()
     };
     let mut origin = req.origin;
-    let mut converted = Vec::with_capacity(req.uavs.len());
+    let mut converted = Converted::default();
     for (i, u) in req.uavs.iter().enumerate() {
         checker.uav(i, &u.id, u.footprint_radius_m);
         match plan_to_local(&own_request(req, u, origin, planner), limits) {
@@ -179,15 +175,16 @@ fn convert(
                 if let Err(e) = validate::plan_input(&request, limits) {
                     checker.member(i, context.field_names(e), &OWN_FIELDS);
                 }
-                converted.push(Converted {
-                    member: Member {
-                        id: u.id.clone(),
-                        priority: u.priority.unwrap_or(0),
-                        footprint_m: u.footprint_radius_m.unwrap_or(0.0),
-                        request,
-                    },
-                    context,
-                    vertical_safety: u.uav.vertical_safety_m.unwrap_or(u.uav.safety_distance),
+                converted.bands.push((
+                    context.uav_band(),
+                    u.uav.vertical_safety_m.unwrap_or(u.uav.safety_distance),
+                ));
+                converted.contexts.push(context);
+                converted.members.push(Member {
+                    id: u.id.clone(),
+                    priority: u.priority.unwrap_or(0),
+                    footprint_m: u.footprint_radius_m.unwrap_or(0.0),
+                    request,
                 });
             }
         }

@@ -70,8 +70,8 @@ pub fn router<S: Clone + Send + Sync + 'static>() -> Router<S> {
         .route("/viewer/scenarios/{name}", get(scenario))
 }
 
-/// A static answer with the viewer's security headers.
-fn asset(content_type: &'static str, body: &'static str) -> Response {
+/// An answer with the viewer's security headers.
+fn asset(content_type: &'static str, body: impl IntoResponse) -> Response {
     let mut resp = body.into_response();
     let headers = resp.headers_mut();
     headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
@@ -108,15 +108,13 @@ async fn style() -> Response {
 async fn scenario_list() -> Response {
     let names: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
     let body = serde_json::to_string(&names).unwrap_or_else(|_| "[]".into());
-    let mut resp = asset("application/json", "");
-    *resp.body_mut() = body.into();
-    resp
+    asset("application/json", body)
 }
 
 async fn scenario(Path(name): Path<String>) -> Response {
     let name = name.strip_suffix(".json").unwrap_or(&name);
     match SCENARIOS.iter().find(|(n, _)| *n == name) {
-        Some((_, text)) => asset("application/json", text),
+        Some((_, text)) => asset("application/json", *text),
         None => (StatusCode::NOT_FOUND, "no such scenario").into_response(),
     }
 }

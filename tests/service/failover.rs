@@ -13,6 +13,7 @@ use veer::client::RetryPolicy;
 use veer::model::PlanResponse;
 
 use crate::common::{Binary, http, metric_at, scenario};
+use crate::support::percentile;
 
 /// The balancer: `VEER_TEST_HAPROXY`, else Debian's package.
 fn haproxy() -> PathBuf {
@@ -77,14 +78,6 @@ where
         });
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
-}
-
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
@@ -262,7 +255,8 @@ fn report(who: &str, outcomes: &[Outcome]) {
             .filter(|o| (from..to).contains(&o.sent_at))
             .map(|o| o.latency_ms)
             .collect();
-        (v.len(), percentile(&mut v, 0.5), percentile(&mut v, 0.99))
+        v.sort_by(f64::total_cmp);
+        (v.len(), percentile(&v, 0.5), percentile(&v, 0.99))
     };
     let before = window(0.0, 4.0);
     let during = window(4.0, 11.0);

@@ -184,6 +184,23 @@ async fn direct(base: &str, name: &str) -> Value {
     if geo { resp["local"].clone() } else { resp }
 }
 
+/// Moves the time slider to `t` as a user does, then reads where obstacle `id` and the UAV
+/// are drawn: `[x, y, uav x, uav y, extra]`, `extra` the value of a JS expression.
+async fn slide(page: &Page, t: f64, id: &Value, extra: &str) -> Value {
+    eval(
+        page,
+        &format!(
+            "(() => {{ const s = document.getElementById('time'); s.value = '{t}';
+                s.dispatchEvent(new Event('input'));
+                const g = document.querySelector('#dynamic g.obstacle[data-id={id}]');
+                const u = document.getElementById('uav');
+                return [Number(g.dataset.x), Number(g.dataset.y), Number(u.dataset.x),
+                        Number(u.dataset.y), {extra}]; }})()"
+        ),
+    )
+    .await
+}
+
 /// The vertices of the drawn path, as the page keeps them in `data-path`.
 async fn drawn_path(page: &Page) -> Vec<(f64, f64)> {
     let text = eval(page, "document.getElementById('plan-path').dataset.path").await;
@@ -319,16 +336,11 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         let pred = o["predicted"].as_array().unwrap();
         let q = &pred[pred.len() / 2];
         let t = q["t"].as_f64().unwrap();
-        let at = eval(
+        let at = slide(
             &page,
-            &format!(
-                "(() => {{ const s = document.getElementById('time'); s.value = '{t}';
-                    s.dispatchEvent(new Event('input'));
-                    const g = document.querySelector('#dynamic g.obstacle[data-id={id}]');
-                    const u = document.getElementById('uav');
-                    return [Number(g.dataset.x), Number(g.dataset.y), Number(u.dataset.x), Number(u.dataset.y), document.getElementById('time-label').textContent]; }})()",
-                id = o["id"]
-            ),
+            t,
+            &o["id"],
+            "document.getElementById('time-label').textContent",
         )
         .await;
         let (x, y) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
@@ -387,17 +399,11 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         .iter()
         .find(|f| (f[0].as_f64().unwrap() - t).abs() < 1e-9)
         .expect("a flown sample at that time");
-    let at = eval(
+    let at = slide(
         &page,
-        &format!(
-            "(() => {{ const s = document.getElementById('time'); s.value = '{t}';
-                s.dispatchEvent(new Event('input'));
-                const g = document.querySelector('#dynamic g.obstacle[data-id={id}]');
-                const u = document.getElementById('uav');
-                return [Number(g.dataset.x), Number(g.dataset.y), Number(u.dataset.x), Number(u.dataset.y),
-                        document.querySelectorAll('#overlay circle.replan').length]; }})()",
-            id = doc["obstacles"][0]["id"]
-        ),
+        t,
+        &doc["obstacles"][0]["id"],
+        "document.querySelectorAll('#overlay circle.replan').length",
     )
     .await;
     for (k, want) in [
