@@ -9,15 +9,8 @@ mod support;
 use std::collections::BTreeMap;
 
 use support::closed_loop::encounter;
-use support::percentile;
+use support::{env_or, percentile};
 use veer::simulate::{Summary, run};
-
-fn env(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 /// One encounter flown both ways.
 struct Pair {
@@ -46,8 +39,8 @@ fn fly(seed: u64) -> Pair {
 }
 
 fn main() {
-    let runs = env("VEER_CLOSED_LOOP_RUNS", 1000);
-    let first = env("VEER_CLOSED_LOOP_SEED", 0);
+    let runs = env_or("VEER_CLOSED_LOOP_RUNS", 1000);
+    let first = env_or("VEER_CLOSED_LOOP_SEED", 0);
     let seeds: Vec<u64> = (first..first + runs).collect();
     let pairs: Vec<Pair> = std::thread::scope(|scope| {
         let halves: Vec<_> = seeds

@@ -9,16 +9,13 @@ use std::time::Instant;
 
 use serde_json::json;
 use support::fleet::{random_fleet, sampled_separation};
-use support::percentile;
+use support::{env_or, percentile};
 use veer::engine::{self, Control};
 use veer::model::{FleetPlanRequest, PlanRequest, StatusMsg};
 use veer::validate::Limits;
 
 fn main() {
-    let runs: u64 = std::env::var("VEER_FLEET_RUNS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(40);
+    let runs = env_or("VEER_FLEET_RUNS", 40);
     let limits = Limits::default();
     println!("fleet planning, {runs} random fleets per size, one thread");
     println!();

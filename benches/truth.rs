@@ -8,21 +8,15 @@ mod support;
 
 use std::collections::BTreeMap;
 
+use support::env_or;
 use support::truth::{self, Coverage, HORIZONS, KINDS, NOISE_LEVELS, Outcome};
 use veer::engine;
 use veer::validate::Limits;
 
-fn env(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
 fn main() {
-    let tracks = env("VEER_TRUTH_TRACKS", 200);
-    let plans = env("VEER_TRUTH_PLANS", 1000);
-    let base = env("VEER_TRUTH_SEED", 0);
+    let tracks = env_or("VEER_TRUTH_TRACKS", 200);
+    let plans = env_or("VEER_TRUTH_PLANS", 1000);
+    let base = env_or("VEER_TRUTH_SEED", 0);
     let k = veer::prediction::DEFAULT_CONFIDENCE;
     if tracks > 0 {
         coverage_table(tracks, base, k);

@@ -60,11 +60,13 @@ spec:
               sleep:
                 seconds: 5
           resources:
+            # The pool has one worker per available core, which the CPU limit sets; the
+            # request equals it so that every worker has its core and the autoscaler's
+            # utilisation is a share of what the pool can plan.
             requests:
-              cpu: "1"
+              cpu: "2"
               memory: 128Mi
             limits:
-              # The pool has one worker per available core; the CPU limit sets it.
               cpu: "2"
               memory: 512Mi
           securityContext:

@@ -116,6 +116,9 @@ pub struct Run {
     pub clearance: Vec<(String, Vec<(f64, f64)>)>,
     /// The obstacles' truths, for drawing.
     pub truths: Vec<(String, Truth)>,
+    /// The requests the vehicle sent, in order: a real client's traffic, to replay
+    /// against a deployment.
+    pub requests: Vec<PlanRequest>,
 }
 
 /// Runs `s` in closed loop.
@@ -150,6 +153,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
     let mut next_waypoint = 1;
     let mut previous: Option<Vec<PathPoint>> = None;
     let mut log = Vec::new();
+    let mut requests = Vec::new();
     let mut flown = vec![(0.0, position)];
     let mut clearance: Vec<Vec<(f64, f64)>> = vec![Vec::new(); s.obstacles.len()];
     let mut arrived = false;
@@ -236,6 +240,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             continuity_cause: resp.continuity.as_ref().map(|c| c.cause),
             continuity_reason: resp.continuity.as_ref().map(|c| c.reason.clone()),
         });
+        requests.push(req);
         // What the vehicle flies on is what it sends next time; after an escape it is on
         // none of veer's plans.
         previous = (flew == "plan").then_some(path);
@@ -279,6 +284,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             .map(|o| o.id.clone())
             .zip(truths)
             .collect(),
+        requests,
     })
 }
 

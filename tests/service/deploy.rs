@@ -161,7 +161,12 @@ fn the_kubernetes_manifests_match_the_code() {
         container["livenessProbe"]["grpc"]["port"].as_u64(),
         Some(u64::from(defaults.grpc_addr.port()))
     );
+    // The autoscaler's utilisation is against the request; the pool is sized by the limit.
     assert!(container["resources"]["requests"]["cpu"].is_string());
+    assert_eq!(
+        container["resources"]["requests"]["cpu"],
+        container["resources"]["limits"]["cpu"]
+    );
     assert!(container["resources"]["limits"]["memory"].is_string());
 
     // The grace period covers the preStop sleep, the drain and closing connections.
@@ -198,6 +203,11 @@ fn the_kubernetes_manifests_match_the_code() {
 
     let hpa = kind("HorizontalPodAutoscaler");
     assert_eq!(hpa[0]["spec"]["metrics"][0]["resource"]["name"], "cpu");
+    assert!(hpa[0]["spec"]["minReplicas"].as_u64() >= Some(2));
+    assert!(
+        hpa[0]["spec"]["behavior"]["scaleDown"]["stabilizationWindowSeconds"].as_u64()
+            > hpa[0]["spec"]["behavior"]["scaleUp"]["stabilizationWindowSeconds"].as_u64()
+    );
     assert_eq!(
         hpa[0]["spec"]["scaleTargetRef"]["name"],
         deployment[0]["metadata"]["name"]

@@ -481,6 +481,14 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
+/// The benches' size knobs: the environment variable `name` as a number, else `default`.
+pub fn env_or(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
 /// The polygons of `obstacles` as plain points.
 pub fn polygons_of(obstacles: &[ObstacleMsg]) -> Vec<Vec<P>> {
     obstacles
