@@ -10,7 +10,7 @@ use veer::validate::Limits;
 /// Tracks per motion kind and noise level.
 const TRACKS: u64 = 40;
 /// Plans flown against the truth.
-const PLANS: u64 = 150;
+const PLANS: u64 = 400;
 
 #[test]
 fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
@@ -32,7 +32,15 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
                 }
             }
         }
-        // Within 5 points below nominal, and σ not more than 3× the RMS error, at 5 and 10 s.
+        // Within 5 points below nominal, and σ not more than 3× the RMS error, at 5 and 10 s;
+        // 5× for targets that are truly static: a track called static carries the velocity
+        // and acceleration of the movers it cannot be told from (DESIGN §3.4), which is what
+        // keeps those movers from being hit, and which a still target does not need.
+        let widest = if kind == truth::Kind::Static {
+            5.0
+        } else {
+            3.0
+        };
         for h in [1, 2] {
             let c = cells[h];
             assert!(
@@ -42,7 +50,7 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
                 100.0 * c.fraction()
             );
             assert!(
-                c.ratio() <= 3.0,
+                c.ratio() <= widest,
                 "{kind:?} at {} s: σ/RMS {:.2}",
                 HORIZONS[h],
                 c.ratio()

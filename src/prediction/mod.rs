@@ -159,6 +159,9 @@ enum Model {
         /// E[v vᵀ] of the velocity the track cannot rule out, weighted by the probability
         /// that the target moves at all (0 without a track).
         drift: Matrix2<Real>,
+        /// Variance (per axis) of the acceleration the track cannot rule out, weighted
+        /// the same way (0 without a track).
+        unresolved: Real,
     },
     Linear {
         kf: ConstantVelocityKf,
@@ -228,6 +231,7 @@ impl Prediction {
                 covariance: Matrix2::zeros(),
                 t_ref: 0.0,
                 drift: Matrix2::zeros(),
+                unresolved: 0.0,
             },
         }
     }
@@ -371,7 +375,7 @@ impl Prediction {
     /// left to rule out (no track, or one precise enough).
     #[must_use]
     pub fn is_fixed(&self) -> bool {
-        matches!(&self.model, Model::Static { drift, .. } if drift.iter().all(|d| *d == 0.0))
+        matches!(&self.model, Model::Static { drift, unresolved, .. } if *unresolved == 0.0 && drift.iter().all(|d| *d == 0.0))
     }
 
     /// The filter's state estimate after the last observation.
@@ -390,9 +394,15 @@ impl Model {
                 covariance,
                 t_ref,
                 drift,
+                unresolved,
             } => {
                 let h = t - t_ref;
-                position_with_cov(t, *position, covariance + drift * (h * h))
+                // An acceleration a held since t̄ shifts the position by a·h²/2.
+                let shift = 0.5 * h * h;
+                let cov = covariance
+                    + drift * (h * h)
+                    + Matrix2::identity() * (unresolved * shift * shift);
+                position_with_cov(t, *position, cov)
             }
             Model::Linear {
                 kf,
@@ -633,10 +643,10 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
     }
     let t_ref = t_sum / weight;
     let weights: Vec<Real> = variances.iter().map(|v| 1.0 / v).collect();
-    let drift = fit::PolyFit::new(recent, &weights, 1, t_ref)
+    let (drift, moving) = fit::PolyFit::new(recent, &weights, 1, t_ref)
         .and_then(|f| f.derivative(1))
         .filter(|(_, c)| c.is_finite() && *c > 0.0)
-        .map_or(Matrix2::zeros(), |(v, c)| {
+        .map_or((Matrix2::zeros(), 0.0), |(v, c)| {
             let prior = STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR;
             let chi2 = v.norm_squared() / c;
             // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
@@ -644,14 +654,35 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
             let moving = 1.0 / (1.0 + (-ln_bf).exp());
             let shrink = prior / (c + prior);
             let mean = v * shrink;
-            (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving
+            (
+                (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving,
+                moving,
+            )
         });
+    // The moving branch is the linear model in full: a mover may also accelerate.
+    let unresolved = moving * unresolved_acceleration(recent, &weights, t_ref);
     Model::Static {
         position: sum / weight,
         covariance: Matrix2::identity() / weight,
         t_ref,
         drift,
+        unresolved,
     }
+}
+
+/// Variance (per axis) of the acceleration a window cannot rule out: the quadratic fit's
+/// estimate and its variance combined with a prior N(0, A²) per axis, so that a short
+/// noisy track cannot imply an absurd acceleration (DESIGN §3.4). 0 when the window
+/// cannot be fitted.
+fn unresolved_acceleration(recent: &[Observation], weights: &[Real], t_ref: Seconds) -> Real {
+    fit::PolyFit::new(recent, weights, 2, t_ref)
+        .and_then(|f| f.derivative(2))
+        .map_or(0.0, |(a, var)| {
+            let prior = LINEAR_ACCELERATION_PRIOR * LINEAR_ACCELERATION_PRIOR;
+            let post_var = 1.0 / (1.0 / var + 1.0 / prior);
+            let shrink = prior / (prior + var);
+            UNRESOLVED_ACCELERATION * (0.5 * a.norm_squared() * shrink * shrink + post_var)
+        })
 }
 
 /// The constant-velocity filter from two-point differencing over the rest of the track,
@@ -675,18 +706,10 @@ fn linear(obs: &[Observation], noise: &MeasurementNoise, params: &TrackingParams
     let recent = noise::window(obs);
     let start = obs.len() - recent.len();
     let weights: Vec<Real> = r[start..].iter().map(|v| 1.0 / v).collect();
-    let unresolved = fit::PolyFit::new(recent, &weights, 2, last.t)
-        .and_then(|f| f.derivative(2))
-        .map_or(0.0, |(a, var)| {
-            // The quadratic fit's estimate combined with a prior N(0, A²) per axis: a short
-            // noisy track cannot imply an absurd acceleration. Not weighed by the odds that
-            // there is any (as a static track's velocity is): the track is here because the
-            // F-test found its acceleration insignificant, which biases those odds low.
-            let prior = LINEAR_ACCELERATION_PRIOR * LINEAR_ACCELERATION_PRIOR;
-            let post_var = 1.0 / (1.0 / var + 1.0 / prior);
-            let shrink = prior / (prior + var);
-            UNRESOLVED_ACCELERATION * (0.5 * a.norm_squared() * shrink * shrink + post_var)
-        });
+    // Not weighed by the odds that there is any acceleration (as a static track's velocity
+    // is): the track is here because the F-test found its acceleration insignificant, which
+    // biases those odds low.
+    let unresolved = unresolved_acceleration(recent, &weights, last.t);
     Some(Model::Linear {
         kf,
         t: last.t,

@@ -55,6 +55,11 @@ const INCONSISTENT_QUANTILE: Real = 0.999;
 /// of freedom: with few degrees of freedom an estimate well below the truth is likely, and
 /// an underestimated noise makes every filter overconfident.
 const ESTIMATE_QUANTILE: Real = 0.5;
+/// With 2 degrees of freedom (4 fixes) the estimate divides by this lower quantile instead:
+/// the predictive variance of a noise estimated with ν dof, ν/(ν − 2) times the estimate,
+/// has no bound at 2, and by the median one such track in 145 would put its noise below a
+/// tenth of the truth; by this quantile, one in 2000.
+const SHORT_ESTIMATE_QUANTILE: Real = 0.05;
 
 /// The degree of the polynomial whose residuals estimate the noise: high enough that a
 /// turn or an acceleration over the window leaves little in the residuals, low enough to
@@ -166,11 +171,16 @@ fn chi2_quantile(dof: usize, p: Real) -> Option<Real> {
         .filter(|q| q.is_finite() && *q > 0.0)
 }
 
-/// A variance estimate σ̂² = RSS / χ²_dof(0.5) from the residuals, floored at
-/// [`MIN_SIGMA`]², with its degrees of freedom.
+/// A variance estimate σ̂² = RSS / χ²_dof(0.5) from the residuals (χ²₂(0.05) with 2 dof),
+/// floored at [`MIN_SIGMA`]², with its degrees of freedom.
 fn estimate(obs: &[Observation]) -> Option<(Real, usize)> {
     let fit = residual_fit(obs, &vec![1.0; obs.len()])?;
-    let q = chi2_quantile(fit.dof, ESTIMATE_QUANTILE)?;
+    let p = if fit.dof <= 2 {
+        SHORT_ESTIMATE_QUANTILE
+    } else {
+        ESTIMATE_QUANTILE
+    };
+    let q = chi2_quantile(fit.dof, p)?;
     Some(((fit.rss / q).max(MIN_SIGMA * MIN_SIGMA), fit.dof))
 }
 
