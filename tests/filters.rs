@@ -269,3 +269,31 @@ fn a_precise_turning_track_stays_inside_its_margin() {
         assert!(sigma < 0.1 * h * h, "at {h} s: σ {sigma} m");
     }
 }
+
+/// A noise estimated from 4 fixes has 2 degrees of freedom: it is the residual sum over
+/// χ²₂(0.05) = −2 ln 0.95, not over the median (DESIGN §3.3). Four fixes 1 s apart on a
+/// straight line, ±e across it alternately: the quadratic fit leaves the part of
+/// (1, −1, 1, −1) along the cubic (−1, 3, −3, 1), 8²/20 = 3.2 e².
+#[test]
+fn a_noise_estimated_from_four_fixes_is_read_conservatively() {
+    use veer::prediction::{Observation, Track};
+    let e = 0.1;
+    let track = Track::new(
+        (0..4)
+            .map(|i| {
+                let s = if i % 2 == 0 { e } else { -e };
+                Observation::at(i as f64, Vector2::new(2.0 * i as f64, s))
+            })
+            .collect(),
+    )
+    .expect("a valid track");
+    let (noise, warning) = veer::prediction::noise::resolve(track.observations(), None);
+    let expected = (3.2 * e * e / (-2.0 * 0.95f64.ln())).sqrt();
+    assert!(warning.is_none());
+    assert_eq!(noise.dof, Some(2));
+    assert!(
+        (noise.sigma - expected).abs() < 1e-9,
+        "σ {} against {expected}",
+        noise.sigma
+    );
+}
