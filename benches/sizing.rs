@@ -45,15 +45,7 @@ struct Set {
 }
 
 impl Set {
-    fn new(name: &'static str, requests: &[PlanRequest]) -> Self {
-        // At least 200 plans, so that a set of one request is timed over many.
-        let timed = requests.len().max(200);
-        let started = Instant::now();
-        let limits = veer::validate::Limits::default();
-        for r in requests.iter().cycle().take(timed) {
-            let _ = veer::engine::plan(r, &limits, veer::engine::Control::none());
-        }
-        let in_process_ms = started.elapsed().as_secs_f64() * 1e3 / timed as f64;
+    fn new(name: &'static str, requests: &[PlanRequest], in_process_ms: f64) -> Self {
         Set {
             name,
             json: requests
@@ -66,6 +58,21 @@ impl Set {
                 .collect(),
             in_process_ms,
         }
+    }
+
+    /// The requests of `replans` (each with its in-process plan time, ms) that `keep` picks.
+    fn of(
+        name: &'static str,
+        replans: &[(PlanRequest, f64, bool)],
+        keep: impl Fn(bool) -> bool,
+    ) -> Self {
+        let (requests, ms): (Vec<PlanRequest>, Vec<f64>) = replans
+            .iter()
+            .filter(|(_, _, clear)| keep(*clear))
+            .map(|(r, ms, _)| (r.clone(), *ms))
+            .unzip();
+        let mean = ms.iter().sum::<f64>() / ms.len().max(1) as f64;
+        Set::new(name, &requests, mean)
     }
 }
 
@@ -175,28 +182,44 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let pinned = cores >= 2 && pin(std::process::id(), 1);
 
-    // The fleet's requests: every replan of the encounters, as the vehicle sent it.
-    let (mut quiet, mut busy, mut all) = (Vec::new(), Vec::new(), Vec::new());
+    // The fleet's requests: every replan of the encounters, as the vehicle sent it, with the
+    // simulator's own timing of its plan and whether it was answered `clear`.
+    let mut replans: Vec<(PlanRequest, f64, bool)> = Vec::new();
     for seed in 0..encounters {
         let (_, _, mut s) = encounter(seed);
         s.send_previous_plan = true;
         let run = veer::simulate::run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         for (replan, request) in run.log.iter().zip(run.requests) {
-            all.push(request.clone());
-            if replan.status == StatusMsg::Clear {
-                quiet.push(request);
-            } else {
-                busy.push(request);
-            }
+            replans.push((
+                request,
+                replan.elapsed_ms,
+                replan.status == StatusMsg::Clear,
+            ));
         }
     }
+    let quiet = replans.iter().filter(|r| r.2).count();
     let small = veer::scenario::read_request("scenarios/paper-5.1-small-static.json")
         .expect("run from the repository");
+    // One request: timed over 200 plans.
+    let started = Instant::now();
+    let limits = veer::validate::Limits::default();
+    for _ in 0..200 {
+        let _ = veer::engine::plan(&small, &limits, veer::engine::Control::none());
+    }
+    let small_ms = started.elapsed().as_secs_f64() * 1e3 / 200.0;
     let sets = [
-        Arc::new(Set::new("encounter replans, all", &all)),
-        Arc::new(Set::new("encounter replans answered clear", &quiet)),
-        Arc::new(Set::new("encounter replans detouring or escaping", &busy)),
-        Arc::new(Set::new("article small static", &[small])),
+        Arc::new(Set::of("encounter replans, all", &replans, |_| true)),
+        Arc::new(Set::of(
+            "encounter replans answered clear",
+            &replans,
+            |clear| clear,
+        )),
+        Arc::new(Set::of(
+            "encounter replans detouring or escaping",
+            &replans,
+            |clear| !clear,
+        )),
+        Arc::new(Set::new("article small static", &[small], small_ms)),
     ];
 
     let veer_bin = env!("CARGO_BIN_EXE_veer");
@@ -256,9 +279,9 @@ fn main() {
 
     println!(
         "sizing: {encounters} encounters ({} replans: {} clear, {} detouring or escaping); {}; {CLIENTS} clients, {seconds} s per run",
-        all.len(),
-        quiet.len(),
-        busy.len(),
+        replans.len(),
+        quiet,
+        replans.len() - quiet,
         if pinned {
             "server on CPU 0 with 1 worker, clients on CPU 1"
         } else {

@@ -24,7 +24,7 @@ struct Args {
     endpoints: Vec<String>,
     /// A scenario file (its `request`) or a PlanRequest.
     #[arg(long, default_value = "scenarios/paper-5.1-small-static.json")]
-    scenario: std::path::PathBuf,
+    scenario: String,
     /// Plans to send in all.
     #[arg(long, default_value_t = 1000)]
     requests: usize,
@@ -36,9 +36,7 @@ struct Args {
 #[tokio::main]
 async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    let text = std::fs::read_to_string(&args.scenario)?;
-    let doc: serde_json::Value = serde_json::from_str(&text)?;
-    let req: PlanRequest = serde_json::from_value(doc.get("request").cloned().unwrap_or(doc))?;
+    let req: PlanRequest = veer::scenario::read_request(&args.scenario)?;
     let planner = BalancedPlanner::new(&args.endpoints, RetryPolicy::default())?;
     let left = Arc::new(Mutex::new(args.requests));
     let results = Arc::new(Mutex::new(Vec::new()));

@@ -62,9 +62,7 @@ const MIX: [(Kind, u32); 6] = [
 ];
 
 fn scenario(name: &str) -> PlanRequest {
-    let text = std::fs::read_to_string(format!("scenarios/{name}")).expect("run from the repo");
-    let doc: serde_json::Value = serde_json::from_str(&text).expect("JSON");
-    serde_json::from_value(doc["request"].clone()).expect("a request")
+    veer::scenario::read_request(&format!("scenarios/{name}")).expect("run from the repo")
 }
 
 struct Requests {

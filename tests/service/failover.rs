@@ -52,14 +52,6 @@ struct Outcome {
     correct: bool,
 }
 
-/// The client's policy: retry 429/502/503/504, UNAVAILABLE / RESOURCE_EXHAUSTED and cut or
-/// refused connections, with exponential backoff from 50 ms up to 1 s, at most 30 tries.
-const MAX_TRIES: u32 = 30;
-
-fn backoff(k: u32) -> Duration {
-    Duration::from_millis((50u64 << k.min(5)).min(1000))
-}
-
 /// A closed-loop client: one plan (`one` answers whether it was right and how many retries
 /// it took), a 20 ms pause, again, until `run_for` after `t0`; each plan recorded.
 async fn steady<F, Fut>(t0: Instant, run_for: Duration, outcomes: Arc<Mutex<Vec<Outcome>>>, one: F)
@@ -152,6 +144,9 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
                 let (client, req, want, lb_rest) =
                     (client.clone(), req.clone(), want.clone(), lb_rest.clone());
                 async move {
+                    // The README's policy (`veer::client`'s): 429/502/503/504 and cut or
+                    // refused connections, backoff from 50 ms doubling to 1 s, 30 tries.
+                    let policy = RetryPolicy::default();
                     let mut retries = 0;
                     loop {
                         let answer = client
@@ -168,9 +163,9 @@ async fn replicas_behind_haproxy_lose_nothing_when_one_drains_and_one_dies() {
                             Ok(r) if ![429, 502, 503, 504].contains(&r.status().as_u16()) => {
                                 panic!("not retryable: {}", r.status())
                             }
-                            _ if retries + 1 >= MAX_TRIES => return (false, retries),
+                            _ if retries + 1 >= policy.max_tries => return (false, retries),
                             _ => {
-                                tokio::time::sleep(backoff(retries)).await;
+                                tokio::time::sleep(policy.backoff(retries)).await;
                                 retries += 1;
                             }
                         }
