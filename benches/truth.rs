@@ -1,5 +1,6 @@
 //! The truth battery at full size (DESIGN §3.6): the coverage table of the prediction per
-//! motion kind, noise level and horizon, then plans flown against the true motion.
+//! motion kind, noise level and horizon (with σ against an oracle told the kind of motion
+//! and the true noise), then plans flown against the true motion.
 //!
 //! `cargo bench --bench truth` (1000 plans, 200 tracks per kind and noise level);
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
@@ -36,17 +37,18 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
     for h in HORIZONS {
         print!(" {h} s |");
     }
-    println!();
+    println!(" σ / oracle σ at 5 s, 10 s (median) |");
     print!("|---|---|---|");
     for _ in HORIZONS {
         print!("---|");
     }
-    println!();
+    println!("---|");
     let mut pooled: BTreeMap<(truth::Kind, usize), Coverage> = BTreeMap::new();
     for kind in KINDS {
         for (ni, sigma) in NOISE_LEVELS.iter().enumerate() {
             let mut cells = [Coverage::default(); 4];
             let mut classes: BTreeMap<String, usize> = BTreeMap::new();
+            let mut against_oracle = [Vec::new(), Vec::new()];
             for i in 0..tracks {
                 let seed = base + i + 1_000_000 * (ni as u64 + 10 * kind as u64);
                 let case = truth::track_case(seed, kind, *sigma);
@@ -60,12 +62,21 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
                 *classes
                     .entry(format!("{class:?}").to_lowercase())
                     .or_default() += 1;
+                let oracle = truth::oracle_prediction(
+                    &case.request.obstacles[0].track,
+                    &case.truth,
+                    case.sigma,
+                    &HORIZONS,
+                );
                 for (h, (err, s)) in truth::prediction_errors(&case, &resp)
                     .into_iter()
                     .enumerate()
                 {
                     cells[h].add(err, s, k);
                     pooled.entry((kind, h)).or_default().add(err, s, k);
+                    if let Some(column) = [1, 2].iter().position(|c| *c == h) {
+                        against_oracle[column].push(s / oracle[h].1);
+                    }
                 }
             }
             let classes: Vec<String> = classes.iter().map(|(c, n)| format!("{c} {n}")).collect();
@@ -73,7 +84,8 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
             for c in &cells {
                 print!(" {:.0} % / {:.2} |", 100.0 * c.fraction(), c.ratio());
             }
-            println!();
+            let [at5, at10] = against_oracle.map(|mut v| median(&mut v));
+            println!(" {at5:.1} / {at10:.1} |");
         }
     }
     println!();
@@ -89,11 +101,19 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
     println!();
 }
 
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
 fn plan_table(plans: u64, base: u64) {
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut times = Vec::new();
     let mut infeasible_times = Vec::new();
-    let mut by_noise: BTreeMap<String, [usize; 6]> = BTreeMap::new();
+    let mut by_noise: BTreeMap<String, [usize; 7]> = BTreeMap::new();
+    // Where the truth leaves a way: how often veer, and an oracle told the kinds of motion
+    // and the true noise, answer that no detour keeps k·σ (DESIGN §3.6).
+    let (mut open, mut veer_shut, mut oracle_shut) = (0, 0, 0);
     for i in 0..plans {
         let seed = base + i;
         let mut case = truth::plan_case(seed);
@@ -111,14 +131,22 @@ fn plan_table(plans: u64, base: u64) {
         };
         times.push(resp.elapsed_ms);
         let outcome = truth::judge(&case, &resp);
+        let truth_open = truth::truth_aware_detour(&case).is_some();
+        let oracle_open = truth_open && truth::oracle_aware_detour(&case).is_some();
         let (name, slot) = match outcome {
             Outcome::Safe(_) => ("safe", 0),
             Outcome::InsideSafety(_) => ("inside safety distance", 1),
             Outcome::Collision(_) => ("collision", 2),
             Outcome::InfeasibleJustified => ("infeasible, no safe detour exists", 3),
-            Outcome::InfeasibleUncertain => (
-                "infeasible: a detour is safe against the truth, none against k·σ",
+            Outcome::InfeasibleUncertain if !oracle_open => (
+                "infeasible: a detour is safe against the truth, none against k·σ of veer's \
+                 prediction nor of the oracle's",
                 4,
+            ),
+            Outcome::InfeasibleUncertain => (
+                "infeasible: a detour is safe against the truth and one keeps k·σ of the \
+                 oracle's prediction, none of veer's",
+                6,
             ),
             Outcome::InfeasibleMissed => ("infeasible although a k·σ-safe detour exists", 5),
         };
@@ -142,6 +170,14 @@ fn plan_table(plans: u64, base: u64) {
                 case.kinds, case.sigma, resp.reason
             );
         }
+        if truth_open {
+            open += 1;
+            veer_shut += usize::from(matches!(
+                outcome,
+                Outcome::InfeasibleUncertain | Outcome::InfeasibleMissed
+            ));
+            oracle_shut += usize::from(!oracle_open);
+        }
         *counts.entry(name).or_default() += 1;
         by_noise.entry(format!("{}", case.sigma)).or_default()[slot] += 1;
     }
@@ -153,15 +189,23 @@ fn plan_table(plans: u64, base: u64) {
     }
     println!();
     println!(
-        "| noise (m) | safe | inside safety | collision | infeasible: no detour | infeasible: none at k·σ | infeasible: planner missed |"
+        "| noise (m) | safe | inside safety | collision | infeasible: no detour | infeasible: none at k·σ, oracle neither | infeasible: none at k·σ, the oracle's keeps it | infeasible: planner missed |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     for (noise, c) in &by_noise {
         println!(
-            "| {noise} | {} | {} | {} | {} | {} | {} |",
-            c[0], c[1], c[2], c[3], c[4], c[5]
+            "| {noise} | {} | {} | {} | {} | {} | {} | {} |",
+            c[0], c[1], c[2], c[3], c[4], c[6], c[5]
         );
     }
+    println!();
+    let pct = |n: usize| 100.0 * n as f64 / plans as f64;
+    println!(
+        "the truth leaves a way in {open} plans; `infeasible` in {veer_shut} of them ({:.1} % of \
+         all plans), the oracle finds no k·σ detour in {oracle_shut} ({:.1} %)",
+        pct(veer_shut),
+        pct(oracle_shut)
+    );
     let pct = |v: &mut Vec<f64>, p: f64| {
         v.sort_by(f64::total_cmp);
         if v.is_empty() {

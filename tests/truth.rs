@@ -63,11 +63,14 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// never touches the true obstacle, rarely comes inside the safety distance, and
 /// `infeasible` is rare where a detour keeps veer's own k·σ margin. Where only a detour
 /// that knows the true motion exists (the track cannot rule out the motion that blocks
-/// every other), `infeasible` is the honest answer; those are counted, not failed
-/// (DESIGN §3.6).
+/// every other), `infeasible` is the honest answer; those are counted, and held to within
+/// 30 % of the plans of what an oracle told the kinds of motion and the true noise answers
+/// (DESIGN §3.6: 24 % on the bench's 1000 plans), so that σ growing wider than the track
+/// warrants fails here.
 #[test]
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
     let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);
+    let mut oracle_open = 0;
     for seed in 0..PLANS {
         let case = truth::plan_case(seed);
         let resp = engine::plan(&case.request, &Limits::default(), engine::Control::none())
@@ -76,13 +79,17 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
             Outcome::Collision(c) => collisions.push((seed, c)),
             Outcome::InsideSafety(_) => inside += 1,
             Outcome::InfeasibleMissed => missed.push(seed),
-            Outcome::InfeasibleUncertain => uncertain += 1,
+            Outcome::InfeasibleUncertain => {
+                uncertain += 1;
+                oracle_open += usize::from(truth::oracle_aware_detour(&case).is_some());
+            }
             Outcome::Safe(_) | Outcome::InfeasibleJustified => {}
         }
     }
     eprintln!(
         "{PLANS} plans: {} collisions, {inside} inside the safety distance, {} planner misses, \
-         {uncertain} infeasible where only the truth leaves a detour",
+         {uncertain} infeasible where only the truth leaves a detour, {oracle_open} of them \
+         with a detour that keeps k·σ of the oracle's prediction",
         collisions.len(),
         missed.len()
     );
@@ -99,6 +106,11 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
         share(missed.len()) <= 0.05,
         "{} of {PLANS} answers infeasible although a detour keeps the k·σ margin: {missed:?}",
         missed.len()
+    );
+    assert!(
+        share(oracle_open) <= 0.30,
+        "{oracle_open} of {PLANS} answers infeasible although a detour keeps k·σ of the \
+         oracle's prediction"
     );
 }
 
@@ -155,4 +167,83 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
         reason.contains("end of the path stays within the required margin"),
         "{reason}"
     );
+}
+
+/// The oracle that `infeasible` answers are measured against (DESIGN §3.6) is the exact
+/// posterior of the true kind of motion: hand-derived spreads for the polynomial kinds, and
+/// an exact circle recovered by the turn fit.
+#[test]
+fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
+    use support::truth::{Kind, Truth};
+    use veer::model::ObservationMsg;
+    let track = |truth: &Truth, times: &[f64]| -> Vec<ObservationMsg> {
+        times
+            .iter()
+            .map(|&t| {
+                let p = truth.position(t);
+                ObservationMsg {
+                    t,
+                    x: p.0,
+                    y: p.1,
+                    sigma: None,
+                }
+            })
+            .collect()
+    };
+    let times = [-3.0, -2.0, -1.0, 0.0];
+    let moving = |kind, a: (f64, f64), omega| Truth {
+        kind,
+        p0: (10.0, -4.0),
+        v0: (3.0, 4.0),
+        a,
+        omega,
+    };
+    // Static, 4 exact fixes at σ = 2: the mean is the point, σ = 2/√4.
+    let still = Truth {
+        kind: Kind::Static,
+        ..moving(Kind::Static, (0.0, 0.0), 0.0)
+    };
+    let [(p, s)] = truth::oracle_prediction(&track(&still, &times), &still, 2.0, &[7.0])[..] else {
+        panic!("one time asked, one answer");
+    };
+    assert!(
+        (p.0 - 10.0).abs() < 1e-12 && (p.1 + 4.0).abs() < 1e-12,
+        "{p:?}"
+    );
+    assert!((s - 1.0).abs() < 1e-12, "σ {s}");
+    // Straight at σ = 1: var(t) = 1/n + (t − t̄)²/Sxx, t̄ = −1.5, Sxx = 5; at 10 s
+    // 0.25 + 11.5²/5 = 26.7.
+    let straight = moving(Kind::Straight, (0.0, 0.0), 0.0);
+    let [(p, s)] = truth::oracle_prediction(&track(&straight, &times), &straight, 1.0, &[10.0])[..]
+    else {
+        panic!("one time asked, one answer");
+    };
+    let q = straight.position(10.0);
+    assert!(
+        (p.0 - q.0).abs() < 1e-9 && (p.1 - q.1).abs() < 1e-9,
+        "{p:?} {q:?}"
+    );
+    assert!((s - 26.7_f64.sqrt()).abs() < 1e-9, "σ {s}");
+    // Accelerating at 1 cm: the prior on a/2 (0.5²) shrinks the fitted a/2 by
+    // f = v/(0.25 + v), v = σ²/Σr² its variance from the data, r the residual of t² on
+    // (1, t) over the fixes (1, −1, −1, 1, so v = 1e-4/4). The prediction at t moves by
+    // r(t)·f·|a|/2, r(5) = 25 − (3.5 − 3·6.5) = 41.
+    let accelerating = moving(Kind::Accelerating, (0.6, 0.8), 0.0);
+    let at = truth::oracle_prediction(&track(&accelerating, &times), &accelerating, 0.01, &[5.0]);
+    let q = accelerating.position(5.0);
+    let off = ((at[0].0.0 - q.0).powi(2) + (at[0].0.1 - q.1).powi(2)).sqrt();
+    let v = 1e-4 / 4.0;
+    let expected = 41.0 * v / (0.25 + v) * 0.5;
+    assert!((off - expected).abs() < 1e-7, "{off} against {expected}");
+    // Turning at 12 °/s: the fit from exact fixes lands on the circle 5 s ahead (at 0.1 mm
+    // the turn-rate prior's pull is below a micrometre).
+    let turning = moving(Kind::Turning, (0.0, 0.0), 12f64.to_radians());
+    let at = truth::oracle_prediction(&track(&turning, &times), &turning, 1e-4, &[5.0]);
+    let q = turning.position(5.0);
+    assert!(
+        (at[0].0.0 - q.0).abs() < 1e-6 && (at[0].0.1 - q.1).abs() < 1e-6,
+        "{:?} {q:?}",
+        at[0].0
+    );
+    assert!(at[0].1 > 0.0 && at[0].1 < 0.01, "σ {}", at[0].1);
 }

@@ -507,18 +507,9 @@ const MODEL_SLACK: f64 = 0.5;
 /// goes.
 pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
     let req = &case.request;
-    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
     let safety = req.uav.safety_distance;
     let k = tracking_of(req).confidence;
-    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
-    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
-    let ground = req.uav.speed - norm(wind);
-    if ground <= 0.0 {
-        return None;
-    }
-    let t_end = (total + 4.0 * 95.0) / ground + 1.0;
-    let samples = (t_end / FLY_STEP).ceil() as usize + 1;
-    // Per obstacle, per sample: the polygon and the clearance required from it.
+    let samples = horizon_samples(case)?;
     let view: Vec<Vec<(Vec<P>, f64)>> = check_obstacles(req)
         .iter()
         .map(|o| match &o.prediction {
@@ -528,6 +519,91 @@ pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
                 .collect(),
         })
         .collect();
+    margin_aware_detour(case, &view)
+}
+
+/// The same search against the best prediction a planner could have short of the truth: an
+/// oracle told each obstacle's kind of motion and the sensor's true noise. A target that
+/// is static, straight or accelerating (along or off its heading) moves on a polynomial of
+/// known degree (0, 1, 2) in time, so the least-squares fit of that degree to its track,
+/// with a prior N(0, [`ORACLE_ACCELERATION_PRIOR`]²) per axis on the acceleration, is the
+/// exact Gaussian posterior of its position: mean b(t)ᵀĉ, per-axis variance
+/// σ² b(t)ᵀ(XᵀX + Λ)⁻¹b(t). A turning target is fitted with its own model (position,
+/// heading, speed and rate, a prior N(0, [`ORACLE_TURN_RATE_PRIOR`]²) on the rate), the
+/// covariance linearised at the fit. Polygons turn with the true heading; required: safety
+/// distance + k·σ. What veer answers `infeasible` beyond this oracle is the price of not
+/// knowing the kind of motion (and of allowing maneuvers to change); what the oracle cannot
+/// plan either, no planner can that keeps k·σ of an honest prediction: the track leaves the
+/// way open to motions the truth did not take.
+pub fn oracle_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    let req = &case.request;
+    let safety = req.uav.safety_distance;
+    let k = tracking_of(req).confidence;
+    let samples = horizon_samples(case)?;
+    let view: Vec<Vec<(Vec<P>, f64)>> = (0..case.truths.len())
+        .map(|i| {
+            let (truth, shape) = (&case.truths[i], &case.shapes[i]);
+            let track = &req.obstacles[i].track;
+            let times: Vec<f64> = (0..samples).map(|j| j as f64 * FLY_STEP).collect();
+            let predicted = oracle_prediction(track, truth, case.sigma, &times);
+            times
+                .iter()
+                .zip(predicted)
+                .map(|(&t, (mean, sd))| {
+                    let true_pose = truth.polygon(shape, t);
+                    let at = truth.position(t);
+                    let poly = true_pose
+                        .iter()
+                        .map(|v| (v.0 - at.0 + mean.0, v.1 - at.1 + mean.1))
+                        .collect();
+                    (poly, safety + k * sd)
+                })
+                .collect()
+        })
+        .collect();
+    margin_aware_detour(case, &view)
+}
+
+/// The oracle's prediction (see [`oracle_aware_detour`]) of the target moving as `truth`
+/// from its `track` at noise `sigma`: mean and σ (per axis, the larger) at each of `times`.
+pub fn oracle_prediction(
+    track: &[ObservationMsg],
+    truth: &Truth,
+    sigma: f64,
+    times: &[f64],
+) -> Vec<(P, f64)> {
+    let degree = match truth.kind {
+        Kind::Static => 0,
+        Kind::Straight => 1,
+        Kind::Accelerating | Kind::OffHeading => 2,
+        Kind::Turning => {
+            let fit = TurnFit::new(track, truth, sigma);
+            return times.iter().map(|&t| fit.at(t)).collect();
+        }
+    };
+    let fit = PolyFit::new(track, degree, sigma);
+    times.iter().map(|&t| fit.at(t)).collect()
+}
+
+/// Samples (every [`FLY_STEP`]) covering any detour of the grid, `None` when the wind
+/// leaves no ground speed.
+fn horizon_samples(case: &PlanCase) -> Option<usize> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    let ground = req.uav.speed - norm(wind);
+    if ground <= 0.0 {
+        return None;
+    }
+    let t_end = (total + 4.0 * 95.0) / ground + 1.0;
+    Some((t_end / FLY_STEP).ceil() as usize + 1)
+}
+
+/// The grid search against per-obstacle, per-sample (polygon, required clearance).
+fn margin_aware_detour(case: &PlanCase, view: &[Vec<(Vec<P>, f64)>]) -> Option<Vec<P>> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
     grid_search(case, |pts| {
         let Some(tp) = timed(pts, req.uav.speed, wind) else {
             return false;
@@ -546,6 +622,199 @@ pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
             })
         })
     })
+}
+
+/// Prior 1-σ per axis (m/s²) of the oracle's acceleration: wider than the battery's, whose
+/// accelerations are 0.2-1.5 m/s² in magnitude (0.66 m/s² RMS per axis).
+const ORACLE_ACCELERATION_PRIOR: f64 = 1.0;
+
+/// A least-squares polynomial fit of a track, per axis, with its exact covariance for
+/// equal, known noise and the acceleration prior (the oracle of [`oracle_aware_detour`]).
+struct PolyFit {
+    /// Coefficients per axis, lowest degree first.
+    coef: [Vec<f64>; 2],
+    /// (XᵀX)⁻¹ times the noise variance.
+    cov: Vec<Vec<f64>>,
+}
+
+impl PolyFit {
+    fn new(track: &[ObservationMsg], degree: usize, sigma: f64) -> Self {
+        let m = degree + 1;
+        let basis = |t: f64| (0..m).map(|j| t.powi(j as i32)).collect::<Vec<f64>>();
+        let mut xtx = vec![vec![0.0; m]; m];
+        let mut xty = [vec![0.0; m], vec![0.0; m]];
+        for o in track {
+            let b = basis(o.t);
+            for r in 0..m {
+                for c in 0..m {
+                    xtx[r][c] += b[r] * b[c];
+                }
+                xty[0][r] += b[r] * o.x;
+                xty[1][r] += b[r] * o.y;
+            }
+        }
+        if degree == 2 {
+            // The coefficient of t² is a/2.
+            xtx[2][2] += (sigma / (0.5 * ORACLE_ACCELERATION_PRIOR)).powi(2);
+        }
+        let inv = invert(&xtx);
+        let solve = |y: &[f64]| {
+            (0..m)
+                .map(|r| (0..m).map(|c| inv[r][c] * y[c]).sum())
+                .collect::<Vec<f64>>()
+        };
+        let coef = [solve(&xty[0]), solve(&xty[1])];
+        let cov = inv
+            .iter()
+            .map(|row| row.iter().map(|v| v * sigma * sigma).collect())
+            .collect();
+        PolyFit { coef, cov }
+    }
+
+    /// Mean position and per-axis standard deviation at `t`.
+    fn at(&self, t: f64) -> (P, f64) {
+        let m = self.coef[0].len();
+        let b: Vec<f64> = (0..m).map(|j| t.powi(j as i32)).collect();
+        let dot = |c: &[f64]| c.iter().zip(&b).map(|(c, b)| c * b).sum::<f64>();
+        let var: f64 = (0..m)
+            .map(|r| (0..m).map(|c| b[r] * self.cov[r][c] * b[c]).sum::<f64>())
+            .sum();
+        (
+            (dot(&self.coef[0]), dot(&self.coef[1])),
+            var.max(0.0).sqrt(),
+        )
+    }
+}
+
+/// Prior 1-σ (rad/s) of the oracle's turn rate: the battery's are 3-15 °/s.
+const ORACLE_TURN_RATE_PRIOR: f64 = 0.2;
+
+/// The constant-turn fit of a track (position, heading and speed at t = 0 and the turn
+/// rate), by Gauss-Newton from the true parameters, with its linearised covariance for
+/// known noise and the turn-rate prior (the oracle of [`oracle_aware_detour`]).
+struct TurnFit {
+    theta: [f64; 5],
+    cov: Vec<Vec<f64>>,
+}
+
+impl TurnFit {
+    /// Position at `t` of the constant turn `theta` = (x, y, heading, speed, ω) at t = 0.
+    fn position(theta: &[f64; 5], t: f64) -> P {
+        let [x, y, h, v, w] = *theta;
+        if w.abs() < 1e-9 {
+            return (x + v * t * h.cos(), y + v * t * h.sin());
+        }
+        (
+            x + v / w * ((h + w * t).sin() - h.sin()),
+            y - v / w * ((h + w * t).cos() - h.cos()),
+        )
+    }
+
+    /// ∂position/∂theta at `t` by central differences.
+    fn jacobian(theta: &[f64; 5], t: f64) -> [[f64; 5]; 2] {
+        let mut j = [[0.0; 5]; 2];
+        for k in 0..5 {
+            let e = 1e-6 * (1.0 + theta[k].abs());
+            let (mut hi, mut lo) = (*theta, *theta);
+            hi[k] += e;
+            lo[k] -= e;
+            let (a, b) = (Self::position(&hi, t), Self::position(&lo, t));
+            j[0][k] = (a.0 - b.0) / (2.0 * e);
+            j[1][k] = (a.1 - b.1) / (2.0 * e);
+        }
+        j
+    }
+
+    fn new(track: &[ObservationMsg], truth: &Truth, sigma: f64) -> Self {
+        let p = truth.position(0.0);
+        let v = truth.v0;
+        let h0 = v.1.atan2(v.0);
+        let mut theta = [p.0, p.1, h0, norm(v), truth.omega];
+        let prior = (sigma / ORACLE_TURN_RATE_PRIOR).powi(2);
+        let mut normal = vec![vec![0.0; 5]; 5];
+        for _ in 0..20 {
+            normal = vec![vec![0.0; 5]; 5];
+            let mut rhs = [0.0; 5];
+            for o in track {
+                let f = Self::position(&theta, o.t);
+                let j = Self::jacobian(&theta, o.t);
+                let r = [o.x - f.0, o.y - f.1];
+                for a in 0..5 {
+                    for b in 0..5 {
+                        normal[a][b] += j[0][a] * j[0][b] + j[1][a] * j[1][b];
+                    }
+                    rhs[a] += j[0][a] * r[0] + j[1][a] * r[1];
+                }
+            }
+            normal[4][4] += prior;
+            rhs[4] -= prior * theta[4];
+            let inv = invert(&normal);
+            let mut step = 0.0;
+            for a in 0..5 {
+                let d: f64 = (0..5).map(|b| inv[a][b] * rhs[b]).sum();
+                theta[a] += d;
+                step += d * d;
+            }
+            if step < 1e-20 {
+                break;
+            }
+        }
+        let cov = invert(&normal)
+            .iter()
+            .map(|row| row.iter().map(|v| v * sigma * sigma).collect())
+            .collect();
+        TurnFit { theta, cov }
+    }
+
+    /// Mean position and the larger per-axis standard deviation at `t`.
+    fn at(&self, t: f64) -> (P, f64) {
+        let j = Self::jacobian(&self.theta, t);
+        let mut c = [[0.0; 2]; 2];
+        for (r, jr) in j.iter().enumerate() {
+            for (s, js) in j.iter().enumerate() {
+                c[r][s] = (0..5)
+                    .map(|a| (0..5).map(|b| jr[a] * self.cov[a][b] * js[b]).sum::<f64>())
+                    .sum();
+            }
+        }
+        let (tr, det) = (c[0][0] + c[1][1], c[0][0] * c[1][1] - c[0][1] * c[1][0]);
+        let largest = 0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt();
+        (Self::position(&self.theta, t), largest.max(0.0).sqrt())
+    }
+}
+
+/// The inverse of a small symmetric positive-definite matrix (Gauss-Jordan).
+fn invert(a: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let n = a.len();
+    let mut m: Vec<Vec<f64>> = a
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let mut r = row.clone();
+            r.extend((0..n).map(|j| f64::from(u8::from(i == j))));
+            r
+        })
+        .collect();
+    for col in 0..n {
+        let pivot = (col..n)
+            .max_by(|&x, &y| m[x][col].abs().total_cmp(&m[y][col].abs()))
+            .unwrap_or(col);
+        m.swap(col, pivot);
+        let d = m[col][col];
+        for v in &mut m[col] {
+            *v /= d;
+        }
+        for r in 0..n {
+            if r != col {
+                let f = m[r][col];
+                let pivot_row = m[col].clone();
+                for (v, p) in m[r].iter_mut().zip(&pivot_row) {
+                    *v -= f * p;
+                }
+            }
+        }
+    }
+    m.into_iter().map(|r| r[n..].to_vec()).collect()
 }
 
 /// The global path if `safe`, else the first grid detour that is.
