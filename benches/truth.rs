@@ -1,6 +1,7 @@
 //! The truth battery at full size (DESIGN §3.6): the coverage table of the prediction per
 //! motion kind, noise level and horizon (with σ against an oracle told the kind of motion
-//! and the true noise), then plans flown against the true motion.
+//! and the true noise, and against a mixture oracle told only the noise), then plans flown
+//! against the true motion.
 //!
 //! `cargo bench --bench truth` (1000 plans, 200 tracks per kind and noise level);
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
@@ -37,18 +38,19 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
     for h in HORIZONS {
         print!(" {h} s |");
     }
-    println!(" σ / oracle σ at 5 s, 10 s (median) |");
+    println!(" σ / oracle σ at 5 s, 10 s (median) | σ / mixture σ at 5 s, 10 s (median) |");
     print!("|---|---|---|");
     for _ in HORIZONS {
         print!("---|");
     }
-    println!("---|");
+    println!("---|---|");
     let mut pooled: BTreeMap<(truth::Kind, usize), Coverage> = BTreeMap::new();
     for kind in KINDS {
         for (ni, sigma) in NOISE_LEVELS.iter().enumerate() {
             let mut cells = [Coverage::default(); 4];
             let mut classes: BTreeMap<String, usize> = BTreeMap::new();
             let mut against_oracle = [Vec::new(), Vec::new()];
+            let mut against_mixture = [Vec::new(), Vec::new()];
             for i in 0..tracks {
                 let seed = base + i + 1_000_000 * (ni as u64 + 10 * kind as u64);
                 let case = truth::track_case(seed, kind, *sigma);
@@ -68,6 +70,11 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
                     case.sigma,
                     &HORIZONS,
                 );
+                let mixture = truth::mixture_prediction(
+                    &case.request.obstacles[0].track,
+                    case.sigma,
+                    &HORIZONS,
+                );
                 for (h, (err, s)) in truth::prediction_errors(&case, &resp)
                     .into_iter()
                     .enumerate()
@@ -76,6 +83,7 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
                     pooled.entry((kind, h)).or_default().add(err, s, k);
                     if let Some(column) = [1, 2].iter().position(|c| *c == h) {
                         against_oracle[column].push(s / oracle[h].1);
+                        against_mixture[column].push(s / mixture[h].1);
                     }
                 }
             }
@@ -85,7 +93,8 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
                 print!(" {:.0} % / {:.2} |", 100.0 * c.fraction(), c.ratio());
             }
             let [at5, at10] = against_oracle.map(|mut v| median(&mut v));
-            println!(" {at5:.1} / {at10:.1} |");
+            let [mix5, mix10] = against_mixture.map(|mut v| median(&mut v));
+            println!(" {at5:.1} / {at10:.1} | {mix5:.1} / {mix10:.1} |");
         }
     }
     println!();
@@ -113,7 +122,9 @@ fn plan_table(plans: u64, base: u64) {
     let mut by_noise: BTreeMap<String, [usize; 7]> = BTreeMap::new();
     // Where the truth leaves a way: how often veer, and an oracle told the kinds of motion
     // and the true noise, answer that no detour keeps k·σ (DESIGN §3.6).
-    let (mut open, mut veer_shut, mut oracle_shut) = (0, 0, 0);
+    // Per noise level: plans the truth leaves a way in, and of them those veer, the mixture
+    // oracle and the oracle told the kinds answer without a k·σ detour.
+    let mut shut: BTreeMap<String, [usize; 4]> = BTreeMap::new();
     for i in 0..plans {
         let seed = base + i;
         let mut case = truth::plan_case(seed);
@@ -171,12 +182,14 @@ fn plan_table(plans: u64, base: u64) {
             );
         }
         if truth_open {
-            open += 1;
-            veer_shut += usize::from(matches!(
+            let row = shut.entry(format!("{}", case.sigma)).or_default();
+            row[0] += 1;
+            row[1] += usize::from(matches!(
                 outcome,
                 Outcome::InfeasibleUncertain | Outcome::InfeasibleMissed
             ));
-            oracle_shut += usize::from(!oracle_open);
+            row[2] += usize::from(truth::mixture_aware_detour(&case).is_none());
+            row[3] += usize::from(!oracle_open);
         }
         *counts.entry(name).or_default() += 1;
         by_noise.entry(format!("{}", case.sigma)).or_default()[slot] += 1;
@@ -199,12 +212,34 @@ fn plan_table(plans: u64, base: u64) {
         );
     }
     println!();
+    println!();
+    println!(
+        "where the truth leaves a way: answered with no k·σ detour by veer, by the mixture \
+         oracle told the noise, by the oracle told the kinds and the noise"
+    );
+    println!();
+    println!("| noise (m) | truth leaves a way | veer | mixture oracle | oracle |");
+    println!("|---|---|---|---|---|");
+    let mut all = [0; 4];
+    for (noise, row) in &shut {
+        println!(
+            "| {noise} | {} | {} | {} | {} |",
+            row[0], row[1], row[2], row[3]
+        );
+        for (a, r) in all.iter_mut().zip(row) {
+            *a += r;
+        }
+    }
     let pct = |n: usize| 100.0 * n as f64 / plans as f64;
     println!(
-        "the truth leaves a way in {open} plans; `infeasible` in {veer_shut} of them ({:.1} % of \
-         all plans), the oracle finds no k·σ detour in {oracle_shut} ({:.1} %)",
-        pct(veer_shut),
-        pct(oracle_shut)
+        "| all | {} | {} ({:.1} % of all plans) | {} ({:.1} %) | {} ({:.1} %) |",
+        all[0],
+        all[1],
+        pct(all[1]),
+        all[2],
+        pct(all[2]),
+        all[3],
+        pct(all[3])
     );
     let pct = |v: &mut Vec<f64>, p: f64| {
         v.sort_by(f64::total_cmp);

@@ -63,14 +63,14 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// never touches the true obstacle, rarely comes inside the safety distance, and
 /// `infeasible` is rare where a detour keeps veer's own k·σ margin. Where only a detour
 /// that knows the true motion exists (the track cannot rule out the motion that blocks
-/// every other), `infeasible` is the honest answer; those are counted, and held to within
-/// 30 % of the plans of what an oracle told the kinds of motion and the true noise answers
-/// (DESIGN §3.6: 24 % on the bench's 1000 plans), so that σ growing wider than the track
-/// warrants fails here.
+/// every other), `infeasible` is the honest answer; those are counted, and the ones where
+/// a mixture oracle told the true noise (DESIGN §3.6) keeps k·σ are held to 15 % of the
+/// plans (38 of 400, 9.5 %, on 2026-12-20), so that σ growing wider than the track warrants
+/// fails here.
 #[test]
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
     let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);
-    let mut oracle_open = 0;
+    let mut mixture_open = 0;
     for seed in 0..PLANS {
         let case = truth::plan_case(seed);
         let resp = engine::plan(&case.request, &Limits::default(), engine::Control::none())
@@ -81,15 +81,15 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
             Outcome::InfeasibleMissed => missed.push(seed),
             Outcome::InfeasibleUncertain => {
                 uncertain += 1;
-                oracle_open += usize::from(truth::oracle_aware_detour(&case).is_some());
+                mixture_open += usize::from(truth::mixture_aware_detour(&case).is_some());
             }
             Outcome::Safe(_) | Outcome::InfeasibleJustified => {}
         }
     }
     eprintln!(
         "{PLANS} plans: {} collisions, {inside} inside the safety distance, {} planner misses, \
-         {uncertain} infeasible where only the truth leaves a detour, {oracle_open} of them \
-         with a detour that keeps k·σ of the oracle's prediction",
+         {uncertain} infeasible where only the truth leaves a detour, {mixture_open} of them \
+         with a detour that keeps k·σ of the mixture oracle's prediction",
         collisions.len(),
         missed.len()
     );
@@ -108,9 +108,9 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
         missed.len()
     );
     assert!(
-        share(oracle_open) <= 0.30,
-        "{oracle_open} of {PLANS} answers infeasible although a detour keeps k·σ of the \
-         oracle's prediction"
+        share(mixture_open) <= 0.15,
+        "{mixture_open} of {PLANS} answers infeasible although a detour keeps k·σ of the \
+         mixture oracle's prediction"
     );
 }
 
@@ -175,21 +175,6 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
 #[test]
 fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
     use support::truth::{Kind, Truth};
-    use veer::model::ObservationMsg;
-    let track = |truth: &Truth, times: &[f64]| -> Vec<ObservationMsg> {
-        times
-            .iter()
-            .map(|&t| {
-                let p = truth.position(t);
-                ObservationMsg {
-                    t,
-                    x: p.0,
-                    y: p.1,
-                    sigma: None,
-                }
-            })
-            .collect()
-    };
     let times = [-3.0, -2.0, -1.0, 0.0];
     let moving = |kind, a: (f64, f64), omega| Truth {
         kind,
@@ -203,7 +188,8 @@ fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
         kind: Kind::Static,
         ..moving(Kind::Static, (0.0, 0.0), 0.0)
     };
-    let [(p, s)] = truth::oracle_prediction(&track(&still, &times), &still, 2.0, &[7.0])[..] else {
+    let [(p, s)] = truth::oracle_prediction(&exact_track(&still, &times), &still, 2.0, &[7.0])[..]
+    else {
         panic!("one time asked, one answer");
     };
     assert!(
@@ -214,7 +200,8 @@ fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
     // Straight at σ = 1: var(t) = 1/n + (t − t̄)²/Sxx, t̄ = −1.5, Sxx = 5; at 10 s
     // 0.25 + 11.5²/5 = 26.7.
     let straight = moving(Kind::Straight, (0.0, 0.0), 0.0);
-    let [(p, s)] = truth::oracle_prediction(&track(&straight, &times), &straight, 1.0, &[10.0])[..]
+    let [(p, s)] =
+        truth::oracle_prediction(&exact_track(&straight, &times), &straight, 1.0, &[10.0])[..]
     else {
         panic!("one time asked, one answer");
     };
@@ -229,7 +216,12 @@ fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
     // (1, t) over the fixes (1, −1, −1, 1, so v = 1e-4/4). The prediction at t moves by
     // r(t)·f·|a|/2, r(5) = 25 − (3.5 − 3·6.5) = 41.
     let accelerating = moving(Kind::Accelerating, (0.6, 0.8), 0.0);
-    let at = truth::oracle_prediction(&track(&accelerating, &times), &accelerating, 0.01, &[5.0]);
+    let at = truth::oracle_prediction(
+        &exact_track(&accelerating, &times),
+        &accelerating,
+        0.01,
+        &[5.0],
+    );
     let q = accelerating.position(5.0);
     let off = ((at[0].0.0 - q.0).powi(2) + (at[0].0.1 - q.1).powi(2)).sqrt();
     let v = 1e-4 / 4.0;
@@ -238,7 +230,7 @@ fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
     // Turning at 12 °/s: the fit from exact fixes lands on the circle 5 s ahead (at 0.1 mm
     // the turn-rate prior's pull is below a micrometre).
     let turning = moving(Kind::Turning, (0.0, 0.0), 12f64.to_radians());
-    let at = truth::oracle_prediction(&track(&turning, &times), &turning, 1e-4, &[5.0]);
+    let at = truth::oracle_prediction(&exact_track(&turning, &times), &turning, 1e-4, &[5.0]);
     let q = turning.position(5.0);
     assert!(
         (at[0].0.0 - q.0).abs() < 1e-6 && (at[0].0.1 - q.1).abs() < 1e-6,
@@ -246,4 +238,56 @@ fn the_oracle_is_the_exact_posterior_of_the_true_motion() {
         at[0].0
     );
     assert!(at[0].1 > 0.0 && at[0].1 < 0.01, "σ {}", at[0].1);
+}
+
+/// The mixture oracle (told the noise, not the kind; DESIGN §3.6) finds each kind of motion
+/// from a 1 cm track: its prediction 5 s on lies within 2σ of the truth, and σ stays under
+/// half a metre, which only the right kind can give (a turn read as an acceleration is
+/// metres off by then).
+#[test]
+fn the_mixture_oracle_tells_the_kinds_apart_at_one_centimetre() {
+    use support::truth::{Kind, Truth};
+    let times = [-4.0, -3.0, -2.0, -1.0, 0.0];
+    for (kind, a, omega) in [
+        (Kind::Static, (0.0, 0.0), 0.0),
+        (Kind::Straight, (0.0, 0.0), 0.0),
+        (Kind::Accelerating, (0.6, 0.8), 0.0),
+        (Kind::OffHeading, (-0.8, 0.6), 0.0),
+        (Kind::Turning, (0.0, 0.0), 9f64.to_radians()),
+    ] {
+        let truth = Truth {
+            kind,
+            p0: (10.0, -4.0),
+            v0: if kind == Kind::Static {
+                (0.0, 0.0)
+            } else {
+                (3.0, 4.0)
+            },
+            a,
+            omega,
+        };
+        let track = exact_track(&truth, &times);
+        let [(p, s)] = truth::mixture_prediction(&track, 0.01, &[5.0])[..] else {
+            panic!("one time asked, one answer");
+        };
+        let q = truth.position(5.0);
+        let off = ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt();
+        assert!(off <= 2.0 * s && s < 0.5, "{kind:?}: {off} m off, σ {s}");
+    }
+}
+
+/// Fixes of `truth` at `times` without noise.
+fn exact_track(truth: &support::truth::Truth, times: &[f64]) -> Vec<veer::model::ObservationMsg> {
+    times
+        .iter()
+        .map(|&t| {
+            let p = truth.position(t);
+            veer::model::ObservationMsg {
+                t,
+                x: p.0,
+                y: p.1,
+                sigma: None,
+            }
+        })
+        .collect()
 }

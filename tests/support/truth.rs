@@ -536,23 +536,38 @@ pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
 /// plan either, no planner can that keeps k·σ of an honest prediction: the track leaves the
 /// way open to motions the truth did not take.
 pub fn oracle_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    predicted_aware_detour(case, |i, times| {
+        oracle_prediction(
+            &case.request.obstacles[i].track,
+            &case.truths[i],
+            case.sigma,
+            times,
+        )
+    })
+}
+
+/// The grid search against a prediction of each obstacle `i` given as (mean, σ) at each
+/// sample time: the true polygon (turning with the true heading) moved to the mean, and
+/// safety distance + k·σ required from it.
+fn predicted_aware_detour(
+    case: &PlanCase,
+    predict: impl Fn(usize, &[f64]) -> Vec<(P, f64)>,
+) -> Option<Vec<P>> {
     let req = &case.request;
     let safety = req.uav.safety_distance;
     let k = tracking_of(req).confidence;
     let samples = horizon_samples(case)?;
+    let times: Vec<f64> = (0..samples).map(|j| j as f64 * FLY_STEP).collect();
     let view: Vec<Vec<(Vec<P>, f64)>> = (0..case.truths.len())
         .map(|i| {
             let (truth, shape) = (&case.truths[i], &case.shapes[i]);
-            let track = &req.obstacles[i].track;
-            let times: Vec<f64> = (0..samples).map(|j| j as f64 * FLY_STEP).collect();
-            let predicted = oracle_prediction(track, truth, case.sigma, &times);
             times
                 .iter()
-                .zip(predicted)
+                .zip(predict(i, &times))
                 .map(|(&t, (mean, sd))| {
-                    let true_pose = truth.polygon(shape, t);
                     let at = truth.position(t);
-                    let poly = true_pose
+                    let poly = truth
+                        .polygon(shape, t)
                         .iter()
                         .map(|v| (v.0 - at.0 + mean.0, v.1 - at.1 + mean.1))
                         .collect();
@@ -583,6 +598,190 @@ pub fn oracle_prediction(
     };
     let fit = PolyFit::new(track, degree, sigma);
     times.iter().map(|&t| fit.at(t)).collect()
+}
+
+/// The same search against an oracle told the sensor's true noise but not the kind of
+/// motion: the Bayesian mixture over the battery's own kinds at their own odds (static,
+/// straight, constant acceleration along or off the heading, constant turn at 3-15 °/s
+/// either way), each a linear-Gaussian model of the position and velocity at the last fix
+/// (and the acceleration), weighed by its marginal likelihood, collapsed to its mean and
+/// covariance at each time; σ is the root of the largest eigenvalue, as veer's. Polygons
+/// turn with the true heading. What veer answers `infeasible` beyond this oracle is veer's
+/// to recover; what it shares with it is what not knowing the kind costs.
+pub fn mixture_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    predicted_aware_detour(case, |i, times| {
+        mixture_prediction(&case.request.obstacles[i].track, case.sigma, times)
+    })
+}
+
+/// Prior 1-σ per axis of the mixture oracle's velocity at the last fix (m/s): the
+/// battery's speeds are 1-10 m/s where the target meets the path, and an accelerating one
+/// may have been faster before.
+const MIXTURE_VELOCITY_PRIOR: f64 = 10.0;
+/// Prior 1-σ per axis of its acceleration (m/s²): the battery's magnitudes are 0.2-1.5.
+const MIXTURE_ACCELERATION_PRIOR: f64 = 1.0;
+/// Prior 1-σ of the position at the last fix about that fix (m): uninformative, and the
+/// same for every model, so that it cancels from their odds.
+const MIXTURE_POSITION_PRIOR: f64 = 1000.0;
+/// Turn rates of the mixture's constant-turn components: a coarse grid over 3-15 °/s per
+/// sign, refined around the likeliest rate (a rate between grid points misplaces a 1 cm
+/// track's turn by metres at 10 s).
+const MIXTURE_TURN_RATES: usize = 25;
+
+/// The mixture oracle's prediction (see [`mixture_aware_detour`]) from `track` at noise
+/// `sigma`: mean and σ at each of `times`.
+pub fn mixture_prediction(track: &[ObservationMsg], sigma: f64, times: &[f64]) -> Vec<(P, f64)> {
+    use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+    // A model: the 2×d design at t, the prior variances of its parameters, its prior odds.
+    type Design = Box<dyn Fn(f64) -> DMatrix<f64>>;
+    let eye = |c: f64| DMatrix::from_row_slice(2, 2, &[c, 0.0, 0.0, c]);
+    let block = |parts: Vec<DMatrix<f64>>| {
+        let d: usize = parts.iter().map(|m| m.ncols()).sum();
+        let mut g = DMatrix::zeros(2, d);
+        let mut col = 0;
+        for m in parts {
+            g.view_mut((0, col), (2, m.ncols())).copy_from(&m);
+            col += m.ncols();
+        }
+        g
+    };
+    let (p, v, a) = (
+        MIXTURE_POSITION_PRIOR.powi(2),
+        MIXTURE_VELOCITY_PRIOR.powi(2),
+        MIXTURE_ACCELERATION_PRIOR.powi(2),
+    );
+    let turning = move |w: f64, odds: f64| -> (Design, Vec<f64>, f64) {
+        let turn = move |t: f64| {
+            let (s, c) = (w * t).sin_cos();
+            DMatrix::from_row_slice(2, 2, &[s / w, -(1.0 - c) / w, (1.0 - c) / w, s / w])
+        };
+        (
+            Box::new(move |t| block(vec![eye(1.0), turn(t)])),
+            vec![p, p, v, v],
+            odds,
+        )
+    };
+    let mut models: Vec<(Design, Vec<f64>, f64)> = vec![
+        (Box::new(move |_| eye(1.0)), vec![p, p], 0.2),
+        (
+            Box::new(move |t| block(vec![eye(1.0), eye(t)])),
+            vec![p, p, v, v],
+            0.2,
+        ),
+        (
+            Box::new(move |t| block(vec![eye(1.0), eye(t), eye(0.5 * t * t)])),
+            vec![p, p, v, v, a, a],
+            0.4,
+        ),
+    ];
+    // The turn rate is uniform over ±[lo, hi]; each grid point stands for its spacing.
+    let (lo, hi) = (3f64.to_radians(), 15f64.to_radians());
+    let step = (hi - lo) / (MIXTURE_TURN_RATES - 1) as f64;
+    let density = 0.2 / (2.0 * (hi - lo));
+    for sign in [1.0, -1.0] {
+        for j in 0..MIXTURE_TURN_RATES {
+            models.push(turning(sign * (lo + step * j as f64), density * step));
+        }
+    }
+    let last = track.last().map_or((0.0, 0.0), |o| (o.x, o.y));
+    let r = sigma * sigma;
+    // A model's posterior mean, covariance and log evidence (constants common to all models
+    // dropped).
+    let fit = |design: &Design, prior: &[f64]| -> (DVector<f64>, DMatrix<f64>, f64) {
+        let d = prior.len();
+        let mut mu0 = DVector::zeros(d);
+        mu0[0] = last.0;
+        mu0[1] = last.1;
+        let mut precision =
+            DMatrix::from_diagonal(&DVector::from_iterator(d, prior.iter().map(|q| 1.0 / q)));
+        let mut b = &precision * &mu0;
+        let mut zz = 0.0;
+        for o in track {
+            let g = design(o.t);
+            let z = DVector::from_column_slice(&[o.x, o.y]);
+            precision += g.transpose() * &g / r;
+            b += g.transpose() * &z / r;
+            zz += z.norm_squared() / r;
+        }
+        let chol = precision
+            .cholesky()
+            .expect("a posterior precision is positive definite");
+        let cov = chol.inverse();
+        let mean = &cov * &b;
+        let log_det_prior: f64 = prior.iter().map(|q| q.ln()).sum();
+        let log_det_precision = 2.0 * chol.l().diagonal().iter().map(|x| x.ln()).sum::<f64>();
+        let mu_term: f64 = mu0.iter().zip(prior).map(|(m, q)| m * m / q).sum();
+        let evidence = -0.5 * (zz + mu_term - b.dot(&mean) + log_det_prior + log_det_precision);
+        (mean, cov, evidence)
+    };
+    let mut fitted: Vec<(DVector<f64>, DMatrix<f64>, f64)> =
+        models.iter().map(|(d, prior, _)| fit(d, prior)).collect();
+    // Refine around the likeliest coarse turn rate: 40 points across its two neighbouring
+    // spacings replace it, each standing for its own share of the prior.
+    let coarse = 3..models.len();
+    // The signed rate of coarse turn component `k`: positive rates first.
+    let coarse_rate = |k: usize| {
+        let j = k - 3;
+        let sign = if j < MIXTURE_TURN_RATES { 1.0 } else { -1.0 };
+        sign * (lo + step * (j % MIXTURE_TURN_RATES) as f64)
+    };
+    if let Some(i) = coarse
+        .clone()
+        .max_by(|&x, &y| fitted[x].2.total_cmp(&fitted[y].2))
+    {
+        let (sign, centre) = (coarse_rate(i).signum(), coarse_rate(i).abs());
+        let (from, to) = ((centre - step).max(lo), (centre + step).min(hi));
+        // The coarse points inside the refined span give up their share to it.
+        for k in coarse {
+            let rate = coarse_rate(k);
+            if rate.signum() == sign && (from - 1e-12..=to + 1e-12).contains(&rate.abs()) {
+                models[k].2 = 0.0;
+            }
+        }
+        let fine = 40;
+        let fine_step = (to - from) / fine as f64;
+        for m in 0..fine {
+            let w = sign * (from + fine_step * (m as f64 + 0.5));
+            let model = turning(w, density * fine_step);
+            fitted.push(fit(&model.0, &model.1));
+            models.push(model);
+        }
+    }
+    let best = fitted.iter().map(|f| f.2).fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = models
+        .iter()
+        .zip(&fitted)
+        .map(|((_, _, odds), f)| odds * (f.2 - best).exp())
+        .collect();
+    let total: f64 = weights.iter().sum();
+    times
+        .iter()
+        .map(|&t| {
+            let parts: Vec<(f64, Vector2<f64>, Matrix2<f64>)> = models
+                .iter()
+                .zip(&fitted)
+                .zip(&weights)
+                .filter(|(_, w)| **w > 1e-12 * total)
+                .map(|(((design, _, _), (mean, cov, _)), w)| {
+                    let g = design(t);
+                    let m = &g * mean;
+                    let c = &g * cov * g.transpose();
+                    (
+                        w / total,
+                        Vector2::new(m[0], m[1]),
+                        Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]),
+                    )
+                })
+                .collect();
+            let mean: Vector2<f64> = parts.iter().map(|(w, m, _)| m * *w).sum();
+            let cov: Matrix2<f64> = parts
+                .iter()
+                .map(|(w, m, c)| (c + (m - mean) * (m - mean).transpose()) * *w)
+                .sum();
+            let largest = cov.symmetric_eigenvalues().max();
+            ((mean.x, mean.y), largest.max(0.0).sqrt())
+        })
+        .collect()
 }
 
 /// Samples (every [`FLY_STEP`]) covering any detour of the grid, `None` when the wind
