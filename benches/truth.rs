@@ -120,8 +120,6 @@ fn plan_table(plans: u64, base: u64) {
     let mut times = Vec::new();
     let mut infeasible_times = Vec::new();
     let mut by_noise: BTreeMap<String, [usize; 7]> = BTreeMap::new();
-    // Where the truth leaves a way: how often veer, and an oracle told the kinds of motion
-    // and the true noise, answer that no detour keeps k·σ (DESIGN §3.6).
     // Per noise level: plans the truth leaves a way in, and of them those veer, the mixture
     // oracle and the oracle told the kinds answer without a k·σ detour.
     let mut shut: BTreeMap<String, [usize; 4]> = BTreeMap::new();
@@ -142,7 +140,14 @@ fn plan_table(plans: u64, base: u64) {
         };
         times.push(resp.elapsed_ms);
         let outcome = truth::judge(&case, &resp);
-        let truth_open = truth::truth_aware_detour(&case).is_some();
+        // The judge has already searched against the truth for an `infeasible` answer.
+        let truth_open = match outcome {
+            Outcome::InfeasibleJustified => false,
+            Outcome::InfeasibleUncertain | Outcome::InfeasibleMissed => true,
+            Outcome::Safe(_) | Outcome::InsideSafety(_) | Outcome::Collision(_) => {
+                truth::truth_aware_detour(&case).is_some()
+            }
+        };
         let oracle_open = truth_open && truth::oracle_aware_detour(&case).is_some();
         let (name, slot) = match outcome {
             Outcome::Safe(_) => ("safe", 0),
@@ -211,7 +216,6 @@ fn plan_table(plans: u64, base: u64) {
             c[0], c[1], c[2], c[3], c[4], c[6], c[5]
         );
     }
-    println!();
     println!();
     println!(
         "where the truth leaves a way: answered with no k·σ detour by veer, by the mixture \

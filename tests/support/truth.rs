@@ -982,38 +982,17 @@ impl TurnFit {
     }
 }
 
-/// The inverse of a small symmetric positive-definite matrix (Gauss-Jordan).
+/// The inverse of a small symmetric positive-definite matrix (the oracles' normal
+/// equations, regularised by their priors).
 fn invert(a: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let n = a.len();
-    let mut m: Vec<Vec<f64>> = a
-        .iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let mut r = row.clone();
-            r.extend((0..n).map(|j| f64::from(u8::from(i == j))));
-            r
-        })
-        .collect();
-    for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&x, &y| m[x][col].abs().total_cmp(&m[y][col].abs()))
-            .unwrap_or(col);
-        m.swap(col, pivot);
-        let d = m[col][col];
-        for v in &mut m[col] {
-            *v /= d;
-        }
-        for r in 0..n {
-            if r != col {
-                let f = m[r][col];
-                let pivot_row = m[col].clone();
-                for (v, p) in m[r].iter_mut().zip(&pivot_row) {
-                    *v -= f * p;
-                }
-            }
-        }
-    }
-    m.into_iter().map(|r| r[n..].to_vec()).collect()
+    let inverse = nalgebra::DMatrix::from_fn(n, n, |r, c| a[r][c])
+        .cholesky()
+        .expect("normal equations with a prior are positive definite")
+        .inverse();
+    (0..n)
+        .map(|r| (0..n).map(|c| inverse[(r, c)]).collect())
+        .collect()
 }
 
 /// The global path if `safe`, else the first grid detour that is.
