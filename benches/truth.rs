@@ -1,7 +1,7 @@
 //! The truth battery at full size (DESIGN §3.6): the coverage table of the prediction per
 //! motion kind, noise level and horizon (with σ against an oracle told the kind of motion
 //! and the true noise, and against a mixture oracle told only the noise), then plans flown
-//! against the true motion.
+//! against the true motion, and the two oracles' own detours flown the same way.
 //!
 //! `cargo bench --bench truth` (1000 plans, 200 tracks per kind and noise level);
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
@@ -110,6 +110,35 @@ fn coverage_table(tracks: u64, base: u64, k: f64) {
     println!();
 }
 
+/// What an oracle's detours came to when flown against the truth.
+#[derive(Debug, Default, Clone, Copy)]
+struct AsPlanner {
+    plans: usize,
+    safe: usize,
+    inside: usize,
+    collisions: usize,
+    /// No detour although the truth-aware search finds one.
+    shut_open: usize,
+}
+
+impl AsPlanner {
+    /// Counts one case: the planned detour's flown clearance and the safety distance, if it
+    /// planned one.
+    fn add(&mut self, fate: Option<(Option<f64>, f64)>, truth_open: bool) {
+        match fate {
+            None => self.shut_open += usize::from(truth_open),
+            Some((clearance, safety)) => {
+                self.plans += 1;
+                match clearance {
+                    Some(c) if c >= safety => self.safe += 1,
+                    Some(c) if c > 0.0 => self.inside += 1,
+                    _ => self.collisions += 1,
+                }
+            }
+        }
+    }
+}
+
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
@@ -123,6 +152,7 @@ fn plan_table(plans: u64, base: u64) {
     // Per noise level: plans the truth leaves a way in, and of them those veer, the mixture
     // oracle and the oracle told the kinds answer without a k·σ detour.
     let mut shut: BTreeMap<String, [usize; 4]> = BTreeMap::new();
+    let mut as_planner = [AsPlanner::default(); 3];
     for i in 0..plans {
         let seed = base + i;
         let mut case = truth::plan_case(seed);
@@ -148,7 +178,24 @@ fn plan_table(plans: u64, base: u64) {
                 truth::truth_aware_detour(&case).is_some()
             }
         };
-        let oracle_open = truth_open && truth::oracle_aware_detour(&case).is_some();
+        // Both oracles planned as if they were the planner, and flown against the truth.
+        let mixture = truth::mixture_aware_detour(&case);
+        let oracle = truth::oracle_aware_detour(&case);
+        let safety = case.request.uav.safety_distance;
+        let flown = match outcome {
+            Outcome::Safe(c) | Outcome::InsideSafety(c) | Outcome::Collision(c) => {
+                Some((Some(c), safety))
+            }
+            _ => None,
+        };
+        as_planner[0].add(flown, truth_open);
+        for (row, path) in [(1, &mixture), (2, &oracle)] {
+            let fate = path
+                .as_ref()
+                .map(|p| (truth::detour_clearance(&case, p), safety));
+            as_planner[row].add(fate, truth_open);
+        }
+        let oracle_open = truth_open && oracle.is_some();
         let (name, slot) = match outcome {
             Outcome::Safe(_) => ("safe", 0),
             Outcome::InsideSafety(_) => ("inside safety distance", 1),
@@ -193,7 +240,7 @@ fn plan_table(plans: u64, base: u64) {
                 outcome,
                 Outcome::InfeasibleUncertain | Outcome::InfeasibleMissed
             ));
-            row[2] += usize::from(truth::mixture_aware_detour(&case).is_none());
+            row[2] += usize::from(mixture.is_none());
             row[3] += usize::from(!oracle_open);
         }
         *counts.entry(name).or_default() += 1;
@@ -245,6 +292,31 @@ fn plan_table(plans: u64, base: u64) {
         all[3],
         pct(all[3])
     );
+    println!();
+    println!(
+        "veer and the two oracles as planners (an oracle's plan: the first detour of the grid \
+         search that keeps k·σ of its own prediction), flown against the truth"
+    );
+    println!();
+    println!(
+        "| planner | plans | safe | inside safety | collision | no detour although the truth \
+         leaves a way |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for (name, p) in ["veer", "mixture oracle", "oracle told the kinds"]
+        .iter()
+        .zip(&as_planner)
+    {
+        println!(
+            "| {name} | {} | {} | {} | {} | {} ({:.1} %) |",
+            p.plans,
+            p.safe,
+            p.inside,
+            p.collisions,
+            p.shut_open,
+            100.0 * p.shut_open as f64 / plans as f64
+        );
+    }
     let pct = |v: &mut Vec<f64>, p: f64| {
         v.sort_by(f64::total_cmp);
         if v.is_empty() {

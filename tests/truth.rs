@@ -65,7 +65,7 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// that knows the true motion exists (the track cannot rule out the motion that blocks
 /// every other), `infeasible` is the honest answer; those are counted, and the ones where
 /// a mixture oracle told the true noise (DESIGN §3.6) keeps k·σ are held to 15 % of the
-/// plans (38 of 400, 9.5 %, on 2026-12-20), so that σ growing wider than the track warrants
+/// plans (39 of 400, 9.8 %, on 2026-12-21), so that σ growing wider than the track warrants
 /// fails here.
 #[test]
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {

@@ -168,8 +168,8 @@ enum Model {
         t: Seconds,
         /// Variance (per axis) of the acceleration the track cannot rule out.
         unresolved: Real,
-        /// Time span of the fitted window.
-        span: Seconds,
+        /// How far the filter falls behind a unit acceleration.
+        lag: FilterLag,
     },
     Maneuvering {
         ukf: Box<Ukf<{ ctra::DIM }, 2>>,
@@ -408,13 +408,11 @@ impl Model {
                 kf,
                 t: t0,
                 unresolved,
-                span,
+                lag,
             } => {
                 let h = t - t0;
                 let (x, p) = kf.predicted(h);
-                // An acceleration a held since the middle of the window shifts the position
-                // by a (h² + h·span) / 2 against the constant-velocity extrapolation.
-                let drift = 0.5 * (h * h + h.abs() * span);
+                let drift = lag.at(h);
                 let cov: Matrix2<Real> = p.fixed_view::<2, 2>(0, 0).into_owned()
                     + Matrix2::identity() * (unresolved * drift * drift);
                 position_with_cov(t, Vector2::new(x[0], x[1]), cov)
@@ -688,21 +686,17 @@ fn unresolved_acceleration(recent: &[Observation], weights: &[Real], t_ref: Seco
 /// The constant-velocity filter from two-point differencing over the rest of the track,
 /// with the acceleration the window cannot rule out (DESIGN §3.5). `None` for one fix.
 fn linear(obs: &[Observation], noise: &MeasurementNoise, params: &TrackingParams) -> Option<Model> {
-    let (first, second, last) = (obs.first()?, obs.get(1)?, obs.last()?);
+    let last = obs.last()?;
     let r = &noise.variances;
     let q = params.process_noise.unwrap_or(LINEAR_PROCESS_NOISE);
-    let mut kf = ConstantVelocityKf::from_two_observations(
-        first.position,
-        r[0],
-        second.position,
-        r[1],
-        second.t - first.t,
-        q,
-    );
-    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
-        kf.predict(w[1].t - w[0].t);
-        let _ = kf.update_with(w[1].position, *rv);
-    }
+    let kf = cv_filter(obs, r, q, |o| o.position)?;
+    // The same filter fed the positions of a unit acceleration from rest at the last fix:
+    // it is linear in its inputs, so its shortfall is exactly how far it falls behind any
+    // acceleration.
+    let twin = cv_filter(obs, r, q, |o| {
+        let s = o.t - last.t;
+        Vec2::new(0.5 * s * s, 0.0)
+    })?;
     let recent = noise::window(obs);
     let start = obs.len() - recent.len();
     let weights: Vec<Real> = r[start..].iter().map(|v| 1.0 / v).collect();
@@ -714,8 +708,55 @@ fn linear(obs: &[Observation], noise: &MeasurementNoise, params: &TrackingParams
         kf,
         t: last.t,
         unresolved,
-        span: last.t - recent[0].t,
+        lag: FilterLag {
+            position: twin.x[0],
+            velocity: twin.x[2],
+        },
     })
+}
+
+/// A constant-velocity filter from two-point differencing over the rest of the track, fed
+/// `z` of each observation. `None` for one fix.
+fn cv_filter(
+    obs: &[Observation],
+    r: &[Real],
+    q: Real,
+    z: impl Fn(&Observation) -> Vec2,
+) -> Option<ConstantVelocityKf> {
+    let (first, second) = (obs.first()?, obs.get(1)?);
+    let mut kf = ConstantVelocityKf::from_two_observations(
+        z(first),
+        r[0],
+        z(second),
+        r[1],
+        second.t - first.t,
+        q,
+    );
+    for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
+        kf.predict(w[1].t - w[0].t);
+        let _ = kf.update_with(z(&w[1]), *rv);
+    }
+    Some(kf)
+}
+
+/// How far the constant-velocity filter falls behind a target with a unit acceleration, h
+/// after the last fix: ½h² against the filter's own estimate, at the last fix, of a unit
+/// acceleration from rest there (DESIGN §3.4). It is not 0 at h = 0: the estimate lags
+/// the parabola's end (by S²/12 for a least-squares line through fixes spread evenly over
+/// S, which the filter is with q → 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FilterLag {
+    /// The estimated position at the last fix.
+    position: Real,
+    /// The estimated velocity there.
+    velocity: Real,
+}
+
+impl FilterLag {
+    /// The lag at `h` after the last fix, per unit acceleration.
+    fn at(&self, h: Seconds) -> Real {
+        0.5 * h * h - self.position - self.velocity * h
+    }
 }
 
 fn repair_warnings<const N: usize, const M: usize>(ukf: &Ukf<N, M>) -> Vec<String> {
@@ -1102,5 +1143,73 @@ mod tests {
         let (a, b) = (at(0.0, 0.1, 0.2), at(4.0, -0.1, 0.3));
         assert_eq!(mix(a, b, 1.0), a);
         assert_eq!(mix(a, b, 0.0), b);
+    }
+
+    fn given(variances: &[Real]) -> MeasurementNoise {
+        MeasurementNoise {
+            variances: variances.to_vec(),
+            sigma: 1.0,
+            source: noise::NoiseSource::Given,
+            dof: None,
+        }
+    }
+
+    fn with_q(q: Real) -> TrackingParams {
+        TrackingParams {
+            process_noise: Some(q),
+            ..TrackingParams::default()
+        }
+    }
+
+    #[test]
+    fn the_lag_of_three_fixes_without_process_noise_is_the_least_squares_one() {
+        // s = −2, −1, 0: the least-squares line through s² is −1/3 − 2s, so a unit
+        // acceleration is missed by ½(h² + 2h + 1/3); at q → 0 the filter is that line.
+        let obs: Vec<_> = (0..3)
+            .map(|i| Observation::at(i as Real, Vec2::zeros()))
+            .collect();
+        let Some(Model::Linear { lag, .. }) = linear(&obs, &given(&[1.0; 3]), &with_q(1e-12))
+        else {
+            panic!("a linear model");
+        };
+        for h in [0.0, 1.0, 5.0] {
+            assert!((lag.at(h) - 0.5 * (h * h + 2.0 * h + 1.0 / 3.0)).abs() < 1e-9);
+        }
+        // Two fixes: the line goes through both, so there is no lag at the last one.
+        let Some(Model::Linear { lag, .. }) = linear(&obs[1..], &given(&[1.0; 2]), &with_q(1e-12))
+        else {
+            panic!("a linear model");
+        };
+        assert!(lag.at(0.0).abs() < 1e-9 && (lag.at(2.0) - 3.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_lag_is_how_far_the_filter_falls_behind_an_acceleration() {
+        // An exact parabola, a = 0.8 m/s² along x, unequal weights, the default process
+        // noise: the filter is linear in its inputs, so its error at h is a·lag(h).
+        let a = 0.8;
+        let r = [0.5, 1.0, 2.0, 1.0, 0.25, 1.0, 0.5];
+        let obs: Vec<_> = (0..7)
+            .map(|i| {
+                let t = 0.7 * i as Real;
+                Observation::at(t, Vec2::new(3.0 + 2.0 * t + 0.5 * a * t * t, -t))
+            })
+            .collect();
+        let Some(Model::Linear { kf, t, lag, .. }) =
+            linear(&obs, &given(&r), &with_q(LINEAR_PROCESS_NOISE))
+        else {
+            panic!("a linear model");
+        };
+        for h in [0.0, 2.0, 10.0] {
+            let (x, _) = kf.predicted(h);
+            let s = t + h;
+            let truth = 3.0 + 2.0 * s + 0.5 * a * s * s;
+            assert!(
+                ((truth - x[0]) - a * lag.at(h)).abs() < 1e-9,
+                "h {h}: {} against {}",
+                truth - x[0],
+                a * lag.at(h)
+            );
+        }
     }
 }

@@ -1103,6 +1103,14 @@ pub fn judge(case: &PlanCase, resp: &PlanResponse) -> Outcome {
     }
 }
 
+/// The flown clearance (as [`flown_clearance`]) of a path one of the searches above
+/// planned, flown at the UAV's speed in the case's wind; `None` when it cannot be flown.
+pub fn detour_clearance(case: &PlanCase, path: &[P]) -> Option<f64> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    timed(path, req.uav.speed, wind).map(|tp| flown_clearance(&tp, &case.truths, &case.shapes))
+}
+
 /// Errors of one predict answer against the truth, per horizon: (|error|, σ).
 pub fn prediction_errors(case: &TrackCase, resp: &veer::model::PredictResponse) -> Vec<(f64, f64)> {
     let o = &resp.obstacles[0];
