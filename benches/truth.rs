@@ -122,12 +122,12 @@ struct AsPlanner {
 }
 
 impl AsPlanner {
-    /// Counts one case: the planned detour's flown clearance and the safety distance, if it
-    /// planned one.
-    fn add(&mut self, fate: Option<(Option<f64>, f64)>, truth_open: bool) {
-        match fate {
+    /// Counts one case: `None` when it planned nothing, else the plan's flown clearance
+    /// (`None` when it cannot be flown, counted as a collision).
+    fn add(&mut self, planned: Option<Option<f64>>, safety: f64, truth_open: bool) {
+        match planned {
             None => self.shut_open += usize::from(truth_open),
-            Some((clearance, safety)) => {
+            Some(clearance) => {
                 self.plans += 1;
                 match clearance {
                     Some(c) if c >= safety => self.safe += 1,
@@ -183,17 +183,13 @@ fn plan_table(plans: u64, base: u64) {
         let oracle = truth::oracle_aware_detour(&case);
         let safety = case.request.uav.safety_distance;
         let flown = match outcome {
-            Outcome::Safe(c) | Outcome::InsideSafety(c) | Outcome::Collision(c) => {
-                Some((Some(c), safety))
-            }
+            Outcome::Safe(c) | Outcome::InsideSafety(c) | Outcome::Collision(c) => Some(Some(c)),
             _ => None,
         };
-        as_planner[0].add(flown, truth_open);
+        as_planner[0].add(flown, safety, truth_open);
         for (row, path) in [(1, &mixture), (2, &oracle)] {
-            let fate = path
-                .as_ref()
-                .map(|p| (truth::detour_clearance(&case, p), safety));
-            as_planner[row].add(fate, truth_open);
+            let planned = path.as_ref().map(|p| truth::detour_clearance(&case, p));
+            as_planner[row].add(planned, safety, truth_open);
         }
         let oracle_open = truth_open && oracle.is_some();
         let (name, slot) = match outcome {

@@ -486,12 +486,9 @@ pub fn timed(points: &[P], speed: f64, wind: P) -> Option<Vec<(P, f64)>> {
 /// lengths s₁ ≤ s₂ replaced by the two points offset sideways by d, over a grid of s₁, s₂
 /// and d. Returns the first path whose flown clearance is at least the safety distance.
 pub fn truth_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
-    let req = &case.request;
-    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
-    let need = req.uav.safety_distance;
+    let need = case.request.uav.safety_distance;
     grid_search(case, |pts| {
-        timed(pts, req.uav.speed, wind)
-            .is_some_and(|tp| flown_clearance(&tp, &case.truths, &case.shapes) >= need)
+        detour_clearance(case, pts).is_some_and(|c| c >= need)
     })
 }
 
@@ -1103,8 +1100,8 @@ pub fn judge(case: &PlanCase, resp: &PlanResponse) -> Outcome {
     }
 }
 
-/// The flown clearance (as [`flown_clearance`]) of a path one of the searches above
-/// planned, flown at the UAV's speed in the case's wind; `None` when it cannot be flown.
+/// The flown clearance (as [`flown_clearance`]) of a path of the grid search, flown at the
+/// UAV's speed in the case's wind; `None` when it cannot be flown.
 pub fn detour_clearance(case: &PlanCase, path: &[P]) -> Option<f64> {
     let req = &case.request;
     let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
