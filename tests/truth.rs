@@ -33,11 +33,12 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
             }
         }
         // Within 5 points below nominal, and σ not more than 3× the RMS error, at 5 and 10 s;
-        // 5× for targets that are truly static: a track called static carries the velocity
+        // 8× for targets that are truly static: a track called static carries the velocity
         // and acceleration of the movers it cannot be told from (DESIGN §3.4), which is what
-        // keeps those movers from being hit, and which a still target does not need.
+        // keeps those movers from being hit, and which a still target does not need (5.85 at
+        // 10 s here on 2026-12-21, 7.26 over the bench's 200 tracks per cell).
         let widest = if kind == truth::Kind::Static {
-            5.0
+            8.0
         } else {
             3.0
         };
@@ -65,8 +66,8 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// that knows the true motion exists (the track cannot rule out the motion that blocks
 /// every other), `infeasible` is the honest answer; those are counted, and the ones where
 /// a mixture oracle told the true noise (DESIGN §3.6) keeps k·σ are held to 15 % of the
-/// plans (39 of 400, 9.8 %, on 2026-12-21), so that σ growing wider than the track warrants
-/// fails here.
+/// plans (46 of 400, 11.5 %, on 2026-12-21; 39 before a static track weighed its hidden
+/// movers), so that σ growing wider than the track warrants fails here.
 #[test]
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
     let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);

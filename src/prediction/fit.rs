@@ -78,6 +78,21 @@ impl PolyFit {
         ))
     }
 
+    /// The derivatives of orders 1..=degree at `t_ref` (one row per order, one column per
+    /// axis) and their joint covariance per axis for the given weights.
+    #[must_use]
+    pub fn rates(&self) -> (DMatrix<Real>, DMatrix<Real>) {
+        let d = self.degree;
+        let factor = |order: usize| {
+            (1..=order).map(|k| k as Real).product::<Real>() / self.scale.powi(order as i32)
+        };
+        let estimate = DMatrix::from_fn(d, 2, |r, a| self.coefficients[(r + 1, a)] * factor(r + 1));
+        let covariance = DMatrix::from_fn(d, d, |r, c| {
+            self.unscaled[(r + 1, c + 1)] * factor(r + 1) * factor(c + 1)
+        });
+        (estimate, covariance)
+    }
+
     /// The fitted position at time `t`.
     #[must_use]
     pub fn position(&self, t: Seconds) -> Vec2 {

@@ -6,6 +6,7 @@ pub mod classify;
 pub mod ctra;
 pub mod eq32;
 pub mod fit;
+pub mod hidden;
 pub mod intent;
 pub mod kalman;
 pub mod noise;
@@ -19,6 +20,7 @@ use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 use crate::math::{Metres, Real, Seconds, Vec2, wrap_angle};
 pub use classify::Classification;
+use hidden::HiddenMotion;
 pub use intent::{Intent, IntentError};
 use kalman::ConstantVelocityKf;
 pub use noise::{MeasurementNoise, NoiseSource};
@@ -103,9 +105,6 @@ pub const UNRESOLVED_ACCELERATION: Real = 1.0;
 /// Prior 1-σ (per axis, m/s²) of the acceleration a target called linear may still have:
 /// what keeps a short noisy track from implying an absurd one.
 pub const LINEAR_ACCELERATION_PRIOR: Real = 1.0;
-/// Prior 1-σ (per axis, m/s) of the velocity of a target that might move: the odds that a
-/// track called static hides a slow mover are weighed against it (DESIGN §3.5).
-pub const STATIC_SPEED_PRIOR: Real = 5.0;
 /// Default k: two standard deviations.
 pub const DEFAULT_CONFIDENCE: Real = 2.0;
 
@@ -156,12 +155,8 @@ enum Model {
         covariance: Matrix2<Real>,
         /// Time the position estimate refers to (the track's weighted mean time).
         t_ref: Seconds,
-        /// E[v vᵀ] of the velocity the track cannot rule out, weighted by the probability
-        /// that the target moves at all (0 without a track).
-        drift: Matrix2<Real>,
-        /// Variance (per axis) of the acceleration the track cannot rule out, weighted
-        /// the same way (0 without a track).
-        unresolved: Real,
+        /// The movers the track cannot rule out (none without a track).
+        hidden: HiddenMotion,
     },
     Linear {
         kf: ConstantVelocityKf,
@@ -230,8 +225,7 @@ impl Prediction {
                 position,
                 covariance: Matrix2::zeros(),
                 t_ref: 0.0,
-                drift: Matrix2::zeros(),
-                unresolved: 0.0,
+                hidden: HiddenMotion::default(),
             },
         }
     }
@@ -355,6 +349,15 @@ impl Prediction {
             Some(m @ Model::Intent(_)) => (MotionClass::Intent, m),
             None => (MotionClass::Static, stationary(obs, &noise)),
         };
+        if let Model::Static { hidden, .. } = &model
+            && hidden.moving() >= 0.005
+        {
+            reason = format!(
+                "{reason}; may still move: P {:.2} (accelerating {:.2})",
+                hidden.moving(),
+                hidden.accelerating()
+            );
+        }
         Prediction {
             class,
             reason,
@@ -375,7 +378,7 @@ impl Prediction {
     /// left to rule out (no track, or one precise enough).
     #[must_use]
     pub fn is_fixed(&self) -> bool {
-        matches!(&self.model, Model::Static { drift, unresolved, .. } if *unresolved == 0.0 && drift.iter().all(|d| *d == 0.0))
+        matches!(&self.model, Model::Static { hidden, .. } if hidden.is_none())
     }
 
     /// The filter's state estimate after the last observation.
@@ -393,15 +396,9 @@ impl Model {
                 position,
                 covariance,
                 t_ref,
-                drift,
-                unresolved,
+                hidden,
             } => {
-                let h = t - t_ref;
-                // An acceleration a held since t̄ shifts the position by a·h²/2.
-                let shift = 0.5 * h * h;
-                let cov = covariance
-                    + drift * (h * h)
-                    + Matrix2::identity() * (unresolved * shift * shift);
+                let cov = covariance + hidden.second_moment(t - t_ref);
                 position_with_cov(t, *position, cov)
             }
             Model::Linear {
@@ -620,15 +617,13 @@ pub fn largest_sigma(c: &Matrix2<Real>) -> Real {
 }
 
 /// A static obstacle seen through a noisy track: the weighted mean of its recent fixes,
-/// with that mean's covariance (not σ = 0), and the velocity the track cannot rule out.
+/// with that mean's covariance (not σ = 0), and the motion the track cannot rule out.
 ///
 /// "Static" means the speed test could not tell the velocity from zero, not that it is
-/// zero: a slow mover hides in a short noisy track. The constant-velocity fit's velocity v̂
-/// (covariance c·I) is weighed by Bayes: the odds of "moves, v ~ N(0, s₀²I)" against
-/// "still" are N(v̂; 0, (c + s₀²)I) / N(v̂; 0, cI) (even prior odds), and the moving
-/// branch's posterior second moment, times its probability, grows the covariance by
-/// E[v vᵀ]·(t − t̄)² (DESIGN §3.5). A precise track makes the odds vanish; a noisy one
-/// keeps them near even.
+/// zero: a slow mover, or one starting from rest, hides in a short noisy track. A still
+/// target, a constant-velocity mover and an accelerating one are weighed by the Bayes
+/// factors of the window's own fits (DESIGN §3.4); a precise track makes the movers'
+/// odds vanish, a noisy one keeps them.
 fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
     let recent = noise::window(obs);
     let start = obs.len() - recent.len();
@@ -641,30 +636,12 @@ fn stationary(obs: &[Observation], noise: &MeasurementNoise) -> Model {
     }
     let t_ref = t_sum / weight;
     let weights: Vec<Real> = variances.iter().map(|v| 1.0 / v).collect();
-    let (drift, moving) = fit::PolyFit::new(recent, &weights, 1, t_ref)
-        .and_then(|f| f.derivative(1))
-        .filter(|(_, c)| c.is_finite() && *c > 0.0)
-        .map_or((Matrix2::zeros(), 0.0), |(v, c)| {
-            let prior = STATIC_SPEED_PRIOR * STATIC_SPEED_PRIOR;
-            let chi2 = v.norm_squared() / c;
-            // ln of the Bayes factor for a 2-vector: ln(c/(c+s₀²)) + ½χ² s₀²/(c+s₀²).
-            let ln_bf = (c / (c + prior)).ln() + 0.5 * chi2 * prior / (c + prior);
-            let moving = 1.0 / (1.0 + (-ln_bf).exp());
-            let shrink = prior / (c + prior);
-            let mean = v * shrink;
-            (
-                (mean * mean.transpose() + Matrix2::identity() * (c * shrink)) * moving,
-                moving,
-            )
-        });
-    // The moving branch is the linear model in full: a mover may also accelerate.
-    let unresolved = moving * unresolved_acceleration(recent, &weights, t_ref);
+    let hidden = HiddenMotion::weigh(recent, &weights, t_ref, LINEAR_ACCELERATION_PRIOR);
     Model::Static {
         position: sum / weight,
         covariance: Matrix2::identity() / weight,
         t_ref,
-        drift,
-        unresolved,
+        hidden,
     }
 }
 
@@ -1159,6 +1136,43 @@ mod tests {
             process_noise: Some(q),
             ..TrackingParams::default()
         }
+    }
+
+    #[test]
+    fn a_still_noisy_track_may_hide_a_mover_and_a_precise_one_does_not() {
+        // Five fixes of a target at rest with alternating errors of a fifth of the noise
+        // told: at 1 m the speed test cannot see a slow mover, so σ grows past the mean's
+        // and the reason says why; at 1 cm the movers are ruled out.
+        let still = |e: Real| {
+            let obs: Vec<_> = (0..5)
+                .map(|i| {
+                    let e = if i % 2 == 0 { e } else { -e };
+                    Observation::at(i as Real, Vec2::new(10.0 + e, -e))
+                })
+                .collect();
+            Track::new(obs).expect("a valid track")
+        };
+        let told = |r: Real| TrackingParams {
+            measurement_noise: Some(r),
+            ..TrackingParams::default()
+        };
+        let noisy = Prediction::from_track(&still(0.2), Motion::Auto, &told(1.0));
+        assert_eq!(noisy.class, MotionClass::Static);
+        assert!(noisy.reason.contains("may still move"), "{}", noisy.reason);
+        // The mean's σ is 1/√5 at every time; the movers add to it, more the farther out.
+        let (now, later) = (noisy.at(4.0).sigma, noisy.at(14.0).sigma);
+        assert!(
+            now > 1.0 / 5.0_f64.sqrt() && later > 3.0 * now,
+            "{now} {later}"
+        );
+        let precise = Prediction::from_track(&still(0.002), Motion::Auto, &told(1e-4));
+        assert_eq!(precise.class, MotionClass::Static);
+        assert!(
+            !precise.reason.contains("may still move"),
+            "{}",
+            precise.reason
+        );
+        assert!(precise.at(14.0).sigma < 0.01, "{}", precise.at(14.0).sigma);
     }
 
     #[test]
