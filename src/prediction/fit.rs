@@ -69,8 +69,7 @@ impl PolyFit {
         if order > self.degree {
             return None;
         }
-        let factor =
-            (1..=order).map(|k| k as Real).product::<Real>() / self.scale.powi(order as i32);
+        let factor = self.derivative_factor(order);
         let c = self.coefficients.row(order);
         Some((
             Vec2::new(c[0], c[1]) * factor,
@@ -83,14 +82,18 @@ impl PolyFit {
     #[must_use]
     pub fn rates(&self) -> (DMatrix<Real>, DMatrix<Real>) {
         let d = self.degree;
-        let factor = |order: usize| {
-            (1..=order).map(|k| k as Real).product::<Real>() / self.scale.powi(order as i32)
-        };
+        let factor = |order: usize| self.derivative_factor(order);
         let estimate = DMatrix::from_fn(d, 2, |r, a| self.coefficients[(r + 1, a)] * factor(r + 1));
         let covariance = DMatrix::from_fn(d, d, |r, c| {
             self.unscaled[(r + 1, c + 1)] * factor(r + 1) * factor(c + 1)
         });
         (estimate, covariance)
+    }
+
+    /// d^order/dt^order of τ^order, τ = (t − t_ref)/scale: what turns the coefficient of
+    /// τ^order into the derivative in seconds.
+    fn derivative_factor(&self, order: usize) -> Real {
+        (1..=order).map(|k| k as Real).product::<Real>() / self.scale.powi(order as i32)
     }
 
     /// The fitted position at time `t`.

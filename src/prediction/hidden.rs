@@ -140,12 +140,14 @@ fn against_still(
     let wide_inv = wide_chol.inverse();
     let ln_det =
         |c: &Cholesky<Real, Dyn>| 2.0 * c.l().diagonal().iter().map(|x| x.ln()).sum::<Real>();
+    // The Occam factor per axis, then each axis's fit.
+    let occam = 0.5 * (ln_det(&sigma_chol) - ln_det(&wide_chol));
     let mut ln_bf = 0.0;
     for axis in 0..2 {
         let th = estimate.column(axis);
         let q_still = (th.transpose() * &sigma_inv * th)[(0, 0)];
         let q_wide = (th.transpose() * &wide_inv * th)[(0, 0)];
-        ln_bf += 0.5 * (ln_det(&sigma_chol) - ln_det(&wide_chol)) + 0.5 * (q_still - q_wide);
+        ln_bf += occam + 0.5 * (q_still - q_wide);
     }
     let pi_inv = DMatrix::from_diagonal(&DVector::from_iterator(d, priors.iter().map(|p| 1.0 / p)));
     let posterior = (&sigma_inv + pi_inv).cholesky()?.inverse();
