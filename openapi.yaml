@@ -642,7 +642,7 @@ components:
           type: number
           minimum: 0
           maximum: 10
-          description: k, the number of σ added to the safety margin (default 2)
+          description: k, the number of σ added to the safety margin (default 2; a client that flies one plan to its end without asking again should send 2.5)
     Planner:
       type: object
       additionalProperties: false

@@ -2,7 +2,8 @@
 //! true motion, with and without `previous_plan`, on two threads.
 //!
 //! `cargo bench --bench closed_loop` (1000 encounters); `VEER_CLOSED_LOOP_RUNS=N` changes
-//! the count, `VEER_CLOSED_LOOP_SEED` the first seed.
+//! the count, `VEER_CLOSED_LOOP_SEED` the first seed, `VEER_CLOSED_LOOP_K` the confidence k
+//! sent with every plan.
 #[path = "../tests/support/mod.rs"]
 mod support;
 
@@ -24,6 +25,10 @@ struct Pair {
 
 fn fly(seed: u64) -> Pair {
     let (kind, sigma, mut s) = encounter(seed);
+    if let Ok(k) = std::env::var("VEER_CLOSED_LOOP_K") {
+        let k = k.parse().expect("VEER_CLOSED_LOOP_K: a number");
+        s.tracking.get_or_insert_with(Default::default).confidence = Some(k);
+    }
     s.send_previous_plan = true;
     let with = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
     s.send_previous_plan = false;

@@ -5,6 +5,8 @@
 //!
 //! `cargo bench --bench truth` (1000 plans, 200 tracks per kind and noise level);
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
+//! `VEER_TRUTH_K=1.5,2,2.5,3` plans at each confidence k in turn (the oracles too) and ends
+//! with the trade-off between collisions and `infeasible` answers, one row per planner and k.
 #[path = "../tests/support/mod.rs"]
 mod support;
 
@@ -19,12 +21,59 @@ fn main() {
     let tracks = env_or("VEER_TRUTH_TRACKS", 200);
     let plans = env_or("VEER_TRUTH_PLANS", 1000);
     let base = env_or("VEER_TRUTH_SEED", 0);
-    let k = veer::prediction::DEFAULT_CONFIDENCE;
     if tracks > 0 {
-        coverage_table(tracks, base, k);
+        coverage_table(tracks, base, truth::COVERAGE_K);
     }
-    if plans > 0 {
-        plan_table(plans, base);
+    let k = veer::prediction::DEFAULT_CONFIDENCE;
+    let ks = std::env::var("VEER_TRUTH_K").map_or_else(
+        |_| vec![k],
+        |v| {
+            v.split(',')
+                .map(|s| {
+                    s.trim()
+                        .parse()
+                        .expect("VEER_TRUTH_K: comma-separated numbers")
+                })
+                .collect()
+        },
+    );
+    if plans == 0 {
+        return;
+    }
+    let rows: Vec<(f64, [AsPlanner; 3])> = ks
+        .iter()
+        .map(|&k| {
+            println!("\n# k = {k}");
+            (k, plan_table(plans, base, k))
+        })
+        .collect();
+    if rows.len() > 1 {
+        frontier_table(plans, &rows);
+    }
+}
+
+const PLANNERS: [&str; 3] = ["veer", "mixture oracle", "oracle told the kinds"];
+
+/// Collisions against `infeasible` where the truth leaves a way, per planner and k: what
+/// a wider margin buys in safety and costs in answers.
+fn frontier_table(plans: u64, rows: &[(f64, [AsPlanner; 3])]) {
+    println!();
+    println!("## Trade-off over k ({plans} plans each)");
+    println!();
+    println!(
+        "| k | planner | collisions | inside safety | no detour although the truth leaves a way |"
+    );
+    println!("|---|---|---|---|---|");
+    for (k, planners) in rows {
+        for (name, p) in PLANNERS.iter().zip(planners) {
+            println!(
+                "| {k} | {name} | {} | {} | {} ({:.1} %) |",
+                p.collisions,
+                p.inside,
+                p.shut_open,
+                100.0 * p.shut_open as f64 / plans as f64
+            );
+        }
     }
 }
 
@@ -144,7 +193,9 @@ fn median(v: &mut [f64]) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-fn plan_table(plans: u64, base: u64) {
+/// Plans `plans` cases at confidence `k`, prints their tables and returns how each planner
+/// did.
+fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut times = Vec::new();
     let mut infeasible_times = Vec::new();
@@ -156,10 +207,10 @@ fn plan_table(plans: u64, base: u64) {
     for i in 0..plans {
         let seed = base + i;
         let mut case = truth::plan_case(seed);
-        if let Ok(k) = std::env::var("VEER_TRUTH_K") {
-            let t = case.request.tracking.get_or_insert_with(Default::default);
-            t.confidence = k.parse().ok();
-        }
+        case.request
+            .tracking
+            .get_or_insert_with(Default::default)
+            .confidence = Some(k);
         let resp = match engine::plan(&case.request, &Limits::default(), engine::Control::none()) {
             Ok(r) => r,
             Err(e) => {
@@ -299,10 +350,7 @@ fn plan_table(plans: u64, base: u64) {
          leaves a way |"
     );
     println!("|---|---|---|---|---|---|");
-    for (name, p) in ["veer", "mixture oracle", "oracle told the kinds"]
-        .iter()
-        .zip(&as_planner)
-    {
+    for (name, p) in PLANNERS.iter().zip(&as_planner) {
         println!(
             "| {name} | {} | {} | {} | {} | {} ({:.1} %) |",
             p.plans,
@@ -328,4 +376,5 @@ fn plan_table(plans: u64, base: u64) {
         pct(&mut times, 0.95),
         pct(&mut infeasible_times, 0.5)
     );
+    as_planner
 }

@@ -14,7 +14,7 @@ const PLANS: u64 = 400;
 
 #[test]
 fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
-    let k = veer::prediction::DEFAULT_CONFIDENCE;
+    let k = truth::COVERAGE_K;
     for kind in KINDS {
         let mut cells = [Coverage::default(); HORIZONS.len()];
         for (ni, sigma) in NOISE_LEVELS.iter().enumerate() {

@@ -299,6 +299,10 @@ impl Coverage {
     }
 }
 
+/// The k of the coverage table: σ is calibrated against the 2σ circle's nominal 86.5 %,
+/// whatever k the planner keeps.
+pub const COVERAGE_K: f64 = 2.0;
+
 /// Nominal 2-D coverage of a circle of k standard deviations: 1 − e^(−k²/2).
 pub fn nominal(k: f64) -> f64 {
     1.0 - (-0.5 * k * k).exp()
