@@ -23,11 +23,12 @@ struct Pair {
     ms_without: Vec<f64>,
 }
 
-fn fly(seed: u64) -> Pair {
+/// Encounter `seed` flown with and without `previous_plan`, every plan at confidence `k`
+/// when given.
+fn fly(seed: u64, k: Option<f64>) -> Pair {
     let (kind, sigma, mut s) = encounter(seed);
-    if let Ok(k) = std::env::var("VEER_CLOSED_LOOP_K") {
-        let k = k.parse().expect("VEER_CLOSED_LOOP_K: a number");
-        s.tracking.get_or_insert_with(Default::default).confidence = Some(k);
+    if k.is_some() {
+        s.tracking.get_or_insert_with(Default::default).confidence = k;
     }
     s.send_previous_plan = true;
     let with = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
@@ -46,11 +47,15 @@ fn fly(seed: u64) -> Pair {
 fn main() {
     let runs = env_or("VEER_CLOSED_LOOP_RUNS", 1000);
     let first = env_or("VEER_CLOSED_LOOP_SEED", 0);
+    // Read here, not in the workers: a worker's panic would only empty its half.
+    let k: Option<f64> = std::env::var("VEER_CLOSED_LOOP_K")
+        .ok()
+        .map(|v| v.parse().expect("VEER_CLOSED_LOOP_K: a number"));
     let seeds: Vec<u64> = (first..first + runs).collect();
     let pairs: Vec<Pair> = std::thread::scope(|scope| {
         let halves: Vec<_> = seeds
             .chunks(seeds.len().div_ceil(2).max(1))
-            .map(|chunk| scope.spawn(move || chunk.iter().map(|&s| fly(s)).collect::<Vec<_>>()))
+            .map(|chunk| scope.spawn(move || chunk.iter().map(|&s| fly(s, k)).collect::<Vec<_>>()))
             .collect();
         halves
             .into_iter()
