@@ -177,7 +177,7 @@ def main():
         # The exact graph answers every case: with a path, or with the proof that a waypoint
         # lies in a margin (then no path visits every waypoint).
         exact = [(True, 1.0 if c["optimum"] else None, c["optimum_ms"]) for c in subset]
-        print(row("exact visibility graph (tests/support, 96-gon arcs)", exact))
+        print(row("exact visibility graph (veer-judge, 96-gon arcs)", exact))
         for name, planner in PLANNERS.items():
             for budget in BUDGETS_MS:
                 res = []

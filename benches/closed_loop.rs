@@ -4,14 +4,13 @@
 //! `cargo bench --bench closed_loop` (1000 encounters); `VEER_CLOSED_LOOP_RUNS=N` changes
 //! the count, `VEER_CLOSED_LOOP_SEED` the first seed, `VEER_CLOSED_LOOP_K` the confidence k
 //! sent with every plan.
-#[path = "../tests/support/mod.rs"]
-mod support;
+use veer_judge as support;
 
 use std::collections::BTreeMap;
 
-use support::closed_loop::encounter;
 use support::{env_or, percentile};
-use veer::simulate::{Summary, run};
+use veer_lab::encounters::encounter;
+use veer_lab::simulate::{Summary, run};
 
 /// One encounter flown both ways.
 struct Pair {

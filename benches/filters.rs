@@ -5,10 +5,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector4};
-use veer::prediction::classify::classify;
-use veer::prediction::kalman::ConstantVelocityKf;
-use veer::prediction::ukf::{SigmaParams, Ukf};
-use veer::prediction::{Observation, Track, ctra, noise};
+use veer_core::prediction::classify::classify;
+use veer_core::prediction::kalman::ConstantVelocityKf;
+use veer_core::prediction::ukf::{SigmaParams, Ukf};
+use veer_core::prediction::{Observation, Track, ctra, noise};
 
 fn kalman_step(c: &mut Criterion) {
     let mut kf = ConstantVelocityKf::at_first_observation(Vector2::new(0.0, 0.0), 1e-4, 1e-4, 4.0);

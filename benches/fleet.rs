@@ -2,17 +2,16 @@
 //! come out deconflicted, for 2, 5, 10 and 20 UAVs.
 //!
 //! `cargo bench --bench fleet` (40 fleets per size); `VEER_FLEET_RUNS=N` changes the count.
-#[path = "../tests/support/mod.rs"]
-mod support;
+use veer_judge as support;
 
 use std::time::Instant;
 
 use serde_json::json;
 use support::fleet::{random_fleet, sampled_separation};
 use support::{env_or, percentile};
-use veer::engine::{self, Control};
-use veer::model::{FleetPlanRequest, PlanRequest, StatusMsg};
-use veer::validate::Limits;
+use veer_core::engine::{self, Control};
+use veer_core::model::{FleetPlanRequest, PlanRequest, StatusMsg};
+use veer_core::validate::Limits;
 
 fn main() {
     let runs = env_or("VEER_FLEET_RUNS", 40);
@@ -30,7 +29,7 @@ fn main() {
             let v = random_fleet(1000 * n as u64 + seed, n);
             let req: FleetPlanRequest = serde_json::from_value(v.clone()).expect("a fleet");
             let started = Instant::now();
-            let resp = veer::fleet::plan(&req, &limits, Control::none()).expect("valid");
+            let resp = veer_core::fleet::plan(&req, &limits, Control::none()).expect("valid");
             let f = started.elapsed().as_secs_f64() * 1e3;
             clean += usize::from(resp.deconflicted);
             inf_fleet += resp

@@ -9,17 +9,16 @@
 //!
 //! `cargo bench --bench path_quality` (add `-- --cases N` for another case count).
 
-#[path = "../tests/support/mod.rs"]
-mod support;
+use veer_judge as support;
 
 use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use support::*;
-use veer::engine::{self, Control};
-use veer::model::{PlanRequest, PresetMsg, StatusMsg};
-use veer::validate::Limits;
+use veer_core::engine::{self, Control};
+use veer_core::model::{PlanRequest, PresetMsg, StatusMsg};
+use veer_core::validate::Limits;
 
 struct Outcome {
     success: bool,

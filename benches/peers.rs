@@ -6,8 +6,7 @@
 //!
 //! `cargo bench --bench peers -- --out FILE [--cases N] [--moving N]`
 
-#[path = "../tests/support/mod.rs"]
-mod support;
+use veer_judge as support;
 
 use std::io::Write;
 use std::time::Instant;
@@ -16,9 +15,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 use support::*;
-use veer::engine::{self, Control};
-use veer::model::{PlanRequest, PresetMsg, StatusMsg};
-use veer::validate::Limits;
+use veer_core::engine::{self, Control};
+use veer_core::model::{PlanRequest, PresetMsg, StatusMsg};
+use veer_core::validate::Limits;
 
 /// Plans `req` with `preset`: its status, length, plan time (ms) and whether the answer is
 /// safe by the independent checker.

@@ -11,9 +11,11 @@ use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use veer::engine::{self, Control};
-use veer::model::{ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PresetMsg, UavMsg};
-use veer::validate::Limits;
+use veer_core::engine::{self, Control};
+use veer_core::model::{
+    ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PresetMsg, UavMsg,
+};
+use veer_core::validate::Limits;
 
 const SCENARIOS: [&str; 4] = [
     "paper-5.1-small-static",
@@ -25,7 +27,7 @@ const SCENARIOS: [&str; 4] = [
 fn load(name: &str, preset: PresetMsg) -> PlanRequest {
     let path = format!("{}/scenarios/{name}.json", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).expect("scenario file");
-    let mut req = veer::scenario::parse_request(&text).expect("scenario request");
+    let mut req = veer_lab::scenario::parse_request(&text).expect("scenario request");
     let planner = req.planner.get_or_insert_with(Default::default);
     planner.preset = Some(preset);
     req
@@ -151,21 +153,21 @@ fn geo_plans(c: &mut Criterion) {
         let doc: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&path).expect("scenario file"))
                 .expect("JSON");
-        let mut geo: veer::geo::model::GeoPlanRequest =
+        let mut geo: veer_core::geo::model::GeoPlanRequest =
             serde_json::from_value(doc["request"].clone()).expect("a geographic request");
         geo.outputs.clear();
         let mut with_outputs = geo.clone();
         with_outputs.outputs = vec![
-            veer::geo::model::OutputMsg::QgcPlan,
-            veer::geo::model::OutputMsg::Geojson,
+            veer_core::geo::model::OutputMsg::QgcPlan,
+            veer_core::geo::model::OutputMsg::Geojson,
         ];
-        let local = veer::geo::local_plan_request(&geo, &Limits::default()).expect("valid");
+        let local = veer_core::geo::local_plan_request(&geo, &Limits::default()).expect("valid");
         let mut group = c.benchmark_group(format!("geo/{name}"));
         group.sample_size(20);
         for (label, req) in [("plan", &geo), ("plan_with_outputs", &with_outputs)] {
             group.bench_function(label, |b| {
                 b.iter(|| {
-                    black_box(veer::geo::plan(
+                    black_box(veer_core::geo::plan(
                         black_box(req),
                         &Limits::default(),
                         Control::none(),
@@ -176,7 +178,7 @@ fn geo_plans(c: &mut Criterion) {
         }
         group.bench_function("convert", |b| {
             b.iter(|| {
-                black_box(veer::geo::local_plan_request(
+                black_box(veer_core::geo::local_plan_request(
                     black_box(&geo),
                     &Limits::default(),
                 ))

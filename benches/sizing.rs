@@ -2,7 +2,7 @@
 //! fleet really sends, and what that means for 100, 1,000 and 10,000 UAVs replanning once a
 //! second.
 //!
-//! The requests are the replans of closed-loop encounters (`tests/support/closed_loop.rs`:
+//! The requests are the replans of closed-loop encounters (`crates/veer-lab/src/encounters.rs`:
 //! a 600 m mission meeting one tracked target, replanning every second with
 //! `previous_plan`), split into the ones answered `clear` (nothing in the way) and the rest
 //! (a detour, kept or new, or an escape), plus the article's small static scenario. One
@@ -13,18 +13,17 @@
 //!
 //! `cargo bench --bench sizing` (about 4 minutes on 2 cores); `VEER_SIZING_ENCOUNTERS=N`
 //! (default 100) and `VEER_SIZING_SECONDS=S` (default 15 per run) change its size.
-#[path = "../tests/support/mod.rs"]
-mod support;
+use veer_judge as support;
 
 use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use support::closed_loop::encounter;
 use support::{env_or, percentile};
 use veer::grpc::convert;
 use veer::grpc::pb::planner_client::PlannerClient;
-use veer::model::{PlanRequest, StatusMsg};
+use veer_core::model::{PlanRequest, StatusMsg};
+use veer_lab::encounters::encounter;
 
 const HTTP: &str = "127.0.0.1:18580";
 const GRPC: &str = "127.0.0.1:18581";
@@ -188,7 +187,7 @@ fn main() {
     for seed in 0..encounters {
         let (_, _, mut s) = encounter(seed);
         s.send_previous_plan = true;
-        let run = veer::simulate::run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let run = veer_lab::simulate::run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         for (replan, request) in run.log.iter().zip(run.requests) {
             replans.push((
                 request,
@@ -198,13 +197,13 @@ fn main() {
         }
     }
     let quiet = replans.iter().filter(|r| r.2).count();
-    let small = veer::scenario::read_request("scenarios/paper-5.1-small-static.json")
+    let small = veer_lab::scenario::read_request("scenarios/paper-5.1-small-static.json")
         .expect("run from the repository");
     // One request: timed over 200 plans.
     let started = Instant::now();
-    let limits = veer::validate::Limits::default();
+    let limits = veer_core::validate::Limits::default();
     for _ in 0..200 {
-        let _ = veer::engine::plan(&small, &limits, veer::engine::Control::none());
+        let _ = veer_core::engine::plan(&small, &limits, veer_core::engine::Control::none());
     }
     let small_ms = started.elapsed().as_secs_f64() * 1e3 / 200.0;
     let sets = [

@@ -7,15 +7,14 @@
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
 //! `VEER_TRUTH_K=1.5,2,2.5,3` plans at each confidence k in turn (the oracles too) and ends
 //! with the trade-off between collisions and `infeasible` answers, one row per planner and k.
-#[path = "../tests/support/mod.rs"]
-mod support;
+use veer_judge as support;
 
 use std::collections::BTreeMap;
 
 use support::env_or;
 use support::truth::{self, Coverage, HORIZONS, KINDS, NOISE_LEVELS, Outcome};
-use veer::engine;
-use veer::validate::Limits;
+use veer_core::engine;
+use veer_core::validate::Limits;
 
 fn main() {
     let tracks = env_or("VEER_TRUTH_TRACKS", 200);
@@ -24,7 +23,7 @@ fn main() {
     if tracks > 0 {
         coverage_table(tracks, base, truth::COVERAGE_K);
     }
-    let k = veer::prediction::DEFAULT_CONFIDENCE;
+    let k = veer_core::prediction::DEFAULT_CONFIDENCE;
     let ks = std::env::var("VEER_TRUTH_K").map_or_else(
         |_| vec![k],
         |v| {

@@ -15,7 +15,7 @@ use std::time::Instant;
 use clap::Parser;
 use tokio::sync::Mutex;
 use veer::client::{BalancedPlanner, RetryPolicy};
-use veer::model::PlanRequest;
+use veer_core::model::PlanRequest;
 
 #[derive(Debug, Parser)]
 struct Args {
@@ -36,7 +36,7 @@ struct Args {
 #[tokio::main]
 async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    let req: PlanRequest = veer::scenario::read_request(&args.scenario)?;
+    let req: PlanRequest = veer_lab::scenario::read_request(&args.scenario)?;
     let planner = BalancedPlanner::new(&args.endpoints, RetryPolicy::default())?;
     let left = Arc::new(Mutex::new(args.requests));
     let results = Arc::new(Mutex::new(Vec::new()));

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use nalgebra::Vector2;
-use veer::prediction::kalman::ConstantVelocityKf;
+use veer_core::prediction::kalman::ConstantVelocityKf;
 
 #[derive(Debug, Parser)]
 struct Args {

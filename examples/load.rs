@@ -18,8 +18,8 @@ use tokio::sync::Mutex;
 use veer::executor::{Executor, ExecutorMetrics, PoolSize};
 use veer::grpc::convert;
 use veer::grpc::pb::planner_client::PlannerClient;
-use veer::model::PlanRequest;
-use veer::validate::Limits;
+use veer_core::model::PlanRequest;
+use veer_core::validate::Limits;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Transport {
@@ -84,7 +84,7 @@ struct Tally {
 #[tokio::main]
 async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    let req: PlanRequest = veer::scenario::read_request(&args.request)?;
+    let req: PlanRequest = veer_lab::scenario::read_request(&args.request)?;
     let body = serde_json::to_vec(&req)?;
     let wire = convert::plan_request_out(req.clone());
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
@@ -188,7 +188,8 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
                         Some(ex) => {
                             let req = req.clone();
                             ex.run(None, move |c| {
-                                veer::engine::plan(&req, &Limits::default(), c)
+                                veer_core::engine::plan(&req, &Limits::default(), c)
+                                    .map_err(veer::Error::from)
                             })
                             .await
                             .map(|_| ())

@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use nalgebra::{SMatrix, SVector};
-use veer::prediction::eq32;
-use veer::prediction::ukf::{SigmaParams, Ukf};
+use veer_core::prediction::eq32;
+use veer_core::prediction::ukf::{SigmaParams, Ukf};
 
 #[derive(Debug, Parser)]
 struct Args {

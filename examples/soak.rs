@@ -17,7 +17,7 @@ use clap::Parser;
 use plotters::prelude::*;
 use veer::grpc::convert;
 use veer::grpc::pb::planner_client::PlannerClient;
-use veer::model::PlanRequest;
+use veer_core::model::PlanRequest;
 
 #[derive(Debug, Parser)]
 struct Args {
@@ -62,7 +62,7 @@ const MIX: [(Kind, u32); 6] = [
 ];
 
 fn scenario(name: &str) -> PlanRequest {
-    veer::scenario::read_request(&format!("scenarios/{name}")).expect("run from the repo")
+    veer_lab::scenario::read_request(&format!("scenarios/{name}")).expect("run from the repo")
 }
 
 struct Requests {
@@ -166,7 +166,7 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
     let mut slow = scenario("paper-5.1-large-static.json");
-    slow.planner = slow.planner.map(|p| veer::model::PlannerMsg {
+    slow.planner = slow.planner.map(|p| veer_core::model::PlannerMsg {
         generations: Some(50_000),
         stall_generations: Some(50_000),
         ..p

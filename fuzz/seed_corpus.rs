@@ -5,7 +5,7 @@ use std::path::Path;
 
 use prost::Message;
 use veer::grpc::convert;
-use veer::model::{PlanRequest, PredictRequest};
+use veer_core::model::{PlanRequest, PredictRequest};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seeds = Path::new("fuzz/seeds");

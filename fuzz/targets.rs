@@ -8,12 +8,12 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{SMatrix, SVector};
 use prost::Message;
-use veer::engine::{self, Control};
 use veer::grpc::{convert, pb};
-use veer::model::{PlanRequest, StatusMsg};
-use veer::prediction::ctra;
-use veer::prediction::ukf::{SigmaParams, Ukf};
-use veer::validate::Limits;
+use veer_core::engine::{self, Control};
+use veer_core::model::{PlanRequest, StatusMsg};
+use veer_core::prediction::ctra;
+use veer_core::prediction::ukf::{SigmaParams, Ukf};
+use veer_core::validate::Limits;
 
 /// Small limits, so that one input plans in milliseconds.
 pub fn small_limits() -> Limits {

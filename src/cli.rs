@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 use crate::config::ServeConfig;
-use crate::engine;
-use crate::geo::model::OutputMsg;
-use crate::scenario::{AnyPlanRequest, read_any_request};
-use crate::validate::Limits;
+use veer_core::engine;
+use veer_core::geo::model::OutputMsg;
+use veer_core::validate::Limits;
+use veer_lab::scenario::{AnyPlanRequest, read_any_request};
 
 /// veer: UAV local obstacle-avoidance planning.
 #[derive(Debug, Parser)]
@@ -157,7 +157,7 @@ pub fn run(command: Command) -> i32 {
             out,
             without_previous_plan,
         } => simulate(&scenario, &out, !without_previous_plan),
-        Command::Reproduce { out, scenarios } => match crate::reproduce::run(&out, &scenarios) {
+        Command::Reproduce { out, scenarios } => match veer_lab::reproduce(&out, &scenarios) {
             Ok(()) => {
                 println!("wrote figures and summary.md to {}", out.display());
                 0
@@ -186,7 +186,7 @@ fn plan(args: &PlanArgs) -> i32 {
         AnyPlanRequest::Local(req) => engine::plan(&req, &limits, engine::Control::none())
             .map(|resp| encode(&resp, args.pretty)),
         AnyPlanRequest::Geo(req) => {
-            match crate::geo::plan(&req, &limits, engine::Control::none()) {
+            match veer_core::geo::plan(&req, &limits, engine::Control::none()) {
                 Ok(resp) if documents => return write_documents(args, &resp),
                 other => other.map(|resp| encode(&resp, args.pretty)),
             }
@@ -239,8 +239,8 @@ fn plan_request(args: &PlanArgs) -> Result<AnyPlanRequest, String> {
     if let Some(path) = &args.qgc {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-        let doc = if crate::geo::wpl::is_wpl(&text) {
-            crate::geo::wpl::to_plan(&name, &text).map_err(|bad| {
+        let doc = if veer_core::geo::wpl::is_wpl(&text) {
+            veer_core::geo::wpl::to_plan(&name, &text).map_err(|bad| {
                 bad.into_iter()
                     .map(|(at, why)| format!("{at}: {why}"))
                     .collect::<Vec<_>>()
@@ -271,7 +271,7 @@ fn plan_request(args: &PlanArgs) -> Result<AnyPlanRequest, String> {
             }
         } else {
             let list = value.get("obstacles").cloned().unwrap_or(value);
-            let more: Vec<crate::geo::model::GeoObstacleMsg> = serde_json::from_value(list)
+            let more: Vec<veer_core::geo::model::GeoObstacleMsg> = serde_json::from_value(list)
                 .map_err(|e| {
                     format!("{name}: not a FeatureCollection nor a list of obstacles: {e}")
                 })?;
@@ -309,7 +309,7 @@ fn mission_speed(doc: &serde_json::Value) -> Option<f64> {
 }
 
 /// Writes the documents `-o` and `--geojson` ask for and prints a one-line summary.
-fn write_documents(args: &PlanArgs, resp: &crate::geo::model::GeoPlanResponse) -> i32 {
+fn write_documents(args: &PlanArgs, resp: &veer_core::geo::model::GeoPlanResponse) -> i32 {
     for w in resp.warnings.iter().chain(&resp.local.warnings) {
         eprintln!("veer: warning: {w}");
     }
@@ -333,7 +333,7 @@ fn write_documents(args: &PlanArgs, resp: &crate::geo::model::GeoPlanResponse) -
     };
     if let (Some(path), Some(doc)) = (&args.output, &resp.qgc_plan) {
         let text = if path.extension().is_some_and(|e| e == "waypoints") {
-            crate::geo::wpl::from_plan(doc)
+            veer_core::geo::wpl::from_plan(doc)
         } else {
             serde_json::to_string_pretty(doc).unwrap_or_default()
         };
@@ -367,12 +367,12 @@ fn simulate(scenario: &std::path::Path, out: &std::path::Path, previous_plan: bo
     let parsed = std::fs::read_to_string(scenario)
         .map_err(|e| format!("{name}: {e}"))
         .and_then(|text| {
-            serde_json::from_str::<crate::simulate::scenario::SimScenario>(&text)
+            serde_json::from_str::<veer_lab::simulate::scenario::SimScenario>(&text)
                 .map_err(|e| format!("{name}: {e}"))
         })
         .and_then(|s| s.check().map(|()| s).map_err(|e| format!("{name}: {e}")));
     let s = match parsed {
-        Ok(s) => crate::simulate::scenario::SimScenario {
+        Ok(s) => veer_lab::simulate::scenario::SimScenario {
             send_previous_plan: s.send_previous_plan && previous_plan,
             ..s
         },
@@ -381,8 +381,8 @@ fn simulate(scenario: &std::path::Path, out: &std::path::Path, previous_plan: bo
             return 2;
         }
     };
-    let written = crate::simulate::run(&s).and_then(|run| {
-        crate::simulate::write(out, &name, &s, &run)?;
+    let written = veer_lab::simulate::run(&s).and_then(|run| {
+        veer_lab::simulate::write(out, &name, &s, &run)?;
         Ok(run.summary)
     });
     match written {

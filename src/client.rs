@@ -13,7 +13,7 @@ use tonic::{Code, Status};
 
 use crate::grpc::convert::{self, ResponseError};
 use crate::grpc::pb::planner_client::PlannerClient;
-use crate::model::{PlanRequest, PlanResponse, PlannerMsg};
+use veer_core::model::{PlanRequest, PlanResponse, PlannerMsg};
 
 /// When to give up and how long to wait between tries.
 #[derive(Debug, Clone, Copy)]

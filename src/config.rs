@@ -9,7 +9,7 @@ use clap::{ArgAction, Args, ValueEnum};
 
 use crate::auth::{self, AuthPolicy, Token};
 use crate::executor::PoolSize;
-use crate::validate::Limits;
+use veer_core::validate::Limits;
 
 /// Log line format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]

@@ -1,8 +1,7 @@
 //! The one error type of veer. Every transport maps it exactly once: `rest::problem` to an
 //! HTTP status, `grpc::status` to a gRPC code, each with an exhaustive `match`.
 
-use crate::planning::input::Interrupt;
-use crate::validate::ValidationError;
+use veer_core::validate::ValidationError;
 
 /// Why a request produced no answer. (An infeasible plan is an answer, not an error.)
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -46,11 +45,12 @@ pub enum Error {
     Internal(String),
 }
 
-impl From<Interrupt> for Error {
-    fn from(i: Interrupt) -> Self {
-        match i {
-            Interrupt::DeadlineExceeded => Error::DeadlineExceeded,
-            Interrupt::Cancelled => Error::Cancelled,
+impl From<veer_core::Error> for Error {
+    fn from(e: veer_core::Error) -> Self {
+        match e {
+            veer_core::Error::Invalid(v) => Error::Invalid(v),
+            veer_core::Error::DeadlineExceeded => Error::DeadlineExceeded,
+            veer_core::Error::Cancelled => Error::Cancelled,
         }
     }
 }

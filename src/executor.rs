@@ -21,8 +21,8 @@ use prometheus_client::metrics::counter::Counter;
 use prometheus_client::metrics::gauge::Gauge;
 use tokio::sync::{oneshot, watch};
 
-use crate::engine::Control;
 use crate::error::Error;
+use veer_core::engine::Control;
 
 /// Pool sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

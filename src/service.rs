@@ -5,22 +5,22 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use crate::engine;
 use crate::error::Error;
 use crate::executor::Executor;
-use crate::fleet;
-use crate::geo::{
+use crate::metrics::{Metrics, Transport, TransportLabels};
+use veer_core::engine;
+use veer_core::fleet;
+use veer_core::geo::{
     self,
     model::{
         GeoFleetPlanRequest, GeoFleetPlanResponse, GeoPlanRequest, GeoPlanResponse,
         GeoPredictRequest, GeoPredictResponse,
     },
 };
-use crate::metrics::{Metrics, Transport, TransportLabels};
-use crate::model::{
+use veer_core::model::{
     FleetPlanRequest, FleetPlanResponse, PlanRequest, PlanResponse, PredictRequest, PredictResponse,
 };
-use crate::validate::Limits;
+use veer_core::validate::Limits;
 
 /// State shared by both transports.
 #[derive(Debug, Clone)]
@@ -133,7 +133,7 @@ impl Service {
             .executor
             .run(Some(deadline), move |control| {
                 faults.check(&req);
-                engine::plan(&req, &limits, control)
+                engine::plan(&req, &limits, control).map_err(Error::from)
             })
             .await;
         if let Ok(resp) = &answer {
@@ -155,7 +155,7 @@ impl Service {
         let answer = self
             .executor
             .run(Some(deadline), move |control| {
-                fleet::plan(&req, &limits, control)
+                fleet::plan(&req, &limits, control).map_err(Error::from)
             })
             .await;
         if let Ok(resp) = &answer {
@@ -178,7 +178,7 @@ impl Service {
         let answer = self
             .executor
             .run(Some(deadline), move |control| {
-                geo::fleet::plan(&req, &limits, control)
+                geo::fleet::plan(&req, &limits, control).map_err(Error::from)
             })
             .await;
         if let Ok(resp) = &answer {
@@ -201,7 +201,7 @@ impl Service {
         let answer = self
             .executor
             .run(Some(deadline), move |control| {
-                geo::plan(&req, &limits, control)
+                geo::plan(&req, &limits, control).map_err(Error::from)
             })
             .await;
         if let Ok(resp) = &answer {
@@ -229,7 +229,7 @@ impl Service {
         let limits = self.limits;
         self.executor
             .run(Some(deadline), move |control| {
-                engine::predict(&req, &limits, control)
+                engine::predict(&req, &limits, control).map_err(Error::from)
             })
             .await
     }
@@ -243,7 +243,7 @@ impl Service {
         let limits = self.limits;
         self.executor
             .run(Some(deadline), move |control| {
-                geo::predict(&req, &limits, control)
+                geo::predict(&req, &limits, control).map_err(Error::from)
             })
             .await
     }

@@ -4,7 +4,7 @@ mod support;
 use std::io::Write;
 use std::process::Stdio;
 
-use veer::model::{PlanResponse, StatusMsg};
+use veer_core::model::{PlanResponse, StatusMsg};
 
 /// Runs `veer plan -` with `input` on standard input.
 fn plan_stdin(input: &[u8]) -> std::process::Output {
@@ -38,10 +38,10 @@ fn plan_file_and_stdin_match_the_library() {
     assert_eq!(from_file.status, StatusMsg::Replanned);
 
     let (req, _) = support::load_scenario("paper-5.1-small-static.json");
-    let lib = veer::engine::plan(
+    let lib = veer_core::engine::plan(
         &req,
-        &veer::validate::Limits::default(),
-        veer::engine::Control::none(),
+        &veer_core::validate::Limits::default(),
+        veer_core::engine::Control::none(),
     )
     .unwrap();
     assert_eq!(from_file.path, lib.path);

@@ -141,7 +141,7 @@ fn collect(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
 /// The same edited requests as protobuf, for the gRPC decoding target.
 fn edited_protobuf() -> impl Strategy<Value = Vec<u8>> {
     edited_json().prop_filter_map("not a request", |v| {
-        let req: veer::model::PlanRequest = serde_json::from_value(v).ok()?;
+        let req: veer_core::model::PlanRequest = serde_json::from_value(v).ok()?;
         let mut bytes = vec![0u8];
         bytes.extend(prost::Message::encode_to_vec(
             &veer::grpc::convert::plan_request_out(req),

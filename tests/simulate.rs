@@ -3,7 +3,7 @@
 //! deterministic, and `veer simulate` writes what it says.
 mod support;
 
-use veer::simulate::scenario::SimScenario;
+use veer_lab::simulate::scenario::SimScenario;
 
 fn scenario(name: &str) -> SimScenario {
     let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -21,7 +21,7 @@ fn the_bundled_closed_loops_arrive_without_touching_the_truth() {
     names.sort();
     assert!(names.len() >= 11, "{names:?}");
     for name in names {
-        let run = veer::simulate::run(&scenario(&name)).expect("a run");
+        let run = veer_lab::simulate::run(&scenario(&name)).expect("a run");
         let s = &run.summary;
         assert!(!s.collided, "{name}: {s:?}");
         assert!(s.arrived, "{name}: {s:?}");
@@ -45,16 +45,16 @@ fn the_bundled_closed_loops_arrive_without_touching_the_truth() {
 fn a_run_is_the_same_run_for_the_same_seed() {
     let s = scenario("sim-crossing-from-the-left.json");
     let (a, b) = (
-        veer::simulate::run(&s).expect("a run"),
-        veer::simulate::run(&s).expect("a run"),
+        veer_lab::simulate::run(&s).expect("a run"),
+        veer_lab::simulate::run(&s).expect("a run"),
     );
     assert_eq!(a.flown, b.flown);
     let statuses =
-        |r: &veer::simulate::Run| r.log.iter().map(|l| (l.status, l.flew)).collect::<Vec<_>>();
+        |r: &veer_lab::simulate::Run| r.log.iter().map(|l| (l.status, l.flew)).collect::<Vec<_>>();
     assert_eq!(statuses(&a), statuses(&b));
     let mut other = s.clone();
     other.seed = 2;
-    let c = veer::simulate::run(&other).expect("a run");
+    let c = veer_lab::simulate::run(&other).expect("a run");
     assert_ne!(a.flown, c.flown, "another seed draws other sensor noise");
 }
 
@@ -62,8 +62,8 @@ fn a_run_is_the_same_run_for_the_same_seed() {
 fn random_encounters_never_touch_the_truth() {
     let mut inside = 0.0;
     for seed in 0..24 {
-        let (_, _, scenario) = support::closed_loop::encounter(seed);
-        let run = veer::simulate::run(&scenario).expect("a run");
+        let (_, _, scenario) = veer_lab::encounters::encounter(seed);
+        let run = veer_lab::simulate::run(&scenario).expect("a run");
         let s = &run.summary;
         assert!(!s.collided, "seed {seed}: {s:?}");
         assert!(s.arrived, "seed {seed}: {s:?}");

@@ -6,7 +6,7 @@
 //! enum numbers, a missing `uav`); every other check is the core's validator's.
 
 use super::pb;
-use crate::model::{
+use veer_core::model::{
     ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EncodingMsg, EscapeMsg,
     EstimateMsg, FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResult, IntentPointMsg,
     MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg,
@@ -14,7 +14,7 @@ use crate::model::{
     PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg, PreviousPlanMsg,
     SeparationMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
 };
-use crate::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
+use veer_core::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
 
 /// Violations found while reading a wire request.
 #[derive(Default)]

@@ -7,13 +7,13 @@ use super::convert::{
     point_out, source_in, source_out, tracking_in, tracking_out,
 };
 use super::pb;
-use crate::geo::model::{
+use veer_core::geo::model::{
     AltitudeBand, FootprintMsg, GeoFix, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg,
     GeoFleetUavResult, GeoIntentPoint, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
     GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
     GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg, GeoWind, OutputMsg,
 };
-use crate::validate::ValidationError;
+use veer_core::validate::ValidationError;
 
 fn position_in(p: pb::GeoPosition) -> GeoPosition {
     let pb::GeoPosition {

@@ -22,17 +22,17 @@ use tower_http::timeout::RequestBodyTimeoutLayer;
 
 use crate::auth::{AuthPolicy, Endpoint};
 use crate::error::Error;
-use crate::geo::model::{
+use crate::metrics::Transport;
+use crate::service::Service;
+use problem::Problem;
+use veer_core::geo::model::{
     GeoFleetPlanRequest, GeoFleetPlanResponse, GeoPlanRequest, GeoPlanResponse, GeoPredictRequest,
     GeoPredictResponse, OutputMsg,
 };
-use crate::metrics::Transport;
-use crate::model::{
+use veer_core::model::{
     FleetPlanRequest, FleetPlanResponse, PlanRequest, PlanResponse, PredictRequest, PredictResponse,
 };
-use crate::service::Service;
-use crate::validate::{FieldViolation, ValidationError};
-use problem::Problem;
+use veer_core::validate::{FieldViolation, ValidationError};
 
 /// The OpenAPI document served at `GET /openapi.yaml`.
 pub const OPENAPI_YAML: &str = include_str!("../../openapi.yaml");

@@ -7,8 +7,8 @@ use tokio::sync::oneshot;
 use veer::config::ServeConfig;
 use veer::grpc::pb;
 use veer::grpc::pb::planner_client::PlannerClient;
-use veer::model::{PlanRequest, PlannerMsg, PresetMsg};
 use veer::serve::{self, Running};
+use veer_core::model::{PlanRequest, PlannerMsg, PresetMsg};
 
 use crate::support;
 

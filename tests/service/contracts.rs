@@ -6,11 +6,11 @@ use std::collections::BTreeSet;
 
 use prost::Message;
 use serde_json::{Value, json};
-use veer::geo::model::{
+use veer::grpc::{convert, geo, pb};
+use veer_core::geo::model::{
     GeoPlanRequest, GeoPlanResponse, GeoPredictRequest, GeoPredictResponse, OutputMsg,
 };
-use veer::grpc::{convert, geo, pb};
-use veer::model::{PlanResponse, PredictRequest};
+use veer_core::model::{PlanResponse, PredictRequest};
 
 use crate::common::{TestServer, config, grpc_plan, http, post_json, scenario};
 use crate::support;
@@ -275,7 +275,7 @@ async fn a_format_query_answers_with_just_that_document() {
     assert_eq!(problem["errors"][0]["field"], "format");
     let mut blocked = geo_scenario();
     let end = *blocked.global_path.last().unwrap();
-    let corner = |dlat: f64, dlon: f64| veer::geo::model::GeoPosition {
+    let corner = |dlat: f64, dlon: f64| veer_core::geo::model::GeoPosition {
         latitude_deg: end.latitude_deg + dlat,
         longitude_deg: end.longitude_deg + dlon,
         altitude_m: None,
@@ -289,7 +289,7 @@ async fn a_format_query_answers_with_just_that_document() {
     let blocked = serde_json::to_vec(&blocked).unwrap();
     let resp = post_json(&server, "/v1/geo/plan", blocked.clone()).await;
     let answer: GeoPlanResponse = resp.json().await.unwrap();
-    assert_eq!(answer.local.status, veer::model::StatusMsg::Infeasible);
+    assert_eq!(answer.local.status, veer_core::model::StatusMsg::Infeasible);
     let resp = post_json(&server, "/v1/geo/plan?format=qgc_plan", blocked).await;
     assert_eq!(resp.status(), 409);
     let problem: Value = resp.json().await.unwrap();
@@ -356,10 +356,10 @@ fn json_and_protobuf_conversions_round_trip() {
         let decoded = pb::PlanRequest::decode(bytes.as_slice()).unwrap();
         assert_eq!(convert::plan_request_in(decoded).unwrap(), req, "{name}");
 
-        let resp = veer::engine::plan(
+        let resp = veer_core::engine::plan(
             &req,
-            &veer::validate::Limits::default(),
-            veer::engine::Control::none(),
+            &veer_core::validate::Limits::default(),
+            veer_core::engine::Control::none(),
         )
         .unwrap();
         let bytes = convert::plan_response_out(resp.clone()).encode_to_vec();
@@ -369,10 +369,10 @@ fn json_and_protobuf_conversions_round_trip() {
     let req = predict_request();
     let wire = convert::predict_request_out(req.clone());
     assert_eq!(convert::predict_request_in(wire).unwrap(), req);
-    let resp = veer::engine::predict(
+    let resp = veer_core::engine::predict(
         &req,
-        &veer::validate::Limits::default(),
-        veer::engine::Control::none(),
+        &veer_core::validate::Limits::default(),
+        veer_core::engine::Control::none(),
     )
     .unwrap();
     let wire = convert::predict_response_out(resp.clone());

@@ -10,7 +10,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use veer::client::RetryPolicy;
-use veer::model::PlanResponse;
+use veer_core::model::PlanResponse;
 
 use crate::common::{Binary, http, metric_at, scenario};
 use crate::support::percentile;

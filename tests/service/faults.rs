@@ -9,10 +9,10 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 use tokio::sync::Mutex;
 use tonic::Code;
-use veer::engine::{self, Control};
 use veer::grpc::pb::planner_client::PlannerClient;
-use veer::model::{PlanRequest, PlanResponse, PlannerMsg};
-use veer::validate::Limits;
+use veer_core::engine::{self, Control};
+use veer_core::model::{PlanRequest, PlanResponse, PlannerMsg};
+use veer_core::validate::Limits;
 
 use crate::common::{
     Binary, TestServer, config, eventually, get_status, grpc_plan, http, metric, post_json,

@@ -3,8 +3,8 @@
 
 use tonic::Code;
 use tonic_types::StatusExt;
-use veer::geo::model::{GeoFleetPlanRequest, GeoFleetPlanResponse};
-use veer::model::{FleetPlanRequest, FleetPlanResponse, StatusMsg};
+use veer_core::geo::model::{GeoFleetPlanRequest, GeoFleetPlanResponse};
+use veer_core::model::{FleetPlanRequest, FleetPlanResponse, StatusMsg};
 
 use crate::common::{TestServer, config, post_json};
 use crate::contracts::assert_matches_spec;

@@ -7,7 +7,7 @@ use serde_json::Value;
 use tonic::Code;
 use tonic_health::pb::HealthCheckRequest;
 use tonic_health::pb::health_check_response::ServingStatus;
-use veer::model::{OnDeadlineMsg, PlanResponse, StatusMsg};
+use veer_core::model::{OnDeadlineMsg, PlanResponse, StatusMsg};
 
 use crate::common::{
     TestServer, config, eventually, grpc_plan, http, metric, post_json, slow_plan, spawn_plan,

@@ -40,8 +40,8 @@ fn sigterm_drains_the_plan_in_flight_and_exits_zero() {
     let resp = rt.block_on(plan).unwrap();
     assert_eq!(resp.status(), 200);
     // Read the whole answer: a client that does not read cannot let the server close.
-    let answer: veer::model::PlanResponse = rt.block_on(resp.json()).unwrap();
-    assert_eq!(answer.status, veer::model::StatusMsg::Replanned);
+    let answer: veer_core::model::PlanResponse = rt.block_on(resp.json()).unwrap();
+    assert_eq!(answer.status, veer_core::model::StatusMsg::Replanned);
     let answered = veer.next("finished processing request");
     assert!(
         answered["span"]["request_id"].as_str().unwrap().len() == 36,

@@ -184,7 +184,7 @@ async fn metrics_count_requests_and_generations() {
     assert_eq!(metric(&server, "veer_ga_generations_total").await, 0.0);
     let resp = post_json(&server, "/v1/plan", scenario_json().to_string()).await;
     assert_eq!(resp.status(), 200);
-    let plan: veer::model::PlanResponse = resp.json().await.unwrap();
+    let plan: veer_core::model::PlanResponse = resp.json().await.unwrap();
     let generations: u32 = plan.windows.iter().map(|w| w.generations).sum();
     assert!(generations > 0);
     assert_eq!(metric(&server, ok).await, 1.0);

@@ -1,0 +1,188 @@
+//! What a plan answers, in the core's own types: the outcome, the timed path, per obstacle
+//! and per window what was decided, predicted and searched, the escape of an `infeasible`
+//! answer and what became of the previous plan. A leaf: it names no step of the pipeline.
+
+use super::ga::{GenerationStat, StopReason};
+use super::splice::Source;
+use crate::math::{Metres, Seconds, Vec2};
+use crate::prediction::{MeasurementNoise, MotionClass, PredictedPosition};
+
+/// The outcome class (DESIGN §6.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Nothing threatens the global path.
+    Clear,
+    /// A safe detour was spliced in.
+    Replanned,
+    /// No safe path was found.
+    Infeasible,
+}
+
+/// A waypoint of the answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedWaypoint {
+    /// Position.
+    pub position: Vec2,
+    /// Arrival time.
+    pub t: Seconds,
+    /// Global or local.
+    pub source: Source,
+}
+
+/// What was decided and predicted for one obstacle.
+#[derive(Debug, Clone)]
+pub struct ObstacleReport {
+    /// Caller's id.
+    pub id: String,
+    /// Class used.
+    pub class: MotionClass,
+    /// Why.
+    pub reason: String,
+    /// The measurement noise its track was filtered with.
+    pub noise: Option<MeasurementNoise>,
+    /// Whether it threatened the global path.
+    pub threat: bool,
+    /// Smallest distance from the global path (negative: penetration).
+    pub min_clearance_global: Metres,
+    /// Smallest distance from the returned path (`None` when infeasible).
+    pub min_clearance: Option<Metres>,
+    /// Predicted positions over the flight.
+    pub predicted: Vec<PredictedPosition>,
+}
+
+/// One planned window.
+#[derive(Debug, Clone)]
+pub struct WindowReport {
+    /// Ids of the obstacles in it.
+    pub obstacle_ids: Vec<String>,
+    /// P.
+    pub entry: Vec2,
+    /// Q.
+    pub exit: Vec2,
+    /// The operator's best initial detour (interior points).
+    pub initial_detour: Vec<Vec2>,
+    /// Generations run.
+    pub generations: u32,
+    /// First generation within 0.1 % of the final best.
+    pub converged_at: u32,
+    /// Why the GA stopped.
+    pub stop_reason: StopReason,
+    /// Cost evaluations (operator and GA).
+    pub evaluations: u64,
+    /// Best and mean cost per generation.
+    pub convergence: Vec<GenerationStat>,
+}
+
+/// The planner's answer.
+#[derive(Debug, Clone)]
+pub struct PlanOutput {
+    /// Outcome class.
+    pub status: Status,
+    /// The path (empty when infeasible).
+    pub path: Vec<TimedWaypoint>,
+    /// Per-obstacle decisions and predictions.
+    pub obstacles: Vec<ObstacleReport>,
+    /// Planned windows.
+    pub windows: Vec<WindowReport>,
+    /// Length of `path`.
+    pub length: Metres,
+    /// Length of the global path.
+    pub global_length: Metres,
+    /// Flight time of `path`.
+    pub flight_time: Seconds,
+    /// Smallest obstacle distance along `path`.
+    pub min_clearance: Option<Metres>,
+    /// The seed used.
+    pub seed: u64,
+    /// Why it is infeasible.
+    pub reason: Option<String>,
+    /// Obstacles that made it infeasible.
+    pub conflicting_obstacles: Vec<String>,
+    /// Numerical trouble worked around.
+    pub warnings: Vec<String>,
+    /// When infeasible: the best move there is (DESIGN §5.5).
+    pub escape: Option<Escape>,
+    /// With a previous plan: whether the answer keeps it (DESIGN §5.6).
+    pub continuity: Option<Continuity>,
+}
+
+/// The best move the vehicle has when no safe path is known.
+#[derive(Debug, Clone)]
+pub struct Escape {
+    /// From the start, timed; `local` waypoints.
+    pub path: Vec<TimedWaypoint>,
+    /// How far ahead it was judged, seconds.
+    pub horizon: Seconds,
+    /// The worst shortfall of clearance below the required margin along it (0: it keeps
+    /// every margin over the horizon, though no safe path goes on from there).
+    pub shortfall: Metres,
+    /// The smallest distance to any obstacle along it (negative: inside one).
+    pub min_clearance: Metres,
+}
+
+/// What became of the previous plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// The answer is the previous path from where the vehicle is.
+    Kept,
+    /// The previous path was replaced.
+    Switched,
+    /// The previous path could not be compared with a new one.
+    New,
+}
+
+/// Why the previous plan was kept or not, for a client to act on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cause {
+    /// Kept: still safe, and no new path beats it by the switch margin.
+    StillSafe,
+    /// Kept: still safe, and the new search found no safe path.
+    NothingBetter,
+    /// Switched: a new path is faster by more than the switch margin.
+    Faster,
+    /// Switched: a new path passes every obstacle on the same side and is faster by more
+    /// than `continuity::REFINE_MARGIN`.
+    Refined,
+    /// Switched: the previous path no longer keeps the new prediction's margins.
+    Unsafe,
+    /// Switched: the previous path cannot be flown in this wind.
+    Unflyable,
+    /// New: the previous path is not a path for this mission from here.
+    NotComparable,
+}
+
+impl Cause {
+    /// What the cause makes of the previous plan.
+    #[must_use]
+    pub fn kind(self) -> Kind {
+        match self {
+            Cause::StillSafe | Cause::NothingBetter => Kind::Kept,
+            Cause::Faster | Cause::Refined | Cause::Unsafe | Cause::Unflyable => Kind::Switched,
+            Cause::NotComparable => Kind::New,
+        }
+    }
+}
+
+/// Whether the answer keeps the previous plan, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Continuity {
+    /// Kept, switched or new.
+    pub kind: Kind,
+    /// Why, as a class.
+    pub cause: Cause,
+    /// Why, in words.
+    pub reason: String,
+}
+
+impl Continuity {
+    /// The same, said of an answer whose first `horizon` seconds are the previous path's.
+    pub(super) fn committed(self, horizon: Seconds) -> Self {
+        Continuity {
+            reason: format!(
+                "{}; its first {horizon:.1} s kept as committed",
+                self.reason
+            ),
+            ..self
+        }
+    }
+}

@@ -1,0 +1,234 @@
+//! Fleet planning (DESIGN §5.7): each UAV planned against the obstacles and the UAVs before
+//! it. Separations are checked by the tests' own sampling of the final paths, not by the
+//! planner's geometry.
+
+use veer_judge as support;
+
+use serde_json::json;
+use support::fleet::{random_fleet, sampled_separation};
+use support::{P, segment_polygon};
+use veer_core::engine::{self, Control};
+use veer_core::error::Error;
+use veer_core::model::{
+    FleetPlanRequest, FleetPlanResponse, MotionClassMsg, PlanRequest, PlanResponse, StatusMsg,
+};
+use veer_core::validate::Limits;
+
+fn fleet(v: &serde_json::Value) -> Result<FleetPlanResponse, Error> {
+    let req: FleetPlanRequest = serde_json::from_value(v.clone()).expect("a fleet request");
+    veer_core::fleet::plan(&req, &Limits::default(), Control::none())
+}
+
+fn single(v: &serde_json::Value) -> PlanResponse {
+    let req: PlanRequest = serde_json::from_value(v.clone()).expect("a request");
+    engine::plan(&req, &Limits::default(), Control::none()).expect("valid")
+}
+
+#[test]
+fn two_uavs_meeting_at_a_crossing_are_separated_by_the_later_one() {
+    // A flies east, B north; alone, both reach (100, 0) at t = 10.
+    let req = json!({
+        "uavs": [
+            {"id": "B", "global_path": [{"x": 100, "y": -100}, {"x": 100, "y": 100}],
+             "uav": {"speed": 10, "safety_distance": 5}},
+            {"id": "A", "global_path": [{"x": 0, "y": 0}, {"x": 200, "y": 0}],
+             "uav": {"speed": 10, "safety_distance": 5}, "priority": 1}
+        ],
+        "planner": {"seed": 7}
+    });
+    let resp = fleet(&req).expect("valid");
+    let (b, a) = (&resp.uavs[0], &resp.uavs[1]);
+    assert_eq!(
+        (a.id.as_str(), a.order, b.id.as_str(), b.order),
+        ("A", 0, "B", 1)
+    );
+    assert_eq!(a.plan.status, StatusMsg::Clear);
+    assert_eq!(b.plan.status, StatusMsg::Replanned, "{:?}", b.plan.reason);
+    let seen = &b.plan.obstacles[0];
+    assert_eq!(
+        (seen.id.as_str(), seen.motion),
+        ("uav:A", MotionClassMsg::Intent)
+    );
+    assert!(seen.threat);
+    let d = sampled_separation(&a.plan.path, &b.plan.path);
+    assert!(d >= 10.0 - 1e-3, "{d} m");
+    assert_eq!(resp.separations.len(), 1);
+    let s = &resp.separations[0];
+    assert_eq!(s.required_m, 10.0);
+    assert!(
+        (s.min_distance_m.expect("they fly together") - d).abs() < 0.05,
+        "{s:?} against {d}"
+    );
+    assert!(resp.deconflicted);
+    // A, planned first with nothing in its way, is what A alone gets.
+    let alone = single(&json!({
+        "global_path": [{"x": 0, "y": 0}, {"x": 200, "y": 0}], "obstacles": [],
+        "uav": {"speed": 10, "safety_distance": 5}, "planner": {"seed": 7}
+    }));
+    assert_eq!(alone.path, a.plan.path);
+    // Footprints add to the separation each pair needs.
+    let mut wide = req.clone();
+    wide["uavs"][0]["footprint_radius_m"] = json!(2.0);
+    wide["uavs"][1]["footprint_radius_m"] = json!(1.5);
+    let resp = fleet(&wide).expect("valid");
+    assert_eq!(resp.separations[0].required_m, 13.5);
+    let d = sampled_separation(&resp.uavs[0].plan.path, &resp.uavs[1].plan.path);
+    assert!(d >= 13.5 - 1e-3, "{d} m");
+}
+
+#[test]
+fn over_random_fleets_no_two_final_paths_come_closer_than_they_need() {
+    let (mut pairs, mut infeasible, mut fleets_clean) = (0, 0, 0);
+    for seed in 0..16u64 {
+        let n = 2 + (seed as usize * 7) % 19;
+        let req = random_fleet(seed, n);
+        let resp = fleet(&req).expect("valid");
+        assert_eq!(resp.uavs.len(), n);
+        let box_polygon: Vec<P> = req["obstacles"][0]["polygon"]
+            .as_array()
+            .expect("a polygon")
+            .iter()
+            .map(|p| (p["x"].as_f64().expect("x"), p["y"].as_f64().expect("y")))
+            .collect();
+        let safety = |i: usize| {
+            req["uavs"][i]["uav"]["safety_distance"]
+                .as_f64()
+                .expect("s")
+        };
+        let mut clean = true;
+        for (i, a) in resp.uavs.iter().enumerate() {
+            if a.plan.status == StatusMsg::Infeasible {
+                infeasible += 1;
+                clean = false;
+                continue;
+            }
+            // Against the shared static box, exactly.
+            for w in a.plan.path.windows(2) {
+                let d = segment_polygon((w[0].x, w[0].y), (w[1].x, w[1].y), &box_polygon);
+                assert!(
+                    d >= safety(i) - 1e-6,
+                    "seed {seed} {}: {d} m from the box",
+                    a.id
+                );
+            }
+            // Against the shared obstacles as a single plan is held to (the mover by its
+            // predicted margin, sampled densely by the tests' own geometry).
+            let own: PlanRequest = serde_json::from_value(json!({
+                "global_path": req["uavs"][i]["global_path"], "obstacles": req["obstacles"],
+                "uav": req["uavs"][i]["uav"]
+            }))
+            .expect("a request");
+            let excess = support::worst_excess(&own, &a.plan);
+            assert!(excess >= -1e-3, "seed {seed} {}: {excess} m inside", a.id);
+            for (j, b) in resp.uavs.iter().enumerate().skip(i + 1) {
+                if b.plan.status == StatusMsg::Infeasible {
+                    continue;
+                }
+                pairs += 1;
+                let d = sampled_separation(&a.plan.path, &b.plan.path);
+                let need = safety(i) + safety(j);
+                assert!(
+                    d >= need - 1e-3,
+                    "seed {seed}: {} and {} {d} m apart, need {need}",
+                    a.id,
+                    b.id
+                );
+            }
+        }
+        assert_eq!(resp.deconflicted, clean, "seed {seed}");
+        fleets_clean += usize::from(clean);
+        // The same request, the same answer.
+        let again = fleet(&req).expect("valid");
+        for (x, y) in resp.uavs.iter().zip(&again.uavs) {
+            assert_eq!(x.plan.path, y.plan.path, "seed {seed}");
+        }
+        assert_eq!(resp.separations, again.separations);
+    }
+    eprintln!(
+        "{pairs} pairs checked, {infeasible} UAVs infeasible, {fleets_clean} of 16 fleets fully deconflicted"
+    );
+    assert!(pairs > 500, "{pairs}");
+    assert!(fleets_clean >= 12, "{fleets_clean} of 16");
+}
+
+#[test]
+fn uavs_that_never_meet_get_the_paths_they_would_get_alone() {
+    let mut req = random_fleet(3, 4);
+    // Move each UAV into its own square kilometre.
+    for (k, u) in req["uavs"]
+        .as_array_mut()
+        .expect("uavs")
+        .iter_mut()
+        .enumerate()
+    {
+        for p in u["global_path"].as_array_mut().expect("a path") {
+            p["x"] = json!(p["x"].as_f64().expect("x") + 5000.0 * k as f64);
+        }
+    }
+    let resp = fleet(&req).expect("valid");
+    for (k, u) in resp.uavs.iter().enumerate() {
+        let own = &req["uavs"][k];
+        let alone = single(&json!({
+            "global_path": own["global_path"], "obstacles": req["obstacles"],
+            "uav": own["uav"], "planner": req["planner"]
+        }));
+        assert_eq!(alone.status, u.plan.status, "{}", u.id);
+        assert_eq!(alone.path, u.plan.path, "{}", u.id);
+    }
+}
+
+#[test]
+fn a_bad_fleet_is_refused_naming_the_field() {
+    let fields = |req: serde_json::Value| -> Vec<String> {
+        match fleet(&req) {
+            Err(Error::Invalid(e)) => e.violations.into_iter().map(|v| v.field).collect(),
+            other => panic!("not refused: {other:?}"),
+        }
+    };
+    let uav = |id: &str| {
+        json!({"id": id, "global_path": [{"x": 0, "y": 0}, {"x": 100, "y": 0}],
+            "uav": {"speed": 10, "safety_distance": 5}})
+    };
+    assert_eq!(fields(json!({"uavs": []})), ["uavs"]);
+    let many: Vec<serde_json::Value> = (0..100_000).map(|i| uav(&format!("u{i}"))).collect();
+    assert_eq!(fields(json!({"uavs": many})), ["uavs"]);
+    assert_eq!(
+        fields(json!({"uavs": [uav("a"), uav("a")]})),
+        ["uavs[1].id"]
+    );
+    let mut bad = uav("b");
+    bad["global_path"][1]["x"] = json!(f64::MAX);
+    bad["footprint_radius_m"] = json!(-1);
+    assert_eq!(
+        fields(json!({"uavs": [uav("a"), bad]})),
+        ["uavs[1].footprint_radius_m", "uavs[1].global_path[1].x"]
+    );
+    // A shared obstacle's error is named once, not once per UAV.
+    assert_eq!(
+        fields(json!({"uavs": [uav("a"), uav("b")],
+            "obstacles": [{"polygon": [{"x": 0, "y": 0}]}]})),
+        ["obstacles[0].polygon"]
+    );
+}
+
+#[test]
+fn the_reported_separation_is_the_exact_closest_approach() {
+    // Two straight flights whose closest approach falls between their waypoints' times.
+    let req = json!({
+        "uavs": [
+            {"id": "a", "global_path": [{"x": 0, "y": 0}, {"x": 100, "y": 0}],
+             "uav": {"speed": 10, "safety_distance": 1}},
+            {"id": "b", "global_path": [{"x": 50, "y": -60}, {"x": 50, "y": 140}],
+             "uav": {"speed": 10, "safety_distance": 1}}
+        ],
+        "planner": {"seed": 1}
+    });
+    let resp = fleet(&req).expect("valid");
+    // Relative position (50 − 10t, −60 + 10t): closest at t = 5.5, √(5² + 5²) apart.
+    let s = &resp.separations[0];
+    assert!((s.t.expect("a time") - 5.5).abs() < 1e-9, "{s:?}");
+    assert!(
+        (s.min_distance_m.expect("a distance") - 50f64.sqrt()).abs() < 1e-9,
+        "{s:?}"
+    );
+}

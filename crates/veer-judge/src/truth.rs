@@ -1,0 +1,1150 @@
+//! The truth battery (DESIGN §3.6): obstacles with known motion, observed through a noisy
+//! sensor, and every answer judged against the TRUE motion — true position and true heading
+//! (the polygon turns with the velocity), sampled densely, with the exact segment–polygon
+//! distance of `support`. Nothing here uses veer's prediction, geometry or planner.
+#![allow(dead_code)]
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use veer_core::model::{
+    MotionClassMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse,
+    PlannerMsg, Point, PredictRequest, TrackingMsg, UavMsg,
+};
+
+use super::{
+    P, check_obstacles, convex_polygon, norm, point_polygon, pts, segment_polygon, star_polygon,
+    sub, tracking_of,
+};
+
+/// How an obstacle really moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kind {
+    /// Does not move.
+    Static,
+    /// Constant velocity.
+    Straight,
+    /// Constant acceleration along the heading.
+    Accelerating,
+    /// Constant speed and turn rate.
+    Turning,
+    /// Constant acceleration across the heading (the path bends and the speed changes).
+    OffHeading,
+}
+
+/// Every kind, in table order.
+pub const KINDS: [Kind; 5] = [
+    Kind::Static,
+    Kind::Straight,
+    Kind::Accelerating,
+    Kind::Turning,
+    Kind::OffHeading,
+];
+
+/// Sensor noise levels (1-σ per axis, m): survey-grade, then radar, ADS-B and Remote ID.
+pub const NOISE_LEVELS: [f64; 4] = [0.01, 0.3, 1.0, 3.0];
+/// Prediction horizons of the coverage table (s after the last fix).
+pub const HORIZONS: [f64; 4] = [1.0, 5.0, 10.0, 20.0];
+
+/// What the caller tells veer about the noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Told {
+    /// Nothing: veer must estimate it.
+    Nothing,
+    /// `tracking.measurement_noise`.
+    Request,
+    /// `sigma` on every fix.
+    PerFix,
+}
+
+/// A known motion: position and heading at any time.
+#[derive(Debug, Clone, Copy)]
+pub struct Truth {
+    /// Which kind of motion.
+    pub kind: Kind,
+    /// Position at t = 0.
+    pub p0: P,
+    /// Velocity at t = 0.
+    pub v0: P,
+    /// Constant acceleration (world frame) for `Accelerating` and `OffHeading`.
+    pub a: P,
+    /// Turn rate for `Turning`.
+    pub omega: f64,
+}
+
+impl Truth {
+    /// The true reference-point position at `t`.
+    pub fn position(&self, t: f64) -> P {
+        match self.kind {
+            Kind::Static => self.p0,
+            Kind::Straight => (self.p0.0 + self.v0.0 * t, self.p0.1 + self.v0.1 * t),
+            Kind::Accelerating | Kind::OffHeading => (
+                self.p0.0 + self.v0.0 * t + 0.5 * self.a.0 * t * t,
+                self.p0.1 + self.v0.1 * t + 0.5 * self.a.1 * t * t,
+            ),
+            Kind::Turning => {
+                let v = norm(self.v0);
+                let h = self.v0.1.atan2(self.v0.0);
+                let w = self.omega;
+                (
+                    self.p0.0 + v / w * ((h + w * t).sin() - h.sin()),
+                    self.p0.1 - v / w * ((h + w * t).cos() - h.cos()),
+                )
+            }
+        }
+    }
+
+    /// The true heading at `t`: the velocity's direction, 0 when static. A target
+    /// accelerating along a line keeps its heading even when it slows through zero and
+    /// backs up (as a multirotor does): its polygon never flips.
+    pub fn heading(&self, t: f64) -> f64 {
+        let v = match self.kind {
+            Kind::Static => return 0.0,
+            Kind::Straight | Kind::Accelerating => self.v0,
+            Kind::OffHeading => (self.v0.0 + self.a.0 * t, self.v0.1 + self.a.1 * t),
+            Kind::Turning => {
+                let h = self.v0.1.atan2(self.v0.0) + self.omega * t;
+                return h;
+            }
+        };
+        v.1.atan2(v.0)
+    }
+
+    /// The world polygon at `t` for `shape` given relative to the reference point at the
+    /// heading of the last fix (t = 0).
+    pub fn polygon(&self, shape: &[P], t: f64) -> Vec<P> {
+        let turn = self.heading(t) - self.heading(0.0);
+        let (s, c) = turn.sin_cos();
+        let p = self.position(t);
+        shape
+            .iter()
+            .map(|v| (p.0 + c * v.0 - s * v.1, p.1 + s * v.0 + c * v.1))
+            .collect()
+    }
+
+    /// `q` in the obstacle's body frame at `t` (where its polygon is `shape`).
+    fn in_body_frame(&self, q: P, t: f64) -> P {
+        let turn = self.heading(t) - self.heading(0.0);
+        let (s, c) = (-turn).sin_cos();
+        let d = sub(q, self.position(t));
+        (c * d.0 - s * d.1, s * d.0 + c * d.1)
+    }
+}
+
+fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.random::<f64>()
+}
+
+fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+/// A random motion of `kind` passing through `at` at time `t_at`, with speed `speed`
+/// then.
+pub fn motion(rng: &mut ChaCha8Rng, kind: Kind, at: P, t_at: f64, speed: f64) -> Truth {
+    let h = uniform(rng, 0.0, std::f64::consts::TAU);
+    let dir = (h.cos(), h.sin());
+    let v_at = (speed * dir.0, speed * dir.1);
+    let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+    let (a, omega) = match kind {
+        Kind::Static | Kind::Straight => ((0.0, 0.0), 0.0),
+        Kind::Accelerating => {
+            let mag = sign * uniform(rng, 0.2, 1.5);
+            ((mag * dir.0, mag * dir.1), 0.0)
+        }
+        Kind::OffHeading => {
+            let mag = uniform(rng, 0.2, 1.5);
+            let ang = h + sign * uniform(rng, 0.5, 2.6);
+            ((mag * ang.cos(), mag * ang.sin()), 0.0)
+        }
+        Kind::Turning => ((0.0, 0.0), sign * uniform(rng, 3.0, 15.0).to_radians()),
+    };
+    // Velocity at 0 from the velocity at t_at.
+    let (v0, p0) = match kind {
+        Kind::Static => ((0.0, 0.0), at),
+        Kind::Straight => (v_at, (at.0 - v_at.0 * t_at, at.1 - v_at.1 * t_at)),
+        Kind::Accelerating | Kind::OffHeading => {
+            let v0 = (v_at.0 - a.0 * t_at, v_at.1 - a.1 * t_at);
+            (
+                v0,
+                (
+                    at.0 - v0.0 * t_at - 0.5 * a.0 * t_at * t_at,
+                    at.1 - v0.1 * t_at - 0.5 * a.1 * t_at * t_at,
+                ),
+            )
+        }
+        Kind::Turning => {
+            let h0 = h - omega * t_at;
+            let v0 = (speed * h0.cos(), speed * h0.sin());
+            let probe = Truth {
+                kind,
+                p0: (0.0, 0.0),
+                v0,
+                a,
+                omega,
+            };
+            let d = probe.position(t_at);
+            (v0, (at.0 - d.0, at.1 - d.1))
+        }
+    };
+    Truth {
+        kind,
+        p0,
+        v0,
+        a,
+        omega,
+    }
+}
+
+/// A track of `n` fixes, `dt` apart, the last at t = 0, with Gaussian noise `sigma`.
+pub fn observe(
+    rng: &mut ChaCha8Rng,
+    truth: &Truth,
+    n: usize,
+    dt: f64,
+    sigma: f64,
+    told: Told,
+) -> Vec<ObservationMsg> {
+    (0..n)
+        .map(|i| {
+            let t = -((n - 1 - i) as f64) * dt;
+            let p = truth.position(t);
+            ObservationMsg {
+                t,
+                x: p.0 + sigma * gauss(rng),
+                y: p.1 + sigma * gauss(rng),
+                sigma: (told == Told::PerFix).then_some(sigma),
+            }
+        })
+        .collect()
+}
+
+fn told(rng: &mut ChaCha8Rng) -> Told {
+    match rng.random_range(0..4) {
+        0 | 1 => Told::Nothing,
+        2 => Told::Request,
+        _ => Told::PerFix,
+    }
+}
+
+fn tracking(told: Told, sigma: f64) -> Option<TrackingMsg> {
+    (told == Told::Request).then(|| TrackingMsg {
+        measurement_noise: Some(sigma * sigma),
+        ..TrackingMsg::default()
+    })
+}
+
+/// One prediction case: a track and its truth.
+#[derive(Debug, Clone)]
+pub struct TrackCase {
+    /// The true motion.
+    pub truth: Truth,
+    /// The fixes' noise, metres.
+    pub sigma: f64,
+    /// What the request tells veer of that noise.
+    pub told: Told,
+    /// The prediction request veer is asked.
+    pub request: PredictRequest,
+}
+
+/// A random prediction case of `kind` at noise `sigma`.
+pub fn track_case(seed: u64, kind: Kind, sigma: f64) -> TrackCase {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let speed = uniform(&mut rng, 2.0, 15.0);
+    let truth = motion(&mut rng, kind, (0.0, 0.0), 0.0, speed);
+    let n = rng.random_range(4..=10);
+    let dt = uniform(&mut rng, 0.5, 1.0);
+    let told = told(&mut rng);
+    let track = observe(&mut rng, &truth, n, dt, sigma, told);
+    let request = PredictRequest {
+        obstacles: vec![ObstacleMsg {
+            id: Some("target".into()),
+            polygon: pts(&convex_polygon((0.0, 0.0), 2.0, 1.0, 6, 0.0)),
+            track,
+            motion: None,
+            ..ObstacleMsg::default()
+        }],
+        tracking: tracking(told, sigma),
+        times: HORIZONS.to_vec(),
+    };
+    TrackCase {
+        truth,
+        sigma,
+        told,
+        request,
+    }
+}
+
+/// One row of the coverage table.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Coverage {
+    /// Predictions judged.
+    pub count: usize,
+    /// Of those, how many had the truth inside the k·σ circle.
+    pub inside: usize,
+    /// Σ of squared position errors.
+    pub sum_err2: f64,
+    /// Σ of σ² (per axis).
+    pub sum_sigma2: f64,
+}
+
+impl Coverage {
+    /// Adds one prediction: error vector length `err`, predicted σ `sigma`, margin `k`.
+    pub fn add(&mut self, err: f64, sigma: f64, k: f64) {
+        self.count += 1;
+        self.inside += usize::from(err <= k * sigma);
+        self.sum_err2 += err * err;
+        self.sum_sigma2 += sigma * sigma;
+    }
+
+    /// Fraction of true positions within k·σ.
+    pub fn fraction(&self) -> f64 {
+        self.inside as f64 / self.count.max(1) as f64
+    }
+
+    /// RMS σ over the per-axis RMS error (1 when calibrated, for isotropic errors).
+    pub fn ratio(&self) -> f64 {
+        (self.sum_sigma2 / (self.sum_err2 / 2.0)).sqrt()
+    }
+}
+
+/// The k of the coverage table: σ is calibrated against the 2σ circle's nominal 86.5 %,
+/// whatever k the planner keeps.
+pub const COVERAGE_K: f64 = 2.0;
+
+/// Nominal 2-D coverage of a circle of k standard deviations: 1 − e^(−k²/2).
+pub fn nominal(k: f64) -> f64 {
+    1.0 - (-0.5 * k * k).exp()
+}
+
+/// A planning case: a request and the true motion of each obstacle (same order).
+#[derive(Debug, Clone)]
+pub struct PlanCase {
+    /// The plan request veer is asked.
+    pub request: PlanRequest,
+    /// Each obstacle's true motion.
+    pub truths: Vec<Truth>,
+    /// Each obstacle's outline about its reference point.
+    pub shapes: Vec<Vec<P>>,
+    /// Each obstacle's kind of motion.
+    pub kinds: Vec<Kind>,
+    /// The fixes' noise, metres.
+    pub sigma: f64,
+}
+
+/// A random planning case: a straight or bent 80-140 m global path flown at 6-14 m/s,
+/// 1-3 obstacles of 2-8 m that meet the path near when the UAV gets there (1.7-19 s
+/// ahead: tactical avoidance, not a forecast), noisy tracks.
+pub fn plan_case(seed: u64) -> PlanCase {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let length = uniform(&mut rng, 80.0, 140.0);
+    let bent = rng.random::<bool>();
+    let path: Vec<P> = if bent {
+        let k = uniform(&mut rng, -0.5, 0.5) * length;
+        vec![(0.0, 0.0), (0.5 * length, k), (length, 0.0)]
+    } else {
+        vec![(0.0, 0.0), (length, 0.0)]
+    };
+    let speed = uniform(&mut rng, 6.0, 14.0);
+    let safety = uniform(&mut rng, 2.0, 5.0);
+    let wind = rng
+        .random_bool(0.3)
+        .then(|| (uniform(&mut rng, -2.0, 2.0), uniform(&mut rng, -2.0, 2.0)));
+    let sigma = NOISE_LEVELS[rng.random_range(0..NOISE_LEVELS.len())];
+    let told = told(&mut rng);
+    let count = rng.random_range(1..=3);
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    let mut obstacles = Vec::new();
+    let (mut truths, mut shapes, mut kinds) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..count {
+        let kind = KINDS[rng.random_range(0..KINDS.len())];
+        // Where and when it meets the path (ignoring wind: close enough to threaten).
+        let s = uniform(&mut rng, 0.3, 0.8) * total;
+        let at = point_at(&path, s);
+        let at = (
+            at.0 + uniform(&mut rng, -4.0, 4.0),
+            at.1 + uniform(&mut rng, -4.0, 4.0),
+        );
+        let t_meet = s / speed;
+        let obstacle_speed = uniform(&mut rng, 1.0, 10.0);
+        let truth = motion(&mut rng, kind, at, t_meet, obstacle_speed);
+        let size = uniform(&mut rng, 2.0, 8.0);
+        let shape = if rng.random::<bool>() {
+            convex_polygon(
+                (0.0, 0.0),
+                size,
+                size * uniform(&mut rng, 0.4, 1.0),
+                rng.random_range(3..8),
+                uniform(&mut rng, 0.0, 6.3),
+            )
+        } else {
+            star_polygon(
+                (0.0, 0.0),
+                size,
+                size * 0.5,
+                rng.random_range(3..6),
+                uniform(&mut rng, 0.0, 6.3),
+            )
+        };
+        let n = rng.random_range(4..=10);
+        let dt = uniform(&mut rng, 0.5, 1.0);
+        let track = observe(&mut rng, &truth, n, dt, sigma, told);
+        obstacles.push(ObstacleMsg {
+            id: Some(format!("o{i}")),
+            polygon: pts(&shape),
+            track,
+            motion: None,
+            ..ObstacleMsg::default()
+        });
+        truths.push(truth);
+        shapes.push(shape);
+        kinds.push(kind);
+    }
+    let request = PlanRequest {
+        global_path: pts(&path),
+        obstacles,
+        wind: wind.map(|w| Point { x: w.0, y: w.1 }),
+        uav: UavMsg {
+            speed,
+            safety_distance: safety,
+            start_time: None,
+            max_turn_deg: None,
+        },
+        tracking: tracking(told, sigma),
+        previous_plan: None,
+        planner: Some(PlannerMsg {
+            seed: Some(seed),
+            ..PlannerMsg::default()
+        }),
+    };
+    PlanCase {
+        request,
+        truths,
+        shapes,
+        kinds,
+        sigma,
+    }
+}
+
+fn point_at(path: &[P], s: f64) -> P {
+    let mut left = s;
+    for w in path.windows(2) {
+        let l = norm(sub(w[1], w[0]));
+        if left <= l {
+            let f = left / l;
+            return (
+                w[0].0 + (w[1].0 - w[0].0) * f,
+                w[0].1 + (w[1].1 - w[0].1) * f,
+            );
+        }
+        left -= l;
+    }
+    path[path.len() - 1]
+}
+
+/// Time step of the flown check.
+const FLY_STEP: f64 = 0.05;
+
+/// The smallest distance between the UAV flying the timed path and any true obstacle
+/// (0 when it touches or enters one). Between samples 0.05 s apart both move linearly, so
+/// the UAV's motion in the obstacle's body frame is a segment whose distance to the polygon
+/// is exact.
+pub fn flown_clearance(path: &[(P, f64)], truths: &[Truth], shapes: &[Vec<P>]) -> f64 {
+    let mut best = f64::INFINITY;
+    for w in path.windows(2) {
+        let ((a, ta), (b, tb)) = (w[0], w[1]);
+        let steps = (((tb - ta) / FLY_STEP).ceil() as usize).max(1);
+        let at = |k: usize| {
+            let f = k as f64 / steps as f64;
+            (
+                (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f),
+                ta + (tb - ta) * f,
+            )
+        };
+        for (truth, shape) in truths.iter().zip(shapes) {
+            let mut prev = {
+                let (q, t) = at(0);
+                truth.in_body_frame(q, t)
+            };
+            for k in 1..=steps {
+                let (q, t) = at(k);
+                let cur = truth.in_body_frame(q, t);
+                best = best.min(segment_polygon(prev, cur, shape));
+                prev = cur;
+            }
+        }
+    }
+    best
+}
+
+/// The path flown at airspeed `speed` in `wind`: arrival time at each point from t = 0
+/// (ground speed along each leg from the wind triangle). `None` when the wind is too strong.
+pub fn timed(points: &[P], speed: f64, wind: P) -> Option<Vec<(P, f64)>> {
+    let mut t = 0.0;
+    let mut out = vec![(points[0], 0.0)];
+    for w in points.windows(2) {
+        let d = sub(w[1], w[0]);
+        let l = norm(d);
+        if l > 0.0 {
+            let u = (d.0 / l, d.1 / l);
+            let along = wind.0 * u.0 + wind.1 * u.1;
+            let across = wind.0 * u.1 - wind.1 * u.0;
+            let g = along + (speed * speed - across * across).max(0.0).sqrt();
+            if g <= 1e-6 {
+                return None;
+            }
+            t += l / g;
+        }
+        out.push((w[1], t));
+    }
+    Some(out)
+}
+
+/// A truth-aware search for a safe detour: the global path with the stretch between arc
+/// lengths s₁ ≤ s₂ replaced by the two points offset sideways by d, over a grid of s₁, s₂
+/// and d. Returns the first path whose flown clearance is at least the safety distance.
+pub fn truth_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    let need = case.request.uav.safety_distance;
+    grid_search(case, |pts| {
+        detour_clearance(case, pts).is_some_and(|c| c >= need)
+    })
+}
+
+/// Room the model-aware search keeps beyond the required clearance at its samples (m): the
+/// UAV moves at most 0.7 m and a target 0.5 m between them.
+const MODEL_SLACK: f64 = 0.5;
+
+/// The same search against veer's own documented prediction instead of the truth: each
+/// obstacle's predicted polygon (turned by the predicted rotation) every 0.05 s, and the
+/// clearance the contract requires from it (safety distance + k·σ + what k·σ of the heading
+/// can turn the farthest vertex). When this finds a detour, `infeasible` is the planner's
+/// miss; when only the truth-aware search does, the track could not tell where the target
+/// goes.
+pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    let req = &case.request;
+    let safety = req.uav.safety_distance;
+    let k = tracking_of(req).confidence;
+    let samples = horizon_samples(case)?;
+    let view: Vec<Vec<(Vec<P>, f64)>> = check_obstacles(req)
+        .iter()
+        .map(|o| match &o.prediction {
+            None => vec![(o.polygon.clone(), safety)],
+            Some(_) => (0..samples)
+                .map(|i| o.required_at(i as f64 * FLY_STEP, safety, k))
+                .collect(),
+        })
+        .collect();
+    margin_aware_detour(case, &view)
+}
+
+/// The same search against the best prediction a planner could have short of the truth: an
+/// oracle told each obstacle's kind of motion and the sensor's true noise. A target that
+/// is static, straight or accelerating (along or off its heading) moves on a polynomial of
+/// known degree (0, 1, 2) in time, so the least-squares fit of that degree to its track,
+/// with a prior N(0, [`ORACLE_ACCELERATION_PRIOR`]²) per axis on the acceleration, is the
+/// exact Gaussian posterior of its position: mean b(t)ᵀĉ, per-axis variance
+/// σ² b(t)ᵀ(XᵀX + Λ)⁻¹b(t). A turning target is fitted with its own model (position,
+/// heading, speed and rate, a prior N(0, [`ORACLE_TURN_RATE_PRIOR`]²) on the rate), the
+/// covariance linearised at the fit. Polygons turn with the true heading; required: safety
+/// distance + k·σ. What veer answers `infeasible` beyond this oracle is the price of not
+/// knowing the kind of motion (and of allowing maneuvers to change); what the oracle cannot
+/// plan either, no planner can that keeps k·σ of an honest prediction: the track leaves the
+/// way open to motions the truth did not take.
+pub fn oracle_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    predicted_aware_detour(case, |i, times| {
+        oracle_prediction(
+            &case.request.obstacles[i].track,
+            &case.truths[i],
+            case.sigma,
+            times,
+        )
+    })
+}
+
+/// The grid search against a prediction of each obstacle `i` given as (mean, σ) at each
+/// sample time: the true polygon (turning with the true heading) moved to the mean, and
+/// safety distance + k·σ required from it.
+fn predicted_aware_detour(
+    case: &PlanCase,
+    predict: impl Fn(usize, &[f64]) -> Vec<(P, f64)>,
+) -> Option<Vec<P>> {
+    let req = &case.request;
+    let safety = req.uav.safety_distance;
+    let k = tracking_of(req).confidence;
+    let samples = horizon_samples(case)?;
+    let times: Vec<f64> = (0..samples).map(|j| j as f64 * FLY_STEP).collect();
+    let view: Vec<Vec<(Vec<P>, f64)>> = (0..case.truths.len())
+        .map(|i| {
+            let (truth, shape) = (&case.truths[i], &case.shapes[i]);
+            times
+                .iter()
+                .zip(predict(i, &times))
+                .map(|(&t, (mean, sd))| {
+                    let at = truth.position(t);
+                    let poly = truth
+                        .polygon(shape, t)
+                        .iter()
+                        .map(|v| (v.0 - at.0 + mean.0, v.1 - at.1 + mean.1))
+                        .collect();
+                    (poly, safety + k * sd)
+                })
+                .collect()
+        })
+        .collect();
+    margin_aware_detour(case, &view)
+}
+
+/// The oracle's prediction (see [`oracle_aware_detour`]) of the target moving as `truth`
+/// from its `track` at noise `sigma`: mean and σ (per axis, the larger) at each of `times`.
+pub fn oracle_prediction(
+    track: &[ObservationMsg],
+    truth: &Truth,
+    sigma: f64,
+    times: &[f64],
+) -> Vec<(P, f64)> {
+    let degree = match truth.kind {
+        Kind::Static => 0,
+        Kind::Straight => 1,
+        Kind::Accelerating | Kind::OffHeading => 2,
+        Kind::Turning => {
+            let fit = TurnFit::new(track, truth, sigma);
+            return times.iter().map(|&t| fit.at(t)).collect();
+        }
+    };
+    let fit = PolyFit::new(track, degree, sigma);
+    times.iter().map(|&t| fit.at(t)).collect()
+}
+
+/// The same search against an oracle told the sensor's true noise but not the kind of
+/// motion: the Bayesian mixture over the battery's own kinds at their own odds (static,
+/// straight, constant acceleration along or off the heading, constant turn at 3-15 °/s
+/// either way), each a linear-Gaussian model of the position and velocity at the last fix
+/// (and the acceleration), weighed by its marginal likelihood, collapsed to its mean and
+/// covariance at each time; σ is the root of the largest eigenvalue, as veer's. Polygons
+/// turn with the true heading. What veer answers `infeasible` beyond this oracle is veer's
+/// to recover; what it shares with it is what not knowing the kind costs.
+pub fn mixture_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
+    predicted_aware_detour(case, |i, times| {
+        mixture_prediction(&case.request.obstacles[i].track, case.sigma, times)
+    })
+}
+
+/// Prior 1-σ per axis of the mixture oracle's velocity at the last fix (m/s): the
+/// battery's speeds are 1-10 m/s where the target meets the path, and an accelerating one
+/// may have been faster before.
+const MIXTURE_VELOCITY_PRIOR: f64 = 10.0;
+/// Prior 1-σ per axis of its acceleration (m/s²): the battery's magnitudes are 0.2-1.5.
+const MIXTURE_ACCELERATION_PRIOR: f64 = 1.0;
+/// Prior 1-σ of the position at the last fix about that fix (m): uninformative, and the
+/// same for every model, so that it cancels from their odds.
+const MIXTURE_POSITION_PRIOR: f64 = 1000.0;
+/// Turn rates of the mixture's constant-turn components: a coarse grid over 3-15 °/s per
+/// sign, refined around the likeliest rate (a rate between grid points misplaces a 1 cm
+/// track's turn by metres at 10 s).
+const MIXTURE_TURN_RATES: usize = 25;
+
+/// The mixture oracle's prediction (see [`mixture_aware_detour`]) from `track` at noise
+/// `sigma`: mean and σ at each of `times`.
+pub fn mixture_prediction(track: &[ObservationMsg], sigma: f64, times: &[f64]) -> Vec<(P, f64)> {
+    use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+    // A model: the 2×d design at t, the prior variances of its parameters, its prior odds.
+    type Design = Box<dyn Fn(f64) -> DMatrix<f64>>;
+    let eye = |c: f64| DMatrix::from_row_slice(2, 2, &[c, 0.0, 0.0, c]);
+    let block = |parts: Vec<DMatrix<f64>>| {
+        let d: usize = parts.iter().map(|m| m.ncols()).sum();
+        let mut g = DMatrix::zeros(2, d);
+        let mut col = 0;
+        for m in parts {
+            g.view_mut((0, col), (2, m.ncols())).copy_from(&m);
+            col += m.ncols();
+        }
+        g
+    };
+    let (p, v, a) = (
+        MIXTURE_POSITION_PRIOR.powi(2),
+        MIXTURE_VELOCITY_PRIOR.powi(2),
+        MIXTURE_ACCELERATION_PRIOR.powi(2),
+    );
+    let turning = move |w: f64, odds: f64| -> (Design, Vec<f64>, f64) {
+        let turn = move |t: f64| {
+            let (s, c) = (w * t).sin_cos();
+            DMatrix::from_row_slice(2, 2, &[s / w, -(1.0 - c) / w, (1.0 - c) / w, s / w])
+        };
+        (
+            Box::new(move |t| block(vec![eye(1.0), turn(t)])),
+            vec![p, p, v, v],
+            odds,
+        )
+    };
+    let mut models: Vec<(Design, Vec<f64>, f64)> = vec![
+        (Box::new(move |_| eye(1.0)), vec![p, p], 0.2),
+        (
+            Box::new(move |t| block(vec![eye(1.0), eye(t)])),
+            vec![p, p, v, v],
+            0.2,
+        ),
+        (
+            Box::new(move |t| block(vec![eye(1.0), eye(t), eye(0.5 * t * t)])),
+            vec![p, p, v, v, a, a],
+            0.4,
+        ),
+    ];
+    // The turn rate is uniform over ±[lo, hi]; each grid point stands for its spacing.
+    let (lo, hi) = (3f64.to_radians(), 15f64.to_radians());
+    let step = (hi - lo) / (MIXTURE_TURN_RATES - 1) as f64;
+    let density = 0.2 / (2.0 * (hi - lo));
+    for sign in [1.0, -1.0] {
+        for j in 0..MIXTURE_TURN_RATES {
+            models.push(turning(sign * (lo + step * j as f64), density * step));
+        }
+    }
+    let last = track.last().map_or((0.0, 0.0), |o| (o.x, o.y));
+    let r = sigma * sigma;
+    // A model's posterior mean, covariance and log evidence (constants common to all models
+    // dropped).
+    let fit = |design: &Design, prior: &[f64]| -> (DVector<f64>, DMatrix<f64>, f64) {
+        let d = prior.len();
+        let mut mu0 = DVector::zeros(d);
+        mu0[0] = last.0;
+        mu0[1] = last.1;
+        let mut precision =
+            DMatrix::from_diagonal(&DVector::from_iterator(d, prior.iter().map(|q| 1.0 / q)));
+        let mut b = &precision * &mu0;
+        let mut zz = 0.0;
+        for o in track {
+            let g = design(o.t);
+            let z = DVector::from_column_slice(&[o.x, o.y]);
+            precision += g.transpose() * &g / r;
+            b += g.transpose() * &z / r;
+            zz += z.norm_squared() / r;
+        }
+        let chol = precision
+            .cholesky()
+            .expect("a posterior precision is positive definite");
+        let cov = chol.inverse();
+        let mean = &cov * &b;
+        let log_det_prior: f64 = prior.iter().map(|q| q.ln()).sum();
+        let log_det_precision = 2.0 * chol.l().diagonal().iter().map(|x| x.ln()).sum::<f64>();
+        let mu_term: f64 = mu0.iter().zip(prior).map(|(m, q)| m * m / q).sum();
+        let evidence = -0.5 * (zz + mu_term - b.dot(&mean) + log_det_prior + log_det_precision);
+        (mean, cov, evidence)
+    };
+    let mut fitted: Vec<(DVector<f64>, DMatrix<f64>, f64)> =
+        models.iter().map(|(d, prior, _)| fit(d, prior)).collect();
+    // Refine around the likeliest coarse turn rate: 40 points across its two neighbouring
+    // spacings replace it, each standing for its own share of the prior.
+    let coarse = 3..models.len();
+    // The signed rate of coarse turn component `k`: positive rates first.
+    let coarse_rate = |k: usize| {
+        let j = k - 3;
+        let sign = if j < MIXTURE_TURN_RATES { 1.0 } else { -1.0 };
+        sign * (lo + step * (j % MIXTURE_TURN_RATES) as f64)
+    };
+    if let Some(i) = coarse
+        .clone()
+        .max_by(|&x, &y| fitted[x].2.total_cmp(&fitted[y].2))
+    {
+        let (sign, centre) = (coarse_rate(i).signum(), coarse_rate(i).abs());
+        let (from, to) = ((centre - step).max(lo), (centre + step).min(hi));
+        // The coarse points inside the refined span give up their share to it.
+        for k in coarse {
+            let rate = coarse_rate(k);
+            if rate.signum() == sign && (from - 1e-12..=to + 1e-12).contains(&rate.abs()) {
+                models[k].2 = 0.0;
+            }
+        }
+        let fine = 40;
+        let fine_step = (to - from) / fine as f64;
+        for m in 0..fine {
+            let w = sign * (from + fine_step * (m as f64 + 0.5));
+            let model = turning(w, density * fine_step);
+            fitted.push(fit(&model.0, &model.1));
+            models.push(model);
+        }
+    }
+    let best = fitted.iter().map(|f| f.2).fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = models
+        .iter()
+        .zip(&fitted)
+        .map(|((_, _, odds), f)| odds * (f.2 - best).exp())
+        .collect();
+    let total: f64 = weights.iter().sum();
+    times
+        .iter()
+        .map(|&t| {
+            let parts: Vec<(f64, Vector2<f64>, Matrix2<f64>)> = models
+                .iter()
+                .zip(&fitted)
+                .zip(&weights)
+                .filter(|(_, w)| **w > 1e-12 * total)
+                .map(|(((design, _, _), (mean, cov, _)), w)| {
+                    let g = design(t);
+                    let m = &g * mean;
+                    let c = &g * cov * g.transpose();
+                    (
+                        w / total,
+                        Vector2::new(m[0], m[1]),
+                        Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]),
+                    )
+                })
+                .collect();
+            let mean: Vector2<f64> = parts.iter().map(|(w, m, _)| m * *w).sum();
+            let cov: Matrix2<f64> = parts
+                .iter()
+                .map(|(w, m, c)| (c + (m - mean) * (m - mean).transpose()) * *w)
+                .sum();
+            let largest = cov.symmetric_eigenvalues().max();
+            ((mean.x, mean.y), largest.max(0.0).sqrt())
+        })
+        .collect()
+}
+
+/// Samples (every [`FLY_STEP`]) covering any detour of the grid, `None` when the wind
+/// leaves no ground speed.
+fn horizon_samples(case: &PlanCase) -> Option<usize> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    let ground = req.uav.speed - norm(wind);
+    if ground <= 0.0 {
+        return None;
+    }
+    let t_end = (total + 4.0 * 95.0) / ground + 1.0;
+    Some((t_end / FLY_STEP).ceil() as usize + 1)
+}
+
+/// The grid search against per-obstacle, per-sample (polygon, required clearance).
+fn margin_aware_detour(case: &PlanCase, view: &[Vec<(Vec<P>, f64)>]) -> Option<Vec<P>> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    grid_search(case, |pts| {
+        let Some(tp) = timed(pts, req.uav.speed, wind) else {
+            return false;
+        };
+        tp.windows(2).all(|w| {
+            let ((a, ta), (b, tb)) = (w[0], w[1]);
+            let steps = (((tb - ta) / FLY_STEP).ceil() as usize).max(1);
+            (0..=steps).all(|j| {
+                let f = j as f64 / steps as f64;
+                let q = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
+                let i = ((ta + (tb - ta) * f) / FLY_STEP).round() as usize;
+                view.iter().all(|o| {
+                    let (poly, need) = &o[i.min(o.len() - 1)];
+                    point_polygon(q, poly) >= need + MODEL_SLACK
+                })
+            })
+        })
+    })
+}
+
+/// Prior 1-σ per axis (m/s²) of the oracle's acceleration: wider than the battery's, whose
+/// accelerations are 0.2-1.5 m/s² in magnitude (0.66 m/s² RMS per axis).
+const ORACLE_ACCELERATION_PRIOR: f64 = 1.0;
+
+/// A least-squares polynomial fit of a track, per axis, with its exact covariance for
+/// equal, known noise and the acceleration prior (the oracle of [`oracle_aware_detour`]).
+struct PolyFit {
+    /// Coefficients per axis, lowest degree first.
+    coef: [Vec<f64>; 2],
+    /// (XᵀX)⁻¹ times the noise variance.
+    cov: Vec<Vec<f64>>,
+}
+
+impl PolyFit {
+    fn new(track: &[ObservationMsg], degree: usize, sigma: f64) -> Self {
+        let m = degree + 1;
+        let basis = |t: f64| (0..m).map(|j| t.powi(j as i32)).collect::<Vec<f64>>();
+        let mut xtx = vec![vec![0.0; m]; m];
+        let mut xty = [vec![0.0; m], vec![0.0; m]];
+        for o in track {
+            let b = basis(o.t);
+            for r in 0..m {
+                for c in 0..m {
+                    xtx[r][c] += b[r] * b[c];
+                }
+                xty[0][r] += b[r] * o.x;
+                xty[1][r] += b[r] * o.y;
+            }
+        }
+        if degree == 2 {
+            // The coefficient of t² is a/2.
+            xtx[2][2] += (sigma / (0.5 * ORACLE_ACCELERATION_PRIOR)).powi(2);
+        }
+        let inv = invert(&xtx);
+        let solve = |y: &[f64]| {
+            (0..m)
+                .map(|r| (0..m).map(|c| inv[r][c] * y[c]).sum())
+                .collect::<Vec<f64>>()
+        };
+        let coef = [solve(&xty[0]), solve(&xty[1])];
+        let cov = inv
+            .iter()
+            .map(|row| row.iter().map(|v| v * sigma * sigma).collect())
+            .collect();
+        PolyFit { coef, cov }
+    }
+
+    /// Mean position and per-axis standard deviation at `t`.
+    fn at(&self, t: f64) -> (P, f64) {
+        let m = self.coef[0].len();
+        let b: Vec<f64> = (0..m).map(|j| t.powi(j as i32)).collect();
+        let dot = |c: &[f64]| c.iter().zip(&b).map(|(c, b)| c * b).sum::<f64>();
+        let var: f64 = (0..m)
+            .map(|r| (0..m).map(|c| b[r] * self.cov[r][c] * b[c]).sum::<f64>())
+            .sum();
+        (
+            (dot(&self.coef[0]), dot(&self.coef[1])),
+            var.max(0.0).sqrt(),
+        )
+    }
+}
+
+/// Prior 1-σ (rad/s) of the oracle's turn rate: the battery's are 3-15 °/s.
+const ORACLE_TURN_RATE_PRIOR: f64 = 0.2;
+
+/// The constant-turn fit of a track (position, heading and speed at t = 0 and the turn
+/// rate), by Gauss-Newton from the true parameters, with its linearised covariance for
+/// known noise and the turn-rate prior (the oracle of [`oracle_aware_detour`]).
+struct TurnFit {
+    theta: [f64; 5],
+    cov: Vec<Vec<f64>>,
+}
+
+impl TurnFit {
+    /// Position at `t` of the constant turn `theta` = (x, y, heading, speed, ω) at t = 0.
+    fn position(theta: &[f64; 5], t: f64) -> P {
+        let [x, y, h, v, w] = *theta;
+        if w.abs() < 1e-9 {
+            return (x + v * t * h.cos(), y + v * t * h.sin());
+        }
+        (
+            x + v / w * ((h + w * t).sin() - h.sin()),
+            y - v / w * ((h + w * t).cos() - h.cos()),
+        )
+    }
+
+    /// ∂position/∂theta at `t` by central differences.
+    fn jacobian(theta: &[f64; 5], t: f64) -> [[f64; 5]; 2] {
+        let mut j = [[0.0; 5]; 2];
+        for k in 0..5 {
+            let e = 1e-6 * (1.0 + theta[k].abs());
+            let (mut hi, mut lo) = (*theta, *theta);
+            hi[k] += e;
+            lo[k] -= e;
+            let (a, b) = (Self::position(&hi, t), Self::position(&lo, t));
+            j[0][k] = (a.0 - b.0) / (2.0 * e);
+            j[1][k] = (a.1 - b.1) / (2.0 * e);
+        }
+        j
+    }
+
+    fn new(track: &[ObservationMsg], truth: &Truth, sigma: f64) -> Self {
+        let p = truth.position(0.0);
+        let v = truth.v0;
+        let h0 = v.1.atan2(v.0);
+        let mut theta = [p.0, p.1, h0, norm(v), truth.omega];
+        let prior = (sigma / ORACLE_TURN_RATE_PRIOR).powi(2);
+        let mut normal = vec![vec![0.0; 5]; 5];
+        for _ in 0..20 {
+            normal = vec![vec![0.0; 5]; 5];
+            let mut rhs = [0.0; 5];
+            for o in track {
+                let f = Self::position(&theta, o.t);
+                let j = Self::jacobian(&theta, o.t);
+                let r = [o.x - f.0, o.y - f.1];
+                for a in 0..5 {
+                    for b in 0..5 {
+                        normal[a][b] += j[0][a] * j[0][b] + j[1][a] * j[1][b];
+                    }
+                    rhs[a] += j[0][a] * r[0] + j[1][a] * r[1];
+                }
+            }
+            normal[4][4] += prior;
+            rhs[4] -= prior * theta[4];
+            let inv = invert(&normal);
+            let mut step = 0.0;
+            for a in 0..5 {
+                let d: f64 = (0..5).map(|b| inv[a][b] * rhs[b]).sum();
+                theta[a] += d;
+                step += d * d;
+            }
+            if step < 1e-20 {
+                break;
+            }
+        }
+        let cov = invert(&normal)
+            .iter()
+            .map(|row| row.iter().map(|v| v * sigma * sigma).collect())
+            .collect();
+        TurnFit { theta, cov }
+    }
+
+    /// Mean position and the larger per-axis standard deviation at `t`.
+    fn at(&self, t: f64) -> (P, f64) {
+        let j = Self::jacobian(&self.theta, t);
+        let mut c = [[0.0; 2]; 2];
+        for (r, jr) in j.iter().enumerate() {
+            for (s, js) in j.iter().enumerate() {
+                c[r][s] = (0..5)
+                    .map(|a| (0..5).map(|b| jr[a] * self.cov[a][b] * js[b]).sum::<f64>())
+                    .sum();
+            }
+        }
+        let (tr, det) = (c[0][0] + c[1][1], c[0][0] * c[1][1] - c[0][1] * c[1][0]);
+        let largest = 0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt();
+        (Self::position(&self.theta, t), largest.max(0.0).sqrt())
+    }
+}
+
+/// The inverse of a small symmetric positive-definite matrix (the oracles' normal
+/// equations, regularised by their priors).
+fn invert(a: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let n = a.len();
+    let inverse = nalgebra::DMatrix::from_fn(n, n, |r, c| a[r][c])
+        .cholesky()
+        .expect("normal equations with a prior are positive definite")
+        .inverse();
+    (0..n)
+        .map(|r| (0..n).map(|c| inverse[(r, c)]).collect())
+        .collect()
+}
+
+/// The global path if `safe`, else the first grid detour that is.
+fn grid_search(case: &PlanCase, safe: impl Fn(&[P]) -> bool) -> Option<Vec<P>> {
+    let req = &case.request;
+    let path: Vec<P> = req.global_path.iter().map(|p| (p.x, p.y)).collect();
+    let total: f64 = path.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    if safe(&path) {
+        return Some(path);
+    }
+    let offsets = [4.0, 8.0, 12.0, 18.0, 25.0, 35.0, 50.0, 70.0, 95.0];
+    let fractions: Vec<f64> = (0..=20).map(|i| f64::from(i) / 20.0).collect();
+    for &d in &offsets {
+        for sign in [1.0, -1.0] {
+            for (i, &f1) in fractions.iter().enumerate() {
+                for &f2 in &fractions[i..] {
+                    let candidate = offset_path(&path, total, f1 * total, f2 * total, sign * d);
+                    if safe(&candidate) {
+                        return Some(candidate);
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+/// `path` with the stretch between arc lengths s1 and s2 replaced by its two ends offset by
+/// `d` to the left of the local direction.
+fn offset_path(path: &[P], total: f64, s1: f64, s2: f64, d: f64) -> Vec<P> {
+    let normal_at = |s: f64| {
+        let mut left = s.min(total - 1e-9);
+        for w in path.windows(2) {
+            let v = sub(w[1], w[0]);
+            let l = norm(v);
+            if left <= l {
+                return (-v.1 / l, v.0 / l);
+            }
+            left -= l;
+        }
+        (0.0, 1.0)
+    };
+    let shift = |s: f64| {
+        let p = point_at(path, s);
+        let n = normal_at(s);
+        (p.0 + n.0 * d, p.1 + n.1 * d)
+    };
+    let mut out = vec![path[0]];
+    let mut arc = 0.0;
+    let mut placed = false;
+    for w in path.windows(2) {
+        let l = norm(sub(w[1], w[0]));
+        if !placed && arc + l >= s1 {
+            out.push(shift(s1));
+            out.push(shift(s2));
+            placed = true;
+        }
+        arc += l;
+        if placed && arc > s2 {
+            out.push(w[1]);
+        }
+    }
+    if out.last() != path.last() {
+        out.push(path[path.len() - 1]);
+    }
+    out
+}
+
+/// How one plan fared against the truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// Flown clearance ≥ the safety distance.
+    Safe(f64),
+    /// Closer than the safety distance, not touching.
+    InsideSafety(f64),
+    /// Touched or entered a true obstacle.
+    Collision(f64),
+    /// `infeasible`, and the truth-aware search found nothing either.
+    InfeasibleJustified,
+    /// `infeasible`; a detour safe against the truth exists, but none is safe against
+    /// veer's k·σ prediction: the track could not tell where the target goes.
+    InfeasibleUncertain,
+    /// `infeasible` although a detour safe against veer's own prediction exists: the
+    /// planner missed it.
+    InfeasibleMissed,
+}
+
+/// Judges an answer against the truth.
+pub fn judge(case: &PlanCase, resp: &PlanResponse) -> Outcome {
+    use veer_core::model::StatusMsg;
+    if resp.status == StatusMsg::Infeasible {
+        return if truth_aware_detour(case).is_none() {
+            Outcome::InfeasibleJustified
+        } else if model_aware_detour(case).is_some() {
+            Outcome::InfeasibleMissed
+        } else {
+            Outcome::InfeasibleUncertain
+        };
+    }
+    let path: Vec<(P, f64)> = resp.path.iter().map(|p| ((p.x, p.y), p.t)).collect();
+    let c = flown_clearance(&path, &case.truths, &case.shapes);
+    if c <= 0.0 {
+        Outcome::Collision(c)
+    } else if c < case.request.uav.safety_distance {
+        Outcome::InsideSafety(c)
+    } else {
+        Outcome::Safe(c)
+    }
+}
+
+/// The flown clearance (as [`flown_clearance`]) of a path of the grid search, flown at the
+/// UAV's speed in the case's wind; `None` when it cannot be flown.
+pub fn detour_clearance(case: &PlanCase, path: &[P]) -> Option<f64> {
+    let req = &case.request;
+    let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    timed(path, req.uav.speed, wind).map(|tp| flown_clearance(&tp, &case.truths, &case.shapes))
+}
+
+/// Errors of one predict answer against the truth, per horizon: (|error|, σ).
+pub fn prediction_errors(
+    case: &TrackCase,
+    resp: &veer_core::model::PredictResponse,
+) -> Vec<(f64, f64)> {
+    let o = &resp.obstacles[0];
+    o.predicted
+        .iter()
+        .map(|p| {
+            let truth = case.truth.position(p.t);
+            (norm(sub((p.x, p.y), truth)), p.sigma)
+        })
+        .collect()
+}
+
+/// The class and noise source veer reported (for the tables).
+pub fn reported(
+    resp: &veer_core::model::PredictResponse,
+) -> (MotionClassMsg, Option<NoiseSourceMsg>) {
+    let o = &resp.obstacles[0];
+    (o.motion, o.measurement_noise.map(|n| n.source))
+}
