@@ -13,7 +13,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use veer_core::engine::{self, Control};
 use veer_core::model::{
-    ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PresetMsg, UavMsg,
+    ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, PresetMsg, UavMsg,
 };
 use veer_core::validate::Limits;
 
@@ -76,10 +76,10 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
         }
         let square = |x: f64, y: f64| {
             vec![
-                Point { x: x - h, y: y - h },
-                Point { x: x + h, y: y - h },
-                Point { x: x + h, y: y + h },
-                Point { x: x - h, y: y + h },
+                PointMsg { x: x - h, y: y - h },
+                PointMsg { x: x + h, y: y - h },
+                PointMsg { x: x + h, y: y + h },
+                PointMsg { x: x - h, y: y + h },
             ]
         };
         let i = obstacles.len();
@@ -114,7 +114,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
         obstacles.push(obstacle);
     }
     PlanRequest {
-        global_path: vec![Point { x: 0.0, y: 0.0 }, Point { x: 1000.0, y: 0.0 }],
+        global_path: vec![PointMsg { x: 0.0, y: 0.0 }, PointMsg { x: 1000.0, y: 0.0 }],
         obstacles,
         wind: None,
         uav: UavMsg {

@@ -7,37 +7,16 @@
 
 use super::pb;
 use veer_core::model::{
-    ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EncodingMsg, EscapeMsg,
-    EstimateMsg, FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResult, IntentPointMsg,
-    MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg,
-    ObstaclePrediction, ObstacleResult, OnDeadlineMsg, PathPoint, PlanRequest, PlanResponse,
-    PlannerMsg, Point, PredictRequest, PredictResponse, PredictedPoint, PresetMsg, PreviousPlanMsg,
-    SeparationMsg, SourceMsg, StatusMsg, StopReasonMsg, TrackingMsg, UavMsg, WindowResult,
+    ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePointMsg, EncodingMsg,
+    EscapeMsg, EstimateMsg, FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResultMsg,
+    IntentPointMsg, MeasurementNoiseMsg, MotionClassMsg, MotionMsg, NoiseSourceMsg, ObservationMsg,
+    ObstacleMsg, ObstaclePredictionMsg, ObstacleResultMsg, OnDeadlineMsg, PathPointMsg,
+    PlanRequest, PlanResponse, PlannerMsg, PointMsg, PredictRequest, PredictResponse,
+    PredictedPointMsg, PresetMsg, PreviousPlanMsg, SeparationMsg, SourceMsg, StatusMsg,
+    StopReasonMsg, TrackingMsg, UavMsg, WindowMsg,
 };
-use veer_core::validate::{FieldViolation, MAX_VIOLATIONS, ValidationError};
-
-/// Violations found while reading a wire request.
-#[derive(Default)]
-pub(super) struct Violations(Vec<FieldViolation>);
-
-impl Violations {
-    pub(super) fn add(&mut self, field: String, message: impl Into<String>) {
-        if self.0.len() < MAX_VIOLATIONS {
-            self.0.push(FieldViolation {
-                field,
-                message: message.into(),
-            });
-        }
-    }
-
-    pub(super) fn finish<T>(self, value: T) -> Result<T, ValidationError> {
-        if self.0.is_empty() {
-            Ok(value)
-        } else {
-            Err(ValidationError { violations: self.0 })
-        }
-    }
-}
+use veer_core::validate::ValidationError;
+pub(super) use veer_core::validate::Violations;
 
 /// Reads an enum field; 0 (`*_UNSPECIFIED`) is `None`, an unknown number a violation.
 pub(super) fn enum_field<E: TryFrom<i32>, T>(
@@ -52,19 +31,19 @@ pub(super) fn enum_field<E: TryFrom<i32>, T>(
     match E::try_from(raw) {
         Ok(e) => map(e),
         Err(_) => {
-            v.add(field(), format!("unknown enum value {raw}"));
+            v.fail(field(), format!("unknown enum value {raw}"));
             None
         }
     }
 }
 
-pub(super) fn point_in(p: pb::Point) -> Point {
+pub(super) fn point_in(p: pb::Point) -> PointMsg {
     let pb::Point { x, y } = p;
-    Point { x, y }
+    PointMsg { x, y }
 }
 
-pub(super) fn point_out(p: Point) -> pb::Point {
-    let Point { x, y } = p;
+pub(super) fn point_out(p: PointMsg) -> pb::Point {
+    let PointMsg { x, y } = p;
     pb::Point { x, y }
 }
 
@@ -332,12 +311,12 @@ pub fn plan_request_in(r: pb::PlanRequest) -> Result<PlanRequest, ValidationErro
                 let pb::PathPoint { x, y, t, source } = q;
                 let source = source_in(source);
                 if source.is_none() {
-                    v.add(
+                    v.fail(
                         format!("previous_plan.path[{i}].source"),
                         "must be SOURCE_GLOBAL or SOURCE_LOCAL",
                     );
                 }
-                Some(PathPoint {
+                Some(PathPointMsg {
                     x,
                     y,
                     t,
@@ -375,7 +354,7 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::Uav>) -> UavMsg {
             }
         }
         None => {
-            v.add("uav".into(), "required");
+            v.fail("uav", "required");
             UavMsg {
                 speed: 0.0,
                 safety_distance: 0.0,
@@ -489,8 +468,8 @@ fn class_out(c: MotionClassMsg) -> i32 {
     class as i32
 }
 
-fn predicted_out(p: PredictedPoint) -> pb::PredictedPoint {
-    let PredictedPoint {
+fn predicted_out(p: PredictedPointMsg) -> pb::PredictedPoint {
+    let PredictedPointMsg {
         t,
         x,
         y,
@@ -536,8 +515,8 @@ fn noise_in(field: &str, n: pb::MeasurementNoise) -> Result<MeasurementNoiseMsg,
     Ok(MeasurementNoiseMsg { sigma, source, dof })
 }
 
-fn path_point_out(p: PathPoint) -> pb::PathPoint {
-    let PathPoint { x, y, t, source } = p;
+fn path_point_out(p: PathPointMsg) -> pb::PathPoint {
+    let PathPointMsg { x, y, t, source } = p;
     pb::PathPoint {
         x,
         y,
@@ -546,7 +525,7 @@ fn path_point_out(p: PathPoint) -> pb::PathPoint {
     }
 }
 
-fn path_in(field: &str, path: Vec<pb::PathPoint>) -> Result<Vec<PathPoint>, ResponseError> {
+fn path_in(field: &str, path: Vec<pb::PathPoint>) -> Result<Vec<PathPointMsg>, ResponseError> {
     path.into_iter()
         .enumerate()
         .map(|(i, p)| {
@@ -557,7 +536,7 @@ fn path_in(field: &str, path: Vec<pb::PathPoint>) -> Result<Vec<PathPoint>, Resp
                     format!("enum value {source}"),
                 ));
             };
-            Ok(PathPoint { x, y, t, source })
+            Ok(PathPointMsg { x, y, t, source })
         })
         .collect()
 }
@@ -630,7 +609,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
         obstacles: obstacles
             .into_iter()
             .map(|o| {
-                let ObstacleResult {
+                let ObstacleResultMsg {
                     id,
                     motion,
                     reason,
@@ -655,7 +634,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
         windows: windows
             .into_iter()
             .map(|w| {
-                let WindowResult {
+                let WindowMsg {
                     obstacle_ids,
                     entry,
                     exit,
@@ -683,7 +662,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                     convergence: convergence
                         .into_iter()
                         .map(|c| {
-                            let ConvergencePoint {
+                            let ConvergencePointMsg {
                                 generation,
                                 best,
                                 mean,
@@ -721,7 +700,7 @@ pub fn predict_response_out(r: PredictResponse) -> pb::PredictResponse {
         obstacles: obstacles
             .into_iter()
             .map(|o| {
-                let ObstaclePrediction {
+                let ObstaclePredictionMsg {
                     id,
                     motion,
                     reason,
@@ -784,7 +763,7 @@ fn class_in(field: &str, raw: i32) -> Result<MotionClassMsg, ResponseError> {
     }
 }
 
-fn predicted_in(p: pb::PredictedPoint) -> PredictedPoint {
+fn predicted_in(p: pb::PredictedPoint) -> PredictedPointMsg {
     let pb::PredictedPoint {
         t,
         x,
@@ -793,7 +772,7 @@ fn predicted_in(p: pb::PredictedPoint) -> PredictedPoint {
         rotation,
         rotation_sigma,
     } = p;
-    PredictedPoint {
+    PredictedPointMsg {
         t,
         x,
         y,
@@ -895,7 +874,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                 min_clearance,
                 predicted,
             } = o;
-            Ok(ObstacleResult {
+            Ok(ObstacleResultMsg {
                 id,
                 motion: class_in(&format!("obstacles[{i}].motion"), motion)?,
                 reason,
@@ -936,7 +915,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                     ));
                 }
             };
-            Ok(WindowResult {
+            Ok(WindowMsg {
                 obstacle_ids,
                 entry: point_in(
                     entry.ok_or_else(|| bad(format!("windows[{i}].entry"), "missing"))?,
@@ -955,7 +934,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                             best,
                             mean,
                         } = c;
-                        ConvergencePoint {
+                        ConvergencePointMsg {
                             generation,
                             best,
                             mean,
@@ -1008,7 +987,7 @@ pub fn predict_response_in(r: pb::PredictResponse) -> Result<PredictResponse, Re
                 state,
                 covariance,
             } = estimate.ok_or_else(|| bad(format!("obstacles[{i}].estimate"), "missing"))?;
-            Ok(ObstaclePrediction {
+            Ok(ObstaclePredictionMsg {
                 id,
                 motion: class_in(&format!("obstacles[{i}].motion"), motion)?,
                 reason,
@@ -1054,7 +1033,7 @@ pub fn fleet_request_in(r: pb::FleetPlanRequest) -> Result<FleetPlanRequest, Val
         Ok(s) => Some(s),
         Err(e) => {
             for f in e.violations {
-                v.add(f.field, f.message);
+                v.fail(f.field, f.message);
             }
             None
         }
@@ -1085,7 +1064,7 @@ pub fn fleet_request_in(r: pb::FleetPlanRequest) -> Result<FleetPlanRequest, Val
             }),
             Err(e) => {
                 for f in e.violations {
-                    v.add(format!("uavs[{i}].{}", f.field), f.message);
+                    v.fail(format!("uavs[{i}].{}", f.field), f.message);
                 }
             }
         }
@@ -1098,7 +1077,7 @@ pub fn fleet_request_in(r: pb::FleetPlanRequest) -> Result<FleetPlanRequest, Val
             tracking: s.tracking,
             planner: s.planner,
         }),
-        None => Err(ValidationError { violations: v.0 }),
+        None => Err(v.into_error()),
     }
 }
 
@@ -1233,7 +1212,7 @@ pub fn fleet_response_in(r: pb::FleetPlanResponse) -> Result<FleetPlanResponse, 
                 .plan
                 .ok_or_else(|| bad(format!("uavs[{i}].plan"), "missing"))
                 .and_then(plan_response_in)?;
-            Ok(FleetUavResult {
+            Ok(FleetUavResultMsg {
                 id: u.id,
                 order: u.order,
                 plan,

@@ -8,28 +8,29 @@ use super::convert::{
 };
 use super::pb;
 use veer_core::geo::model::{
-    AltitudeBand, FootprintMsg, GeoFix, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg,
-    GeoFleetUavResult, GeoIntentPoint, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult,
-    GeoPathPoint, GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest,
-    GeoPredictResponse, GeoPredictedPoint, GeoPreviousPlanMsg, GeoUavMsg, GeoWind, OutputMsg,
+    AltitudeBandMsg, FootprintMsg, GeoFixMsg, GeoFleetPlanRequest, GeoFleetPlanResponse,
+    GeoFleetUavMsg, GeoFleetUavResultMsg, GeoIntentPointMsg, GeoObstacleMsg,
+    GeoObstaclePredictionMsg, GeoObstacleResultMsg, GeoPathPointMsg, GeoPlanRequest,
+    GeoPlanResponse, GeoPositionMsg, GeoPredictRequest, GeoPredictResponse, GeoPredictedPointMsg,
+    GeoPreviousPlanMsg, GeoUavMsg, GeoWindMsg, OutputMsg,
 };
 use veer_core::validate::ValidationError;
 
-fn position_in(p: pb::GeoPosition) -> GeoPosition {
+fn position_in(p: pb::GeoPosition) -> GeoPositionMsg {
     let pb::GeoPosition {
         latitude_deg,
         longitude_deg,
         altitude_m,
     } = p;
-    GeoPosition {
+    GeoPositionMsg {
         latitude_deg,
         longitude_deg,
         altitude_m,
     }
 }
 
-fn position_out(p: GeoPosition) -> pb::GeoPosition {
-    let GeoPosition {
+fn position_out(p: GeoPositionMsg) -> pb::GeoPosition {
+    let GeoPositionMsg {
         latitude_deg,
         longitude_deg,
         altitude_m,
@@ -41,19 +42,19 @@ fn position_out(p: GeoPosition) -> pb::GeoPosition {
     }
 }
 
-fn band_in(b: pb::AltitudeBand) -> AltitudeBand {
+fn band_in(b: pb::AltitudeBand) -> AltitudeBandMsg {
     let pb::AltitudeBand { min, max } = b;
-    AltitudeBand { min, max }
+    AltitudeBandMsg { min, max }
 }
 
-fn band_out(b: AltitudeBand) -> pb::AltitudeBand {
-    let AltitudeBand { min, max } = b;
+fn band_out(b: AltitudeBandMsg) -> pb::AltitudeBand {
+    let AltitudeBandMsg { min, max } = b;
     pb::AltitudeBand { min, max }
 }
 
 fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
     let Some(u) = uav else {
-        v.add("uav".into(), "required");
+        v.fail("uav", "required");
         return GeoUavMsg {
             speed: 0.0,
             safety_distance: 0.0,
@@ -122,7 +123,7 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     latitude_deg,
                     longitude_deg,
                 } = q;
-                GeoIntentPoint {
+                GeoIntentPointMsg {
                     time,
                     t,
                     latitude_deg,
@@ -159,7 +160,7 @@ fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> GeoObstacleM
                     horizontal_velocity_m_s,
                     tslc_s,
                 } = f;
-                GeoFix {
+                GeoFixMsg {
                     time,
                     t,
                     latitude_deg,
@@ -195,7 +196,7 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
         intent: intent
             .into_iter()
             .map(|q| {
-                let GeoIntentPoint {
+                let GeoIntentPointMsg {
                     time,
                     t,
                     latitude_deg,
@@ -224,7 +225,7 @@ fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
         track: track
             .into_iter()
             .map(|f| {
-                let GeoFix {
+                let GeoFixMsg {
                     time,
                     t,
                     latitude_deg,
@@ -297,12 +298,12 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
                 } = q;
                 let source = source_in(source);
                 if source.is_none() {
-                    v.add(
+                    v.fail(
                         format!("previous_plan.path[{i}].source"),
                         "must be SOURCE_GLOBAL or SOURCE_LOCAL",
                     );
                 }
-                Some(GeoPathPoint {
+                Some(GeoPathPointMsg {
                     latitude_deg,
                     longitude_deg,
                     t,
@@ -318,24 +319,19 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         .filter_map(|(i, raw)| {
             let out = output_in(raw);
             if out.is_none() {
-                v.add(format!("outputs[{i}]"), format!("unknown output {raw}"));
+                v.fail(format!("outputs[{i}]"), format!("unknown output {raw}"));
             }
             out
         })
         .collect();
     let qgc_plan = qgc_plan.and_then(|text| {
         serde_json::from_str(&text)
-            .map_err(|e| v.add("qgc_plan".into(), format!("not JSON: {e}")))
+            .map_err(|e| v.fail("qgc_plan", format!("not JSON: {e}")))
             .ok()
     });
     let obstacles_geojson = obstacles_geojson.and_then(|text| {
         serde_json::from_str(&text)
-            .map_err(|e| {
-                v.add(
-                    "obstacles_geojson".into(),
-                    format!("not a FeatureCollection: {e}"),
-                )
-            })
+            .map_err(|e| v.fail("obstacles_geojson", format!("not a FeatureCollection: {e}")))
             .ok()
     });
     let obstacles = obstacles_in(&mut v, obstacles);
@@ -353,7 +349,7 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
                 north_m_s,
                 east_m_s,
             } = w;
-            GeoWind {
+            GeoWindMsg {
                 north_m_s,
                 east_m_s,
             }
@@ -407,7 +403,7 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         global_path: global_path.into_iter().map(position_out).collect(),
         obstacles: obstacles.into_iter().map(obstacle_out).collect(),
         wind: wind.map(|w| {
-            let GeoWind {
+            let GeoWindMsg {
                 north_m_s,
                 east_m_s,
             } = w;
@@ -486,7 +482,7 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         obstacles: obstacles
             .into_iter()
             .map(|o| {
-                let GeoObstacleResult {
+                let GeoObstacleResultMsg {
                     id,
                     threat,
                     reason,
@@ -509,8 +505,8 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
     }
 }
 
-fn geo_path_point_out(p: GeoPathPoint) -> pb::GeoPathPoint {
-    let GeoPathPoint {
+fn geo_path_point_out(p: GeoPathPointMsg) -> pb::GeoPathPoint {
+    let GeoPathPointMsg {
         latitude_deg,
         longitude_deg,
         t,
@@ -529,7 +525,7 @@ fn geo_path_point_out(p: GeoPathPoint) -> pb::GeoPathPoint {
 fn geo_path_in(
     field: &str,
     path: Vec<pb::GeoPathPoint>,
-) -> Result<Vec<GeoPathPoint>, ResponseError> {
+) -> Result<Vec<GeoPathPointMsg>, ResponseError> {
     path.into_iter()
         .enumerate()
         .map(|(i, p)| {
@@ -540,7 +536,7 @@ fn geo_path_in(
                 time,
                 source,
             } = p;
-            Ok(GeoPathPoint {
+            Ok(GeoPathPointMsg {
                 latitude_deg,
                 longitude_deg,
                 t,
@@ -587,7 +583,7 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
                 reason,
                 altitude_m,
             } = o;
-            GeoObstacleResult {
+            GeoObstacleResultMsg {
                 id,
                 threat,
                 reason,
@@ -627,13 +623,13 @@ pub fn predict_response_out(r: GeoPredictResponse) -> pb::GeoPredictResponse {
         obstacles: obstacles
             .into_iter()
             .map(|o| {
-                let GeoObstaclePrediction { id, predicted } = o;
+                let GeoObstaclePredictionMsg { id, predicted } = o;
                 pb::GeoObstaclePrediction {
                     id,
                     predicted: predicted
                         .into_iter()
                         .map(|p| {
-                            let GeoPredictedPoint {
+                            let GeoPredictedPointMsg {
                                 t,
                                 time,
                                 latitude_deg,
@@ -673,7 +669,7 @@ pub fn predict_response_in(r: pb::GeoPredictResponse) -> Result<GeoPredictRespon
             .into_iter()
             .map(|o| {
                 let pb::GeoObstaclePrediction { id, predicted } = o;
-                GeoObstaclePrediction {
+                GeoObstaclePredictionMsg {
                     id,
                     predicted: predicted
                         .into_iter()
@@ -685,7 +681,7 @@ pub fn predict_response_in(r: pb::GeoPredictResponse) -> Result<GeoPredictRespon
                                 longitude_deg,
                                 sigma_m,
                             } = p;
-                            GeoPredictedPoint {
+                            GeoPredictedPointMsg {
                                 t,
                                 time,
                                 latitude_deg,
@@ -718,7 +714,7 @@ pub fn fleet_request_in(
         tracking,
         planner,
     } = r;
-    let mut violations = Vec::new();
+    let mut violations = Violations::default();
     let shared = plan_request_in(pb::GeoPlanRequest {
         origin,
         epoch,
@@ -733,7 +729,9 @@ pub fn fleet_request_in(
     let shared = match shared {
         Ok(s) => Some(s),
         Err(e) => {
-            violations.extend(e.violations);
+            for v in e.violations {
+                violations.fail(v.field, v.message);
+            }
             None
         }
     };
@@ -767,10 +765,11 @@ pub fn fleet_request_in(
                 previous_plan: own.previous_plan,
                 outputs: own.outputs,
             }),
-            Err(e) => violations.extend(e.violations.into_iter().map(|mut v| {
-                v.field = format!("uavs[{i}].{}", v.field);
-                v
-            })),
+            Err(e) => {
+                for v in e.violations {
+                    violations.fail(format!("uavs[{i}].{}", v.field), v.message);
+                }
+            }
         }
     }
     match shared {
@@ -784,7 +783,7 @@ pub fn fleet_request_in(
             tracking: s.tracking,
             planner: s.planner,
         }),
-        _ => Err(ValidationError { violations }),
+        _ => Err(violations.into_error()),
     }
 }
 
@@ -878,7 +877,7 @@ pub fn fleet_response_out(r: GeoFleetPlanResponse) -> pb::GeoFleetPlanResponse {
         uavs: uavs
             .into_iter()
             .map(|u| {
-                let GeoFleetUavResult { id, order, plan } = u;
+                let GeoFleetUavResultMsg { id, order, plan } = u;
                 pb::GeoFleetUavResult {
                     id,
                     order,
@@ -917,7 +916,7 @@ pub fn fleet_response_in(
             let plan = plan
                 .ok_or_else(|| bad(format!("uavs[{i}].plan"), "missing"))
                 .and_then(plan_response_in)?;
-            Ok(GeoFleetUavResult { id, order, plan })
+            Ok(GeoFleetUavResultMsg { id, order, plan })
         })
         .collect::<Result<Vec<_>, ResponseError>>()?;
     Ok(GeoFleetPlanResponse {

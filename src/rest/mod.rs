@@ -32,7 +32,7 @@ use veer_core::geo::model::{
 use veer_core::model::{
     FleetPlanRequest, FleetPlanResponse, PlanRequest, PlanResponse, PredictRequest, PredictResponse,
 };
-use veer_core::validate::{FieldViolation, ValidationError};
+use veer_core::validate::ValidationError;
 
 /// The OpenAPI document served at `GET /openapi.yaml`.
 pub const OPENAPI_YAML: &str = include_str!("../../openapi.yaml");
@@ -229,12 +229,10 @@ fn decode<T: DeserializeOwned>(
             // further on (truncated, nested past the recursion limit) is still a 400.
             let well_formed = serde_json::from_slice::<serde::de::IgnoredAny>(&bytes).is_ok();
             if inner.is_data() && well_formed {
-                return Err(Error::Invalid(ValidationError {
-                    violations: vec![FieldViolation {
-                        field: field_path(&e.path().to_string(), &inner.to_string()),
-                        message: inner.to_string(),
-                    }],
-                }));
+                return Err(Error::Invalid(ValidationError::single(
+                    field_path(&e.path().to_string(), &inner.to_string()),
+                    inner.to_string(),
+                )));
             }
             return Err(Error::Malformed(
                 match serde_json::from_slice::<serde::de::IgnoredAny>(&bytes) {
@@ -335,12 +333,10 @@ async fn plan_geo(
     let arrived = Instant::now();
     let format = query
         .map_err(|_| {
-            Error::Invalid(ValidationError {
-                violations: vec![FieldViolation {
-                    field: "format".into(),
-                    message: "must be `qgc_plan` or `geojson`".into(),
-                }],
-            })
+            Error::Invalid(ValidationError::single(
+                "format",
+                "must be `qgc_plan` or `geojson`",
+            ))
         })?
         .0
         .format;

@@ -275,7 +275,7 @@ async fn a_format_query_answers_with_just_that_document() {
     assert_eq!(problem["errors"][0]["field"], "format");
     let mut blocked = geo_scenario();
     let end = *blocked.global_path.last().unwrap();
-    let corner = |dlat: f64, dlon: f64| veer_core::geo::model::GeoPosition {
+    let corner = |dlat: f64, dlon: f64| veer_core::geo::model::GeoPositionMsg {
         latitude_deg: end.latitude_deg + dlat,
         longitude_deg: end.longitude_deg + dlon,
         altitude_m: None,

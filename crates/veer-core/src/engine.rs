@@ -7,16 +7,15 @@ use rand::RngExt;
 
 use crate::error::Error;
 use crate::model::{
-    ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePoint, EscapeMsg, EstimateMsg,
-    MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg, ObstaclePrediction, ObstacleResult,
-    PathPoint, PlanRequest, PlanResponse, Point, PredictRequest, PredictResponse, PredictedPoint,
-    SourceMsg, StatusMsg, StopReasonMsg, WindowResult,
+    ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePointMsg, EscapeMsg,
+    EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg, ObstaclePredictionMsg,
+    ObstacleResultMsg, PathPointMsg, PlanRequest, PlanResponse, PointMsg, PredictRequest,
+    PredictResponse, PredictedPointMsg, SourceMsg, StatusMsg, StopReasonMsg, WindowMsg,
 };
-use crate::planning::answer::{Cause, Kind, PlanOutput, Status, TimedWaypoint};
-use crate::planning::ga::StopReason;
-pub use crate::planning::input::Control;
-use crate::planning::planner;
-use crate::planning::splice::Source;
+pub use crate::planning::Control;
+use crate::planning::{
+    self, ContinuityCause, ContinuityKind, PlanOutput, Source, Status, StopReason, TimedWaypoint,
+};
 use crate::prediction::{
     MeasurementNoise, MotionClass, NoiseSource, PredictedPosition, predict_obstacles,
 };
@@ -36,12 +35,12 @@ pub fn plan(
     let started = Instant::now();
     let input = validate::plan_input(req, limits)?;
     let seed = input.planner.seed.unwrap_or_else(|| rand::rng().random());
-    let out = planner::plan(&input, seed, &control)?;
+    let out = planning::plan(&input, seed, &control)?;
     Ok(plan_response(out, started.elapsed().as_secs_f64() * 1e3))
 }
 
-fn point(v: crate::math::Vec2) -> Point {
-    Point { x: v.x, y: v.y }
+fn point(v: crate::math::Vec2) -> PointMsg {
+    PointMsg { x: v.x, y: v.y }
 }
 
 fn class(c: MotionClass) -> MotionClassMsg {
@@ -53,8 +52,8 @@ fn class(c: MotionClass) -> MotionClassMsg {
     }
 }
 
-fn predicted(p: &PredictedPosition) -> PredictedPoint {
-    PredictedPoint {
+fn predicted(p: &PredictedPosition) -> PredictedPointMsg {
+    PredictedPointMsg {
         t: p.t,
         x: p.position.x,
         y: p.position.y,
@@ -108,7 +107,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
         path: path.iter().map(path_point).collect(),
         obstacles: obstacles
             .into_iter()
-            .map(|o| ObstacleResult {
+            .map(|o| ObstacleResultMsg {
                 id: o.id,
                 motion: class(o.class),
                 reason: o.reason,
@@ -121,7 +120,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
             .collect(),
         windows: windows
             .into_iter()
-            .map(|w| WindowResult {
+            .map(|w| WindowMsg {
                 obstacle_ids: w.obstacle_ids,
                 entry: point(w.entry),
                 exit: point(w.exit),
@@ -138,7 +137,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
                 convergence: w
                     .convergence
                     .iter()
-                    .map(|s| ConvergencePoint {
+                    .map(|s| ConvergencePointMsg {
                         generation: s.generation,
                         best: s.best,
                         mean: s.mean,
@@ -163,26 +162,26 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
         }),
         continuity: continuity.map(|c| ContinuityMsg {
             kind: match c.kind {
-                Kind::Kept => ContinuityKindMsg::Kept,
-                Kind::Switched => ContinuityKindMsg::Switched,
-                Kind::New => ContinuityKindMsg::New,
+                ContinuityKind::Kept => ContinuityKindMsg::Kept,
+                ContinuityKind::Switched => ContinuityKindMsg::Switched,
+                ContinuityKind::New => ContinuityKindMsg::New,
             },
             cause: match c.cause {
-                Cause::StillSafe => ContinuityCauseMsg::StillSafe,
-                Cause::NothingBetter => ContinuityCauseMsg::NothingBetter,
-                Cause::Faster => ContinuityCauseMsg::Faster,
-                Cause::Refined => ContinuityCauseMsg::Refined,
-                Cause::Unsafe => ContinuityCauseMsg::Unsafe,
-                Cause::Unflyable => ContinuityCauseMsg::Unflyable,
-                Cause::NotComparable => ContinuityCauseMsg::NotComparable,
+                ContinuityCause::StillSafe => ContinuityCauseMsg::StillSafe,
+                ContinuityCause::NothingBetter => ContinuityCauseMsg::NothingBetter,
+                ContinuityCause::Faster => ContinuityCauseMsg::Faster,
+                ContinuityCause::Refined => ContinuityCauseMsg::Refined,
+                ContinuityCause::Unsafe => ContinuityCauseMsg::Unsafe,
+                ContinuityCause::Unflyable => ContinuityCauseMsg::Unflyable,
+                ContinuityCause::NotComparable => ContinuityCauseMsg::NotComparable,
             },
             reason: c.reason,
         }),
     }
 }
 
-fn path_point(w: &TimedWaypoint) -> PathPoint {
-    PathPoint {
+fn path_point(w: &TimedWaypoint) -> PathPointMsg {
+    PathPointMsg {
         x: w.position.x,
         y: w.position.y,
         t: w.t,
@@ -210,7 +209,7 @@ pub fn predict(
         .zip(&fitted.predictions)
         .map(|(o, pred)| {
             let e = pred.estimate();
-            ObstaclePrediction {
+            ObstaclePredictionMsg {
                 id: o.id.clone(),
                 motion: class(pred.class),
                 reason: pred.reason.clone(),

@@ -1,7 +1,7 @@
 //! Why the core gave no answer. The service wraps it in its own error, which adds what only
 //! a transport can fail at (framing, access, load), and maps that once per transport.
 
-use crate::planning::input::Interrupt;
+use crate::planning::Interrupt;
 use crate::validate::ValidationError;
 
 /// Why planning or prediction produced no answer. (An infeasible plan is an answer.)

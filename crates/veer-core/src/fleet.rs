@@ -10,10 +10,11 @@ use rand::RngExt;
 use crate::engine::{self, Control};
 use crate::error::Error;
 use crate::model::{
-    FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResult, IntentPointMsg, ObstacleMsg,
-    PathPoint, PlanRequest, PlanResponse, PlannerMsg, Point, SeparationMsg, StatusMsg,
+    FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResultMsg, IntentPointMsg,
+    ObstacleMsg, PathPointMsg, PlanRequest, PlanResponse, PlannerMsg, PointMsg, SeparationMsg,
+    StatusMsg,
 };
-use crate::validate::{self, FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
+use crate::validate::{self, Limits, ValidationError, Violations};
 
 /// Sides of the polygon that stands for a UAV planned before: its inscribed circle is the
 /// separation it needs, and the polygon overshoots it by 1/cos(π/16) − 1 < 2 % at its corners.
@@ -83,7 +84,7 @@ pub fn plan(
     let uavs = members
         .into_iter()
         .zip(outcome.plans)
-        .map(|(m, (order, plan))| FleetUavResult {
+        .map(|(m, (order, plan))| FleetUavResultMsg {
             id: m.id,
             order,
             plan,
@@ -200,7 +201,7 @@ fn request_for(
 
 /// The fleet's own checks, then every UAV's request as a plan would check it.
 fn check(req: &FleetPlanRequest, limits: &Limits) -> Result<(), ValidationError> {
-    let mut checker = Checker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
+    let mut checker = FleetChecker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
     if !checker.size(req.uavs.len(), limits) {
         return checker.finish();
     }
@@ -222,33 +223,26 @@ fn check(req: &FleetPlanRequest, limits: &Limits) -> Result<(), ValidationError>
 /// Collects a fleet request's violations in request order, each named once by its place in
 /// the fleet request (a shared obstacle's fault is found once per UAV and reported once).
 #[derive(Debug, Default)]
-pub struct Checker {
-    violations: Vec<FieldViolation>,
+pub struct FleetChecker {
+    violations: Violations,
     /// The ids seen so far.
     seen: BTreeSet<String>,
     /// The shared obstacles' ids.
     obstacle_ids: BTreeSet<String>,
 }
 
-impl Checker {
+impl FleetChecker {
     /// A checker for a fleet whose shared obstacles have `obstacle_ids`.
     pub fn new<'a>(obstacle_ids: impl Iterator<Item = &'a str>) -> Self {
-        Checker {
+        FleetChecker {
             obstacle_ids: obstacle_ids.map(str::to_owned).collect(),
-            ..Checker::default()
+            ..FleetChecker::default()
         }
     }
 
     /// Adds a violation unless it is there already.
     pub fn fail(&mut self, field: String, message: String) {
-        if self.violations.len() < MAX_VIOLATIONS
-            && !self
-                .violations
-                .iter()
-                .any(|v| v.field == field && v.message == message)
-        {
-            self.violations.push(FieldViolation { field, message });
-        }
+        self.violations.fail_once(field, message);
     }
 
     /// The fleet's size: false when it is out of bounds (and said so), when nothing else is
@@ -313,13 +307,7 @@ impl Checker {
     /// # Errors
     /// Every violation found.
     pub fn finish(self) -> Result<(), ValidationError> {
-        if self.violations.is_empty() {
-            Ok(())
-        } else {
-            Err(ValidationError {
-                violations: self.violations,
-            })
-        }
+        self.violations.finish(())
     }
 }
 
@@ -327,7 +315,7 @@ impl Checker {
 /// answer (what the README tells it to fly), or else its global path at its airspeed (what it
 /// flies without a new plan). Times strictly increase; at least two points.
 fn timed_path(resp: &PlanResponse, u: &PlanRequest) -> Vec<IntentPointMsg> {
-    let from = |path: &[PathPoint]| -> Vec<IntentPointMsg> {
+    let from = |path: &[PathPointMsg]| -> Vec<IntentPointMsg> {
         path.iter()
             .map(|p| IntentPointMsg {
                 x: p.x,
@@ -342,7 +330,7 @@ fn timed_path(resp: &PlanResponse, u: &PlanRequest) -> Vec<IntentPointMsg> {
         from(&e.path)
     } else {
         let mut t = u.uav.start_time.unwrap_or(0.0);
-        let mut prev: Option<Point> = None;
+        let mut prev: Option<PointMsg> = None;
         u.global_path
             .iter()
             .map(|p| {
@@ -373,7 +361,7 @@ fn as_obstacle(earlier: &Member, later: &Member, path: &[IntentPointMsg]) -> Obs
     let polygon = (0..UAV_POLYGON_SIDES)
         .map(|k| {
             let a = std::f64::consts::TAU * (k as f64 + 0.5) / n;
-            Point {
+            PointMsg {
                 x: circumscribed * a.cos(),
                 y: circumscribed * a.sin(),
             }

@@ -25,9 +25,6 @@ pub const SAFETY_SLACK: Metres = 1.0e-6;
 /// Lengths below this are treated as zero (duplicate points, degenerate segments).
 pub const LENGTH_EPS: Metres = 1.0e-9;
 
-/// The χ² 95 % quantile with two degrees of freedom, used for 2-D consistency tests.
-pub const CHI2_2DOF_95: Real = 5.991_464_547_107_979;
-
 /// Converts a domain vector into parry's vector type.
 #[inline]
 #[must_use]
@@ -63,17 +60,15 @@ pub fn wrap_angle(a: Real) -> Real {
     w
 }
 
-/// The upper `p` quantile of χ² with `dof` degrees of freedom (Wilson–Hilferty; within
-/// 1 % of the exact value for dof ≥ 2 at p = 0.95, which is all classification needs).
+/// The `p` quantile of χ² with `dof` degrees of freedom (statrs), `None` where it is not a
+/// finite positive number (dof ≤ 0, p at 0 or 1).
 #[must_use]
-pub fn chi2_quantile_95(dof: usize) -> Real {
-    if dof == 2 {
-        return CHI2_2DOF_95;
-    }
-    let k = dof.max(1) as Real;
-    let z = 1.644_853_626_951_472_2; // standard normal 95 % quantile
-    let h = 2.0 / (9.0 * k);
-    k * (1.0 - h + z * h.sqrt()).powi(3)
+pub fn chi2_quantile(dof: Real, p: Real) -> Option<Real> {
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    ChiSquared::new(dof)
+        .ok()
+        .map(|d| d.inverse_cdf(p))
+        .filter(|q| q.is_finite() && *q > 0.0)
 }
 
 #[cfg(test)]
@@ -89,8 +84,11 @@ mod tests {
 
     #[test]
     fn chi2_quantile_matches_tables() {
-        // Tabulated χ²₀.₉₅: dof 10 → 18.307, dof 20 → 31.410.
-        assert!((chi2_quantile_95(10) - 18.307).abs() < 0.1);
-        assert!((chi2_quantile_95(20) - 31.410).abs() < 0.1);
+        // Tabulated χ²₀.₉₅: dof 2 → 5.991, dof 10 → 18.307; the median of dof 2 is 2 ln 2.
+        assert!((chi2_quantile(2.0, 0.95).unwrap() - 5.991_464_547_107_979).abs() < 1e-9);
+        assert!((chi2_quantile(10.0, 0.95).unwrap() - 18.307).abs() < 1e-3);
+        assert!((chi2_quantile(2.0, 0.5).unwrap() - 2.0 * std::f64::consts::LN_2).abs() < 1e-12);
+        assert_eq!(chi2_quantile(0.0, 0.5), None);
+        assert_eq!(chi2_quantile(2.0, 1.0), None);
     }
 }

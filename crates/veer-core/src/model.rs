@@ -16,7 +16,8 @@ where
 /// A point in the local frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Point {
+#[serde(rename = "Point")]
+pub struct PointMsg {
     /// East.
     pub x: f64,
     /// North.
@@ -82,7 +83,7 @@ pub struct ObstacleMsg {
     )]
     pub id: Option<String>,
     /// World coordinates without a track or intent, else relative to the reference point.
-    pub polygon: Vec<Point>,
+    pub polygon: Vec<PointMsg>,
     /// Observation history, oldest first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub track: Vec<ObservationMsg>,
@@ -320,7 +321,7 @@ pub struct PlannerMsg {
 #[serde(deny_unknown_fields)]
 pub struct PreviousPlanMsg {
     /// As veer answered it, with its times: ≥ 2 points, times not decreasing.
-    pub path: Vec<PathPoint>,
+    pub path: Vec<PathPointMsg>,
 }
 
 /// What became of the previous plan.
@@ -371,7 +372,7 @@ pub enum ContinuityCauseMsg {
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
     /// The global path, ≥ 2 waypoints.
-    pub global_path: Vec<Point>,
+    pub global_path: Vec<PointMsg>,
     /// Obstacles (may be empty).
     pub obstacles: Vec<ObstacleMsg>,
     /// Wind, m/s (default calm).
@@ -380,7 +381,7 @@ pub struct PlanRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub wind: Option<Point>,
+    pub wind: Option<PointMsg>,
     /// The UAV.
     pub uav: UavMsg,
     /// Filter tuning.
@@ -431,7 +432,8 @@ pub enum SourceMsg {
 
 /// A waypoint of the answer.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PathPoint {
+#[serde(rename = "PathPoint")]
+pub struct PathPointMsg {
     /// East.
     pub x: f64,
     /// North.
@@ -445,7 +447,7 @@ pub struct PathPoint {
 /// Where a timed path is at time `t`, `(x, y)`: interpolated between its waypoints, held
 /// at its ends; `None` for an empty path.
 #[must_use]
-pub fn position_at(path: &[PathPoint], t: f64) -> Option<(f64, f64)> {
+pub fn position_at(path: &[PathPointMsg], t: f64) -> Option<(f64, f64)> {
     let first = path.first()?;
     if t <= first.t {
         return Some((first.x, first.y));
@@ -468,7 +470,8 @@ pub fn position_at(path: &[PathPoint], t: f64) -> Option<(f64, f64)> {
 
 /// A predicted reference-point position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PredictedPoint {
+#[serde(rename = "PredictedPoint")]
+pub struct PredictedPointMsg {
     /// Time.
     pub t: f64,
     /// East.
@@ -526,7 +529,8 @@ pub enum MotionClassMsg {
 
 /// What was decided for one obstacle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ObstacleResult {
+#[serde(rename = "ObstacleResult")]
+pub struct ObstacleResultMsg {
     /// Caller's id.
     pub id: String,
     /// Class used.
@@ -543,7 +547,7 @@ pub struct ObstacleResult {
     /// Smallest distance from the returned path.
     pub min_clearance: Option<f64>,
     /// Predicted positions.
-    pub predicted: Vec<PredictedPoint>,
+    pub predicted: Vec<PredictedPointMsg>,
 }
 
 /// Why a GA stopped.
@@ -562,7 +566,8 @@ pub enum StopReasonMsg {
 
 /// Best and mean cost of one generation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ConvergencePoint {
+#[serde(rename = "ConvergencePoint")]
+pub struct ConvergencePointMsg {
     /// Generation.
     pub generation: u32,
     /// Best cost.
@@ -573,15 +578,16 @@ pub struct ConvergencePoint {
 
 /// One planned conflict window.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct WindowResult {
+#[serde(rename = "WindowResult")]
+pub struct WindowMsg {
     /// Obstacles in it.
     pub obstacle_ids: Vec<String>,
     /// P.
-    pub entry: Point,
+    pub entry: PointMsg,
     /// Q.
-    pub exit: Point,
+    pub exit: PointMsg,
     /// The operator's initial detour.
-    pub initial_detour: Vec<Point>,
+    pub initial_detour: Vec<PointMsg>,
     /// Generations run.
     pub generations: u32,
     /// First generation within 0.1 % of the final best.
@@ -591,7 +597,7 @@ pub struct WindowResult {
     /// Cost evaluations.
     pub evaluations: u64,
     /// The GA's convergence curve.
-    pub convergence: Vec<ConvergencePoint>,
+    pub convergence: Vec<ConvergencePointMsg>,
 }
 
 /// `POST /v1/plan` answer.
@@ -600,11 +606,11 @@ pub struct PlanResponse {
     /// Outcome.
     pub status: StatusMsg,
     /// The path (empty when infeasible).
-    pub path: Vec<PathPoint>,
+    pub path: Vec<PathPointMsg>,
     /// Per-obstacle decisions.
-    pub obstacles: Vec<ObstacleResult>,
+    pub obstacles: Vec<ObstacleResultMsg>,
     /// Planned windows.
-    pub windows: Vec<WindowResult>,
+    pub windows: Vec<WindowMsg>,
     /// Path length.
     pub length: f64,
     /// Global path length.
@@ -636,7 +642,7 @@ pub struct PlanResponse {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EscapeMsg {
     /// From the start, timed.
-    pub path: Vec<PathPoint>,
+    pub path: Vec<PathPointMsg>,
     /// How far ahead it was judged, seconds.
     pub horizon_s: f64,
     /// Its worst shortfall of clearance below the required margin, metres (0: it keeps
@@ -678,7 +684,8 @@ pub struct EstimateMsg {
 
 /// Prediction for one obstacle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ObstaclePrediction {
+#[serde(rename = "ObstaclePrediction")]
+pub struct ObstaclePredictionMsg {
     /// Caller's id.
     pub id: String,
     /// Class used.
@@ -691,14 +698,14 @@ pub struct ObstaclePrediction {
     /// Current estimate.
     pub estimate: EstimateMsg,
     /// Predicted positions at the requested times.
-    pub predicted: Vec<PredictedPoint>,
+    pub predicted: Vec<PredictedPointMsg>,
 }
 
 /// `POST /v1/predict` answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PredictResponse {
     /// One entry per obstacle.
-    pub obstacles: Vec<ObstaclePrediction>,
+    pub obstacles: Vec<ObstaclePredictionMsg>,
     /// Numerical trouble worked around.
     pub warnings: Vec<String>,
 }
@@ -710,7 +717,7 @@ pub struct FleetUavMsg {
     /// The caller's id, unique in the fleet.
     pub id: String,
     /// Its global path, ≥ 2 waypoints.
-    pub global_path: Vec<Point>,
+    pub global_path: Vec<PointMsg>,
     /// Its speed, safety distance and start time.
     pub uav: UavMsg,
     /// Higher plans first (default 0; ties in request order).
@@ -751,7 +758,7 @@ pub struct FleetPlanRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub wind: Option<Point>,
+    pub wind: Option<PointMsg>,
     /// Filter tuning.
     #[serde(
         default,
@@ -770,7 +777,8 @@ pub struct FleetPlanRequest {
 
 /// One UAV's answer in a fleet.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FleetUavResult {
+#[serde(rename = "FleetUavResult")]
+pub struct FleetUavResultMsg {
     /// Its id.
     pub id: String,
     /// Its place in the planning order (0 first).
@@ -803,7 +811,7 @@ pub struct SeparationMsg {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FleetPlanResponse {
     /// One per UAV, in request order.
-    pub uavs: Vec<FleetUavResult>,
+    pub uavs: Vec<FleetUavResultMsg>,
     /// Every pair's closest approach, closest first.
     pub separations: Vec<SeparationMsg>,
     /// Whether every pair keeps its required separation and no UAV is `infeasible`.

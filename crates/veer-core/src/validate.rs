@@ -7,16 +7,14 @@ use std::time::Duration;
 use crate::geometry::Polygon;
 use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, Vec2};
 use crate::model::{
-    EncodingMsg, MotionMsg, ObstacleMsg, OnDeadlineMsg, PlanRequest, PlannerMsg, Point,
+    EncodingMsg, MotionMsg, ObstacleMsg, OnDeadlineMsg, PlanRequest, PlannerMsg, PointMsg,
     PredictRequest, PresetMsg, SourceMsg, TrackingMsg,
 };
-use crate::planning::ga::{Encoding, GaParams};
-use crate::planning::input::{
+use crate::planning::{
     DEFAULT_COMMIT_HORIZON_S, DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS,
-    DEFAULT_WAYPOINTS, MAX_COMMIT_HORIZON_S, OnDeadline, PlanInput, PlannerParams,
+    DEFAULT_WAYPOINTS, Encoding, Flight, GaParams, MAX_COMMIT_HORIZON_S, OnDeadline, PlanInput,
+    PlannerParams, Source,
 };
-use crate::planning::splice::Source;
-use crate::planning::timing::Flight;
 use crate::prediction::{Intent, Motion, Observation, ObstacleInput, Track, TrackingParams};
 
 /// Bounds on request sizes; the service may configure them.
@@ -86,6 +84,18 @@ pub struct ValidationError {
     pub violations: Vec<FieldViolation>,
 }
 
+impl ValidationError {
+    /// The error of one invalid field.
+    pub fn single(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ValidationError {
+            violations: vec![FieldViolation {
+                field: field.into(),
+                message: message.into(),
+            }],
+        }
+    }
+}
+
 fn summary(v: &[FieldViolation]) -> String {
     v.iter()
         .map(|f| format!("{}: {}", f.field, f.message))
@@ -96,23 +106,81 @@ fn summary(v: &[FieldViolation]) -> String {
 /// Reporting stops after this many violations so a huge bad array cannot make a huge answer.
 pub const MAX_VIOLATIONS: usize = 50;
 
-#[derive(Default)]
-struct Checker {
-    violations: Vec<FieldViolation>,
-    /// Every failure, also those past [`MAX_VIOLATIONS`]: "did this part fail?" is asked
-    /// of this count, never of the capped list.
+/// The violations found in one request, in the order found: at most [`MAX_VIOLATIONS`]
+/// kept, every failure counted.
+#[derive(Debug, Default)]
+pub struct Violations {
+    kept: Vec<FieldViolation>,
     failures: usize,
 }
 
-impl Checker {
-    fn fail(&mut self, field: impl Into<String>, message: impl Into<String>) {
+impl Violations {
+    /// Records that `field` is invalid, and why.
+    pub fn fail(&mut self, field: impl Into<String>, message: impl Into<String>) {
         self.failures += 1;
-        if self.violations.len() < MAX_VIOLATIONS {
-            self.violations.push(FieldViolation {
+        if self.kept.len() < MAX_VIOLATIONS {
+            self.kept.push(FieldViolation {
                 field: field.into(),
                 message: message.into(),
             });
         }
+    }
+
+    /// The same, unless this very violation was recorded already (a fleet names a field
+    /// its UAVs share once, not once per UAV).
+    pub fn fail_once(&mut self, field: String, message: String) {
+        if !self
+            .kept
+            .iter()
+            .any(|v| v.field == field && v.message == message)
+        {
+            self.fail(field, message);
+        }
+    }
+
+    /// Every failure so far, also those past the cap: "did this part fail?" is asked of
+    /// this count, never of the capped list.
+    #[must_use]
+    pub fn failures(&self) -> usize {
+        self.failures
+    }
+
+    /// Whether nothing failed.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.failures == 0
+    }
+
+    /// The error for what was found (empty if nothing was).
+    #[must_use]
+    pub fn into_error(self) -> ValidationError {
+        ValidationError {
+            violations: self.kept,
+        }
+    }
+
+    /// `value` when nothing failed.
+    ///
+    /// # Errors
+    /// The violations found.
+    pub fn finish<T>(self, value: T) -> Result<T, ValidationError> {
+        if self.is_empty() {
+            Ok(value)
+        } else {
+            Err(self.into_error())
+        }
+    }
+}
+
+/// The request's checks, each recording what it finds.
+#[derive(Default)]
+struct Checker {
+    found: Violations,
+}
+
+impl Checker {
+    fn fail(&mut self, field: impl Into<String>, message: impl Into<String>) {
+        self.found.fail(field, message);
     }
 
     /// A finite number within [lo, hi]; returns it for convenience.
@@ -134,7 +202,7 @@ impl Checker {
         v
     }
 
-    fn point(&mut self, field: &str, p: &Point) -> Vec2 {
+    fn point(&mut self, field: &str, p: &PointMsg) -> Vec2 {
         self.number(&format!("{field}.x"), p.x, -COORD_LIMIT, COORD_LIMIT);
         self.number(&format!("{field}.y"), p.y, -COORD_LIMIT, COORD_LIMIT);
         Vec2::new(p.x, p.y)
@@ -158,13 +226,7 @@ impl Checker {
     }
 
     fn finish<T>(self, value: T) -> Result<T, ValidationError> {
-        if self.violations.is_empty() {
-            Ok(value)
-        } else {
-            Err(ValidationError {
-                violations: self.violations,
-            })
-        }
+        self.found.finish(value)
     }
 }
 
@@ -207,14 +269,14 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
             3,
             limits.max_vertices,
         ) {
-            let before = c.failures;
+            let before = c.found.failures();
             let pts: Vec<Vec2> = o
                 .polygon
                 .iter()
                 .enumerate()
                 .map(|(j, p)| c.point(&format!("{field}.polygon[{j}]"), p))
                 .collect();
-            if c.failures == before {
+            if c.found.failures() == before {
                 match Polygon::new(&pts) {
                     Ok(p) => polygon = Some(p),
                     Err(e) => c.fail(format!("{field}.polygon"), e.to_string()),
@@ -228,12 +290,12 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
             0,
             limits.max_track,
         ) {
-            let before = c.failures;
+            let before = c.found.failures();
             let mut obs = Vec::with_capacity(o.track.len());
             for (j, ob) in o.track.iter().enumerate() {
                 let f = format!("{field}.track[{j}]");
                 c.number(&format!("{f}.t"), ob.t, -TIME_LIMIT, TIME_LIMIT);
-                c.point(&f, &Point { x: ob.x, y: ob.y });
+                c.point(&f, &PointMsg { x: ob.x, y: ob.y });
                 if j > 0
                     && ob.t.is_finite()
                     && o.track[j - 1].t.is_finite()
@@ -250,7 +312,7 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                     sigma,
                 });
             }
-            if c.failures == before {
+            if c.found.failures() == before {
                 match Track::new(obs) {
                     Ok(t) => track = t,
                     Err(e) => c.fail(format!("{field}.track"), e.to_string()),
@@ -304,7 +366,7 @@ fn intent(c: &mut Checker, field: &str, o: &ObstacleMsg, limits: &Limits) -> Opt
         }
         return None;
     }
-    let before = c.failures;
+    let before = c.found.failures();
     if !c.count(
         &format!("{field}.intent"),
         o.intent.len(),
@@ -317,7 +379,7 @@ fn intent(c: &mut Checker, field: &str, o: &ObstacleMsg, limits: &Limits) -> Opt
     for (j, p) in o.intent.iter().enumerate() {
         let f = format!("{field}.intent[{j}]");
         c.number(&format!("{f}.t"), p.t, -TIME_LIMIT, TIME_LIMIT);
-        let at = c.point(&f, &Point { x: p.x, y: p.y });
+        let at = c.point(&f, &PointMsg { x: p.x, y: p.y });
         if j > 0 && p.t.is_finite() && o.intent[j - 1].t.is_finite() && p.t <= o.intent[j - 1].t {
             c.fail(format!("{f}.t"), "intent times must strictly increase");
         }
@@ -329,7 +391,7 @@ fn intent(c: &mut Checker, field: &str, o: &ObstacleMsg, limits: &Limits) -> Opt
     let growth = o.intent_sigma_growth_m_s.map_or(0.0, |v| {
         c.number(&format!("{field}.intent_sigma_growth_m_s"), v, 0.0, 1e3)
     });
-    if c.failures > before {
+    if c.found.failures() > before {
         return None;
     }
     match Intent::new(points, sigma, growth) {
@@ -465,7 +527,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
     // is wrong, not the corridor (unlike a goal inside one, which is `infeasible`, §5.4).
     // Only static obstacles are known at the start time without predicting, and only a
     // request whose obstacles are otherwise valid is worth the check.
-    if let (Some(start), true) = (global_path.first(), c.failures == 0) {
+    if let (Some(start), true) = (global_path.first(), c.found.failures() == 0) {
         for o in &obstacles {
             if !o.is_relative() && o.polygon.contains(*start) {
                 c.fail(
@@ -494,7 +556,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
         if c.count("previous_plan.path", p.path.len(), 2, limits.max_path) {
             for (i, q) in p.path.iter().enumerate() {
                 let f = format!("previous_plan.path[{i}]");
-                let at = c.point(&f, &Point { x: q.x, y: q.y });
+                let at = c.point(&f, &PointMsg { x: q.x, y: q.y });
                 let t = c.number(&format!("{f}.t"), q.t, -TIME_LIMIT, TIME_LIMIT);
                 if out.last().is_some_and(|&(_, before, _)| t < before) {
                     c.fail(format!("{f}.t"), "must not be before the previous point's");

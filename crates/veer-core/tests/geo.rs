@@ -11,10 +11,10 @@ use veer_core::engine::{self, Control};
 use veer_core::error::Error;
 use veer_core::geo::frame::{Frame, LatLon};
 use veer_core::geo::model::{
-    FootprintMsg, GeoFix, GeoObstacleMsg, GeoPlanRequest, GeoPlanResponse, GeoPosition,
-    GeoPredictRequest, GeoUavMsg, GeoWind,
+    FootprintMsg, GeoFixMsg, GeoObstacleMsg, GeoPlanRequest, GeoPlanResponse, GeoPositionMsg,
+    GeoPredictRequest, GeoUavMsg, GeoWindMsg,
 };
-use veer_core::model::{NoiseSourceMsg, ObstacleMsg, PlanRequest, Point, StatusMsg};
+use veer_core::model::{NoiseSourceMsg, ObstacleMsg, PlanRequest, PointMsg, StatusMsg};
 use veer_core::validate::Limits;
 
 /// PX4's default simulator home: the origin of these tests.
@@ -31,9 +31,9 @@ fn offset(east: f64, north: f64) -> (f64, f64) {
     g.direct(lat, lon, 0.0, north)
 }
 
-fn position(f: &Frame, p: Point) -> GeoPosition {
+fn position(f: &Frame, p: PointMsg) -> GeoPositionMsg {
     let ll = f.to_geo(veer_core::math::Vec2::new(p.x, p.y));
-    GeoPosition {
+    GeoPositionMsg {
         latitude_deg: ll.lat,
         longitude_deg: ll.lon,
         altitude_m: None,
@@ -45,7 +45,7 @@ fn position(f: &Frame, p: Point) -> GeoPosition {
 fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
     let f = frame();
     GeoPlanRequest {
-        origin: Some(position(&f, Point { x: 0.0, y: 0.0 })),
+        origin: Some(position(&f, PointMsg { x: 0.0, y: 0.0 })),
         epoch: None,
         global_path: req.global_path.iter().map(|p| position(&f, *p)).collect(),
         obstacles: req.obstacles.iter().map(|o| geo_obstacle(&f, o)).collect(),
@@ -54,7 +54,7 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
         outputs: Vec::new(),
         previous_plan: None,
         // At the origin the frame's axes are true east and north.
-        wind: req.wind.map(|w| GeoWind {
+        wind: req.wind.map(|w| GeoWindMsg {
             north_m_s: w.y,
             east_m_s: w.x,
         }),
@@ -88,8 +88,8 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
             .track
             .iter()
             .map(|s| {
-                let p = position(f, Point { x: s.x, y: s.y });
-                GeoFix {
+                let p = position(f, PointMsg { x: s.x, y: s.y });
+                GeoFixMsg {
                     time: None,
                     t: Some(s.t),
                     latitude_deg: p.latitude_deg,
@@ -115,9 +115,9 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
 /// must hand the core.
 fn projected(geo: &GeoPlanRequest, like: &PlanRequest) -> PlanRequest {
     let f = frame();
-    let local = |p: &GeoPosition| {
+    let local = |p: &GeoPositionMsg| {
         let v = f.to_local(LatLon::new(p.latitude_deg, p.longitude_deg).expect("a position"));
-        Point { x: v.x, y: v.y }
+        PointMsg { x: v.x, y: v.y }
     };
     let mut req = like.clone();
     req.global_path = geo.global_path.iter().map(local).collect();
@@ -126,7 +126,7 @@ fn projected(geo: &GeoPlanRequest, like: &PlanRequest) -> PlanRequest {
             o.polygon = g.polygon.iter().map(local).collect();
         }
         for (s, fix) in o.track.iter_mut().zip(&g.track) {
-            let v = local(&GeoPosition {
+            let v = local(&GeoPositionMsg {
                 latitude_deg: fix.latitude_deg,
                 longitude_deg: fix.longitude_deg,
                 altitude_m: None,
@@ -682,7 +682,7 @@ fn a_qgc_plan_flies_its_items_around_its_fences_and_inside_its_inclusion_area() 
     // The frame is about the planned home; the path is the three positioned items (the
     // speed change and the return to launch have none), 30 m above home's 488 m.
     assert_eq!(resp.origin.latitude_deg, HOME.0);
-    let waypoints: Vec<&veer_core::model::PathPoint> = resp
+    let waypoints: Vec<&veer_core::model::PathPointMsg> = resp
         .local
         .path
         .iter()

@@ -1,6 +1,6 @@
 //! The parabolic minimum search (eq. 34).
 use veer_core::math::Vec2;
-use veer_core::planning::operator::{minimize_1d, minimize_point, parabola_vertex};
+use veer_core::planning::{minimize_1d, minimize_point, parabola_vertex};
 
 #[test]
 fn parabola_vertex_is_exact_on_a_quadratic() {

@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use support::*;
 use veer_core::engine;
-use veer_core::model::{PlanRequest, PlannerMsg, Point, StatusMsg, UavMsg};
+use veer_core::model::{PlanRequest, PlannerMsg, PointMsg, StatusMsg, UavMsg};
 use veer_core::validate::Limits;
 
 /// Length of the response's path between the window's entry and exit, and the baseline.
@@ -80,7 +80,7 @@ fn random_static_obstacles_are_near_optimal() {
             obstacles.push(static_obstacle(&format!("o{k}"), &poly));
         }
         let req = PlanRequest {
-            global_path: vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }],
+            global_path: vec![PointMsg { x: 0.0, y: 0.0 }, PointMsg { x: 20.0, y: 0.0 }],
             obstacles,
             wind: None,
             uav: UavMsg {
@@ -121,7 +121,7 @@ fn random_static_obstacles_are_near_optimal() {
 
 fn one_leg(
     obstacles: Vec<veer_core::model::ObstacleMsg>,
-    path: Vec<Point>,
+    path: Vec<PointMsg>,
     margin: f64,
 ) -> PlanRequest {
     PlanRequest {
@@ -153,7 +153,7 @@ fn a_detour_leaves_the_path_at_the_waypoint_before_the_obstacle() {
     let square = [(9.0, -1.0), (11.0, -1.0), (11.0, 1.0), (9.0, 1.0)];
     let req = one_leg(
         vec![static_obstacle("square", &square)],
-        vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }],
+        vec![PointMsg { x: 0.0, y: 0.0 }, PointMsg { x: 20.0, y: 0.0 }],
         0.5,
     );
     let (r, d) = (0.5_f64, 82.0_f64.sqrt());
@@ -182,8 +182,8 @@ fn bent_paths_visit_every_waypoint_within_half_a_percent_of_the_per_leg_optimum(
     let mut checked = 0;
     for case in 0..30 {
         let n = rng.random_range(3..=5);
-        let path: Vec<Point> = (0..n)
-            .map(|i| Point {
+        let path: Vec<PointMsg> = (0..n)
+            .map(|i| PointMsg {
                 x: 20.0 * f64::from(i) / f64::from(n - 1),
                 y: if i == 0 || i == n - 1 {
                     0.0

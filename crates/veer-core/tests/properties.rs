@@ -6,7 +6,7 @@ use veer_judge as support;
 use proptest::prelude::*;
 use support::*;
 use veer_core::engine;
-use veer_core::model::{PlanRequest, PlannerMsg, Point, StatusMsg, UavMsg};
+use veer_core::model::{PlanRequest, PlannerMsg, PointMsg, StatusMsg, UavMsg};
 use veer_core::validate::Limits;
 
 fn request() -> impl Strategy<Value = PlanRequest> {
@@ -56,12 +56,12 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                 .collect();
             PlanRequest {
                 global_path: vec![
-                    Point { x: 0.0, y: 0.0 },
-                    Point { x: 10.0, y: bend },
-                    Point { x: 20.0, y: 0.0 },
+                    PointMsg { x: 0.0, y: 0.0 },
+                    PointMsg { x: 10.0, y: bend },
+                    PointMsg { x: 20.0, y: 0.0 },
                 ],
                 obstacles,
-                wind: wind.map(|w: (f64, f64)| Point { x: w.0, y: w.1 }),
+                wind: wind.map(|w: (f64, f64)| PointMsg { x: w.0, y: w.1 }),
                 uav: UavMsg {
                     speed: 1.0,
                     safety_distance: safety,

@@ -14,8 +14,8 @@ use proptest::prelude::*;
 use support::*;
 use veer_core::engine;
 use veer_core::model::{
-    EncodingMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, Point, PresetMsg, StatusMsg,
-    TrackingMsg, UavMsg,
+    EncodingMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, PresetMsg,
+    StatusMsg, TrackingMsg, UavMsg,
 };
 use veer_core::validate::Limits;
 
@@ -168,7 +168,7 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                 PlanRequest {
                     global_path: pts(&path),
                     obstacles,
-                    wind: wind.map(|w: (f64, f64)| Point { x: w.0, y: w.1 }),
+                    wind: wind.map(|w: (f64, f64)| PointMsg { x: w.0, y: w.1 }),
                     uav: UavMsg {
                         speed,
                         safety_distance: safety,
@@ -227,7 +227,7 @@ fn arc_length_of(path: &[P], x: P, from: f64) -> Option<f64> {
 
 /// Whether every window's entry and exit lie on the returned path, each window ending
 /// before the next one begins.
-fn windows_in_path_order(path: &[P], windows: &[veer_core::model::WindowResult]) -> bool {
+fn windows_in_path_order(path: &[P], windows: &[veer_core::model::WindowMsg]) -> bool {
     let mut cursor = 0.0;
     for w in windows {
         let Some(entry) = arc_length_of(path, (w.entry.x, w.entry.y), cursor) else {

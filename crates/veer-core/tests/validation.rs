@@ -33,10 +33,10 @@ fn violations_name_their_fields() {
 
     let mut r = base.clone();
     r.obstacles[0].polygon = vec![
-        veer_core::model::Point { x: 0.0, y: 0.0 },
-        veer_core::model::Point { x: 3.0, y: 1.0 },
-        veer_core::model::Point { x: 3.0, y: 0.0 },
-        veer_core::model::Point { x: 0.0, y: 2.0 },
+        veer_core::model::PointMsg { x: 0.0, y: 0.0 },
+        veer_core::model::PointMsg { x: 3.0, y: 1.0 },
+        veer_core::model::PointMsg { x: 3.0, y: 0.0 },
+        veer_core::model::PointMsg { x: 0.0, y: 2.0 },
     ];
     assert_eq!(fields(&r), ["obstacles[0].polygon"]);
 
@@ -71,7 +71,7 @@ fn violations_name_their_fields() {
 fn huge_arrays_are_refused_by_count() {
     let (mut r, _) = load_scenario("paper-5.1-small-static.json");
     r.global_path = (0..20_000)
-        .map(|i| veer_core::model::Point {
+        .map(|i| veer_core::model::PointMsg {
             x: i as f64,
             y: 0.0,
         })
@@ -109,7 +109,7 @@ proptest! {
         r.obstacles[0].track[2].y = xs[4];
         r.uav.speed = xs[5];
         r.uav.safety_distance = xs[6].abs();
-        r.wind = Some(veer_core::model::Point { x: xs[7], y: xs[8] });
+        r.wind = Some(veer_core::model::PointMsg { x: xs[7], y: xs[8] });
         let p = r.planner.get_or_insert_with(Default::default);
         p.generations = Some(20);
         p.crossover_rate = Some(xs[9]);
@@ -137,15 +137,15 @@ fn a_bad_polygon_after_many_violations_is_still_only_a_violation() {
     r.obstacles.extend(std::iter::repeat_n(extra, 30));
     let last = r.obstacles.len() - 1;
     r.obstacles[last].polygon = vec![
-        veer_core::model::Point {
+        veer_core::model::PointMsg {
             x: -1.2e308,
             y: 4e16,
         },
-        veer_core::model::Point {
+        veer_core::model::PointMsg {
             x: -9e307,
             y: -1.6e16,
         },
-        veer_core::model::Point {
+        veer_core::model::PointMsg {
             x: -6e16,
             y: -1.4e308,
         },

@@ -4,7 +4,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
-use veer_core::model::PathPoint;
+use veer_core::model::PathPointMsg;
 
 use super::P;
 
@@ -69,7 +69,7 @@ pub fn random_fleet(seed: u64, n: usize) -> serde_json::Value {
 
 /// Where a timed path is at `t`, held at its ends.
 #[must_use]
-pub fn at(path: &[PathPoint], t: f64) -> P {
+pub fn at(path: &[PathPointMsg], t: f64) -> P {
     if t <= path[0].t {
         return (path[0].x, path[0].y);
     }
@@ -93,7 +93,7 @@ pub fn at(path: &[PathPoint], t: f64) -> P {
 /// The smallest distance between two paths, sampled every 5 ms while both fly (infinite
 /// when they never do).
 #[must_use]
-pub fn sampled_separation(a: &[PathPoint], b: &[PathPoint]) -> f64 {
+pub fn sampled_separation(a: &[PathPointMsg], b: &[PathPointMsg]) -> f64 {
     let t0 = a[0].t.max(b[0].t);
     let t1 = a[a.len() - 1].t.min(b[b.len() - 1].t);
     if t0 > t1 {

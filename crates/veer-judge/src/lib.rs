@@ -4,7 +4,7 @@
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use veer_core::model::{
-    ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, PlannerMsg, Point, UavMsg,
+    ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, PlannerMsg, PointMsg, UavMsg,
 };
 use veer_core::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
 
@@ -339,8 +339,8 @@ pub fn star_polygon(c: P, r_out: f64, r_in: f64, points: usize, phase: f64) -> V
 }
 
 /// The pairs as veer's message points.
-pub fn pts(v: &[P]) -> Vec<Point> {
-    v.iter().map(|p| Point { x: p.0, y: p.1 }).collect()
+pub fn pts(v: &[P]) -> Vec<PointMsg> {
+    v.iter().map(|p| PointMsg { x: p.0, y: p.1 }).collect()
 }
 
 /// A static obstacle in world coordinates.
@@ -402,7 +402,7 @@ pub fn static_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
         (0..n)
             .map(|i| {
                 let end = i == 0 || i == n - 1;
-                Point {
+                PointMsg {
                     x: 20.0 * i as f64 / (n - 1) as f64,
                     y: if end {
                         0.0
@@ -413,7 +413,7 @@ pub fn static_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
             })
             .collect()
     } else {
-        vec![Point { x: 0.0, y: 0.0 }, Point { x: 20.0, y: 0.0 }]
+        vec![PointMsg { x: 0.0, y: 0.0 }, PointMsg { x: 20.0, y: 0.0 }]
     };
     let n_obs = rng.random_range(1..=5);
     let mut obstacles = Vec::new();
@@ -460,7 +460,7 @@ pub fn static_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
 }
 
 /// The path's y at `x`, for a path whose x only grows.
-pub fn y_on(path: &[Point], x: f64) -> f64 {
+pub fn y_on(path: &[PointMsg], x: f64) -> f64 {
     path.windows(2).find(|l| l[1].x >= x).map_or(0.0, |l| {
         l[0].y + (l[1].y - l[0].y) * (x - l[0].x) / (l[1].x - l[0].x)
     })

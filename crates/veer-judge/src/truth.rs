@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use veer_core::model::{
     MotionClassMsg, NoiseSourceMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse,
-    PlannerMsg, Point, PredictRequest, TrackingMsg, UavMsg,
+    PlannerMsg, PointMsg, PredictRequest, TrackingMsg, UavMsg,
 };
 
 use super::{
@@ -403,7 +403,7 @@ pub fn plan_case(seed: u64) -> PlanCase {
     let request = PlanRequest {
         global_path: pts(&path),
         obstacles,
-        wind: wind.map(|w| Point { x: w.0, y: w.1 }),
+        wind: wind.map(|w| PointMsg { x: w.0, y: w.1 }),
         uav: UavMsg {
             speed,
             safety_distance: safety,
@@ -840,7 +840,7 @@ fn margin_aware_detour(case: &PlanCase, view: &[Vec<(Vec<P>, f64)>]) -> Option<V
 
 /// Prior 1-σ per axis (m/s²) of the oracle's acceleration: wider than the battery's, whose
 /// accelerations are 0.2-1.5 m/s² in magnitude (0.66 m/s² RMS per axis).
-const ORACLE_ACCELERATION_PRIOR: f64 = 1.0;
+pub const ORACLE_ACCELERATION_PRIOR: f64 = 1.0;
 
 /// A least-squares polynomial fit of a track, per axis, with its exact covariance for
 /// equal, known noise and the acceleration prior (the oracle of [`oracle_aware_detour`]).
@@ -901,7 +901,7 @@ impl PolyFit {
 }
 
 /// Prior 1-σ (rad/s) of the oracle's turn rate: the battery's are 3-15 °/s.
-const ORACLE_TURN_RATE_PRIOR: f64 = 0.2;
+pub const ORACLE_TURN_RATE_PRIOR: f64 = 0.2;
 
 /// The constant-turn fit of a track (position, heading and speed at t = 0 and the turn
 /// rate), by Gauss-Newton from the true parameters, with its linearised covariance for

@@ -2,17 +2,17 @@
 //! obstacle whose altitudes stay clear of the UAV's by the vertical safety distance over
 //! the whole plan is no threat and is left out of it.
 
-use super::model::{AltitudeBand, GeoFix};
+use super::model::{AltitudeBandMsg, GeoFixMsg};
 use crate::math::{Metres, Real, Seconds};
 
 /// Largest |altitude| accepted, metres.
 pub const MAX_ALTITUDE_M: Metres = 100_000.0;
 
-impl AltitudeBand {
+impl AltitudeBandMsg {
     /// The band holding both.
     #[must_use]
-    pub fn union(self, other: AltitudeBand) -> AltitudeBand {
-        AltitudeBand {
+    pub fn union(self, other: AltitudeBandMsg) -> AltitudeBandMsg {
+        AltitudeBandMsg {
             min: self.min.min(other.min),
             max: self.max.max(other.max),
         }
@@ -20,7 +20,7 @@ impl AltitudeBand {
 
     /// The vertical gap between two bands (negative when they overlap).
     #[must_use]
-    pub fn gap(self, other: AltitudeBand) -> Metres {
+    pub fn gap(self, other: AltitudeBandMsg) -> Metres {
         (other.min - self.max).max(self.min - other.max)
     }
 }
@@ -29,7 +29,7 @@ impl AltitudeBand {
 /// altitudes widened by their vertical accuracy, and by the fastest climb or descent seen
 /// between two fixes held from the latest fix on. `None` when no fix has an altitude.
 #[must_use]
-pub fn track_band(fixes: &[(Seconds, &GeoFix)], until: Seconds) -> Option<AltitudeBand> {
+pub fn track_band(fixes: &[(Seconds, &GeoFixMsg)], until: Seconds) -> Option<AltitudeBandMsg> {
     let with_altitude: Vec<(Seconds, Real, Real)> = fixes
         .iter()
         .filter_map(|(t, f)| f.altitude_m.map(|a| (*t, a, f.accuracy_v_m.unwrap_or(0.0))))
@@ -37,11 +37,11 @@ pub fn track_band(fixes: &[(Seconds, &GeoFix)], until: Seconds) -> Option<Altitu
     let (last_t, ..) = *with_altitude.last()?;
     let mut band = with_altitude
         .iter()
-        .map(|(_, a, acc)| AltitudeBand {
+        .map(|(_, a, acc)| AltitudeBandMsg {
             min: a - acc,
             max: a + acc,
         })
-        .reduce(AltitudeBand::union)?;
+        .reduce(AltitudeBandMsg::union)?;
     let rate = with_altitude
         .windows(2)
         .filter(|w| w[1].0 > w[0].0)
@@ -57,8 +57,8 @@ pub fn track_band(fixes: &[(Seconds, &GeoFix)], until: Seconds) -> Option<Altitu
 mod tests {
     use super::*;
 
-    fn fix(altitude_m: Real, accuracy_v_m: Option<Real>) -> GeoFix {
-        GeoFix {
+    fn fix(altitude_m: Real, accuracy_v_m: Option<Real>) -> GeoFixMsg {
+        GeoFixMsg {
             time: None,
             t: None,
             latitude_deg: 0.0,
@@ -83,7 +83,7 @@ mod tests {
         let band = track_band(&[(-1.0, &a), (0.0, &b)], 30.0).expect("a band");
         assert_eq!(
             band,
-            AltitudeBand {
+            AltitudeBandMsg {
                 min: 595.0,
                 max: 1215.0
             }
@@ -93,20 +93,20 @@ mod tests {
         let band = track_band(&[(-1.0, &b), (0.0, &c)], 30.0).expect("a band");
         assert_eq!(
             band,
-            AltitudeBand {
+            AltitudeBandMsg {
                 min: 905.0,
                 max: 915.0
             }
         );
         assert_eq!(
-            band.gap(AltitudeBand {
+            band.gap(AltitudeBandMsg {
                 min: 60.0,
                 max: 80.0
             }),
             825.0
         );
         assert!(
-            band.gap(AltitudeBand {
+            band.gap(AltitudeBandMsg {
                 min: 900.0,
                 max: 1000.0
             }) < 0.0

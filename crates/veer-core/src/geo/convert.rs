@@ -9,9 +9,9 @@ use super::frame::{Frame, LatLon, MAX_RANGE_M, WARN_RANGE_M};
 use super::geojson_in;
 use super::geojson_out::{self, Drawing};
 use super::model::{
-    AltitudeBand, GeoFix, GeoObstacleMsg, GeoObstaclePrediction, GeoObstacleResult, GeoPathPoint,
-    GeoPlanRequest, GeoPlanResponse, GeoPosition, GeoPredictRequest, GeoPredictResponse,
-    GeoPredictedPoint, OutputMsg,
+    AltitudeBandMsg, GeoFixMsg, GeoObstacleMsg, GeoObstaclePredictionMsg, GeoObstacleResultMsg,
+    GeoPathPointMsg, GeoPlanRequest, GeoPlanResponse, GeoPositionMsg, GeoPredictRequest,
+    GeoPredictResponse, GeoPredictedPointMsg, OutputMsg,
 };
 use super::qgc_in;
 use super::qgc_out::{self, FlownPoint, MissionWaypoint};
@@ -20,10 +20,10 @@ use crate::engine::{self, Control};
 use crate::error::Error;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::model::{
-    IntentPointMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, Point, PredictRequest,
-    PredictResponse, PreviousPlanMsg, StatusMsg, UavMsg,
+    IntentPointMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlanResponse, PointMsg,
+    PredictRequest, PredictResponse, PreviousPlanMsg, StatusMsg, UavMsg,
 };
-use crate::validate::{FieldViolation, Limits, MAX_VIOLATIONS, ValidationError};
+use crate::validate::{Limits, ValidationError, Violations};
 
 /// σ per axis of a 2-D Gaussian whose 95 % circle has radius 1: r95 = σ·√(−2 ln 0.05).
 const R95_PER_SIGMA: Real = 2.447_746_830_680_816;
@@ -77,8 +77,8 @@ pub struct Context {
     warnings: Vec<String>,
     /// Per request obstacle, in order: its id, its band, and why it was left out of the
     /// local problem (`None`: planned against).
-    altitudes: Vec<(String, Option<AltitudeBand>, Option<String>)>,
-    uav_band: Option<AltitudeBand>,
+    altitudes: Vec<(String, Option<AltitudeBandMsg>, Option<String>)>,
+    uav_band: Option<AltitudeBandMsg>,
     /// Per request obstacle: its field path and whether its outline is a footprint.
     names: Vec<(String, bool)>,
     /// Per local waypoint: its field path (`global_path[i]` or a `.plan` item).
@@ -106,19 +106,14 @@ struct Outputs {
 
 /// Collects violations with the field paths of the geographic request.
 #[derive(Default)]
-struct Violations(Vec<FieldViolation>);
+struct GeoChecker(Violations);
 
-impl Violations {
+impl GeoChecker {
     fn fail(&mut self, field: impl Into<String>, message: impl Into<String>) {
-        if self.0.len() < MAX_VIOLATIONS {
-            self.0.push(FieldViolation {
-                field: field.into(),
-                message: message.into(),
-            });
-        }
+        self.0.fail(field, message);
     }
 
-    fn position(&mut self, field: &str, p: &GeoPosition) -> Option<LatLon> {
+    fn position(&mut self, field: &str, p: &GeoPositionMsg) -> Option<LatLon> {
         self.lat_lon(field, p.latitude_deg, p.longitude_deg)
     }
 
@@ -147,15 +142,11 @@ impl Violations {
     }
 
     fn into_error(self) -> ValidationError {
-        ValidationError { violations: self.0 }
+        self.0.into_error()
     }
 
     fn finish<T>(self, value: T) -> Result<T, ValidationError> {
-        if self.0.is_empty() {
-            Ok(value)
-        } else {
-            Err(ValidationError { violations: self.0 })
-        }
+        self.0.finish(value)
     }
 }
 
@@ -166,7 +157,7 @@ struct Projector<'a> {
 }
 
 impl Projector<'_> {
-    fn local(&mut self, v: &mut Violations, field: &str, p: LatLon) -> Vec2 {
+    fn local(&mut self, v: &mut GeoChecker, field: &str, p: LatLon) -> Vec2 {
         let range = self.frame.range(p);
         if range > MAX_RANGE_M {
             v.fail(
@@ -201,7 +192,7 @@ impl Projector<'_> {
 
 /// Checks the obstacles' counts against the limits (the local validator's, applied before
 /// any projection).
-fn counts(v: &mut Violations, obstacles: &[GeoObstacleMsg], limits: &Limits) {
+fn counts(v: &mut GeoChecker, obstacles: &[GeoObstacleMsg], limits: &Limits) {
     v.count("obstacles", obstacles.len(), limits.max_obstacles);
     for (i, o) in obstacles.iter().enumerate().take(limits.max_obstacles) {
         v.count(
@@ -226,7 +217,7 @@ fn counts(v: &mut Violations, obstacles: &[GeoObstacleMsg], limits: &Limits) {
 
 /// The request's epoch: `epoch` if given, else the latest `time` among the fixes.
 fn epoch_of(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     epoch: Option<&str>,
     obstacles: &[GeoObstacleMsg],
     warnings: &mut Vec<String>,
@@ -255,7 +246,7 @@ fn epoch_of(
 
 /// The default origin: the first valid position the request names.
 fn first_position(
-    global_path: &[GeoPosition],
+    global_path: &[GeoPositionMsg],
     obstacles: &[GeoObstacleMsg],
 ) -> Option<(Real, Real)> {
     global_path
@@ -272,8 +263,8 @@ fn first_position(
 }
 
 fn frame_of(
-    v: &mut Violations,
-    origin: Option<&GeoPosition>,
+    v: &mut GeoChecker,
+    origin: Option<&GeoPositionMsg>,
     fallback: Option<(Real, Real)>,
 ) -> Option<Frame> {
     let (field, at) = match origin {
@@ -294,7 +285,7 @@ fn frame_of(
 
 /// One obstacle in the local frame.
 fn obstacle(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     p: &mut Projector<'_>,
     epoch: Option<Timestamp>,
     field: &str,
@@ -330,7 +321,7 @@ fn obstacle(
             },
         );
     }
-    let outline = |v: &mut Violations, p: &mut Projector<'_>| -> Vec<Vec2> {
+    let outline = |v: &mut GeoChecker, p: &mut Projector<'_>| -> Vec<Vec2> {
         o.polygon
             .iter()
             .enumerate()
@@ -379,7 +370,10 @@ fn obstacle(
     };
     ObstacleMsg {
         id: o.id.clone(),
-        polygon: polygon.iter().map(|q| Point { x: q.x, y: q.y }).collect(),
+        polygon: polygon
+            .iter()
+            .map(|q| PointMsg { x: q.x, y: q.y })
+            .collect(),
         track,
         motion: o.motion,
         intent,
@@ -390,7 +384,7 @@ fn obstacle(
 
 /// A time given as RFC 3339 `time` (against `epoch`) or as `t` seconds after it.
 fn time_of(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     epoch: Option<Timestamp>,
     field: &str,
     time: Option<&str>,
@@ -428,13 +422,13 @@ fn time_of(
 
 /// An obstacle's intent in the local frame (DESIGN §3.7), checked by the core afterwards.
 fn intent(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     p: &mut Projector<'_>,
     epoch: Option<Timestamp>,
     field: &str,
     o: &GeoObstacleMsg,
 ) -> Vec<IntentPointMsg> {
-    let before = v.0.len();
+    let before = v.0.failures();
     let points: Vec<Option<IntentPointMsg>> = o
         .intent
         .iter()
@@ -451,7 +445,7 @@ fn intent(
             })
         })
         .collect();
-    if points.iter().any(Option::is_none) && v.0.len() == before {
+    if points.iter().any(Option::is_none) && v.0.failures() == before {
         v.fail(
             format!("{field}.intent"),
             "an intent's `time` needs the request's `epoch` (or give `t`)",
@@ -461,11 +455,11 @@ fn intent(
 }
 
 fn fix(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     p: &mut Projector<'_>,
     epoch: Option<Timestamp>,
     field: &str,
-    f: &GeoFix,
+    f: &GeoFixMsg,
 ) -> Option<ObservationMsg> {
     let t = time_of(v, epoch, field, f.time.as_deref(), f.t);
     let tslc = match f.tslc_s {
@@ -491,7 +485,7 @@ fn fix(
 
 /// A fix's ground velocity in the local frame (its course turned at its own position), if
 /// it reports one.
-fn fix_velocity(v: &mut Violations, frame: &Frame, field: &str, f: &GeoFix) -> Option<Vec2> {
+fn fix_velocity(v: &mut GeoChecker, frame: &Frame, field: &str, f: &GeoFixMsg) -> Option<Vec2> {
     match (f.heading_deg, f.horizontal_velocity_m_s) {
         (None, None) => None,
         (Some(h), Some(s))
@@ -524,7 +518,7 @@ fn fix_velocity(v: &mut Violations, frame: &Frame, field: &str, f: &GeoFix) -> O
 
 /// A fix's 95 % horizontal radius: `accuracy_h_m`, or the bound of its ADS-B NACp or its
 /// Remote ID horizontal accuracy category (at most one of the three).
-fn horizontal_r95(v: &mut Violations, field: &str, f: &GeoFix) -> Option<Metres> {
+fn horizontal_r95(v: &mut GeoChecker, field: &str, f: &GeoFixMsg) -> Option<Metres> {
     let given = [
         f.accuracy_h_m.is_some(),
         f.nacp.is_some(),
@@ -575,7 +569,7 @@ fn horizontal_r95(v: &mut Violations, field: &str, f: &GeoFix) -> Option<Metres>
     }
 }
 
-fn footprint(v: &mut Violations, field: &str, fp: &super::model::FootprintMsg) -> Vec<Vec2> {
+fn footprint(v: &mut GeoChecker, field: &str, fp: &super::model::FootprintMsg) -> Vec<Vec2> {
     match (fp.radius_m, fp.polygon.is_empty()) {
         (Some(r), true) => {
             if !(r.is_finite() && r > 0.0 && r <= 1e5) {
@@ -603,7 +597,7 @@ fn footprint(v: &mut Violations, field: &str, fp: &super::model::FootprintMsg) -
     }
 }
 
-fn altitude(v: &mut Violations, field: &str, a: Real) -> Option<Real> {
+fn altitude(v: &mut GeoChecker, field: &str, a: Real) -> Option<Real> {
     if a.is_finite() && a.abs() <= MAX_ALTITUDE_M {
         Some(a)
     } else {
@@ -617,10 +611,10 @@ fn altitude(v: &mut Violations, field: &str, a: Real) -> Option<Real> {
 
 /// The UAV's altitude band: its waypoints' altitudes and `uav.altitude_m`.
 fn uav_band(
-    v: &mut Violations,
-    path: &[(String, GeoPosition)],
+    v: &mut GeoChecker,
+    path: &[(String, GeoPositionMsg)],
     req: &GeoPlanRequest,
-) -> Option<AltitudeBand> {
+) -> Option<AltitudeBandMsg> {
     let mut all: Vec<Real> = path
         .iter()
         .filter_map(|(field, p)| {
@@ -632,18 +626,18 @@ fn uav_band(
         all.extend(altitude(v, "uav.altitude_m", a));
     }
     all.iter()
-        .map(|&a| AltitudeBand { min: a, max: a })
-        .reduce(AltitudeBand::union)
+        .map(|&a| AltitudeBandMsg { min: a, max: a })
+        .reduce(AltitudeBandMsg::union)
 }
 
 /// An obstacle's altitude band over the plan: its `altitude_m` band and its fixes'.
 fn obstacle_band(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     field: &str,
     o: &GeoObstacleMsg,
     local: &ObstacleMsg,
     until: Seconds,
-) -> Option<AltitudeBand> {
+) -> Option<AltitudeBandMsg> {
     let given = o.altitude_m.and_then(|b| {
         let min = altitude(v, &format!("{field}.altitude_m.min"), b.min)?;
         let max = altitude(v, &format!("{field}.altitude_m.max"), b.max)?;
@@ -651,7 +645,7 @@ fn obstacle_band(
             v.fail(format!("{field}.altitude_m"), "min must not exceed max");
             return None;
         }
-        Some(AltitudeBand { min, max })
+        Some(AltitudeBandMsg { min, max })
     });
     for (i, f) in o.track.iter().enumerate() {
         if let Some(a) = f.altitude_m {
@@ -667,7 +661,7 @@ fn obstacle_band(
         }
     }
     // The fixes' times as the local request has them (those that converted).
-    let timed: Vec<(Seconds, &GeoFix)> = local.track.iter().map(|s| s.t).zip(&o.track).collect();
+    let timed: Vec<(Seconds, &GeoFixMsg)> = local.track.iter().map(|s| s.t).zip(&o.track).collect();
     let tracked = track_band(&timed, until);
     match (given, tracked) {
         (Some(g), Some(t)) => Some(g.union(t)),
@@ -680,11 +674,11 @@ fn obstacle_band(
 /// a wall (at a corner, two), and keeping the safety distance from the walls keeps it that
 /// far inside the fence.
 fn fence_walls(
-    v: &mut Violations,
+    v: &mut GeoChecker,
     frame: &Frame,
     field: &str,
     index: usize,
-    ring: &[GeoPosition],
+    ring: &[GeoPositionMsg],
     width: Metres,
 ) -> Vec<(String, GeoObstacleMsg)> {
     let mut local: Vec<Vec2> = Vec::with_capacity(ring.len());
@@ -707,7 +701,7 @@ fn fence_walls(
     }
     let degrees = |q: Vec2| {
         let ll = frame.to_geo(q);
-        GeoPosition {
+        GeoPositionMsg {
             latitude_deg: ll.lat,
             longitude_deg: ll.lon,
             altitude_m: None,
@@ -745,7 +739,7 @@ pub(super) fn plan_to_local(
     req: &GeoPlanRequest,
     limits: &Limits,
 ) -> Result<(PlanRequest, Context), ValidationError> {
-    let mut v = Violations::default();
+    let mut v = GeoChecker::default();
     let mut warnings = Vec::new();
     // Nothing is projected past the limits: a huge request is refused before it costs.
     v.count("global_path", req.global_path.len(), limits.max_path);
@@ -772,7 +766,7 @@ pub(super) fn plan_to_local(
             })
             .ok()
     });
-    let path: Vec<(String, GeoPosition)> = match &mission {
+    let path: Vec<(String, GeoPositionMsg)> = match &mission {
         Some(m) => m
             .waypoints
             .iter()
@@ -825,7 +819,7 @@ pub(super) fn plan_to_local(
         return Err(v.into_error());
     }
     let epoch = epoch_of(&mut v, req.epoch.as_deref(), &req.obstacles, &mut warnings);
-    let positions: Vec<GeoPosition> = path.iter().map(|(_, p)| *p).collect();
+    let positions: Vec<GeoPositionMsg> = path.iter().map(|(_, p)| *p).collect();
     // A `.plan`'s frame is about its planned home, as the ground station draws it.
     let home = mission.as_ref().and_then(|m| m.home);
     let Some(frame) = frame_of(
@@ -849,12 +843,12 @@ pub(super) fn plan_to_local(
         frame: &frame,
         farthest: (0.0, String::new()),
     };
-    let global_path: Vec<Point> = path
+    let global_path: Vec<PointMsg> = path
         .iter()
         .filter_map(|(field, q)| {
             let ll = v.position(field, q)?;
             let l = p.local(&mut v, field, ll);
-            Some(Point { x: l.x, y: l.y })
+            Some(PointMsg { x: l.x, y: l.y })
         })
         .collect();
     if let Some(m) = &mission {
@@ -923,7 +917,7 @@ pub(super) fn plan_to_local(
     }
     // Wind is one vector for the whole problem: taken at the origin, where the frame's axes
     // are exactly true east and north.
-    let wind = req.wind.map(|w| Point {
+    let wind = req.wind.map(|w| PointMsg {
         x: w.east_m_s,
         y: w.north_m_s,
     });
@@ -973,7 +967,7 @@ pub(super) fn plan_to_local(
                 let field = format!("previous_plan.path[{i}]");
                 let ll = v.lat_lon(&field, q.latitude_deg, q.longitude_deg)?;
                 let l = p.local(&mut v, &field, ll);
-                Some(crate::model::PathPoint {
+                Some(crate::model::PathPointMsg {
                     x: l.x,
                     y: l.y,
                     t: q.t,
@@ -1022,7 +1016,7 @@ fn predict_to_local(
     req: &GeoPredictRequest,
     limits: &Limits,
 ) -> Result<(PredictRequest, Context), ValidationError> {
-    let mut v = Violations::default();
+    let mut v = GeoChecker::default();
     counts(&mut v, &req.obstacles, limits);
     if !v.0.is_empty() {
         return Err(v.into_error());
@@ -1118,7 +1112,7 @@ fn geo_field(
 
 /// The request obstacles the local problem kept, by local index.
 fn kept_indices(
-    altitudes: &[(String, Option<AltitudeBand>, Option<String>)],
+    altitudes: &[(String, Option<AltitudeBandMsg>, Option<String>)],
     n: usize,
 ) -> Vec<usize> {
     if altitudes.is_empty() {
@@ -1143,7 +1137,7 @@ impl Context {
     }
 
     /// The UAV's altitude band, when known.
-    pub(super) fn uav_band(&self) -> Option<AltitudeBand> {
+    pub(super) fn uav_band(&self) -> Option<AltitudeBandMsg> {
         self.uav_band
     }
 
@@ -1160,9 +1154,9 @@ impl Context {
         (ll.lat, ll.lon)
     }
 
-    pub(super) fn origin(&self) -> GeoPosition {
+    pub(super) fn origin(&self) -> GeoPositionMsg {
         let o = self.frame.origin();
-        GeoPosition {
+        GeoPositionMsg {
             latitude_deg: o.lat,
             longitude_deg: o.lon,
             altitude_m: None,
@@ -1173,11 +1167,11 @@ impl Context {
         self.epoch.and_then(|e| time::format(e, t))
     }
 
-    fn geo_path(&self, path: &[crate::model::PathPoint]) -> Vec<GeoPathPoint> {
+    fn geo_path(&self, path: &[crate::model::PathPointMsg]) -> Vec<GeoPathPointMsg> {
         path.iter()
             .map(|q| {
                 let (lat, lon) = self.position(q.x, q.y);
-                GeoPathPoint {
+                GeoPathPointMsg {
                     latitude_deg: lat,
                     longitude_deg: lon,
                     t: q.t,
@@ -1210,7 +1204,7 @@ impl Context {
                         None => (false, "not in the local answer".into()),
                     },
                 };
-                GeoObstacleResult {
+                GeoObstacleResultMsg {
                     id: id.clone(),
                     threat,
                     reason,
@@ -1235,7 +1229,7 @@ impl Context {
                     .path
                     .iter()
                     .zip(&path)
-                    .map(|(q, g): (_, &GeoPathPoint)| FlownPoint {
+                    .map(|(q, g): (_, &GeoPathPointMsg)| FlownPoint {
                         local: Vec2::new(q.x, q.y),
                         latitude_deg: g.latitude_deg,
                         longitude_deg: g.longitude_deg,
@@ -1254,9 +1248,7 @@ impl Context {
                 match qgc_out::replanned(field, doc, waypoints, &flown) {
                     Ok(plan) => Some(plan),
                     Err((field, message)) => {
-                        return Err(Error::Invalid(ValidationError {
-                            violations: vec![FieldViolation { field, message }],
-                        }));
+                        return Err(Error::Invalid(ValidationError::single(field, message)));
                     }
                 }
             }
@@ -1295,14 +1287,14 @@ impl Context {
         let obstacles = local
             .obstacles
             .iter()
-            .map(|o| GeoObstaclePrediction {
+            .map(|o| GeoObstaclePredictionMsg {
                 id: o.id.clone(),
                 predicted: o
                     .predicted
                     .iter()
                     .map(|q| {
                         let (lat, lon) = self.position(q.x, q.y);
-                        GeoPredictedPoint {
+                        GeoPredictedPointMsg {
                             t: q.t,
                             time: self.time(q.t),
                             latitude_deg: lat,

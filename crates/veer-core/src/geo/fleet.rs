@@ -7,12 +7,12 @@ use std::time::Instant;
 
 use super::convert::{Context, plan_to_local};
 use super::model::{
-    AltitudeBand, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg, GeoFleetUavResult,
-    GeoObstacleResult, GeoPlanRequest, GeoPosition,
+    AltitudeBandMsg, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg,
+    GeoFleetUavResultMsg, GeoObstacleResultMsg, GeoPlanRequest, GeoPositionMsg,
 };
 use crate::engine::Control;
 use crate::error::Error;
-use crate::fleet::{self, Checker, Member, UAV_OBSTACLE_PREFIX};
+use crate::fleet::{self, FleetChecker, Member, UAV_OBSTACLE_PREFIX};
 use crate::math::Metres;
 use crate::model::PlannerMsg;
 use crate::validate::{self, Limits, ValidationError};
@@ -27,7 +27,7 @@ const OWN_FIELDS: [&str; 5] = ["global_path", "qgc_plan", "uav", "previous_plan"
 struct Converted {
     members: Vec<Member>,
     contexts: Vec<Context>,
-    bands: Vec<(Option<AltitudeBand>, Metres)>,
+    bands: Vec<(Option<AltitudeBandMsg>, Metres)>,
 }
 
 /// Validates, converts and plans a geographic fleet. Without `planner.seed` one is drawn
@@ -51,12 +51,12 @@ pub fn plan(
     let apart = |a: usize, b: usize| vertically_apart(bands[a], bands[b]);
     let outcome = fleet::plan_members(&members, &apart, limits, control)?;
     let orders: Vec<u32> = outcome.plans.iter().map(|(order, _)| *order).collect();
-    let origin: GeoPosition = contexts[0].origin();
+    let origin: GeoPositionMsg = contexts[0].origin();
     let epoch = contexts[0].time(0.0);
     let mut uavs = Vec::with_capacity(members.len());
     for (i, (context, (order, local))) in contexts.into_iter().zip(outcome.plans).enumerate() {
         // The UAVs planned before this one, as its obstacle list reports them.
-        let earlier: Vec<GeoObstacleResult> = (0..members.len())
+        let earlier: Vec<GeoObstacleResultMsg> = (0..members.len())
             .filter(|&j| orders[j] < order)
             .map(|j| {
                 let id = format!("{UAV_OBSTACLE_PREFIX}{}", members[j].id);
@@ -70,7 +70,7 @@ pub fn plan(
                         _ => (false, "its path stays clear of this one's".into()),
                     },
                 };
-                GeoObstacleResult {
+                GeoObstacleResultMsg {
                     id,
                     threat,
                     reason,
@@ -88,7 +88,7 @@ pub fn plan(
             other => other,
         })?;
         plan.obstacles.extend(earlier);
-        uavs.push(GeoFleetUavResult {
+        uavs.push(GeoFleetUavResultMsg {
             id: members[i].id.clone(),
             order,
             plan,
@@ -109,8 +109,8 @@ pub fn plan(
 /// their bands are further apart than both clearances together (each keeps its own, as
 /// horizontally).
 fn vertically_apart(
-    (a, need_a): (Option<AltitudeBand>, Metres),
-    (b, need_b): (Option<AltitudeBand>, Metres),
+    (a, need_a): (Option<AltitudeBandMsg>, Metres),
+    (b, need_b): (Option<AltitudeBandMsg>, Metres),
 ) -> Option<String> {
     let (ba, bb) = (a?, b?);
     let need = need_a + need_b;
@@ -128,7 +128,7 @@ fn vertically_apart(
 fn own_request(
     req: &GeoFleetPlanRequest,
     u: &GeoFleetUavMsg,
-    origin: Option<GeoPosition>,
+    origin: Option<GeoPositionMsg>,
     planner: PlannerMsg,
 ) -> GeoPlanRequest {
     GeoPlanRequest {
@@ -154,7 +154,7 @@ fn convert(
     limits: &Limits,
     seed: u64,
 ) -> Result<Converted, ValidationError> {
-    let mut checker = Checker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
+    let mut checker = FleetChecker::new(req.obstacles.iter().filter_map(|o| o.id.as_deref()));
     if !checker.size(req.uavs.len(), limits) {
         // Said so: nothing is converted.
         checker.finish()?;

@@ -12,7 +12,7 @@
 
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 
-use super::model::GeoPosition;
+use super::model::GeoPositionMsg;
 use crate::math::{Metres, Real, Vec2};
 
 /// A position on the WGS84 ellipsoid, degrees.
@@ -153,7 +153,7 @@ impl Frame {
 /// radius / cos(π / sides)). A centre that is no position is returned three times, for the
 /// position check that names its field to refuse.
 #[must_use]
-pub fn geodesic_ring(centre: GeoPosition, radius: Metres, sides: usize) -> Vec<GeoPosition> {
+pub fn geodesic_ring(centre: GeoPositionMsg, radius: Metres, sides: usize) -> Vec<GeoPositionMsg> {
     if LatLon::new(centre.latitude_deg, centre.longitude_deg).is_err() {
         return vec![centre; 3];
     }
@@ -163,7 +163,7 @@ pub fn geodesic_ring(centre: GeoPosition, radius: Metres, sides: usize) -> Vec<G
             let azimuth = 360.0 * k as Real / sides as Real;
             let (lat, lon): (Real, Real) =
                 g.direct(centre.latitude_deg, centre.longitude_deg, azimuth, radius);
-            GeoPosition {
+            GeoPositionMsg {
                 latitude_deg: lat,
                 longitude_deg: lon,
                 altitude_m: None,

@@ -7,7 +7,7 @@
 use geojson::{Feature, FeatureCollection, GeometryValue, Position, feature::Id};
 
 use super::frame::geodesic_ring;
-use super::model::{AltitudeBand, GeoObstacleMsg, GeoPosition};
+use super::model::{AltitudeBandMsg, GeoObstacleMsg, GeoPositionMsg};
 use crate::math::Real;
 
 /// Sides of the polygon standing in for a circle (it contains the circle).
@@ -37,9 +37,9 @@ pub fn obstacles(field: &str, fc: &FeatureCollection) -> Converted {
     out
 }
 
-fn position(p: &Position) -> Option<GeoPosition> {
+fn position(p: &Position) -> Option<GeoPositionMsg> {
     let s = p.as_slice();
-    (s.len() >= 2).then(|| GeoPosition {
+    (s.len() >= 2).then(|| GeoPositionMsg {
         latitude_deg: s[1],
         longitude_deg: s[0],
         altitude_m: s.get(2).copied(),
@@ -69,10 +69,10 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
         number(feature, "altitude_min_m"),
         number(feature, "altitude_max_m"),
     ) {
-        (Some(min), Some(max)) => Some(AltitudeBand { min, max }),
+        (Some(min), Some(max)) => Some(AltitudeBandMsg { min, max }),
         _ => None,
     };
-    let obstacle = |id: String, polygon: Vec<GeoPosition>| GeoObstacleMsg {
+    let obstacle = |id: String, polygon: Vec<GeoPositionMsg>| GeoObstacleMsg {
         id: Some(id),
         polygon,
         footprint: None,
@@ -99,7 +99,7 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
                 "{field}: holes are not used; the whole exterior ring is avoided"
             ));
         }
-        let polygon: Option<Vec<GeoPosition>> = exterior.iter().map(position).collect();
+        let polygon: Option<Vec<GeoPositionMsg>> = exterior.iter().map(position).collect();
         if polygon.is_none() {
             out.violations.push((
                 format!("{field}.geometry.coordinates{part}"),
@@ -135,14 +135,14 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
                 )),
                 _ => out.violations.push((
                     format!("{field}.properties.radius_m"),
-                    "a Point obstacle needs a radius_m > 0 and ≤ 100000".into(),
+                    "a PointMsg obstacle needs a radius_m > 0 and ≤ 100000".into(),
                 )),
             }
         }
         other => out.violations.push((
             format!("{field}.geometry.type"),
             format!(
-                "must be Polygon, MultiPolygon or Point (with properties.radius_m), got {}",
+                "must be Polygon, MultiPolygon or PointMsg (with properties.radius_m), got {}",
                 other.type_name()
             ),
         )),
@@ -150,7 +150,7 @@ fn feature_obstacles(field: &str, k: usize, feature: &Feature, out: &mut Convert
 }
 
 /// The 16-gon around `c` that contains the circle of radius `r` metres, in degrees.
-fn containing_circle(c: GeoPosition, r: Real) -> Vec<GeoPosition> {
+fn containing_circle(c: GeoPositionMsg, r: Real) -> Vec<GeoPositionMsg> {
     let outer = r / (std::f64::consts::PI / CIRCLE_SIDES as Real).cos();
     geodesic_ring(c, outer, CIRCLE_SIDES)
 }

@@ -5,7 +5,7 @@
 use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject, JsonValue};
 
 use crate::math::{Real, Vec2};
-use crate::model::{ObstacleMsg, PathPoint, PlanResponse, PredictedPoint};
+use crate::model::{ObstacleMsg, PathPointMsg, PlanResponse, PredictedPointMsg};
 
 /// What the collection is drawn from, besides the local answer.
 pub struct Drawing<'a> {
@@ -201,13 +201,16 @@ fn feature<'k>(
 }
 
 /// Where the UAV is at `t` along its timed path.
-fn uav_at(path: &[PathPoint], t: Real) -> Option<Vec2> {
+fn uav_at(path: &[PathPointMsg], t: Real) -> Option<Vec2> {
     crate::model::position_at(path, t).map(|(x, y)| Vec2::new(x, y))
 }
 
 /// The prediction sample nearest the UAV at its own time (the answer samples each mover
 /// 41 times over the flight; the reference point stands for the polygon).
-fn closest_approach(path: &[PathPoint], predicted: &[PredictedPoint]) -> Option<PredictedPoint> {
+fn closest_approach(
+    path: &[PathPointMsg],
+    predicted: &[PredictedPointMsg],
+) -> Option<PredictedPointMsg> {
     predicted
         .iter()
         .filter_map(|p| Some((*p, (uav_at(path, p.t)? - Vec2::new(p.x, p.y)).norm())))
@@ -216,7 +219,7 @@ fn closest_approach(path: &[PathPoint], predicted: &[PredictedPoint]) -> Option<
 }
 
 /// The path's points from `entry` to `exit`, both included.
-fn stretch(path: &[PathPoint], entry: Vec2, exit: Vec2) -> Vec<Vec2> {
+fn stretch(path: &[PathPointMsg], entry: Vec2, exit: Vec2) -> Vec<Vec2> {
     let pts: Vec<Vec2> = path.iter().map(|q| Vec2::new(q.x, q.y)).collect();
     let nearest = |target: Vec2, from: usize| {
         (from..pts.len()).min_by(|&a, &b| {

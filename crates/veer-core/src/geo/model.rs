@@ -5,14 +5,15 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    MotionMsg, PlanResponse, PlannerMsg, Point, PredictResponse, SeparationMsg, SourceMsg,
+    MotionMsg, PlanResponse, PlannerMsg, PointMsg, PredictResponse, SeparationMsg, SourceMsg,
     TrackingMsg, present,
 };
 
 /// A position, degrees (and an altitude, metres, where one is known).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GeoPosition {
+#[serde(rename = "GeoPosition")]
+pub struct GeoPositionMsg {
     /// Latitude, degrees north.
     pub latitude_deg: f64,
     /// Longitude, degrees east.
@@ -29,7 +30,8 @@ pub struct GeoPosition {
 /// One fix of a tracked obstacle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GeoFix {
+#[serde(rename = "GeoFix")]
+pub struct GeoFixMsg {
     /// When, RFC 3339 (needs the request's `epoch`, or sets it; see DESIGN §9.2).
     #[serde(
         default,
@@ -114,7 +116,8 @@ pub struct GeoFix {
 /// An altitude band, metres, in the request's one vertical reference.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AltitudeBand {
+#[serde(rename = "AltitudeBand")]
+pub struct AltitudeBandMsg {
     /// Lowest altitude.
     pub min: f64,
     /// Highest altitude.
@@ -134,7 +137,7 @@ pub struct FootprintMsg {
     pub radius_m: Option<f64>,
     /// A polygon around the tracked point.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub polygon: Vec<Point>,
+    pub polygon: Vec<PointMsg>,
 }
 
 /// An obstacle: a polygon in degrees (static), or a track of fixes with a footprint or a
@@ -151,7 +154,7 @@ pub struct GeoObstacleMsg {
     pub id: Option<String>,
     /// The outline in degrees: where it is (no track), or where it was at the latest fix.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub polygon: Vec<GeoPosition>,
+    pub polygon: Vec<GeoPositionMsg>,
     /// The outline around the tracked point, metres (instead of `polygon`).
     #[serde(
         default,
@@ -161,7 +164,7 @@ pub struct GeoObstacleMsg {
     pub footprint: Option<FootprintMsg>,
     /// Fixes of the tracked point, oldest first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub track: Vec<GeoFix>,
+    pub track: Vec<GeoFixMsg>,
     /// Motion model.
     #[serde(
         default,
@@ -175,10 +178,10 @@ pub struct GeoObstacleMsg {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub altitude_m: Option<AltitudeBand>,
+    pub altitude_m: Option<AltitudeBandMsg>,
     /// The timed path it declared (DESIGN §3.7), ≥ 2 points, times increasing.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub intent: Vec<GeoIntentPoint>,
+    pub intent: Vec<GeoIntentPointMsg>,
     /// With `intent`: its 1-σ position accuracy, metres (default 0).
     #[serde(
         default,
@@ -198,7 +201,8 @@ pub struct GeoObstacleMsg {
 /// One point of a geographic intent: where the obstacle will be, and when.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GeoIntentPoint {
+#[serde(rename = "GeoIntentPoint")]
+pub struct GeoIntentPointMsg {
     /// When, RFC 3339 (needs the request's `epoch`, or a fix's time that sets it).
     #[serde(
         default,
@@ -259,7 +263,8 @@ pub struct GeoUavMsg {
 
 /// Whether an obstacle was planned against, and why not.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GeoObstacleResult {
+#[serde(rename = "GeoObstacleResult")]
+pub struct GeoObstacleResultMsg {
     /// Caller's id.
     pub id: String,
     /// Planned against (the local answer's decision), or cleared by altitude.
@@ -268,13 +273,14 @@ pub struct GeoObstacleResult {
     pub reason: String,
     /// The altitudes it occupies over the plan, when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub altitude_m: Option<AltitudeBand>,
+    pub altitude_m: Option<AltitudeBandMsg>,
 }
 
 /// Wind, by its north and east components (the direction it blows towards).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GeoWind {
+#[serde(rename = "GeoWind")]
+pub struct GeoWindMsg {
     /// Towards north, m/s.
     pub north_m_s: f64,
     /// Towards east, m/s.
@@ -291,7 +297,7 @@ pub struct GeoPlanRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub origin: Option<GeoPosition>,
+    pub origin: Option<GeoPositionMsg>,
     /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
     #[serde(
         default,
@@ -301,7 +307,7 @@ pub struct GeoPlanRequest {
     pub epoch: Option<String>,
     /// The global path, ≥ 2 waypoints (or `qgc_plan`).
     #[serde(default)]
-    pub global_path: Vec<GeoPosition>,
+    pub global_path: Vec<GeoPositionMsg>,
     /// A QGroundControl `.plan` document instead of `global_path`: its mission's
     /// coordinate-bearing items are the path, its geofence obstacles and walls.
     #[serde(
@@ -327,7 +333,7 @@ pub struct GeoPlanRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub wind: Option<GeoWind>,
+    pub wind: Option<GeoWindMsg>,
     /// The UAV.
     pub uav: GeoUavMsg,
     /// Filter tuning, as in the local API.
@@ -361,7 +367,7 @@ pub struct GeoPlanRequest {
 #[serde(deny_unknown_fields)]
 pub struct GeoPreviousPlanMsg {
     /// As veer answered it (`t` is read; `time` is informative).
-    pub path: Vec<GeoPathPoint>,
+    pub path: Vec<GeoPathPointMsg>,
 }
 
 /// A document the answer can carry besides its path.
@@ -376,7 +382,8 @@ pub enum OutputMsg {
 
 /// A waypoint of the answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GeoPathPoint {
+#[serde(rename = "GeoPathPoint")]
+pub struct GeoPathPointMsg {
     /// Latitude, degrees north.
     pub latitude_deg: f64,
     /// Longitude, degrees east.
@@ -394,17 +401,17 @@ pub struct GeoPathPoint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GeoPlanResponse {
     /// The frame's origin: send it back to share the frame between calls.
-    pub origin: GeoPosition,
+    pub origin: GeoPositionMsg,
     /// The instant of t = 0, when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub epoch: Option<String>,
     /// The answer's path in degrees.
-    pub path: Vec<GeoPathPoint>,
+    pub path: Vec<GeoPathPointMsg>,
     /// Every obstacle, in request order: planned against, or cleared by its altitude.
-    pub obstacles: Vec<GeoObstacleResult>,
+    pub obstacles: Vec<GeoObstacleResultMsg>,
     /// The UAV's altitude band (lowest and highest altitude of the mission), when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub altitude_m: Option<AltitudeBand>,
+    pub altitude_m: Option<AltitudeBandMsg>,
     /// The local answer, unchanged: metres east and north of `origin`, without the
     /// obstacles cleared by altitude.
     pub local: PlanResponse,
@@ -419,7 +426,7 @@ pub struct GeoPlanResponse {
     pub geojson: Option<geojson::FeatureCollection>,
     /// When infeasible: the escape move of `local.escape` in degrees (not a safe path).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub escape: Vec<GeoPathPoint>,
+    pub escape: Vec<GeoPathPointMsg>,
 }
 
 /// `POST /v1/geo/predict` body.
@@ -432,7 +439,7 @@ pub struct GeoPredictRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub origin: Option<GeoPosition>,
+    pub origin: Option<GeoPositionMsg>,
     /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
     #[serde(
         default,
@@ -455,7 +462,8 @@ pub struct GeoPredictRequest {
 
 /// A predicted position in degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GeoPredictedPoint {
+#[serde(rename = "GeoPredictedPoint")]
+pub struct GeoPredictedPointMsg {
     /// Seconds after the epoch.
     pub t: f64,
     /// RFC 3339, when the request has an epoch.
@@ -471,23 +479,24 @@ pub struct GeoPredictedPoint {
 
 /// One obstacle's predictions in degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GeoObstaclePrediction {
+#[serde(rename = "GeoObstaclePrediction")]
+pub struct GeoObstaclePredictionMsg {
     /// Caller's id.
     pub id: String,
     /// Predicted positions at the requested times.
-    pub predicted: Vec<GeoPredictedPoint>,
+    pub predicted: Vec<GeoPredictedPointMsg>,
 }
 
 /// `POST /v1/geo/predict` answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GeoPredictResponse {
     /// The frame's origin.
-    pub origin: GeoPosition,
+    pub origin: GeoPositionMsg,
     /// The instant of t = 0, when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub epoch: Option<String>,
     /// One entry per obstacle, in degrees.
-    pub obstacles: Vec<GeoObstaclePrediction>,
+    pub obstacles: Vec<GeoObstaclePredictionMsg>,
     /// The local answer, unchanged.
     pub local: PredictResponse,
     /// What the conversion noticed.
@@ -502,7 +511,7 @@ pub struct GeoFleetUavMsg {
     pub id: String,
     /// Its global path, ≥ 2 waypoints (or `qgc_plan`).
     #[serde(default)]
-    pub global_path: Vec<GeoPosition>,
+    pub global_path: Vec<GeoPositionMsg>,
     /// Its mission as a QGroundControl `.plan` instead of `global_path`.
     #[serde(
         default,
@@ -549,7 +558,7 @@ pub struct GeoFleetPlanRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub origin: Option<GeoPosition>,
+    pub origin: Option<GeoPositionMsg>,
     /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
     #[serde(
         default,
@@ -575,7 +584,7 @@ pub struct GeoFleetPlanRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "present"
     )]
-    pub wind: Option<GeoWind>,
+    pub wind: Option<GeoWindMsg>,
     /// Filter tuning, as in the local API.
     #[serde(
         default,
@@ -594,7 +603,8 @@ pub struct GeoFleetPlanRequest {
 
 /// One UAV's answer in a geographic fleet.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GeoFleetUavResult {
+#[serde(rename = "GeoFleetUavResult")]
+pub struct GeoFleetUavResultMsg {
     /// Its id.
     pub id: String,
     /// Its place in the planning order (0 first).
@@ -608,12 +618,12 @@ pub struct GeoFleetUavResult {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GeoFleetPlanResponse {
     /// The frame's origin, the one of every UAV's local answer.
-    pub origin: GeoPosition,
+    pub origin: GeoPositionMsg,
     /// The instant of t = 0, when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub epoch: Option<String>,
     /// One per UAV, in request order.
-    pub uavs: Vec<GeoFleetUavResult>,
+    pub uavs: Vec<GeoFleetUavResultMsg>,
     /// Every pair's closest approach in metres, the least spare separation first.
     pub separations: Vec<SeparationMsg>,
     /// Whether every pair keeps its required separation (or its altitudes keep it apart)

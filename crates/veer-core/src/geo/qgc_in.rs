@@ -9,7 +9,7 @@
 use serde_json::Value;
 
 use super::frame::geodesic_ring;
-use super::model::{GeoObstacleMsg, GeoPosition};
+use super::model::{GeoObstacleMsg, GeoPositionMsg};
 use crate::math::Real;
 
 /// MAV_CMD navigation commands whose params 5-7 are a position: WAYPOINT, LOITER_UNLIM,
@@ -25,14 +25,14 @@ const CIRCLE_SIDES: usize = 32;
 #[derive(Debug, Default)]
 pub struct Mission {
     /// The planned home (altitude AMSL), when the document has one.
-    pub home: Option<GeoPosition>,
+    pub home: Option<GeoPositionMsg>,
     /// The coordinate-bearing items in order, with their item index; altitudes AMSL where
     /// the frame allows (absolute, or relative to a home with an altitude).
-    pub waypoints: Vec<(usize, GeoPosition)>,
+    pub waypoints: Vec<(usize, GeoPositionMsg)>,
     /// Exclusion areas as static obstacles, with their field paths.
     pub exclusions: Vec<(String, GeoObstacleMsg)>,
     /// Inclusion areas as rings in degrees, with their field paths.
-    pub inclusions: Vec<(String, Vec<GeoPosition>)>,
+    pub inclusions: Vec<(String, Vec<GeoPositionMsg>)>,
 }
 
 /// Reads `doc` (the request field `field`); every problem is a (field, message).
@@ -94,9 +94,9 @@ pub fn read(field: &str, doc: &Value) -> Result<Mission, Vec<(String, String)>> 
 }
 
 /// `[lat, lon]` or `[lat, lon, alt]`.
-fn coordinate(v: &Value) -> Option<GeoPosition> {
+fn coordinate(v: &Value) -> Option<GeoPositionMsg> {
     let a = v.as_array()?;
-    Some(GeoPosition {
+    Some(GeoPositionMsg {
         latitude_deg: a.first()?.as_f64()?,
         longitude_deg: a.get(1)?.as_f64()?,
         altitude_m: a.get(2).and_then(Value::as_f64),
@@ -106,7 +106,7 @@ fn coordinate(v: &Value) -> Option<GeoPosition> {
 /// The flight path of a ComplexItem (survey, corridor scan): the positioned items it
 /// flies (`TransectStyleComplexItem.Items`), else its transects' ends
 /// (`VisualTransectPoints`, altitudes unknown).
-fn complex_item(item: &Value, home_altitude: Option<Real>) -> Result<Vec<GeoPosition>, String> {
+fn complex_item(item: &Value, home_altitude: Option<Real>) -> Result<Vec<GeoPositionMsg>, String> {
     let kind = item
         .get("complexItemType")
         .and_then(Value::as_str)
@@ -132,7 +132,7 @@ fn complex_item(item: &Value, home_altitude: Option<Real>) -> Result<Vec<GeoPosi
             .into_iter()
             .flatten()
             .filter_map(coordinate)
-            .map(|p| GeoPosition {
+            .map(|p| GeoPositionMsg {
                 altitude_m: None,
                 ..p
             })
@@ -150,7 +150,10 @@ fn complex_item(item: &Value, home_altitude: Option<Real>) -> Result<Vec<GeoPosi
 
 /// The position of a SimpleItem, if it has one: params 5-7 (mission version 2), or
 /// `coordinate` beside 4 params (version 1).
-fn simple_item(item: &Value, home_altitude: Option<Real>) -> Result<Option<GeoPosition>, String> {
+fn simple_item(
+    item: &Value,
+    home_altitude: Option<Real>,
+) -> Result<Option<GeoPositionMsg>, String> {
     let command = item
         .get("command")
         .and_then(Value::as_u64)
@@ -192,7 +195,7 @@ fn simple_item(item: &Value, home_altitude: Option<Real>) -> Result<Option<GeoPo
         // Above terrain, or anything else: not comparable with traffic altitudes.
         _ => None,
     });
-    Ok(Some(GeoPosition {
+    Ok(Some(GeoPositionMsg {
         latitude_deg: lat,
         longitude_deg: lon,
         altitude_m: altitude,
@@ -201,7 +204,7 @@ fn simple_item(item: &Value, home_altitude: Option<Real>) -> Result<Option<GeoPo
 
 fn geofence(field: &str, fence: &Value, mission: &mut Mission, bad: &mut Vec<(String, String)>) {
     let at = format!("{field}.geoFence");
-    let ring = |v: Option<&Value>| -> Option<Vec<GeoPosition>> {
+    let ring = |v: Option<&Value>| -> Option<Vec<GeoPositionMsg>> {
         v?.as_array()?.iter().map(coordinate).collect()
     };
     // Version 1 had one inclusion polygon, empty when there is no fence (as QGroundControl
@@ -280,7 +283,7 @@ fn geofence(field: &str, fence: &Value, mission: &mut Mission, bad: &mut Vec<(St
     }
 }
 
-fn fence_obstacle(id: String, polygon: Vec<GeoPosition>) -> GeoObstacleMsg {
+fn fence_obstacle(id: String, polygon: Vec<GeoPositionMsg>) -> GeoObstacleMsg {
     GeoObstacleMsg {
         id: Some(id),
         polygon,

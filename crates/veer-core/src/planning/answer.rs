@@ -122,7 +122,7 @@ pub struct Escape {
 
 /// What became of the previous plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
+pub enum ContinuityKind {
     /// The answer is the previous path from where the vehicle is.
     Kept,
     /// The previous path was replaced.
@@ -133,7 +133,7 @@ pub enum Kind {
 
 /// Why the previous plan was kept or not, for a client to act on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Cause {
+pub enum ContinuityCause {
     /// Kept: still safe, and no new path beats it by the switch margin.
     StillSafe,
     /// Kept: still safe, and the new search found no safe path.
@@ -151,14 +151,17 @@ pub enum Cause {
     NotComparable,
 }
 
-impl Cause {
+impl ContinuityCause {
     /// What the cause makes of the previous plan.
     #[must_use]
-    pub fn kind(self) -> Kind {
+    pub fn kind(self) -> ContinuityKind {
         match self {
-            Cause::StillSafe | Cause::NothingBetter => Kind::Kept,
-            Cause::Faster | Cause::Refined | Cause::Unsafe | Cause::Unflyable => Kind::Switched,
-            Cause::NotComparable => Kind::New,
+            ContinuityCause::StillSafe | ContinuityCause::NothingBetter => ContinuityKind::Kept,
+            ContinuityCause::Faster
+            | ContinuityCause::Refined
+            | ContinuityCause::Unsafe
+            | ContinuityCause::Unflyable => ContinuityKind::Switched,
+            ContinuityCause::NotComparable => ContinuityKind::New,
         }
     }
 }
@@ -167,9 +170,9 @@ impl Cause {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Continuity {
     /// Kept, switched or new.
-    pub kind: Kind,
+    pub kind: ContinuityKind,
     /// Why, as a class.
-    pub cause: Cause,
+    pub cause: ContinuityCause,
     /// Why, in words.
     pub reason: String,
 }

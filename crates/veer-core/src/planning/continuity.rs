@@ -3,18 +3,18 @@
 //! is kept unless the new search's best is faster by more than `planner.switch_margin` or
 //! the previous path is no longer safe; it is also kept when the new search found nothing.
 
-use super::answer::{Cause, Continuity, TimedWaypoint};
+use super::answer::{Continuity, ContinuityCause, TimedWaypoint};
 use super::decision::decide;
 use super::field::ObstacleField;
 use super::input::PlanInput;
 use super::previous::{MissionWalk, Previous, SAME_POINT_M};
-use super::report::{Infeasible, Spliced};
+use super::report::{Refusal, Spliced};
 use super::splice::{LabeledPoint, legs_of};
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{nearest_arc_length, point_at_arc_length};
 use crate::math::{Metres, Real, Seconds, Vec2};
 
-fn because(cause: Cause, reason: impl Into<String>) -> Option<Continuity> {
+fn because(cause: ContinuityCause, reason: impl Into<String>) -> Option<Continuity> {
     Some(Continuity {
         kind: cause.kind(),
         cause,
@@ -27,11 +27,11 @@ pub(super) fn choose(
     input: &PlanInput,
     previous: Option<&Result<Previous, String>>,
     field: &ObstacleField,
-    new: Result<Spliced, Infeasible>,
-) -> (Result<Spliced, Infeasible>, Option<Continuity>) {
+    new: Result<Spliced, Refusal>,
+) -> (Result<Spliced, Refusal>, Option<Continuity>) {
     let previous = match previous {
         None => return (new, None),
-        Some(Err(why)) => return (new, because(Cause::NotComparable, why.clone())),
+        Some(Err(why)) => return (new, because(ContinuityCause::NotComparable, why.clone())),
         Some(Ok(previous)) => previous,
     };
     let Previous {
@@ -44,7 +44,7 @@ pub(super) fn choose(
         return (
             new,
             because(
-                Cause::Unflyable,
+                ContinuityCause::Unflyable,
                 "the previous path cannot be flown in this wind",
             ),
         );
@@ -57,7 +57,7 @@ pub(super) fn choose(
         return (
             new,
             because(
-                Cause::Unsafe,
+                ContinuityCause::Unsafe,
                 "the previous path no longer keeps the margins of the new prediction",
             ),
         );
@@ -79,7 +79,7 @@ pub(super) fn choose(
                 return (
                     new,
                     because(
-                        Cause::Refined,
+                        ContinuityCause::Refined,
                         format!(
                             "the new path passes every obstacle on the same side and is faster: \
                              the previous one takes {longer:.1} % longer"
@@ -93,7 +93,7 @@ pub(super) fn choose(
                 return (
                     new,
                     because(
-                        Cause::Faster,
+                        ContinuityCause::Faster,
                         format!(
                             "the new path is faster: the previous one takes {longer:.1} % \
                              longer (more than the switch margin of {:.1} %)",
@@ -103,7 +103,7 @@ pub(super) fn choose(
                 );
             }
             (
-                Cause::StillSafe,
+                ContinuityCause::StillSafe,
                 format!(
                     "still safe, and the previous path takes not more than {:.1} % longer than the new one",
                     100.0 * margin
@@ -111,7 +111,7 @@ pub(super) fn choose(
             )
         }
         Err(_) => (
-            Cause::NothingBetter,
+            ContinuityCause::NothingBetter,
             "still safe, and the new search found no safe path".to_string(),
         ),
     };

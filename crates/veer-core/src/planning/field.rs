@@ -20,8 +20,6 @@ use crate::prediction::{MotionClass, Prediction};
 /// One obstacle ready for collision queries.
 #[derive(Debug, Clone)]
 pub struct FieldObstacle {
-    /// Index of the obstacle in the request.
-    pub index: usize,
     /// Static obstacles: the world polygon. Moving ones: the polygon relative to the
     /// reference point.
     pub polygon: Polygon,
@@ -110,10 +108,7 @@ impl ObstacleField {
     ) -> Self {
         let obstacles = inputs
             .iter()
-            .enumerate()
-            .map(|(index, input)| {
-                prepare(index, input, safety_distance, confidence, t_start, t_end)
-            })
+            .map(|input| prepare(input, safety_distance, confidence, t_start, t_end))
             .collect::<Vec<FieldObstacle>>();
         let broad_phase = (obstacles.len() >= BROAD_PHASE_MIN).then(|| {
             let boxes: Vec<_> = obstacles
@@ -436,7 +431,6 @@ fn knot_step(horizon: Seconds, nonlinear: bool) -> Seconds {
 }
 
 fn prepare(
-    index: usize,
     input: &FieldInput<'_>,
     safety: Metres,
     k: Real,
@@ -457,7 +451,6 @@ fn prepare(
         let polygon = input.polygon.translated(offset);
         let reach = polygon.aabb().expanded(margin + SAFETY_SLACK);
         return FieldObstacle {
-            index,
             polygon,
             motion: FieldMotion::Static { margin },
             reach,
@@ -547,7 +540,6 @@ fn prepare(
     }
     .expanded(max_margin.min(1e12) + SAFETY_SLACK);
     FieldObstacle {
-        index,
         polygon: input.polygon.clone(),
         motion: FieldMotion::Moving {
             t0: t_start,

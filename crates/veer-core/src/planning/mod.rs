@@ -1,23 +1,41 @@
 //! Local planning (DESIGN §4–§5): decision, avoidance operator, improved GA, splice, and
-//! the pipeline that runs them.
+//! the pipeline that runs them. What the rest of the crate may use is re-exported here;
+//! the files behind it are private.
 //!
-//! `input` is what a plan is asked, `planner` the pipeline, `window` one conflict
-//! window's search, `report` what a plan answers.
-pub(crate) mod answer;
-pub(crate) mod continuity;
-pub(crate) mod cost;
-pub(crate) mod decision;
-pub(crate) mod escape;
-pub(crate) mod field;
-pub(crate) mod ga;
-pub(crate) mod input;
-pub mod operator;
-pub(crate) mod planner;
-pub(crate) mod previous;
-pub(crate) mod report;
-pub(crate) mod splice;
-pub(crate) mod timing;
-pub(crate) mod visibility;
+//! The files form a chain: `input` is what a plan is asked, `timing` the wind triangle,
+//! `field` the obstacles prepared for one request, `decision` where a path conflicts,
+//! `operator`, `cost` and `ga` one window's search under `window`, `splice` the working
+//! path, `previous` and `continuity` the previous plan, `escape` the move of an
+//! `infeasible` answer, `planner` the pipeline, `report` and `answer` what it answers.
+mod answer;
+mod continuity;
+mod cost;
+mod decision;
+mod escape;
+mod field;
+mod ga;
+mod input;
+mod operator;
+mod planner;
+mod previous;
+mod report;
+mod splice;
+mod timing;
+mod visibility;
 mod window;
 
+pub use answer::{
+    Continuity, ContinuityCause, ContinuityKind, Escape, ObstacleReport, PlanOutput, Status,
+    TimedWaypoint, WindowReport,
+};
 pub use cost::UNSAFE_OFFSET;
+pub use ga::{Encoding, GaParams, GenerationStat, StopReason};
+pub use input::{
+    BEST_EFFORT_SHARE, Control, DEFAULT_COMMIT_HORIZON_S, DEFAULT_MAX_TURN_DEG,
+    DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS, Interrupt,
+    MAX_COMMIT_HORIZON_S, OnDeadline, PlanInput, PlannerParams,
+};
+pub use operator::{SearchResult, minimize_1d, minimize_point, parabola_vertex};
+pub use planner::plan;
+pub use splice::Source;
+pub use timing::Flight;

@@ -15,12 +15,12 @@ use super::escape::escape;
 use super::field::{FieldInput, ObstacleField};
 use super::input::{Control, Interrupt, PlanInput};
 use super::previous::{Previous, ahead};
-use super::report::{Infeasible, Report, Spliced};
+use super::report::{Refusal, Report, Spliced};
 use super::splice::{
     LabeledPoint, caller_path, legs_of, positions_of, simplify, splice, waypoints_between,
 };
 use super::visibility::Visibility;
-use super::window::{TimedPath, WindowPlanner, WindowResult};
+use super::window::{TimedPath, WindowOutcome, WindowPlanner};
 use crate::geometry::polyline_length;
 use crate::math::{Metres, Seconds, Vec2};
 use crate::prediction::{ObstaclePredictions, predict_obstacles};
@@ -127,7 +127,7 @@ fn search(
     search_end: Instant,
     control: &Control<'_>,
     rng: &mut ChaCha8Rng,
-) -> Result<(Result<Spliced, Infeasible>, Option<Continuity>), Interrupt> {
+) -> Result<(Result<Spliced, Refusal>, Option<Continuity>), Interrupt> {
     let computed;
     let (times, decision) = match global {
         Some(g) => g,
@@ -156,11 +156,11 @@ fn search(
 }
 
 /// The UAV's arrival times along the request's global path.
-fn global_times(input: &PlanInput) -> Result<Vec<Seconds>, Infeasible> {
+fn global_times(input: &PlanInput) -> Result<Vec<Seconds>, Refusal> {
     input
         .flight
         .arrival_times(&input.global_path, input.start_time)
-        .map_err(|e| Infeasible::before_planning(format!("global path {e}")))
+        .map_err(|e| Refusal::before_planning(format!("global path {e}")))
 }
 
 /// The decision over the request's global path flown at `times`.
@@ -181,7 +181,7 @@ fn replan(
     global_decision: &Decision,
     global_times: Vec<Seconds>,
     rng: &mut ChaCha8Rng,
-) -> Result<Result<Spliced, Infeasible>, Interrupt> {
+) -> Result<Result<Spliced, Refusal>, Interrupt> {
     let input = planner.input;
     let global = &input.global_path;
     let ids = |w: &ConflictWindow| {
@@ -190,7 +190,7 @@ fn replan(
             .map(|i| input.obstacles[*i].id.clone())
             .collect::<Vec<_>>()
     };
-    let fail = |reason: String, window: &ConflictWindow, windows: Vec<WindowReport>| Infeasible {
+    let fail = |reason: String, window: &ConflictWindow, windows: Vec<WindowReport>| Refusal {
         reason,
         conflicting: ids(window),
         windows,
@@ -225,7 +225,7 @@ fn replan(
                 times: &times,
             };
             match planner.plan(path, &window, later, rng)? {
-                WindowResult::Planned(planned) => {
+                WindowOutcome::Planned(planned) => {
                     let overlapping =
                         |d: &DoneWindow| d.s_entry < planned.s_exit && planned.s_entry < d.s_exit;
                     if !done.iter().any(overlapping) {
@@ -250,7 +250,7 @@ fn replan(
                         leg: window.leg,
                     };
                 }
-                WindowResult::Failed { reason, report, .. } => {
+                WindowOutcome::Failed { reason, report, .. } => {
                     let mut windows = reports(&done);
                     if let Some(r) = report {
                         windows.push(WindowReport {
@@ -316,7 +316,7 @@ fn replan(
         times = global_times;
     } else if working.len() < 2 {
         // Never answer a degenerate plan, whatever led to it.
-        return Ok(Err(Infeasible {
+        return Ok(Err(Refusal {
             reason: "the replanned path collapsed to a point".into(),
             conflicting: Vec::new(),
             windows,

@@ -11,7 +11,7 @@ use crate::prediction::Prediction;
 
 /// Why no safe path was found, and what was tried.
 #[derive(Debug, Clone)]
-pub(super) struct Infeasible {
+pub(super) struct Refusal {
     /// The reason given to the caller.
     pub reason: String,
     /// Ids of the obstacles of the window that failed.
@@ -20,10 +20,10 @@ pub(super) struct Infeasible {
     pub windows: Vec<WindowReport>,
 }
 
-impl Infeasible {
+impl Refusal {
     /// A failure before any window was tried.
     pub fn before_planning(reason: String) -> Self {
-        Infeasible {
+        Refusal {
             reason,
             conflicting: Vec::new(),
             windows: Vec::new(),
@@ -106,8 +106,8 @@ impl Report<'_> {
     }
 
     /// The `infeasible` answer; `global` is the global path's decision once it is known.
-    pub fn infeasible(self, global: Option<&Decision>, why: Infeasible) -> PlanOutput {
-        let Infeasible {
+    pub fn infeasible(self, global: Option<&Decision>, why: Refusal) -> PlanOutput {
+        let Refusal {
             reason,
             conflicting,
             windows,

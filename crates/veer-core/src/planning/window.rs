@@ -56,7 +56,7 @@ pub(super) struct PlannedWindow {
 
 /// How a window ended.
 #[derive(Debug, Clone)]
-pub(super) enum WindowResult {
+pub(super) enum WindowOutcome {
     /// A safe detour.
     Planned(PlannedWindow),
     /// None was found.
@@ -133,9 +133,9 @@ impl WindowPlanner<'_> {
         window: &ConflictWindow,
         later: &[ConflictWindow],
         rng: &mut ChaCha8Rng,
-    ) -> Result<WindowResult, Interrupt> {
+    ) -> Result<WindowOutcome, Interrupt> {
         let result = match self.plan_span(path, window, 0, true, rng)? {
-            WindowResult::Planned(planned) => {
+            WindowOutcome::Planned(planned) => {
                 // Not into a conflict of its own: that one merges with this if it reaches in.
                 let end = later
                     .iter()
@@ -143,14 +143,14 @@ impl WindowPlanner<'_> {
                     .map(|n| n.s_entry)
                     .fold(window.leg.1, Metres::min);
                 let room = (window.leg.0, end);
-                return Ok(WindowResult::Planned(
+                return Ok(WindowOutcome::Planned(
                     self.open_out(path, window, room, planned),
                 ));
             }
             failed => failed,
         };
         // Only the attempts a waypoint held back are worth repeating without the waypoints.
-        let WindowResult::Failed {
+        let WindowOutcome::Failed {
             held_back_from: Some(first),
             ..
         } = result
@@ -162,8 +162,8 @@ impl WindowPlanner<'_> {
             ..window.clone()
         };
         Ok(match self.plan_span(path, &across, first, false, rng)? {
-            planned @ WindowResult::Planned(_) => planned,
-            WindowResult::Failed { .. } => result,
+            planned @ WindowOutcome::Planned(_) => planned,
+            WindowOutcome::Failed { .. } => result,
         })
     }
 
@@ -179,7 +179,7 @@ impl WindowPlanner<'_> {
         first_attempt: usize,
         opens_out: bool,
         rng: &mut ChaCha8Rng,
-    ) -> Result<WindowResult, Interrupt> {
+    ) -> Result<WindowOutcome, Interrupt> {
         let total = polyline_length(path.positions);
         let margin = self.input.safety_distance;
         let span = window.s_exit - window.s_entry;
@@ -246,12 +246,12 @@ impl WindowPlanner<'_> {
                 if let Some(n) = narrow.take()
                     && search.costs_no_less_than(&n, path.positions)
                 {
-                    return Ok(WindowResult::Planned(n));
+                    return Ok(WindowOutcome::Planned(n));
                 }
-                return Ok(WindowResult::Planned(search.planned));
+                return Ok(WindowOutcome::Planned(search.planned));
             }
             if let Some(n) = narrow.take() {
-                return Ok(WindowResult::Planned(n));
+                return Ok(WindowOutcome::Planned(n));
             }
             last_report = Some(search.planned.report);
             if stop_reason == StopReason::TimeBudget {
@@ -263,9 +263,9 @@ impl WindowPlanner<'_> {
             }
         }
         if let Some(n) = narrow {
-            return Ok(WindowResult::Planned(n));
+            return Ok(WindowOutcome::Planned(n));
         }
-        Ok(WindowResult::Failed {
+        Ok(WindowOutcome::Failed {
             reason: last_reason,
             report: last_report,
             held_back_from,

@@ -10,13 +10,13 @@
 //!    that was assumed or estimated. Three fixes leave no residual to compare with; there
 //!    the constant-velocity residual is tested against the resolved noise (χ²₂, 99 %).
 
-use statrs::distribution::{ChiSquared, ContinuousCDF, FisherSnedecor};
+use statrs::distribution::{ContinuousCDF, FisherSnedecor};
 
 use super::MotionClass;
 use super::fit::PolyFit;
 use super::noise::{self, MeasurementNoise};
 use super::track::Track;
-use crate::math::Real;
+use crate::math::{Real, chi2_quantile};
 
 /// Confidence of "it moves".
 const MOVING_LEVEL: Real = 0.95;
@@ -31,10 +31,6 @@ pub struct Classification {
     pub class: MotionClass,
     /// A human-readable reason with the statistics used.
     pub reason: String,
-}
-
-fn quantile_chi2(dof: Real, p: Real) -> Real {
-    ChiSquared::new(dof).map_or(Real::INFINITY, |d| d.inverse_cdf(p))
 }
 
 fn quantile_f(d1: Real, d2: Real, p: Real) -> Real {
@@ -69,7 +65,7 @@ pub fn classify(track: &Track, noise: &MeasurementNoise) -> Classification {
     // An estimated noise carries its own uncertainty: then |v|²/(2 var) is F(2, dof).
     let speed_bound = match noise.dof {
         Some(dof) if dof > 0 => 2.0 * quantile_f(2.0, dof as Real, MOVING_LEVEL),
-        _ => quantile_chi2(2.0, MOVING_LEVEL),
+        _ => chi2_quantile(2.0, MOVING_LEVEL).unwrap_or(Real::INFINITY),
     };
     if speed_test <= speed_bound {
         return static_because(&format!(
@@ -93,7 +89,7 @@ pub fn classify(track: &Track, noise: &MeasurementNoise) -> Classification {
     };
     let gain = (line.rss - parabola.rss).max(0.0);
     let (statistic, bound, test) = if n == 3 {
-        let bound = quantile_chi2(2.0, MANEUVER_LEVEL);
+        let bound = chi2_quantile(2.0, MANEUVER_LEVEL).unwrap_or(Real::INFINITY);
         (
             line.rss,
             bound,

@@ -2,11 +2,9 @@
 //! when the caller gives one, else an estimate from the track's residuals, else a
 //! conservative default for tracks too short to estimate from.
 
-use statrs::distribution::{ChiSquared, ContinuousCDF};
-
 use super::fit::PolyFit;
 use super::track::Observation;
-use crate::math::{Metres, Real};
+use crate::math::{Metres, Real, chi2_quantile};
 
 /// Where the noise a track was filtered with came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -164,13 +162,6 @@ fn residual_fit(obs: &[Observation], weights: &[Real]) -> Option<PolyFit> {
     )
 }
 
-fn chi2_quantile(dof: usize, p: Real) -> Option<Real> {
-    ChiSquared::new(dof as Real)
-        .ok()
-        .map(|d| d.inverse_cdf(p))
-        .filter(|q| q.is_finite() && *q > 0.0)
-}
-
 /// A variance estimate σ̂² = RSS / χ²_dof(0.5) from the residuals (χ²₂(0.05) with 2 dof),
 /// floored at [`MIN_SIGMA`]², with its degrees of freedom.
 fn estimate(obs: &[Observation]) -> Option<(Real, usize)> {
@@ -180,7 +171,7 @@ fn estimate(obs: &[Observation]) -> Option<(Real, usize)> {
     } else {
         ESTIMATE_QUANTILE
     };
-    let q = chi2_quantile(fit.dof, p)?;
+    let q = chi2_quantile(fit.dof as Real, p)?;
     Some(((fit.rss / q).max(MIN_SIGMA * MIN_SIGMA), fit.dof))
 }
 
@@ -189,8 +180,8 @@ fn estimate(obs: &[Observation]) -> Option<(Real, usize)> {
 fn check_consistency(obs: &[Observation], noise: &MeasurementNoise) -> Option<(Real, usize)> {
     let weights: Vec<Real> = noise.variances.iter().map(|v| 1.0 / v).collect();
     let fit = residual_fit(obs, &weights)?;
-    let bound = chi2_quantile(fit.dof, INCONSISTENT_QUANTILE)?;
-    let median = chi2_quantile(fit.dof, ESTIMATE_QUANTILE)?;
+    let bound = chi2_quantile(fit.dof as Real, INCONSISTENT_QUANTILE)?;
+    let median = chi2_quantile(fit.dof as Real, ESTIMATE_QUANTILE)?;
     (fit.rss > bound).then(|| (fit.rss / median, fit.dof))
 }
 

@@ -18,8 +18,8 @@ use scenario::SimScenario;
 use truth::{Fix, Truth, Xy, distance};
 use veer_core::engine::{self, Control};
 use veer_core::model::{
-    ContinuityCauseMsg, ContinuityKindMsg, ObservationMsg, ObstacleMsg, PathPoint, PlanRequest,
-    PlanResponse, PlannerMsg, Point, PreviousPlanMsg, StatusMsg, UavMsg,
+    ContinuityCauseMsg, ContinuityKindMsg, ObservationMsg, ObstacleMsg, PathPointMsg, PlanRequest,
+    PlanResponse, PlannerMsg, PointMsg, PreviousPlanMsg, StatusMsg, UavMsg,
 };
 use veer_core::validate::Limits;
 
@@ -151,7 +151,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
     let mut t = 0.0;
     let mut position = mission[0];
     let mut next_waypoint = 1;
-    let mut previous: Option<Vec<PathPoint>> = None;
+    let mut previous: Option<Vec<PathPointMsg>> = None;
     let mut log = Vec::new();
     let mut requests = Vec::new();
     let mut flown = vec![(0.0, position)];
@@ -368,7 +368,7 @@ fn request(
     fixes: &[Vec<Fix>],
     k: usize,
 ) -> PlanRequest {
-    let mut global_path = vec![Point {
+    let mut global_path = vec![PointMsg {
         x: position.0,
         y: position.1,
     }];
@@ -376,7 +376,7 @@ fn request(
         if i == 0 && dist(*w, position) <= REACHED_M {
             continue;
         }
-        global_path.push(Point { x: w.0, y: w.1 });
+        global_path.push(PointMsg { x: w.0, y: w.1 });
     }
     if global_path.len() < 2 {
         global_path.push(global_path[0]);
@@ -389,7 +389,7 @@ fn request(
                 polygon: truth
                     .polygon(t)
                     .into_iter()
-                    .map(|(x, y)| Point { x, y })
+                    .map(|(x, y)| PointMsg { x, y })
                     .collect(),
                 track: Vec::new(),
                 motion: None,
@@ -438,7 +438,7 @@ fn request(
 }
 
 /// Where the timed path is at `t` (held at its ends).
-fn at_time(path: &[PathPoint], t: f64) -> Xy {
+fn at_time(path: &[PathPointMsg], t: f64) -> Xy {
     veer_core::model::position_at(path, t).unwrap_or((0.0, 0.0))
 }
 

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use veer_core::model::{PlannerMsg, Point, TrackingMsg};
+use veer_core::model::{PlannerMsg, PointMsg, TrackingMsg};
 
 /// A closed-loop run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -16,12 +16,12 @@ pub struct SimScenario {
     #[serde(default)]
     pub seed: u64,
     /// The mission, ≥ 2 waypoints.
-    pub global_path: Vec<Point>,
+    pub global_path: Vec<PointMsg>,
     /// The UAV.
     pub uav: SimUav,
     /// Wind (where the air goes), m/s.
     #[serde(default)]
-    pub wind: Option<Point>,
+    pub wind: Option<PointMsg>,
     /// Seconds between replans (default 1).
     #[serde(default = "default_replan_period")]
     pub replan_period_s: f64,
@@ -67,9 +67,9 @@ pub struct SimObstacle {
     /// Its id.
     pub id: String,
     /// Its outline about its reference point at its initial heading, metres.
-    pub footprint: Vec<Point>,
+    pub footprint: Vec<PointMsg>,
     /// Where its reference point is at t = 0.
-    pub start: Point,
+    pub start: PointMsg,
     /// Its heading at t = 0, degrees counter-clockwise from east.
     #[serde(default)]
     pub heading_deg: f64,

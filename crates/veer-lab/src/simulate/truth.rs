@@ -177,17 +177,17 @@ pub fn fixes(
 mod tests {
     use super::*;
     use crate::simulate::scenario::MotionPiece;
-    use veer_core::model::Point;
+    use veer_core::model::PointMsg;
 
     fn target(speed: f64, motion: Vec<MotionPiece>) -> SimObstacle {
         SimObstacle {
             id: "t".into(),
             footprint: vec![
-                Point { x: 1.0, y: 0.0 },
-                Point { x: 0.0, y: 1.0 },
-                Point { x: -1.0, y: 0.0 },
+                PointMsg { x: 1.0, y: 0.0 },
+                PointMsg { x: 0.0, y: 1.0 },
+                PointMsg { x: -1.0, y: 0.0 },
             ],
-            start: Point { x: 0.0, y: 0.0 },
+            start: PointMsg { x: 0.0, y: 0.0 },
             heading_deg: 0.0,
             speed,
             motion,
