@@ -189,7 +189,7 @@ impl AsPlanner {
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    support::percentile(v, 0.5)
 }
 
 /// Plans `plans` cases at confidence `k`, prints their tables and returns how each planner

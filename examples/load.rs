@@ -227,13 +227,7 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut t = tally.lock().await;
     t.ok.sort_by(f64::total_cmp);
     t.refused.sort_by(f64::total_cmp);
-    let pct = |v: &[f64], p: f64| -> f64 {
-        if v.is_empty() {
-            f64::NAN
-        } else {
-            v[((v.len() as f64 - 1.0) * p).round() as usize]
-        }
-    };
+    let pct = veer_core::math::percentile;
     println!(
         "transport={:?} concurrency={} wall_s={wall:.2} ok={} throughput_per_s={:.1} p50_ms={:.3} p99_ms={:.3} max_ms={:.3} refused={} refused_p99_ms={:.3} errors={:?}",
         args.transport,

@@ -12,9 +12,8 @@ use std::io::{BufRead, Write};
 use std::time::Instant;
 
 use clap::Parser;
-use nalgebra::{SMatrix, SVector};
 use veer_core::prediction::eq32;
-use veer_core::prediction::ukf::{SigmaParams, Ukf};
+use veer_core::prediction::ukf::SigmaParams;
 
 #[derive(Debug, Parser)]
 struct Args {
@@ -47,22 +46,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         beta: args.beta,
         kappa: args.kappa,
     };
-    let mut ukf = Ukf::<1, 1>::new(
-        SVector::from([eq32::X_HAT0]),
-        SMatrix::from([[eq32::P0]]),
-        params,
-    );
-    let q = SMatrix::from([[eq32::Q]]);
-    let r = SMatrix::from([[eq32::R]]);
+    let mut ukf = eq32::filter(params);
     let mut estimates = Vec::with_capacity(rows.len());
     let started = Instant::now();
     for &(k, y) in &rows {
-        ukf.predict(|x| SVector::from([eq32::transition(k, x[0])]), &q)?;
-        ukf.update(
-            &SVector::from([y]),
-            |x| SVector::from([eq32::measure(x[0])]),
-            &r,
-        )?;
+        eq32::step(&mut ukf, k, y)?;
         estimates.push(ukf.x[0]);
     }
     let elapsed = started.elapsed();

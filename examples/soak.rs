@@ -240,10 +240,7 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
             next_sample += Duration::from_secs(args.sample_s);
             let mut v = std::mem::take(&mut *latencies.lock().unwrap());
             v.sort_by(f64::total_cmp);
-            let p99 = v
-                .get(((v.len().max(1) - 1) as f64 * 0.99).round() as usize)
-                .copied()
-                .unwrap_or(f64::NAN);
+            let p99 = veer_core::math::percentile(&v, 0.99);
             let (rss, fds, threads) = sample(pid);
             rows.push((started.elapsed().as_secs_f64(), rss, fds, threads, p99));
         }

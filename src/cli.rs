@@ -21,7 +21,7 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
-/// Subcommands.
+/// What `veer` can be asked to do.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Serve REST on :8080 and gRPC on :50051 until SIGTERM or ctrl-c.

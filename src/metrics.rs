@@ -14,9 +14,9 @@ use crate::executor::ExecutorMetrics;
 /// Which listener a request came in on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Transport {
-    /// HTTP/JSON.
+    /// REST: HTTP with JSON bodies.
     Rest,
-    /// gRPC.
+    /// gRPC: HTTP/2 with protobuf bodies.
     Grpc,
 }
 

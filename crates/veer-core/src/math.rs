@@ -60,6 +60,16 @@ pub fn wrap_angle(a: Real) -> Real {
     w
 }
 
+/// The `p` quantile (0 to 1) of values sorted ascending, by the nearest rank; NaN when there
+/// are none. Simulations, tests and benches report their percentiles with this one rule.
+#[must_use]
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
+}
+
 /// The `p` quantile of χ² with `dof` degrees of freedom (statrs), `None` where it is not a
 /// finite positive number (dof ≤ 0, p at 0 or 1).
 #[must_use]
@@ -80,6 +90,18 @@ mod tests {
         assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
         assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-15);
         assert!((wrap_angle(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn percentile_is_the_nearest_rank() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        // Ranks (n − 1)·p rounded half away from zero: 0, 1.5 → 2, 2.97 → 3, 3.
+        assert_eq!(percentile(&v, 0.0), 1.0);
+        assert_eq!(percentile(&v, 0.5), 3.0);
+        assert_eq!(percentile(&v, 0.99), 4.0);
+        assert_eq!(percentile(&v, 1.0), 4.0);
+        assert_eq!(percentile(&[7.0], 0.3), 7.0);
+        assert!(percentile(&[], 0.5).is_nan());
     }
 
     #[test]

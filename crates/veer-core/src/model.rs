@@ -18,29 +18,25 @@ where
 #[serde(deny_unknown_fields)]
 #[serde(rename = "Point")]
 pub struct PointMsg {
-    /// East.
+    /// East of the origin, metres.
     pub x: f64,
-    /// North.
+    /// North of the origin, metres.
     pub y: f64,
 }
 
 /// One observation of an obstacle's reference point.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObservationMsg {
     /// Time, seconds.
     pub t: f64,
-    /// East.
+    /// East of the origin, metres.
     pub x: f64,
-    /// North.
+    /// North of the origin, metres.
     pub y: f64,
     /// The sensor's 1-σ position error of this fix, metres per axis (overrides
     /// `tracking.measurement_noise` for it).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub sigma: Option<f64>,
 }
 
@@ -55,7 +51,7 @@ pub enum MotionMsg {
     Static,
     /// Constant velocity.
     Linear,
-    /// CTRA.
+    /// Maneuvering: predicted by the CTRA unscented Kalman filter (DESIGN §3.2).
     Maneuvering,
 }
 
@@ -63,24 +59,20 @@ pub enum MotionMsg {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IntentPointMsg {
-    /// East.
+    /// East of the origin, metres.
     pub x: f64,
-    /// North.
+    /// North of the origin, metres.
     pub y: f64,
     /// Time, seconds.
     pub t: f64,
 }
 
 /// An obstacle: polygon and observation history, or the timed path it declared.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleMsg {
     /// Caller's id (default `obstacle-<index>`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub id: Option<String>,
     /// World coordinates without a track or intent, else relative to the reference point.
     pub polygon: Vec<PointMsg>,
@@ -88,32 +80,18 @@ pub struct ObstacleMsg {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub track: Vec<ObservationMsg>,
     /// Motion model.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub motion: Option<MotionMsg>,
     /// The timed path the obstacle declared (DESIGN §3.7): ≥ 2 points, times increasing.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub intent: Vec<IntentPointMsg>,
     /// With `intent`: its 1-σ position accuracy, metres (default 0).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub intent_sigma_m: Option<f64>,
     /// With `intent`: how fast that σ grows after the intent's first point, m/s (default 0).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub intent_sigma_growth_m_s: Option<f64>,
 }
 
 /// The UAV.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UavMsg {
@@ -122,52 +100,23 @@ pub struct UavMsg {
     /// Required clearance, metres.
     pub safety_distance: f64,
     /// Time at `global_path[0]` (default 0).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub start_time: Option<f64>,
     /// Heading change per waypoint allowed without penalty, degrees (default 120).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub max_turn_deg: Option<f64>,
 }
 
 /// Filter tuning (DESIGN §3).
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct TrackingMsg {
-    /// q.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
+    /// The process noise density q of every model, m²/s³ (default: per model, DESIGN §3.4).
     pub process_noise: Option<f64>,
-    /// r.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
+    /// The measurement noise variance r, m² (default: each fix's own `sigma`, else estimated, DESIGN §3.3).
     pub measurement_noise: Option<f64>,
-    /// p_v.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
+    /// The initial velocity variance p_v of the filters, m²/s².
     pub initial_velocity_variance: Option<f64>,
-    /// k.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
+    /// The confidence k of the margin safety distance + k·σ (default 2, DESIGN §3.5).
     pub confidence: Option<f64>,
 }
 
@@ -204,115 +153,41 @@ pub enum OnDeadlineMsg {
 }
 
 /// Planner options; every value overrides the preset's.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct PlannerMsg {
     /// Preset (default `default`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub preset: Option<PresetMsg>,
     /// RNG seed; drawn at random and returned when absent.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub seed: Option<u64>,
     /// Population size.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub population: Option<u32>,
     /// Generation limit.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub generations: Option<u32>,
     /// Initial crossover rate.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub crossover_rate: Option<f64>,
     /// Initial mutation rate.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub mutation_rate: Option<f64>,
     /// Simulated-annealing iterations.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub sa_iterations: Option<u32>,
     /// Initial annealing temperature.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub sa_temperature: Option<f64>,
     /// Interior waypoints per local path.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub waypoints: Option<u32>,
     /// Chromosome coding.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub encoding: Option<EncodingMsg>,
     /// Generations without improvement before stopping; 0 never stops early.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub stall_generations: Option<u32>,
     /// Wall-clock budget for the whole plan, ms.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub time_budget_ms: Option<u64>,
     /// What to answer when the request's deadline passes first (default `fail`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub on_deadline: Option<OnDeadlineMsg>,
     /// With `previous_plan`: how much better (a fraction of flight time) a new path must be
     /// to replace the previous one (default 0.1).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub switch_margin: Option<f64>,
     /// With `previous_plan`: seconds ahead of the vehicle within which the previous path
     /// is kept as it is while it stays safe (default 1).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub commit_horizon_s: Option<f64>,
 }
 
@@ -343,7 +218,7 @@ pub struct ContinuityMsg {
     pub kind: ContinuityKindMsg,
     /// Why, as a class.
     pub cause: ContinuityCauseMsg,
-    /// Why.
+    /// Why, in words a person reads (the statistics used are in it).
     pub reason: String,
 }
 
@@ -368,6 +243,7 @@ pub enum ContinuityCauseMsg {
 }
 
 /// `POST /v1/plan` body.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
@@ -376,35 +252,15 @@ pub struct PlanRequest {
     /// Obstacles (may be empty).
     pub obstacles: Vec<ObstacleMsg>,
     /// Wind, m/s (default calm).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub wind: Option<PointMsg>,
     /// The UAV.
     pub uav: UavMsg,
     /// Filter tuning.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tracking: Option<TrackingMsg>,
     /// Planner options.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub planner: Option<PlannerMsg>,
     /// The path the vehicle is flying now: kept unless a new one is better by
     /// `planner.switch_margin` or it is no longer safe (DESIGN §5.6).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub previous_plan: Option<PreviousPlanMsg>,
 }
 
@@ -434,13 +290,13 @@ pub enum SourceMsg {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "PathPoint")]
 pub struct PathPointMsg {
-    /// East.
+    /// East of the origin, metres.
     pub x: f64,
-    /// North.
+    /// North of the origin, metres.
     pub y: f64,
     /// Arrival time.
     pub t: f64,
-    /// Origin.
+    /// Whether the caller's global path (`global`) or a planned detour (`local`) put it there.
     pub source: SourceMsg,
 }
 
@@ -472,11 +328,11 @@ pub fn position_at(path: &[PathPointMsg], t: f64) -> Option<(f64, f64)> {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "PredictedPoint")]
 pub struct PredictedPointMsg {
-    /// Time.
+    /// Time, seconds.
     pub t: f64,
-    /// East.
+    /// East of the origin, metres.
     pub x: f64,
-    /// North.
+    /// North of the origin, metres.
     pub y: f64,
     /// √(largest eigenvalue of the position covariance).
     pub sigma: f64,
@@ -491,7 +347,7 @@ pub struct PredictedPointMsg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NoiseSourceMsg {
-    /// `tracking.measurement_noise`.
+    /// The request gave it, as `tracking.measurement_noise`.
     Given,
     /// The observations' `sigma`.
     PerObservation,
@@ -521,7 +377,7 @@ pub enum MotionClassMsg {
     Static,
     /// Constant velocity.
     Linear,
-    /// CTRA.
+    /// Maneuvering: predicted by the CTRA unscented Kalman filter (DESIGN §3.2).
     Maneuvering,
     /// Its declared timed path.
     Intent,
@@ -535,7 +391,7 @@ pub struct ObstacleResultMsg {
     pub id: String,
     /// Class used.
     pub motion: MotionClassMsg,
-    /// Why.
+    /// Why, in words a person reads (the statistics used are in it).
     pub reason: String,
     /// The measurement noise used (tracked obstacles only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -556,11 +412,11 @@ pub struct ObstacleResultMsg {
 pub enum StopReasonMsg {
     /// Generation limit.
     Generations,
-    /// Stalled.
+    /// The best cost stopped improving for the stall limit of generations.
     Stall,
     /// Time budget.
     TimeBudget,
-    /// Deadline.
+    /// The request's deadline or time budget stopped the search.
     Deadline,
 }
 
@@ -568,7 +424,7 @@ pub enum StopReasonMsg {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "ConvergencePoint")]
 pub struct ConvergencePointMsg {
-    /// Generation.
+    /// The generation, from 0.
     pub generation: u32,
     /// Best cost.
     pub best: f64,
@@ -582,9 +438,9 @@ pub struct ConvergencePointMsg {
 pub struct WindowMsg {
     /// Obstacles in it.
     pub obstacle_ids: Vec<String>,
-    /// P.
+    /// Where the detour leaves the path (P, DESIGN §5.1).
     pub entry: PointMsg,
-    /// Q.
+    /// Where the detour rejoins the path (Q, DESIGN §5.1).
     pub exit: PointMsg,
     /// The operator's initial detour.
     pub initial_detour: Vec<PointMsg>,
@@ -603,7 +459,7 @@ pub struct WindowMsg {
 /// `POST /v1/plan` answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanResponse {
-    /// Outcome.
+    /// `clear`, `replanned` or `infeasible`.
     pub status: StatusMsg,
     /// The path (empty when infeasible).
     pub path: Vec<PathPointMsg>,
@@ -653,17 +509,13 @@ pub struct EscapeMsg {
 }
 
 /// `POST /v1/predict` body.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PredictRequest {
     /// Obstacles with tracks.
     pub obstacles: Vec<ObstacleMsg>,
     /// Filter tuning.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tracking: Option<TrackingMsg>,
     /// Times to predict at.
     pub times: Vec<f64>,
@@ -676,7 +528,7 @@ pub struct EstimateMsg {
     pub t: Option<f64>,
     /// Names of the state components.
     pub labels: Vec<String>,
-    /// State.
+    /// The filter's state at the last fix (its model's variables, in the model's order).
     pub state: Vec<f64>,
     /// Covariance, row-major rows.
     pub covariance: Vec<Vec<f64>>,
@@ -690,7 +542,7 @@ pub struct ObstaclePredictionMsg {
     pub id: String,
     /// Class used.
     pub motion: MotionClassMsg,
-    /// Why.
+    /// Why, in words a person reads (the statistics used are in it).
     pub reason: String,
     /// The measurement noise used (tracked obstacles only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -711,6 +563,7 @@ pub struct PredictResponse {
 }
 
 /// One UAV of a fleet request.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FleetUavMsg {
@@ -721,29 +574,15 @@ pub struct FleetUavMsg {
     /// Its speed, safety distance and start time.
     pub uav: UavMsg,
     /// Higher plans first (default 0; ties in request order).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub priority: Option<i64>,
     /// The radius of its body, metres (default 0): added to every separation it needs.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub footprint_radius_m: Option<f64>,
     /// The path it is flying now (DESIGN §5.6).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub previous_plan: Option<PreviousPlanMsg>,
 }
 
 /// `POST /v1/fleet/plan` body (DESIGN §5.7).
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FleetPlanRequest {
@@ -753,25 +592,10 @@ pub struct FleetPlanRequest {
     #[serde(default)]
     pub obstacles: Vec<ObstacleMsg>,
     /// Wind, m/s (default calm).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub wind: Option<PointMsg>,
     /// Filter tuning.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tracking: Option<TrackingMsg>,
     /// Planner options, the same for every UAV (one seed for all).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub planner: Option<PlannerMsg>,
 }
 

@@ -586,7 +586,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
 /// A validated predict request.
 #[derive(Debug, Clone)]
 pub struct PredictInput {
-    /// Obstacles.
+    /// The obstacles, validated, in request order.
     pub obstacles: Vec<ObstacleInput>,
     /// Filter tuning.
     pub tracking: TrackingParams,

@@ -146,30 +146,15 @@ fn ukf_on_eq32_beats_the_prior_by_far() {
     let mut worst_unsigned: f64 = 0.0;
     for seed in 0..20 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let w = Normal::new(0.0, eq32::Q.sqrt()).unwrap();
-        let v = Normal::new(0.0, eq32::R.sqrt()).unwrap();
-        let mut x = eq32::X0;
         let params = SigmaParams {
             alpha: 1.0,
             beta: 2.0,
             kappa: 0.0,
         };
-        let mut ukf = Ukf::<1, 1>::new(Vector1::new(eq32::X_HAT0), Matrix1::new(eq32::P0), params);
+        let mut ukf = eq32::filter(params);
         let (mut se, mut se_unsigned) = (0.0, 0.0);
-        for k in 0..100 {
-            x = eq32::transition(k, x) + w.sample(&mut rng);
-            let y = eq32::measure(x) + v.sample(&mut rng);
-            ukf.predict(
-                |s| Vector1::new(eq32::transition(k, s[0])),
-                &Matrix1::new(eq32::Q),
-            )
-            .unwrap();
-            ukf.update(
-                &Vector1::new(y),
-                |s| Vector1::new(eq32::measure(s[0])),
-                &Matrix1::new(eq32::R),
-            )
-            .unwrap();
+        for (k, (x, y)) in eq32::series(&mut rng, 100).into_iter().enumerate() {
+            eq32::step(&mut ukf, k, y).unwrap();
             se += (ukf.x[0] - x).powi(2);
             se_unsigned += (ukf.x[0].abs() - x.abs()).powi(2);
         }

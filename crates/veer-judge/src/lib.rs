@@ -472,13 +472,7 @@ pub fn with_preset(mut req: PlanRequest, preset: veer_core::model::PresetMsg) ->
     req
 }
 
-/// The `p` quantile (0-1) of ascending `sorted` values, by the nearest rank; NaN if empty.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
-}
+pub use veer_core::math::percentile;
 
 /// The benches' size knobs: the environment variable `name` as a number, else `default`.
 pub fn env_or(name: &str, default: u64) -> u64 {

@@ -51,7 +51,7 @@ pub const HORIZONS: [f64; 4] = [1.0, 5.0, 10.0, 20.0];
 pub enum Told {
     /// Nothing: veer must estimate it.
     Nothing,
-    /// `tracking.measurement_noise`.
+    /// Once for the whole request, as `tracking.measurement_noise`.
     Request,
     /// `sigma` on every fix.
     PerFix,

@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use nalgebra::{Matrix1, Matrix4, Vector1, Vector2, Vector4};
+use nalgebra::{Matrix4, Vector2, Vector4};
 use plotters::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -23,7 +23,7 @@ use veer_core::model::{PlanRequest, PlanResponse, PredictRequest, PresetMsg};
 use veer_core::planning::UNSAFE_OFFSET;
 use veer_core::prediction::eq32;
 use veer_core::prediction::kalman::ConstantVelocityKf;
-use veer_core::prediction::ukf::{SigmaParams, Ukf};
+use veer_core::prediction::ukf::SigmaParams;
 use veer_core::validate::Limits;
 
 type Fallible<T> = Result<T, String>;
@@ -258,30 +258,15 @@ fn kalman_figures(out: &Path) -> Fallible<()> {
 /// §3.4, eq. 32: x₀ = 1, x̂₀ = 0.5, P₀ = 1000, Q = 10, R = 0.01, 100 steps.
 fn ukf_figures(out: &Path) -> Fallible<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(32);
-    let w = Normal::new(0.0, eq32::Q.sqrt()).map_err(draw_err)?;
-    let v = Normal::new(0.0, eq32::R.sqrt()).map_err(draw_err)?;
     let params = SigmaParams {
         alpha: 1.0,
         beta: 2.0,
         kappa: 0.0,
     };
-    let mut ukf = Ukf::<1, 1>::new(Vector1::new(eq32::X_HAT0), Matrix1::new(eq32::P0), params);
-    let mut x = eq32::X0;
+    let mut ukf = eq32::filter(params);
     let (mut truth, mut estimate, mut error) = (Vec::new(), Vec::new(), Vec::new());
-    for k in 0..100 {
-        x = eq32::transition(k, x) + w.sample(&mut rng);
-        let y = eq32::measure(x) + v.sample(&mut rng);
-        ukf.predict(
-            |s| Vector1::new(eq32::transition(k, s[0])),
-            &Matrix1::new(eq32::Q),
-        )
-        .map_err(|e| e.to_string())?;
-        ukf.update(
-            &Vector1::new(y),
-            |s| Vector1::new(eq32::measure(s[0])),
-            &Matrix1::new(eq32::R),
-        )
-        .map_err(|e| e.to_string())?;
+    for (k, (x, y)) in eq32::series(&mut rng, 100).into_iter().enumerate() {
+        eq32::step(&mut ukf, k, y).map_err(|e| e.to_string())?;
         let kk = (k + 1) as f64;
         truth.push((kk, x));
         estimate.push((kk, ukf.x[0]));

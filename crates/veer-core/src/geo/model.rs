@@ -10,6 +10,7 @@ use crate::model::{
 };
 
 /// A position, degrees (and an altitude, metres, where one is known).
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[serde(rename = "GeoPosition")]
@@ -19,32 +20,18 @@ pub struct GeoPositionMsg {
     /// Longitude, degrees east.
     pub longitude_deg: f64,
     /// Altitude, metres (the mission's own reference; kept, not used for planning yet).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub altitude_m: Option<f64>,
 }
 
 /// One fix of a tracked obstacle.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[serde(rename = "GeoFix")]
 pub struct GeoFixMsg {
     /// When, RFC 3339 (needs the request's `epoch`, or sets it; see DESIGN §9.2).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub time: Option<String>,
     /// When, seconds after the epoch (instead of `time`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub t: Option<f64>,
     /// Latitude, degrees north.
     pub latitude_deg: f64,
@@ -52,64 +39,24 @@ pub struct GeoFixMsg {
     pub longitude_deg: f64,
     /// Horizontal accuracy: the radius that holds the true position with 95 % probability,
     /// metres (σ per axis = r95 / 2.448).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub accuracy_h_m: Option<f64>,
     /// ADS-B Navigation Accuracy Category for Position, 1-11 (instead of `accuracy_h_m`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub nacp: Option<u32>,
     /// Remote ID (ASTM F3411) horizontal accuracy, `HA10NM` … `HA1m` (instead of
     /// `accuracy_h_m`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub accuracy_h: Option<String>,
     /// Altitude, metres, in the request's one vertical reference.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub altitude_m: Option<f64>,
     /// Vertical accuracy: the half-width that holds the true altitude with 95 %
     /// probability, metres.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub accuracy_v_m: Option<f64>,
     /// Course over ground, degrees clockwise from true north (MAVSDK `AdsbVehicle`), with
     /// `horizontal_velocity_m_s`.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub heading_deg: Option<f64>,
     /// Ground speed, m/s, with `heading_deg`.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub horizontal_velocity_m_s: Option<f64>,
     /// Time since last communication, seconds: the position is this much older than `time`
     /// (or `t`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tslc_s: Option<f64>,
 }
 
@@ -125,15 +72,11 @@ pub struct AltitudeBandMsg {
 }
 
 /// The shape around a tracked point, metres east and north of it.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FootprintMsg {
     /// A circle of this radius (drawn as the 16-gon that contains it).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub radius_m: Option<f64>,
     /// A polygon around the tracked point.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -142,80 +85,42 @@ pub struct FootprintMsg {
 
 /// An obstacle: a polygon in degrees (static), or a track of fixes with a footprint or a
 /// polygon in degrees drawn at the latest fix (moving).
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoObstacleMsg {
     /// Caller's id (default `obstacle-<index>`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub id: Option<String>,
     /// The outline in degrees: where it is (no track), or where it was at the latest fix.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub polygon: Vec<GeoPositionMsg>,
     /// The outline around the tracked point, metres (instead of `polygon`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub footprint: Option<FootprintMsg>,
     /// Fixes of the tracked point, oldest first.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub track: Vec<GeoFixMsg>,
     /// Motion model.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub motion: Option<MotionMsg>,
     /// The altitudes it occupies (instead of, or besides, its fixes' altitudes).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub altitude_m: Option<AltitudeBandMsg>,
     /// The timed path it declared (DESIGN §3.7), ≥ 2 points, times increasing.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub intent: Vec<GeoIntentPointMsg>,
     /// With `intent`: its 1-σ position accuracy, metres (default 0).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub intent_sigma_m: Option<f64>,
     /// With `intent`: how fast that σ grows after its first point, m/s (default 0).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub intent_sigma_growth_m_s: Option<f64>,
 }
 
 /// One point of a geographic intent: where the obstacle will be, and when.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[serde(rename = "GeoIntentPoint")]
 pub struct GeoIntentPointMsg {
     /// When, RFC 3339 (needs the request's `epoch`, or a fix's time that sets it).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub time: Option<String>,
     /// When, seconds after the epoch (instead of `time`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub t: Option<f64>,
     /// Latitude, degrees north.
     pub latitude_deg: f64,
@@ -224,6 +129,7 @@ pub struct GeoIntentPointMsg {
 }
 
 /// The UAV: the local API's, with its altitude.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoUavMsg {
@@ -232,32 +138,12 @@ pub struct GeoUavMsg {
     /// Required horizontal clearance, metres.
     pub safety_distance: f64,
     /// Seconds after the epoch at `global_path[0]` (default 0).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub start_time: Option<f64>,
     /// Heading change per waypoint allowed without penalty, degrees (default 120).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub max_turn_deg: Option<f64>,
     /// The altitude it flies at, metres, where the waypoints give none.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub altitude_m: Option<f64>,
     /// Required vertical clearance, metres (default: `safety_distance`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub vertical_safety_m: Option<f64>,
 }
 
@@ -288,77 +174,38 @@ pub struct GeoWindMsg {
 }
 
 /// `POST /v1/geo/plan` body.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoPlanRequest {
     /// The frame's origin (default: the first waypoint).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub origin: Option<GeoPositionMsg>,
     /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub epoch: Option<String>,
     /// The global path, ≥ 2 waypoints (or `qgc_plan`).
     #[serde(default)]
     pub global_path: Vec<GeoPositionMsg>,
     /// A QGroundControl `.plan` document instead of `global_path`: its mission's
     /// coordinate-bearing items are the path, its geofence obstacles and walls.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub qgc_plan: Option<serde_json::Value>,
     /// Obstacles (may be empty).
     pub obstacles: Vec<GeoObstacleMsg>,
     /// More static obstacles as a GeoJSON FeatureCollection: Polygon, MultiPolygon, and
     /// Point features with a `radius_m` property (`altitude_min_m` and `altitude_max_m`
     /// give a band).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub obstacles_geojson: Option<geojson::FeatureCollection>,
     /// Wind (default calm).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub wind: Option<GeoWindMsg>,
     /// The UAV.
     pub uav: GeoUavMsg,
     /// Filter tuning, as in the local API.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tracking: Option<TrackingMsg>,
     /// Planner options, as in the local API.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub planner: Option<PlannerMsg>,
     /// Documents to add to the answer.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub outputs: Vec<OutputMsg>,
     /// The path the vehicle is flying now, as the last answer's `path` (DESIGN §5.6).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub previous_plan: Option<GeoPreviousPlanMsg>,
 }
 
@@ -430,31 +277,17 @@ pub struct GeoPlanResponse {
 }
 
 /// `POST /v1/geo/predict` body.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoPredictRequest {
     /// The frame's origin (default: the first obstacle's latest fix).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub origin: Option<GeoPositionMsg>,
     /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub epoch: Option<String>,
     /// Obstacles with tracks.
     pub obstacles: Vec<GeoObstacleMsg>,
     /// Filter tuning.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tracking: Option<TrackingMsg>,
     /// Times to predict at, seconds after the epoch.
     pub times: Vec<f64>,
@@ -504,6 +337,7 @@ pub struct GeoPredictResponse {
 }
 
 /// One UAV of a geographic fleet: its own part of a [`GeoPlanRequest`].
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoFleetUavMsg {
@@ -513,34 +347,14 @@ pub struct GeoFleetUavMsg {
     #[serde(default)]
     pub global_path: Vec<GeoPositionMsg>,
     /// Its mission as a QGroundControl `.plan` instead of `global_path`.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub qgc_plan: Option<serde_json::Value>,
     /// Its speed, safety distances, start time and altitude.
     pub uav: GeoUavMsg,
     /// Higher plans first (default 0; ties in request order).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub priority: Option<i64>,
     /// The radius of its body, metres (default 0): added to every separation it needs.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub footprint_radius_m: Option<f64>,
     /// The path it is flying now, as its last answer's `path`.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub previous_plan: Option<GeoPreviousPlanMsg>,
     /// Documents to add to its answer.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -548,23 +362,14 @@ pub struct GeoFleetUavMsg {
 }
 
 /// `POST /v1/geo/fleet/plan` body (DESIGN §5.7, §9).
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoFleetPlanRequest {
     /// The frame's origin, one for the whole fleet (default: the first UAV's first
     /// waypoint).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub origin: Option<GeoPositionMsg>,
     /// The instant of t = 0, RFC 3339 (default: the latest fix's `time`, if any).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub epoch: Option<String>,
     /// The UAVs, at least one.
     pub uavs: Vec<GeoFleetUavMsg>,
@@ -572,32 +377,12 @@ pub struct GeoFleetPlanRequest {
     #[serde(default)]
     pub obstacles: Vec<GeoObstacleMsg>,
     /// More static obstacles as a GeoJSON FeatureCollection.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub obstacles_geojson: Option<geojson::FeatureCollection>,
     /// Wind (default calm).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub wind: Option<GeoWindMsg>,
     /// Filter tuning, as in the local API.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub tracking: Option<TrackingMsg>,
     /// Planner options, the same for every UAV (one seed for all).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "present"
-    )]
     pub planner: Option<PlannerMsg>,
 }
 

@@ -6,7 +6,7 @@ use serde_json::{Map, Value, json};
 
 use crate::math::{Real, Vec2};
 
-/// MAV_CMD_NAV_WAYPOINT.
+/// MAV_CMD_NAV_WAYPOINT: the mission item a detour point is written as.
 const NAV_WAYPOINT: u64 = 16;
 /// MAV_CMD_DO_JUMP: param 1 is the target's `doJumpId`.
 const DO_JUMP: u64 = 177;

@@ -21,7 +21,7 @@ pub enum Status {
 /// A waypoint of the answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimedWaypoint {
-    /// Position.
+    /// Where, in the local frame.
     pub position: Vec2,
     /// Arrival time.
     pub t: Seconds,
@@ -36,7 +36,7 @@ pub struct ObstacleReport {
     pub id: String,
     /// Class used.
     pub class: MotionClass,
-    /// Why.
+    /// Why, in words a person reads (the statistics used are in it).
     pub reason: String,
     /// The measurement noise its track was filtered with.
     pub noise: Option<MeasurementNoise>,
@@ -55,9 +55,9 @@ pub struct ObstacleReport {
 pub struct WindowReport {
     /// Ids of the obstacles in it.
     pub obstacle_ids: Vec<String>,
-    /// P.
+    /// Where the detour leaves the path (P, DESIGN §5.1).
     pub entry: Vec2,
-    /// Q.
+    /// Where the detour rejoins the path (Q, DESIGN §5.1).
     pub exit: Vec2,
     /// The operator's best initial detour (interior points).
     pub initial_detour: Vec<Vec2>,

@@ -16,9 +16,9 @@ pub enum Source {
 /// A waypoint with its origin.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LabeledPoint {
-    /// Position.
+    /// Where, in the local frame.
     pub position: Vec2,
-    /// Origin.
+    /// Whether the caller's global path or a planned detour put it there.
     pub source: Source,
     /// One of the caller's waypoints, which the path must keep visiting (DESIGN §5.3).
     pub waypoint: bool,

@@ -74,7 +74,7 @@ pub(super) enum WindowOutcome {
 /// The working path a window lies on, with the UAV's arrival time at each vertex.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct TimedPath<'a> {
-    /// Vertices.
+    /// The path's vertices, in order.
     pub positions: &'a [Vec2],
     /// Arrival times, one per vertex.
     pub times: &'a [Seconds],

@@ -75,7 +75,7 @@ pub struct Summary {
     pub min_true_clearance_m: f64,
     /// Time spent closer to an obstacle than the safety distance, seconds.
     pub time_inside_safety_s: f64,
-    /// Replans.
+    /// How many times the vehicle asked for a plan.
     pub replans: usize,
     /// Answers by status.
     pub statuses: BTreeMap<String, usize>,
@@ -99,7 +99,7 @@ pub struct Summary {
     pub plan_ms_p50: f64,
     /// 99th percentile.
     pub plan_ms_p99: f64,
-    /// Largest.
+    /// The slowest plan, milliseconds.
     pub plan_ms_max: f64,
 }
 
@@ -518,9 +518,11 @@ fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome) -> Summary {
     let mut ms: Vec<f64> = log.iter().map(|r| r.elapsed_ms).collect();
     ms.sort_by(f64::total_cmp);
     let pct = |q: f64| {
-        ms.get(((ms.len() as f64 - 1.0) * q).round() as usize)
-            .copied()
-            .unwrap_or(0.0)
+        if ms.is_empty() {
+            0.0
+        } else {
+            veer_core::math::percentile(&ms, q)
+        }
     };
     Summary {
         arrived: o.arrived,
