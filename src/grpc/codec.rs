@@ -43,7 +43,7 @@ impl<U: Message + Default> Decoder for MalformedIsInvalid<U> {
     fn decode(&mut self, buf: &mut DecodeBuf<'_>) -> Result<Option<U>, Status> {
         self.0
             .decode(buf)
-            .map_err(|s| super::status(&Error::Malformed(s.message().to_string())))
+            .map_err(|s| super::status::status(&Error::Malformed(s.message().to_string())))
     }
 
     fn buffer_settings(&self) -> BufferSettings {

@@ -5,11 +5,12 @@
 
 use std::time::Instant;
 
-use super::convert::{Context, plan_to_local};
+use super::context::Context;
 use super::model::{
     AltitudeBandMsg, GeoFleetPlanRequest, GeoFleetPlanResponse, GeoFleetUavMsg,
     GeoFleetUavResultMsg, GeoObstacleResultMsg, GeoPlanRequest, GeoPositionMsg,
 };
+use super::request_in::plan_to_local;
 use crate::engine::Control;
 use crate::error::Error;
 use crate::fleet::{self, FleetChecker, Member, UAV_OBSTACLE_PREFIX};

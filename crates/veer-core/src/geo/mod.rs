@@ -4,14 +4,19 @@
 
 pub mod accuracy;
 pub mod altitude;
+mod answer_out;
+mod context;
 mod convert;
 pub mod fleet;
 pub mod frame;
 pub mod geojson_in;
 pub mod geojson_out;
 pub mod model;
+mod obstacles_in;
+mod projector;
 pub mod qgc_in;
 pub mod qgc_out;
+mod request_in;
 pub mod time;
 pub mod wpl;
 

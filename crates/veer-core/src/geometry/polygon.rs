@@ -11,7 +11,7 @@ use parry2d_f64::query::PointQuery;
 use parry2d_f64::query::details::distance_support_map_support_map;
 use parry2d_f64::shape::{Segment, TriMesh, Triangle};
 
-use super::{Aabb, point_segment_distance, point_segment_distance2, segments_intersect};
+use super::segment::{Aabb, point_segment_distance, point_segment_distance2, segments_intersect};
 use crate::math::{LENGTH_EPS, Metres, Real, Vec2, cross, to_parry};
 
 /// Why a vertex list is not a usable polygon.
@@ -431,7 +431,7 @@ mod tests {
             Polygon::new(&[a, c, x, b, y]),
             Err(PolygonError::SelfIntersecting(_, _))
         ));
-        assert_eq!(super::super::orient(a, c, b), 0.0);
+        assert_eq!(super::super::segment::orient(a, c, b), 0.0);
         // Moved off the edge towards x and y by a micrometre, the ring is simple.
         let lifted = b + v(-0.6, 1.0) * 1e-6;
         assert!(Polygon::new(&[a, c, x, lifted, y]).is_ok());

@@ -6,7 +6,9 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use crate::math::{Real, Seconds};
+use super::ca;
+use super::ukf::Ukf;
+use crate::math::{Real, Seconds, wrap_angle};
 
 /// Constant-acceleration state dimension.
 pub const DIM: usize = 6;
@@ -68,6 +70,70 @@ pub fn position_covariance(p: &Covariance) -> Matrix2<Real> {
 #[must_use]
 pub fn velocity_covariance(p: &Covariance) -> Matrix2<Real> {
     p.fixed_view::<2, 2>(2, 2).into_owned()
+}
+
+/// The constant-acceleration process noise with the turn-rate model's densities: jerk
+/// `q_jerk` along the velocity, and across it what yaw acceleration `q_yaw` does at this
+/// speed (q_yaw v²), so that the two models are compared on their structure, not on how
+/// much noise each was given.
+pub(super) fn ca_noise(
+    x: &SVector<Real, { ca::DIM }>,
+    dt: Seconds,
+    q_jerk: Real,
+    q_yaw: Real,
+) -> ca::Covariance {
+    let v = Vector2::new(x[2], x[3]);
+    let speed = v.norm();
+    let along = if speed > 0.0 {
+        v / speed
+    } else {
+        Vector2::new(1.0, 0.0)
+    };
+    ca::process_noise(dt, q_jerk, q_yaw * speed * speed, along)
+}
+
+/// How far the polygon of a constant-acceleration target has turned `dt` after the last
+/// fix, and the σ of that turn: the change of the velocity's direction. Only when the track
+/// shows a turn (the acceleration across the velocity exceeds 2σ) and the speed stays
+/// clear of zero (above 2σ) the whole way: through a stop the heading says nothing about
+/// which way the body points.
+pub(super) fn ca_rotation(
+    ukf: &Ukf<{ ca::DIM }, 2>,
+    dt: Seconds,
+    x: &SVector<Real, { ca::DIM }>,
+    p: &SMatrix<Real, { ca::DIM }, { ca::DIM }>,
+) -> Option<(Real, Real)> {
+    let v0 = Vector2::new(ukf.x[2], ukf.x[3]);
+    let a = Vector2::new(ukf.x[4], ukf.x[5]);
+    let speed0 = v0.norm();
+    if speed0 <= 0.0 {
+        return None;
+    }
+    let across = Vector2::new(-v0.y, v0.x) / speed0;
+    let a_cov = ukf.p.fixed_view::<2, 2>(4, 4).into_owned();
+    let a_across = a.dot(&across);
+    let a_across_var = (across.transpose() * a_cov * across)[(0, 0)];
+    if a_across.abs() <= 2.0 * a_across_var.max(0.0).sqrt() {
+        return None;
+    }
+    // The slowest point on the way: v0 + a s is closest to zero at s = −v0·a / |a|².
+    let v1 = Vector2::new(x[2], x[3]);
+    let v_var = ca::velocity_covariance(p)
+        .trace()
+        .max(ca::velocity_covariance(&ukf.p).trace());
+    let s_min = if a.norm_squared() > 0.0 {
+        (-v0.dot(&a) / a.norm_squared()).clamp(0.0, dt.max(0.0))
+    } else {
+        0.0
+    };
+    let slowest = (v0 + a * s_min).norm().min(v1.norm());
+    if slowest <= 2.0 * v_var.sqrt() {
+        return None;
+    }
+    let jacobian = Vector2::new(-v1.y, v1.x) / v1.norm_squared();
+    let var = (jacobian.transpose() * ca::velocity_covariance(p) * jacobian)[(0, 0)];
+    let rotation = wrap_angle(v1.y.atan2(v1.x) - v0.y.atan2(v0.x));
+    Some((rotation, var.max(0.0).sqrt()))
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
 
-use super::MotionClass;
+use super::class::MotionClass;
 use super::fit::PolyFit;
 use super::noise::{self, MeasurementNoise};
 use super::track::Track;

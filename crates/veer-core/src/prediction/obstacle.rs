@@ -1,7 +1,11 @@
 //! An obstacle as a validated request gives it, and the one rule that turns every obstacle
 //! into a [`Prediction`] (DESIGN §3.4): the planner, the reports and `predict` all use it.
 
-use super::{Intent, Motion, Prediction, Track, TrackingParams};
+use super::class::Motion;
+use super::intent::Intent;
+use super::predictor::Prediction;
+use super::track::Track;
+use super::tuning::TrackingParams;
 use crate::geometry::Polygon;
 
 /// One obstacle of a validated request.

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::Run;
+use super::report::Run;
 use super::truth::Xy;
 
 fn draw_err<E: std::fmt::Debug>(e: E) -> String {
