@@ -2,22 +2,22 @@
 //! converted once into the local frame, planned by the same core, converted back. The
 //! local API is untouched by it.
 
-pub mod accuracy;
-pub mod altitude;
+pub(crate) mod accuracy;
+pub(crate) mod altitude;
 mod answer_out;
 mod context;
 mod convert;
 pub mod fleet;
 pub mod frame;
-pub mod geojson_in;
-pub mod geojson_out;
+pub(crate) mod geojson_in;
+pub(crate) mod geojson_out;
 pub mod model;
 mod obstacles_in;
 mod projector;
-pub mod qgc_in;
-pub mod qgc_out;
+pub(crate) mod qgc_in;
+pub(crate) mod qgc_out;
 mod request_in;
-pub mod time;
+pub(crate) mod time;
 pub mod wpl;
 
 pub use convert::{local_plan_request, plan, predict};

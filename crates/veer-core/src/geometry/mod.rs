@@ -2,10 +2,10 @@
 //! predicates and distances both are built on.
 //!
 //! [`Polygon`] is checked and split into triangles with parry (the article's §5 "segmented
-//! by triangles"); [`polyline`] walks paths by arc length.
+//! by triangles"); `polyline` walks paths by arc length ([`polyline_length`], [`point_at_arc_length`]).
 
 mod polygon;
-pub mod polyline;
+pub(crate) mod polyline;
 mod segment;
 
 pub use polygon::{Polygon, PolygonError};

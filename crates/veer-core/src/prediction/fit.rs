@@ -1,7 +1,7 @@
 //! Weighted least-squares polynomial fits of a track against time (DESIGN §3.3): the batch
 //! view of a track that the noise estimate and the model comparison are made from.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::track::Observation;
 use crate::math::{Real, Seconds, Vec2};
@@ -96,16 +96,19 @@ impl PolyFit {
         (1..=order).map(|k| k as Real).product::<Real>() / self.scale.powi(order as i32)
     }
 
-    /// The fitted position at time `t`.
+    /// The fitted position at time `t` (the tests read the fit back with it).
+    #[cfg(test)]
     #[must_use]
     pub fn position(&self, t: Seconds) -> Vec2 {
         let tau = (t - self.t_ref) / self.scale;
-        let powers = DVector::from_fn(self.degree + 1, |k, _| tau.powi(k as i32));
+        let powers = nalgebra::DVector::from_fn(self.degree + 1, |k, _| tau.powi(k as i32));
         let p = self.coefficients.transpose() * powers;
         Vec2::new(p[0], p[1])
     }
 
-    /// Residual variance per axis, rss / dof (the noise estimate for unit weights).
+    /// Residual variance per axis, rss / dof (the noise estimate for unit weights; the
+    /// tests check the fit's degrees of freedom with it).
+    #[cfg(test)]
     #[must_use]
     pub fn residual_variance(&self) -> Option<Real> {
         (self.dof > 0).then(|| self.rss / self.dof as Real)

@@ -1,14 +1,14 @@
 //! Obstacle motion prediction (DESIGN §3): classification, the constant-velocity Kalman
 //! filter for steady targets, the CTRA unscented filter for maneuvering ones.
 
-pub mod ca;
+pub(crate) mod ca;
 mod class;
 pub mod classify;
 pub mod ctra;
 pub mod eq32;
-pub mod fit;
-pub mod hidden;
-pub mod intent;
+pub(crate) mod fit;
+pub(crate) mod hidden;
+pub(crate) mod intent;
 pub mod kalman;
 mod linear;
 mod maneuvering;
@@ -17,7 +17,7 @@ pub mod noise;
 mod obstacle;
 mod predicted;
 mod predictor;
-pub mod track;
+pub(crate) mod track;
 mod tuning;
 pub mod ukf;
 
