@@ -502,3 +502,76 @@ fn mutate(genes: &mut [Real], encoding: Encoding, rng: &mut impl Rng) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::geometry::polyline::resample;
+    use crate::math::Vec2;
+    use crate::planning::operator::avoidance_detours;
+    use crate::planning::testing;
+
+    /// The GA over P = (4, 0), Q = (16, 0) past the 2 × 2 m box at (10, 0), seeded with the
+    /// operator's detours as the planner seeds it.
+    fn run_past_the_box(seed: u64, stop: impl FnMut() -> Option<StopReason>) -> GaOutcome {
+        let input = testing::boxed(0.0, seed);
+        let field = testing::field(&input, 120.0);
+        let (p, q) = (Vec2::new(4.0, 0.0), Vec2::new(16.0, 0.0));
+        let problem = testing::problem(&input, &field, p, q, 6.0);
+        let (detours, _) = avoidance_detours(&problem);
+        let n = 3;
+        let seeds: Vec<Vec<Vec2>> = detours
+            .iter()
+            .map(|d| resample(&d.waypoints, p, q, n))
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        run(
+            &problem,
+            &seeds,
+            n,
+            &GaParams::default_preset(),
+            &mut rng,
+            stop,
+        )
+    }
+
+    #[test]
+    fn the_best_individual_passes_the_box_no_faster_than_the_straight_line() {
+        let out = run_past_the_box(7, || None);
+        assert!(out.evaluation.is_safe(), "{:?}", out.evaluation);
+        // 12 m at 1 m/s is the least flight time from P to Q; the box forces more.
+        assert!(out.evaluation.time > 12.0, "{}", out.evaluation.time);
+        // Past the box's side plus the safety distance: |y| ≥ 1 + 0.5 somewhere.
+        let widest = out.waypoints.iter().map(|w| w.y.abs()).fold(0.0, f64::max);
+        assert!(widest >= 1.5 - 1e-6, "{widest}");
+        assert_eq!(out.stop_reason, StopReason::Stall);
+        assert_eq!(
+            out.curve.len() as u32,
+            out.curve.last().map_or(0, |g| g.generation + 1)
+        );
+        assert!(out.converged_at < out.curve.len() as u32);
+    }
+
+    #[test]
+    fn the_same_seed_breeds_the_same_answer() {
+        let (a, b) = (run_past_the_box(11, || None), run_past_the_box(11, || None));
+        assert_eq!(a.waypoints, b.waypoints);
+        assert_eq!(a.evaluations, b.evaluations);
+    }
+
+    #[test]
+    fn a_stop_ends_the_run_after_the_generation_that_asked() {
+        let mut polls = 0;
+        let out = run_past_the_box(3, || {
+            polls += 1;
+            (polls >= 2).then_some(StopReason::TimeBudget)
+        });
+        assert_eq!(out.stop_reason, StopReason::TimeBudget);
+        assert!(out.curve.len() <= 2, "{} generations", out.curve.len());
+        // Even stopped early, the answer is the best of the seeds, which pass safely.
+        assert!(out.evaluation.is_safe());
+    }
+}

@@ -20,6 +20,8 @@ mod planner;
 mod previous;
 mod report;
 mod splice;
+#[cfg(test)]
+mod testing;
 mod timing;
 mod visibility;
 mod window;

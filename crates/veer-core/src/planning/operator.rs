@@ -512,3 +512,41 @@ fn polyline_cost(problem: &LocalProblem<'_>, a: Vec2, ta: Seconds, pts: &[Vec2],
     }
     t - ta + 1.0e4 * pen
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planning::testing;
+
+    #[test]
+    fn the_operator_gives_one_safe_detour_per_side_mirrored_about_the_path() {
+        // The box is centred on the path, so the two sides are mirror images.
+        let input = testing::boxed(0.0, 1);
+        let field = testing::field(&input, 120.0);
+        let (p, q) = (Vec2::new(4.0, 0.0), Vec2::new(16.0, 0.0));
+        let problem = testing::problem(&input, &field, p, q, 6.0);
+        let (detours, evaluations) = avoidance_detours(&problem);
+        assert!(evaluations > 0);
+        let left = detours.iter().find(|d| d.side == Side::Left).expect("left");
+        let right = detours
+            .iter()
+            .find(|d| d.side == Side::Right)
+            .expect("right");
+        for d in [left, right] {
+            assert!(d.evaluation.is_safe(), "{:?}", d.evaluation);
+            // Everything the detour flies stays within the window's box.
+            assert!(d.waypoints.iter().all(|w| w.x > p.x && w.x < q.x));
+        }
+        // Left of P → Q is +y: past the box's top (y = 1) by the safety distance.
+        let top = left.waypoints.iter().map(|w| w.y).fold(f64::MIN, f64::max);
+        let bottom = right.waypoints.iter().map(|w| w.y).fold(f64::MAX, f64::min);
+        assert!(top >= 1.5 - 1e-6 && bottom <= -1.5 + 1e-6, "{top} {bottom}");
+        let relative = (left.evaluation.cost - right.evaluation.cost).abs() / left.evaluation.cost;
+        assert!(
+            relative < 1e-3,
+            "{} against {}",
+            left.evaluation.cost,
+            right.evaluation.cost
+        );
+    }
+}

@@ -351,3 +351,64 @@ struct DoneWindow {
 fn reports(done: &[DoneWindow]) -> Vec<WindowReport> {
     done.iter().map(|d| d.report.clone()).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::AtomicBool;
+
+    use super::*;
+    use crate::planning::answer::Status;
+    use crate::planning::splice::Source;
+    use crate::planning::testing;
+
+    #[test]
+    fn a_path_clear_of_the_box_is_answered_as_it_was_asked() {
+        // The box spans y 4-6: 4 m from the path, past the 0.5 m safety distance.
+        let input = testing::boxed(5.0, 1);
+        let out = plan(&input, 1, &Control::none()).expect("an answer");
+        assert_eq!(out.status, Status::Clear);
+        let path: Vec<(Vec2, Seconds)> = out.path.iter().map(|w| (w.position, w.t)).collect();
+        assert_eq!(
+            path,
+            vec![(Vec2::new(0.0, 0.0), 0.0), (Vec2::new(20.0, 0.0), 20.0)]
+        );
+        assert!(out.windows.is_empty());
+        assert_eq!(out.length, 20.0);
+    }
+
+    #[test]
+    fn a_box_on_the_path_is_passed_by_a_spliced_detour_that_keeps_the_margin() {
+        let input = testing::boxed(0.0, 1);
+        let out = plan(&input, 1, &Control::none()).expect("an answer");
+        assert_eq!(out.status, Status::Replanned);
+        assert_eq!(out.windows.len(), 1);
+        let (first, last) = (out.path[0], out.path[out.path.len() - 1]);
+        assert_eq!(
+            (first.position, last.position),
+            (Vec2::new(0.0, 0.0), Vec2::new(20.0, 0.0))
+        );
+        assert!(out.path.iter().any(|w| w.source == Source::Local));
+        // Every segment keeps the margin of the field the plan was made against.
+        let field = testing::field(&input, 120.0);
+        for w in out.path.windows(2) {
+            assert!(field.is_clear(w[0].position, w[0].t, w[1].position, w[1].t));
+        }
+        // Round a 2 m box at 0.5 m: longer than the 20 m line, far shorter than going back.
+        assert!(out.length > 20.0 && out.length < 22.0, "{}", out.length);
+        assert!(out.min_clearance.is_some_and(|c| c >= 0.5 - 1e-6));
+    }
+
+    #[test]
+    fn the_same_seed_plans_the_same_path_and_a_cancelled_caller_gets_none() {
+        let input = testing::boxed(0.0, 9);
+        let a = plan(&input, 9, &Control::none()).expect("an answer");
+        let b = plan(&input, 9, &Control::none()).expect("an answer");
+        assert_eq!(a.path, b.path);
+        let gone = AtomicBool::new(true);
+        let control = Control {
+            deadline: None,
+            cancelled: Some(&gone),
+        };
+        assert_eq!(plan(&input, 9, &control).err(), Some(Interrupt::Cancelled));
+    }
+}

@@ -8,12 +8,12 @@ use std::time::Instant;
 use rand_chacha::ChaCha8Rng;
 
 use super::answer::WindowReport;
-use super::cost::LocalProblem;
+use super::cost::{Evaluation, LocalProblem};
 use super::decision::ConflictWindow;
 use super::field::ObstacleField;
 use super::ga::{self, StopReason};
 use super::input::{Control, Interrupt, PlanInput};
-use super::operator::{avoidance_detours, refine};
+use super::operator::{Detour, avoidance_detours, refine};
 use super::previous;
 use super::visibility::Visibility;
 use crate::geometry::Aabb;
@@ -120,6 +120,31 @@ struct Search<'a> {
     /// The window's obstacles are static and the visibility graph found a way round: then
     /// opening out over the room finds the best entry and exit.
     static_window: bool,
+}
+
+/// The GA's starting points over one choice of P and Q, and where they came from.
+struct Seeds {
+    /// The avoidance operator's detours, one per side.
+    detours: Vec<Detour>,
+    /// Cost evaluations the operator spent on them.
+    operator_evals: u64,
+    /// The visibility graph's shortest path, among static obstacles.
+    shortest: Option<Vec<Vec2>>,
+    /// The previous plan's detour over this window, scored, at its own length.
+    warm: Option<(Evaluation, Vec<Vec2>)>,
+    /// The chromosome's length.
+    n: usize,
+    /// Every seed resampled to `n` waypoints.
+    resampled: Vec<Vec<Vec2>>,
+}
+
+impl Seeds {
+    /// The operator's cheapest detour.
+    fn best_detour(&self) -> Option<&Detour> {
+        self.detours
+            .iter()
+            .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
+    }
 }
 
 impl WindowPlanner<'_> {
@@ -311,7 +336,8 @@ impl WindowPlanner<'_> {
     }
 
     /// Seeds with the operator, runs the GA and polishes its best, over P and Q at arc
-    /// lengths `s_entry` and `s_exit`.
+    /// lengths `s_entry` and `s_exit`: the ends checked, the seeds drawn, the GA run, the
+    /// best candidate kept.
     fn attempt(
         &self,
         path: TimedPath<'_>,
@@ -320,36 +346,84 @@ impl WindowPlanner<'_> {
         s_exit: Metres,
         rng: &mut ChaCha8Rng,
     ) -> Result<Attempt<'_>, Interrupt> {
-        let input = self.input;
         let total = polyline_length(path.positions);
         let mut problem = self.problem(path, &window.obstacles, s_entry, s_exit);
-        let (p, q) = (problem.p, problem.q);
+        if let Some(blocked) = self.blocked_ends(&problem, window.leg, s_entry, s_exit, total) {
+            return Ok(blocked);
+        }
+        let seeds = self.seeds(&mut problem, &window.obstacles);
+        let outcome = self.search(&problem, &seeds, rng)?;
+        let (outcome, kept) = self.best_candidate(&problem, &seeds, outcome);
+        let best_detour = seeds.best_detour();
+        let report = WindowReport {
+            obstacle_ids: Vec::new(),
+            entry: problem.p,
+            exit: problem.q,
+            initial_detour: best_detour.map(|d| d.waypoints.clone()).unwrap_or_default(),
+            generations: outcome.curve.len() as u32,
+            converged_at: outcome.converged_at,
+            stop_reason: outcome.stop_reason,
+            evaluations: outcome.evaluations + seeds.operator_evals + kept,
+            convergence: outcome.curve,
+        };
+        Ok(Attempt::Searched(Box::new(Search {
+            cost: outcome.evaluation.cost,
+            safe: outcome.evaluation.is_safe(),
+            static_window: seeds.shortest.is_some(),
+            planned: PlannedWindow {
+                s_entry,
+                s_exit,
+                interior: outcome.waypoints,
+                report,
+            },
+            problem,
+        })))
+    }
 
+    /// Why no search over P and Q can help, if none can: the path loops back across the
+    /// window, or P or Q lies in a static obstacle's margin (at one of the caller's
+    /// waypoints, or not).
+    fn blocked_ends(
+        &self,
+        problem: &LocalProblem<'_>,
+        leg: (Metres, Metres),
+        s_entry: Metres,
+        s_exit: Metres,
+        total: Metres,
+    ) -> Option<Attempt<'static>> {
+        let (p, q) = (problem.p, problem.q);
         // The path comes back to where the window began (a loop): a detour from P to Q
         // would drop the loop, which is no detour (found by the `grpc_decode` fuzz target:
         // a replanned "path" of one point).
         if (q - p).norm() <= 1e-6 * total.max(1.0) {
-            return Ok(Attempt::Loop);
+            return Some(Attempt::Loop);
         }
         // A waypoint inside a static obstacle's margin: no detour that visits it helps (the
         // path's own start and end are `hopeless` before any window).
-        let (entry_held, exit_held) = at_inner_waypoints(window.leg, s_entry, s_exit, total);
+        let (entry_held, exit_held) = at_inner_waypoints(leg, s_entry, s_exit, total);
         let ends = [
             (entry_held, p, self.statically_blocked(p)),
             (exit_held, q, self.statically_blocked(q)),
         ];
         for (at_waypoint, w, blocked) in ends {
             if at_waypoint && blocked {
-                return Ok(Attempt::WaypointBlocked(format!(
+                return Some(Attempt::WaypointBlocked(format!(
                     "the waypoint at ({:.3}, {:.3}) is within the safety margin of an obstacle",
                     w.x, w.y
                 )));
             }
         }
-        if ends.iter().any(|(_, _, blocked)| *blocked) {
-            return Ok(Attempt::EndBlocked);
-        }
-        let (detours, operator_evals) = avoidance_detours(&problem);
+        ends.iter()
+            .any(|(_, _, blocked)| *blocked)
+            .then_some(Attempt::EndBlocked)
+    }
+
+    /// The GA's starting points over `problem`: the operator's detours, the visibility
+    /// graph's shortest path among static obstacles and the previous plan's detour, all
+    /// resampled to one chromosome length; `problem`'s box grows to hold them.
+    fn seeds(&self, problem: &mut LocalProblem<'_>, obstacles: &[usize]) -> Seeds {
+        let (p, q) = (problem.p, problem.q);
+        let (detours, operator_evals) = avoidance_detours(problem);
         // Among static obstacles the visibility graph's shortest path is nearly the answer
         // (DESIGN §5.1): a seed beside the operator's, and a candidate after the GA.
         // Obstacles outside the window's box can close every way round inside it: the graph
@@ -357,12 +431,11 @@ impl WindowPlanner<'_> {
         // (else the window would be widened until its box reaches round them).
         let shortest = self
             .visibility
-            .shortest_detour(&problem, &window.obstacles)
+            .shortest_detour(problem, obstacles)
             .or_else(|| {
                 let mut anywhere = problem.clone();
                 anywhere.bounds = problem.bounds.union(&self.visibility.extent());
-                self.visibility
-                    .shortest_detour(&anywhere, &window.obstacles)
+                self.visibility.shortest_detour(&anywhere, obstacles)
             });
         // The shortest path's many arc corners do not set the chromosome's length: it is
         // resampled like the others, and kept whole as the candidate after the GA.
@@ -371,7 +444,7 @@ impl WindowPlanner<'_> {
             .map(|d| d.waypoints.len())
             .max()
             .unwrap_or(0)
-            .max(input.planner.waypoints);
+            .max(self.input.planner.waypoints);
         // The previous plan's detour over this window, where it fits the box and does not
         // grow the chromosome much: the GA starts where it ended a second ago.
         let warm = self
@@ -392,29 +465,44 @@ impl WindowPlanner<'_> {
             .chain(warm.iter().flat_map(|(_, w)| w.iter()))
             .fold(problem.bounds, |b, w| b.union(&Aabb::of_segment(*w, *w)));
         let n = base_n.max(warm.as_ref().map_or(0, |(_, w)| w.len()));
-        let seeds: Vec<Vec<Vec2>> = detours
+        let resampled = detours
             .iter()
             .map(|d| d.waypoints.as_slice())
             .chain(shortest.as_deref())
             .chain(warm.as_ref().map(|(_, w)| w.as_slice()))
             .map(|w| resample(w, p, q, n))
             .collect();
-        let best_detour = detours
-            .iter()
-            .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost));
+        Seeds {
+            detours,
+            operator_evals,
+            shortest,
+            warm,
+            n,
+            resampled,
+        }
+    }
 
+    /// The GA from `seeds`, stopped by the caller's deadline or cancellation (an error) or
+    /// by the search's time budget. A seed that is nearly the answer (the shortest path
+    /// among static obstacles, a safe warm seed) shortens the stall limit.
+    fn search(
+        &self,
+        problem: &LocalProblem<'_>,
+        seeds: &Seeds,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<ga::GaOutcome, Interrupt> {
         // Among static obstacles the visibility seed is the answer up to its arc polygons
         // and the turn penalty: the GA only has to confirm it, so a stall ends it sooner.
         // A safe warm seed is last second's answer: the GA only has to confirm it too.
-        let mut params = input.planner.ga;
-        if shortest.is_some() {
+        let mut params = self.input.planner.ga;
+        if seeds.shortest.is_some() {
             params.stall_generations = params.stall_generations.map(|s| s.min(SEEDED_STALL));
         }
-        if warm.as_ref().is_some_and(|(e, _)| e.is_safe()) {
+        if seeds.warm.as_ref().is_some_and(|(e, _)| e.is_safe()) {
             params.stall_generations = params.stall_generations.map(|s| s.min(WARM_STALL));
         }
         let mut interrupted = None;
-        let mut outcome = ga::run(&problem, &seeds, n, &params, rng, || {
+        let outcome = ga::run(problem, &seeds.resampled, seeds.n, &params, rng, || {
             if let Some(i) = self.control.interrupt() {
                 interrupted = Some(i);
                 return Some(StopReason::Deadline);
@@ -424,24 +512,39 @@ impl WindowPlanner<'_> {
             }
             None
         });
-        if let Some(i) = interrupted {
-            return Err(i);
+        match interrupted {
+            Some(i) => Err(i),
+            None => Ok(outcome),
         }
-        let static_window = shortest.is_some();
-        let shortest = shortest
+    }
+
+    /// The best of the GA's answer and the other candidates over the same P and Q, and the
+    /// evaluations spent choosing: never worse than the operator's detour or the warm seed,
+    /// polished by the minimum search, replaced by the shortest path where that is
+    /// cheaper, and the previous detour kept within the switch margin.
+    fn best_candidate(
+        &self,
+        problem: &LocalProblem<'_>,
+        seeds: &Seeds,
+        mut outcome: ga::GaOutcome,
+    ) -> (ga::GaOutcome, u64) {
+        let (p, q) = (problem.p, problem.q);
+        let shortest = seeds
+            .shortest
+            .clone()
             .filter(|w| !doubles_back(p, q, w))
             .map(|w| (problem.evaluate(&w), w));
         let shortest_evals = u64::from(shortest.is_some());
         // The answer is never worse than the operator's own detour: the binary coding can
         // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
         // Nor worse than the warm seed, for the same reason.
-        if let Some(d) = best_detour
+        if let Some(d) = seeds.best_detour()
             && d.evaluation.cost < outcome.evaluation.cost
         {
             outcome.waypoints = d.waypoints.clone();
             outcome.evaluation = d.evaluation;
         }
-        if let Some((e, w)) = &warm
+        if let Some((e, w)) = &seeds.warm
             && e.cost < outcome.evaluation.cost
         {
             outcome.waypoints = w.clone();
@@ -451,8 +554,7 @@ impl WindowPlanner<'_> {
         // seed-grade search) finds the basin, the parabolic search finds its bottom (and
         // drops waypoints left redundant). Not when the shortest path beats it anyway: safe
         // and without a turn penalty, that is the answer up to its arc polygons. Nor when it
-        // is unsafe: polishing found the bottom of a colliding basin, never a way out of it
-        // (0 of 158 unsafe windows on the truth battery, at half of all polish evaluations).
+        // is unsafe: polishing found the bottom of a colliding basin, never a way out of it.
         let polish_evals = if !outcome.evaluation.is_safe()
             || shortest
                 .as_ref()
@@ -460,7 +562,7 @@ impl WindowPlanner<'_> {
         {
             0
         } else {
-            let evals = refine(&problem, &mut outcome.waypoints);
+            let evals = refine(problem, &mut outcome.waypoints);
             outcome.evaluation = problem.evaluate(&outcome.waypoints);
             evals
         };
@@ -474,47 +576,21 @@ impl WindowPlanner<'_> {
         // answer unless the search beat it by more than the switch margin; a fresh best a
         // few per cent better on the other side of an obstacle is how a vehicle weaves.
         let mut warm_evals = 0;
-        if let Some((e, w)) = warm.filter(|(e, _)| e.is_safe()) {
+        if let Some((e, w)) = seeds.warm.clone().filter(|(e, _)| e.is_safe()) {
             let mut polished = w.clone();
-            warm_evals = refine(&problem, &mut polished) + 1;
+            warm_evals = refine(problem, &mut polished) + 1;
             let polished_eval = problem.evaluate(&polished);
             let (best, candidate) = if polished_eval.is_safe() && polished_eval.cost <= e.cost {
                 (polished_eval, polished)
             } else {
                 (e, w)
             };
-            if best.cost <= outcome.evaluation.cost * (1.0 + input.planner.switch_margin) {
+            if best.cost <= outcome.evaluation.cost * (1.0 + self.input.planner.switch_margin) {
                 outcome.waypoints = candidate;
                 outcome.evaluation = best;
             }
         }
-        let report = WindowReport {
-            obstacle_ids: Vec::new(),
-            entry: p,
-            exit: q,
-            initial_detour: best_detour.map(|d| d.waypoints.clone()).unwrap_or_default(),
-            generations: outcome.curve.len() as u32,
-            converged_at: outcome.converged_at,
-            stop_reason: outcome.stop_reason,
-            evaluations: outcome.evaluations
-                + operator_evals
-                + polish_evals
-                + shortest_evals
-                + warm_evals,
-            convergence: outcome.curve,
-        };
-        Ok(Attempt::Searched(Box::new(Search {
-            cost: outcome.evaluation.cost,
-            safe: outcome.evaluation.is_safe(),
-            static_window,
-            planned: PlannedWindow {
-                s_entry,
-                s_exit,
-                interior: outcome.waypoints,
-                report,
-            },
-            problem,
-        })))
+        (outcome, polish_evals + shortest_evals + warm_evals)
     }
 
     /// Lets a planned detour leave and rejoin the working path anywhere within `room`
@@ -740,4 +816,43 @@ fn doubles_back(p: Vec2, q: Vec2, interior: &[Vec2]) -> bool {
             let s = (w - p).dot(&u);
             s < 0.0 || s > len
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: Real, y: Real) -> Vec2 {
+        Vec2::new(x, y)
+    }
+
+    #[test]
+    fn a_detour_doubles_back_when_it_goes_behind_p_or_past_q_or_is_long() {
+        let (p, q) = (v(0.0, 0.0), v(10.0, 0.0));
+        // 2·√29 ≈ 10.8 m against PQ's 10 m: within 1.5 × |PQ|, and never behind P.
+        assert!(!doubles_back(p, q, &[v(5.0, 2.0)]));
+        assert!(doubles_back(p, q, &[v(-1.0, 1.0)]), "behind P");
+        assert!(doubles_back(p, q, &[v(11.0, 1.0)]), "past Q");
+        // 2·√125 ≈ 22.4 m: more than 1.5 × 10 m.
+        assert!(doubles_back(p, q, &[v(5.0, 10.0)]), "long");
+        assert!(
+            !doubles_back(p, p, &[v(5.0, 10.0)]),
+            "no direction to double back along"
+        );
+    }
+
+    #[test]
+    fn p_or_q_is_held_at_a_waypoint_only_inside_the_path() {
+        // A leg from 2 m to 8 m of a 10 m path: its ends are waypoints inside it.
+        assert_eq!(at_inner_waypoints((2.0, 8.0), 2.0, 8.0, 10.0), (true, true));
+        assert_eq!(
+            at_inner_waypoints((2.0, 8.0), 3.0, 7.0, 10.0),
+            (false, false)
+        );
+        // The path's own start and end are no inner waypoints.
+        assert_eq!(
+            at_inner_waypoints((0.0, 10.0), 0.0, 10.0, 10.0),
+            (false, false)
+        );
+    }
 }
