@@ -1,4 +1,5 @@
-//! The one error type of veer. Every transport maps it exactly once: `rest::problem` to an
+//! What a request to the service can fail with: the core's errors and what only a transport
+//! can fail at. Every transport maps it exactly once: `rest::problem` to an
 //! HTTP status, `grpc::status` to a gRPC code, each with an exhaustive `match`.
 
 use veer_core::validate::ValidationError;
