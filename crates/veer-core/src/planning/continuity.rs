@@ -72,8 +72,7 @@ pub(super) fn choose(
                 (&new_positions[..], &new_times[..]),
             );
             let (a, b) = until_rejoined(&input.global_path, kept, found, input.start_time);
-            let refined = a > b * (1.0 + REFINE_MARGIN)
-                && same_sides(field, input.safety_distance, kept, found);
+            let refined = a > b * (1.0 + REFINE_MARGIN) && same_sides(field, kept, found);
             if refined {
                 let longer = 100.0 * (a - b) / b;
                 return (
@@ -115,13 +114,7 @@ pub(super) fn choose(
             "still safe, and the new search found no safe path".to_string(),
         ),
     };
-    let decision = decide(
-        positions,
-        times,
-        field,
-        input.safety_distance,
-        &legs_of(kept),
-    );
+    let decision = decide(positions, times, field, &legs_of(kept));
     let path = kept
         .iter()
         .zip(times)
@@ -154,12 +147,11 @@ const SIDE_STEP: Seconds = 0.25;
 /// comes near on the same side.
 fn same_sides(
     field: &ObstacleField,
-    safety: Metres,
     kept: (&[Vec2], &[Seconds]),
     new: (&[Vec2], &[Seconds]),
 ) -> bool {
-    let a = passing_sides(field, safety, kept.0, kept.1);
-    let b = passing_sides(field, safety, new.0, new.1);
+    let a = passing_sides(field, kept.0, kept.1);
+    let b = passing_sides(field, new.0, new.1);
     a.iter().zip(&b).all(|(a, b)| match (a, b) {
         (Some((left_a, near_a)), Some((left_b, near_b))) => {
             left_a == left_b || !(*near_a || *near_b)
@@ -173,10 +165,10 @@ fn same_sides(
 /// obstacle's margin plus one safety distance; `None` for a path with nothing to sample.
 fn passing_sides(
     field: &ObstacleField,
-    safety: Metres,
     positions: &[Vec2],
     times: &[Seconds],
 ) -> Vec<Option<(bool, bool)>> {
+    let safety = field.safety_distance;
     field
         .obstacles
         .iter()
@@ -330,13 +322,7 @@ impl Commit {
         }
         let positions: Vec<Vec2> = joined.iter().map(|w| w.position).collect();
         let times: Vec<Seconds> = joined.iter().map(|w| w.t).collect();
-        let decision = decide(
-            &positions,
-            &times,
-            field,
-            self.rest.safety_distance,
-            &legs_of(&labeled),
-        );
+        let decision = decide(&positions, &times, field, &legs_of(&labeled));
         let mut all_skipped = self.skipped.clone();
         all_skipped.append(&mut skipped);
         Spliced {

@@ -77,16 +77,11 @@ pub struct Decision {
 /// edge is located to within a fraction of the margin.
 const SUBSEGMENTS_PER_SEGMENT_MAX: usize = 2048;
 
-/// Walks the timed path and finds threats and conflict windows, each widened by `widen`
-/// on both sides (DESIGN §4 uses the safety distance) within its leg of `legs`.
+/// Walks the timed path and finds threats and conflict windows, each widened by the field's
+/// safety distance on both sides (DESIGN §4) within its leg of `legs`.
 #[must_use]
-pub fn decide(
-    path: &[Vec2],
-    times: &[Seconds],
-    field: &ObstacleField,
-    widen: Metres,
-    legs: &Legs,
-) -> Decision {
+pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, legs: &Legs) -> Decision {
+    let widen = field.safety_distance;
     let total: Metres = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     let step = (widen.max(total * 1e-4)).max(1e-6);
     let mut obstacles = Vec::with_capacity(field.obstacles.len());

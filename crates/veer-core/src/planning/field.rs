@@ -75,6 +75,8 @@ pub struct ObstacleField {
     pub obstacles: Vec<FieldObstacle>,
     /// The horizon: no prediction is trusted after this time.
     pub t_end: Seconds,
+    /// The UAV's safety distance, which every obstacle's margin includes.
+    pub safety_distance: Metres,
     /// parry's bounding-volume tree over the obstacles' reach boxes, from
     /// [`BROAD_PHASE_MIN`] obstacles on: a segment then meets only the obstacles whose box it
     /// touches instead of testing every box.
@@ -120,6 +122,7 @@ impl ObstacleField {
         ObstacleField {
             obstacles,
             t_end,
+            safety_distance,
             broad_phase,
         }
     }

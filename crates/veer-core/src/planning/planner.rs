@@ -169,7 +169,6 @@ fn global_decision(input: &PlanInput, times: &[Seconds], field: &ObstacleField) 
         &input.global_path,
         times,
         field,
-        input.safety_distance,
         &legs_of(&caller_path(&input.global_path)),
     )
 }
@@ -299,13 +298,7 @@ fn replan(
                 return Ok(Err(fail(reason, &window, reports(&done))));
             }
         };
-        decision = decide(
-            &positions,
-            &times,
-            planner.field,
-            input.safety_distance,
-            &legs_of(&working),
-        );
+        decision = decide(&positions, &times, planner.field, &legs_of(&working));
     }
     let windows = reports(&done);
 
