@@ -9,6 +9,8 @@ use rand::RngExt;
 
 use crate::engine::{self, Control};
 use crate::error::Error;
+use crate::geometry::polyline::position_at_time;
+use crate::math::Vec2;
 use crate::model::{
     FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResultMsg, IntentPointMsg,
     ObstacleMsg, PathPointMsg, PlanRequest, PlanResponse, PlannerMsg, PointMsg, SeparationMsg,
@@ -375,19 +377,9 @@ fn as_obstacle(earlier: &Member, later: &Member, path: &[IntentPointMsg]) -> Obs
     }
 }
 
-/// Where `p` is at `t`: interpolated in time, held at its ends.
+/// Where `p` (not empty) is at `t`: interpolated in time, held at its ends.
 fn at(p: &[IntentPointMsg], t: f64) -> (f64, f64) {
-    let (first, last) = (p[0], p[p.len() - 1]);
-    if t <= first.t {
-        return (first.x, first.y);
-    }
-    if t >= last.t {
-        return (last.x, last.y);
-    }
-    let i = p.partition_point(|q| q.t <= t).clamp(1, p.len() - 1);
-    let (a, b) = (p[i - 1], p[i]);
-    let f = (t - a.t) / (b.t - a.t);
-    (a.x + f * (b.x - a.x), a.y + f * (b.y - a.y))
+    position_at_time(p, t, |q| q.t, |q| Vec2::new(q.x, q.y)).map_or((0.0, 0.0), |q| (q.x, q.y))
 }
 
 /// The smallest distance between two timed paths while both are flown (from the later

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::math::Vec2;
+
 /// Reads an optional request field that, when present, must hold a value: `null` is refused
 /// (naming the field) as `openapi.yaml`'s schemas say, rather than taken for "absent".
 pub(crate) fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
@@ -304,24 +306,8 @@ pub struct PathPointMsg {
 /// at its ends; `None` for an empty path.
 #[must_use]
 pub fn position_at(path: &[PathPointMsg], t: f64) -> Option<(f64, f64)> {
-    let first = path.first()?;
-    if t <= first.t {
-        return Some((first.x, first.y));
-    }
-    for w in path.windows(2) {
-        if t <= w[1].t {
-            let f = if w[1].t > w[0].t {
-                (t - w[0].t) / (w[1].t - w[0].t)
-            } else {
-                1.0
-            };
-            return Some((
-                w[0].x + f * (w[1].x - w[0].x),
-                w[0].y + f * (w[1].y - w[0].y),
-            ));
-        }
-    }
-    path.last().map(|l| (l.x, l.y))
+    crate::geometry::polyline::position_at_time(path, t, |p| p.t, |p| Vec2::new(p.x, p.y))
+        .map(|p| (p.x, p.y))
 }
 
 /// A predicted reference-point position.

@@ -1,7 +1,7 @@
 //! Polylines walked by arc length: where a distance along a path falls, and what lies
 //! between two such distances.
 
-use crate::math::{Metres, Real, Vec2};
+use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// Total length of a polyline.
 #[must_use]
@@ -159,12 +159,53 @@ pub fn resample(interior: &[Vec2], p: Vec2, q: Vec2, n: usize) -> Vec<Vec2> {
     pts[1..pts.len() - 1].to_vec()
 }
 
+/// Where a timed path is at `t`: linearly between the two points whose times bracket it,
+/// held at its ends (before its first point it has not left, after its last it has
+/// arrived). `time` and `place` read a point's time and position; `None` for an empty path.
+/// The times must not decrease.
+pub fn position_at_time<T>(
+    path: &[T],
+    t: Seconds,
+    time: impl Fn(&T) -> Seconds,
+    place: impl Fn(&T) -> Vec2,
+) -> Option<Vec2> {
+    let (first, last) = (path.first()?, path.last()?);
+    if t <= time(first) {
+        return Some(place(first));
+    }
+    if t >= time(last) {
+        return Some(place(last));
+    }
+    // The first point after t; t lies strictly between the first and the last time here.
+    let i = path
+        .partition_point(|p| time(p) <= t)
+        .clamp(1, path.len() - 1);
+    let (a, b) = (&path[i - 1], &path[i]);
+    let (pa, pb) = (place(a), place(b));
+    Some(pa + (pb - pa) * ((t - time(a)) / (time(b) - time(a))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn v(x: f64, y: f64) -> Vec2 {
         Vec2::new(x, y)
+    }
+
+    #[test]
+    fn a_timed_path_is_held_at_its_ends_and_linear_between_its_points() {
+        // (0, 0) at 0 s, (4, 0) at 2 s, (4, 3) at 5 s.
+        let path = [(0.0, v(0.0, 0.0)), (2.0, v(4.0, 0.0)), (5.0, v(4.0, 3.0))];
+        let at = |t| position_at_time(&path, t, |p| p.0, |p| p.1);
+        assert_eq!(at(-1.0), Some(v(0.0, 0.0)));
+        assert_eq!(at(0.5), Some(v(1.0, 0.0)));
+        // At a point's own time, that point exactly (not the end of the stretch before).
+        assert_eq!(at(2.0), Some(v(4.0, 0.0)));
+        assert_eq!(at(4.0), Some(v(4.0, 2.0)));
+        assert_eq!(at(9.0), Some(v(4.0, 3.0)));
+        let empty: [(f64, Vec2); 0] = [];
+        assert_eq!(position_at_time(&empty, 1.0, |p| p.0, |p| p.1), None);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! interpolated in time, held still before its first and after its last point, with a σ
 //! that starts at the navigation accuracy and may grow with time.
 
+use crate::geometry::polyline::position_at_time;
 use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// A timed path with its accuracy, validated: at least two points, times strictly
@@ -71,20 +72,8 @@ impl Intent {
     /// The position at `t`: the path interpolated linearly in time, held at its ends.
     #[must_use]
     pub fn position(&self, t: Seconds) -> Vec2 {
-        let last = self.points.len() - 1;
-        if t <= self.points[0].0 {
-            return self.points[0].1;
-        }
-        if t >= self.points[last].0 {
-            return self.points[last].1;
-        }
-        // The first point after t; t lies strictly inside (0, last] here.
-        let i = self
-            .points
-            .partition_point(|(ti, _)| *ti <= t)
-            .clamp(1, last);
-        let ((t0, p0), (t1, p1)) = (self.points[i - 1], self.points[i]);
-        p0 + (p1 - p0) * ((t - t0) / (t1 - t0))
+        // An intent has at least two points, so there is always a position.
+        position_at_time(&self.points, t, |p| p.0, |p| p.1).unwrap_or_else(Vec2::zeros)
     }
 
     /// The velocity at `t` (0 before the first and after the last point).
