@@ -7,8 +7,9 @@ use veer_core::geo::model::{
     GeoWindMsg,
 };
 
-use super::parts::{band_in, obstacle_out, output_out, position_in, position_out, uav_out};
-use super::server::geo_path_point_out;
+use super::parts::{
+    band_in, geo_path_point_out, obstacle_out, output_out, position_in, position_out, uav_out,
+};
 use crate::grpc::convert::{self, ResponseError, bad, planner_out, source_in, tracking_out};
 use crate::grpc::pb;
 

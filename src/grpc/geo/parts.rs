@@ -2,11 +2,11 @@
 //! obstacles with their fixes and intents, outputs.
 
 use veer_core::geo::model::{
-    AltitudeBandMsg, FootprintMsg, GeoFixMsg, GeoIntentPointMsg, GeoObstacleMsg, GeoPositionMsg,
-    GeoUavMsg, OutputMsg,
+    AltitudeBandMsg, FootprintMsg, GeoFixMsg, GeoIntentPointMsg, GeoObstacleMsg, GeoPathPointMsg,
+    GeoPositionMsg, GeoUavMsg, OutputMsg,
 };
 
-use crate::grpc::convert::{Violations, motion_in, motion_out, point_in, point_out};
+use crate::grpc::convert::{Violations, motion_in, motion_out, point_in, point_out, source_out};
 use crate::grpc::pb;
 
 pub(super) fn position_in(p: pb::GeoPosition) -> GeoPositionMsg {
@@ -271,5 +271,22 @@ pub(super) fn output_out(o: OutputMsg) -> i32 {
     match o {
         OutputMsg::QgcPlan => pb::GeoOutput::QgcPlan.into(),
         OutputMsg::Geojson => pb::GeoOutput::Geojson.into(),
+    }
+}
+
+pub(super) fn geo_path_point_out(p: GeoPathPointMsg) -> pb::GeoPathPoint {
+    let GeoPathPointMsg {
+        latitude_deg,
+        longitude_deg,
+        t,
+        time,
+        source,
+    } = p;
+    pb::GeoPathPoint {
+        latitude_deg,
+        longitude_deg,
+        t,
+        time,
+        source: source_out(source),
     }
 }

@@ -8,8 +8,10 @@ use veer_core::geo::model::{
 };
 use veer_core::validate::ValidationError;
 
-use super::parts::{band_out, obstacles_in, output_in, position_in, position_out, uav_in};
-use crate::grpc::convert::{self, Violations, planner_in, source_in, source_out, tracking_in};
+use super::parts::{
+    band_out, geo_path_point_out, obstacles_in, output_in, position_in, position_out, uav_in,
+};
+use crate::grpc::convert::{self, Violations, planner_in, source_in, tracking_in};
 use crate::grpc::pb;
 
 /// A wire geographic plan request as the core's message.
@@ -170,23 +172,6 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         path: path.into_iter().map(geo_path_point_out).collect(),
         local: Some(convert::plan_response_out(local)),
         warnings,
-    }
-}
-
-pub(super) fn geo_path_point_out(p: GeoPathPointMsg) -> pb::GeoPathPoint {
-    let GeoPathPointMsg {
-        latitude_deg,
-        longitude_deg,
-        t,
-        time,
-        source,
-    } = p;
-    pb::GeoPathPoint {
-        latitude_deg,
-        longitude_deg,
-        t,
-        time,
-        source: source_out(source),
     }
 }
 

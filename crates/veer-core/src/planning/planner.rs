@@ -7,8 +7,7 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::answer::Continuity;
-use super::answer::{PlanOutput, TimedWaypoint, WindowReport};
+use super::answer::{Continuity, PlanOutput, TimedWaypoint, WindowReport};
 use super::continuity;
 use super::decision::{ConflictWindow, Decision, decide};
 use super::escape::escape;
@@ -23,7 +22,7 @@ use super::visibility::Visibility;
 use super::window::{TimedPath, WindowOutcome, WindowPlanner};
 use crate::geometry::polyline_length;
 use crate::math::{Metres, Seconds, Vec2};
-use crate::prediction::{ObstaclePredictions, predict_obstacles};
+use crate::prediction::{ObstaclePredictions, Prediction, predict_obstacles};
 
 /// Conflict-window rounds before giving up (each round plans one window).
 const MAX_ROUNDS: usize = 24;
@@ -49,23 +48,7 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
     };
     let global_time = global_times.last().copied().unwrap_or(input.start_time) - input.start_time;
     let horizon = (4.0 * global_time).max(global_time + 60.0);
-    let inputs: Vec<FieldInput<'_>> = input
-        .obstacles
-        .iter()
-        .zip(&predictions)
-        .map(|(o, p)| FieldInput {
-            polygon: &o.polygon,
-            prediction: p,
-            relative: o.is_relative(),
-        })
-        .collect();
-    let field = ObstacleField::new(
-        &inputs,
-        input.safety_distance,
-        input.tracking.confidence,
-        input.start_time,
-        input.start_time + horizon,
-    );
+    let field = obstacle_field(input, &predictions, input.start_time + horizon);
     let global_decision = global_decision(input, &global_times, &field);
     let search_end = input.planner.search_end(started, control.deadline);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -115,6 +98,33 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         },
     };
     Ok(PlanOutput { continuity, ..out })
+}
+
+/// The obstacles of `input`, with their `predictions` (same order), prepared from the
+/// request's start until `t_end` with its safety distance and confidence.
+#[must_use]
+pub(super) fn obstacle_field(
+    input: &PlanInput,
+    predictions: &[Prediction],
+    t_end: Seconds,
+) -> ObstacleField {
+    let inputs: Vec<FieldInput<'_>> = input
+        .obstacles
+        .iter()
+        .zip(predictions)
+        .map(|(o, p)| FieldInput {
+            polygon: &o.polygon,
+            prediction: p,
+            relative: o.is_relative(),
+        })
+        .collect();
+    ObstacleField::new(
+        &inputs,
+        input.safety_distance,
+        input.tracking.confidence,
+        input.start_time,
+        t_end,
+    )
 }
 
 /// Plans `input` from its start (with its global path's times and decision when the

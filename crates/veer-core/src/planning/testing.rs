@@ -4,8 +4,9 @@
 use serde_json::json;
 
 use super::cost::LocalProblem;
-use super::field::{FieldInput, ObstacleField};
+use super::field::ObstacleField;
 use super::input::PlanInput;
+use super::planner::obstacle_field;
 use crate::geometry::Aabb;
 use crate::math::Vec2;
 use crate::model::PlanRequest;
@@ -34,23 +35,7 @@ pub(super) fn input(request: serde_json::Value) -> PlanInput {
 /// `input`'s obstacles prepared over the next `horizon` seconds.
 pub(super) fn field(input: &PlanInput, horizon: f64) -> ObstacleField {
     let predictions = predict_obstacles(&input.obstacles, &input.tracking).predictions;
-    let inputs: Vec<FieldInput<'_>> = input
-        .obstacles
-        .iter()
-        .zip(&predictions)
-        .map(|(o, p)| FieldInput {
-            polygon: &o.polygon,
-            prediction: p,
-            relative: o.is_relative(),
-        })
-        .collect();
-    ObstacleField::new(
-        &inputs,
-        input.safety_distance,
-        input.tracking.confidence,
-        input.start_time,
-        input.start_time + horizon,
-    )
+    obstacle_field(input, &predictions, input.start_time + horizon)
 }
 
 /// The local problem from `p` to `q` at the request's start, without entry or exit

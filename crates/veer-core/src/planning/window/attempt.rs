@@ -54,10 +54,15 @@ struct Seeds {
 impl Seeds {
     /// The operator's cheapest detour.
     fn best_detour(&self) -> Option<&Detour> {
-        self.detours
-            .iter()
-            .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
+        cheapest(&self.detours)
     }
+}
+
+/// The cheapest of `detours`.
+fn cheapest(detours: &[Detour]) -> Option<&Detour> {
+    detours
+        .iter()
+        .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
 }
 
 impl WindowPlanner<'_> {
@@ -117,23 +122,27 @@ impl WindowPlanner<'_> {
         }
         let seeds = self.seeds(&mut problem, &window.obstacles);
         let outcome = self.search(&problem, &seeds, rng)?;
-        let (outcome, kept) = self.best_candidate(&problem, &seeds, outcome);
-        let best_detour = seeds.best_detour();
+        let initial_detour = seeds
+            .best_detour()
+            .map(|d| d.waypoints.clone())
+            .unwrap_or_default();
+        let (operator_evals, static_window) = (seeds.operator_evals, seeds.shortest.is_some());
+        let (outcome, kept) = self.best_candidate(&problem, seeds, outcome);
         let report = WindowReport {
             obstacle_ids: Vec::new(),
             entry: problem.p,
             exit: problem.q,
-            initial_detour: best_detour.map(|d| d.waypoints.clone()).unwrap_or_default(),
+            initial_detour,
             generations: outcome.curve.len() as u32,
             converged_at: outcome.converged_at,
             stop_reason: outcome.stop_reason,
-            evaluations: outcome.evaluations + seeds.operator_evals + kept,
+            evaluations: outcome.evaluations + operator_evals + kept,
             convergence: outcome.curve,
         };
         Ok(Attempt::Searched(Box::new(Search {
             cost: outcome.evaluation.cost,
             safe: outcome.evaluation.is_safe(),
-            static_window: seeds.shortest.is_some(),
+            static_window,
             planned: PlannedWindow {
                 s_entry,
                 s_exit,
@@ -289,26 +298,30 @@ impl WindowPlanner<'_> {
     fn best_candidate(
         &self,
         problem: &LocalProblem<'_>,
-        seeds: &Seeds,
+        seeds: Seeds,
         mut outcome: ga::GaOutcome,
     ) -> (ga::GaOutcome, u64) {
         let (p, q) = (problem.p, problem.q);
-        let shortest = seeds
-            .shortest
-            .clone()
+        let Seeds {
+            detours,
+            shortest,
+            warm,
+            ..
+        } = seeds;
+        let shortest = shortest
             .filter(|w| !doubles_back(p, q, w))
             .map(|w| (problem.evaluate(&w), w));
         let shortest_evals = u64::from(shortest.is_some());
         // The answer is never worse than the operator's own detour: the binary coding can
         // only approximate a seed that hugs the margin, and a quantised seed may be unsafe.
         // Nor worse than the warm seed, for the same reason.
-        if let Some(d) = seeds.best_detour()
+        if let Some(d) = cheapest(&detours)
             && d.evaluation.cost < outcome.evaluation.cost
         {
             outcome.waypoints = d.waypoints.clone();
             outcome.evaluation = d.evaluation;
         }
-        if let Some((e, w)) = &seeds.warm
+        if let Some((e, w)) = &warm
             && e.cost < outcome.evaluation.cost
         {
             outcome.waypoints = w.clone();
@@ -340,7 +353,7 @@ impl WindowPlanner<'_> {
         // answer unless the search beat it by more than the switch margin; a fresh best a
         // few per cent better on the other side of an obstacle is how a vehicle weaves.
         let mut warm_evals = 0;
-        if let Some((e, w)) = seeds.warm.clone().filter(|(e, _)| e.is_safe()) {
+        if let Some((e, w)) = warm.filter(|(e, _)| e.is_safe()) {
             let mut polished = w.clone();
             warm_evals = refine(problem, &mut polished) + 1;
             let polished_eval = problem.evaluate(&polished);
