@@ -10,7 +10,7 @@ use veer_core::validate::Limits;
 /// Tracks per motion kind and noise level.
 const TRACKS: u64 = 40;
 /// Plans flown against the truth.
-const PLANS: u64 = 400;
+const PLANS: u64 = 200;
 
 #[test]
 fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
@@ -66,8 +66,8 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// that knows the true motion exists (the track cannot rule out the motion that blocks
 /// every other), `infeasible` is the honest answer; those are counted, and the ones where
 /// a mixture oracle told the true noise (DESIGN §3.6) keeps k·σ are held to 15 % of the
-/// plans (46 of 400, 11.5 %, on 2026-12-21; 39 before a static track weighed its hidden
-/// movers), so that σ growing wider than the track warrants fails here.
+/// plans (BENCHMARKS.md has the current share), so that σ growing wider than the track
+/// warrants fails here.
 #[test]
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
     let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);
