@@ -192,6 +192,18 @@ fn path_point(w: &TimedWaypoint) -> PathPointMsg {
     }
 }
 
+/// The collision risk of flying the request's global path as it is and then waiting at its
+/// end for `hold` seconds (DESIGN §3.8), under the request's own prediction; `Ok(None)`
+/// when the path cannot be flown in the request's wind.
+pub fn assess(
+    req: &PlanRequest,
+    limits: &Limits,
+    hold: crate::math::Seconds,
+) -> Result<Option<planning::PathRisk>, Error> {
+    let input = validate::plan_input(req, limits)?;
+    Ok(planning::assess(&input, hold))
+}
+
 /// Validates a predict request and predicts every obstacle at the requested times (DESIGN §6.1).
 pub fn predict(
     req: &PredictRequest,

@@ -9,6 +9,7 @@ use veer_core::model::{
 use veer_core::prediction::{Motion, Observation, Prediction, Track, TrackingParams};
 
 pub mod fleet;
+pub mod risk;
 pub mod truth;
 
 /// The repository's bundled scenario files.

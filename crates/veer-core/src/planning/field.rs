@@ -13,9 +13,12 @@
 
 use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 
+use nalgebra::Matrix2;
+
+use super::risk::{CERTAIN_SIGMA, FAR_Z, Outline};
 use crate::geometry::{Aabb, Polygon, point_segment_distance2};
 use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2, to_parry_box};
-use crate::prediction::{MotionClass, Prediction};
+use crate::prediction::{MotionClass, Prediction, largest_sigma};
 
 /// One obstacle ready for collision queries.
 #[derive(Debug, Clone)]
@@ -26,12 +29,19 @@ pub struct FieldObstacle {
     motion: FieldMotion,
     /// Everything the inflated obstacle can cover over the horizon.
     reach: Aabb,
+    /// The polygon's hull grown by the safety distance, for the collision risk.
+    outline: Outline,
+    /// Everything within [`FAR_Z`] σ of the grown polygon over the horizon: where the risk
+    /// can be more than nothing.
+    risk_reach: Aabb,
 }
 
 #[derive(Debug, Clone)]
 enum FieldMotion {
     Static {
         margin: Metres,
+        /// The position's covariance (0 without a track).
+        covariance: Matrix2<Real>,
     },
     Moving {
         t0: Seconds,
@@ -41,12 +51,32 @@ enum FieldMotion {
         angles: Vec<Real>,
         /// Required clearance on the stretch from knot i to knot i + 1.
         margins: Vec<Metres>,
+        /// The reference point's covariance at each knot, a heading error's reach included
+        /// as an isotropic part (what the collision risk is computed from).
+        covariances: Vec<Matrix2<Real>>,
         /// How far the polygon reaches from the reference point, however it turns.
         radius: Metres,
         /// Per [`BLOCK`] stretches: the box of their knots' reference points and their
         /// largest clearance, to pass over a whole block the UAV stays far from.
         blocks: Vec<(Aabb, Metres)>,
     },
+}
+
+/// One stretch of a segment between prediction knots, as [`FieldObstacle::for_each_piece`]
+/// hands it out: the UAV relative to the obstacle's reference point (world positions for a
+/// static obstacle), in the frame turned by `turn`, from time `t0` to `t1`.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    r0: Vec2,
+    r1: Vec2,
+    t0: Seconds,
+    t1: Seconds,
+    /// The clearance required on the stretch.
+    margin: Metres,
+    /// The knot the stretch starts after (0 for a static obstacle).
+    knot: usize,
+    /// The frame's rotation from the world's (radians).
+    turn: Real,
 }
 
 /// Stretches per block of [`FieldMotion::Moving::blocks`].
@@ -180,7 +210,7 @@ impl FieldObstacle {
     #[must_use]
     pub fn at(&self, t: Seconds) -> (Polygon, Metres) {
         match &self.motion {
-            FieldMotion::Static { margin } => (self.polygon.clone(), *margin),
+            FieldMotion::Static { margin, .. } => (self.polygon.clone(), *margin),
             FieldMotion::Moving { .. } => {
                 let (c, m) = self.center_and_margin(t);
                 (self.polygon.rotated(self.angle_at(t)).translated(c), m)
@@ -223,7 +253,7 @@ impl FieldObstacle {
     pub fn aabb_at(&self, t: Seconds) -> (Aabb, Metres) {
         let b = self.local_box();
         match &self.motion {
-            FieldMotion::Static { margin } => (b, *margin),
+            FieldMotion::Static { margin, .. } => (b, *margin),
             FieldMotion::Moving { .. } => {
                 let (c, m) = self.center_and_margin(t);
                 (
@@ -241,7 +271,7 @@ impl FieldObstacle {
     #[must_use]
     pub fn center_and_margin(&self, t: Seconds) -> (Vec2, Metres) {
         match &self.motion {
-            FieldMotion::Static { margin } => (Vec2::zeros(), *margin),
+            FieldMotion::Static { margin, .. } => (Vec2::zeros(), *margin),
             FieldMotion::Moving {
                 t0,
                 step,
@@ -265,7 +295,7 @@ impl FieldObstacle {
     #[must_use]
     pub fn max_margin(&self) -> Metres {
         match &self.motion {
-            FieldMotion::Static { margin } => *margin,
+            FieldMotion::Static { margin, .. } => *margin,
             FieldMotion::Moving { margins, .. } => margins.iter().copied().fold(0.0, Real::max),
         }
     }
@@ -282,9 +312,11 @@ impl FieldObstacle {
             };
         }
         let mut worst: Metres = 0.0;
-        self.for_each_piece(a, ta, b, tb, true, |r0, r1, margin| {
-            let need = margin + SAFETY_SLACK;
-            let d = self.polygon.distance_to_segment_within(r0, r1, need);
+        self.for_each_piece(a, ta, b, tb, true, |piece| {
+            let need = piece.margin + SAFETY_SLACK;
+            let d = self
+                .polygon
+                .distance_to_segment_within(piece.r0, piece.r1, need);
             worst = worst.max(need - d);
         });
         SegmentCheck {
@@ -292,12 +324,130 @@ impl FieldObstacle {
         }
     }
 
+    /// The collision risk of the segment flown from `a` at `ta` to `b` at `tb`, counted from
+    /// time `from` on: the expected number of entries into the polygon grown by the safety
+    /// distance (DESIGN §3.8).
+    /// Also gives the middle of the stretch that contributes most (its start when none does).
+    #[must_use]
+    pub fn risk_with_peak(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+        from: Seconds,
+    ) -> (Real, Seconds) {
+        if tb <= from || Aabb::of_segment(a, b).distance_to(&self.risk_reach) > 0.0 {
+            return (0.0, ta);
+        }
+        let (a, ta) = if ta < from {
+            (a + (b - a) * ((from - ta) / (tb - ta)), from)
+        } else {
+            (a, ta)
+        };
+        let (mut total, mut peak) = (0.0, (0.0, ta));
+        self.for_each_piece(a, ta, b, tb, false, |piece| {
+            let r = self.piece_risk(piece);
+            total += r;
+            if r > peak.0 {
+                peak = (r, 0.5 * (piece.t0 + piece.t1));
+            }
+        });
+        (total, peak.1)
+    }
+
+    /// The covariance on a piece at its start, its rate of change and that rate's, all in
+    /// the piece's frame.
+    fn covariance_on(&self, piece: &Piece) -> [Matrix2<Real>; 3] {
+        let turned = |c: Matrix2<Real>| {
+            if piece.turn == 0.0 {
+                c
+            } else {
+                let (s, co) = piece.turn.sin_cos();
+                let r = Matrix2::new(co, -s, s, co);
+                r * c * r.transpose()
+            }
+        };
+        match &self.motion {
+            FieldMotion::Static { covariance, .. } => {
+                [*covariance, Matrix2::zeros(), Matrix2::zeros()]
+            }
+            FieldMotion::Moving {
+                t0,
+                step,
+                covariances,
+                ..
+            } => {
+                let k = piece.knot;
+                let last = covariances.len() - 1;
+                let (c0, c1) = (covariances[k], covariances[(k + 1).min(last)]);
+                let rate = (c1 - c0) / *step;
+                // The second difference about the stretch, from the knots on either side.
+                let curvature = if k + 2 <= last {
+                    (covariances[k + 2] - c1 * 2.0 + c0) / (step * step)
+                } else if k >= 1 {
+                    (c1 - c0 * 2.0 + covariances[k - 1]) / (step * step)
+                } else {
+                    Matrix2::zeros()
+                };
+                let at = c0 + rate * (piece.t0 - (t0 + k as Real * step));
+                [turned(at), turned(rate), turned(curvature)]
+            }
+        }
+    }
+
+    /// The risk of one piece: the entry rate integrated over the stretch of it that comes
+    /// within [`FAR_Z`] σ of the grown polygon.
+    fn piece_risk(&self, piece: &Piece) -> Real {
+        let dt = piece.t1 - piece.t0;
+        if dt <= 0.0 {
+            return 0.0;
+        }
+        let [cov, rate, curvature] = self.covariance_on(piece);
+        if !cov.iter().chain(rate.iter()).all(|c| c.is_finite()) {
+            // Nothing is known of where the obstacle is: no plan may count on missing it.
+            return 1.0;
+        }
+        let end = cov + rate * dt;
+        let sigma_hi = largest_sigma(&cov).max(largest_sigma(&end));
+        if sigma_hi < CERTAIN_SIGMA {
+            return 0.0;
+        }
+        // Where along the piece the UAV is within reach of the grown polygon.
+        let v = (piece.r1 - piece.r0) / dt;
+        let reach = self.outline.radius + FAR_Z * sigma_hi;
+        let Some((u0, u1)) = within(piece.r0, v, reach, dt) else {
+            return 0.0;
+        };
+        let sigma_lo = largest_sigma(&cov)
+            .min(largest_sigma(&end))
+            .max(CERTAIN_SIGMA);
+        let pieces = ((v.norm() * (u1 - u0)) / (0.5 * sigma_lo))
+            .ceil()
+            .clamp(1.0, MAX_RISK_STEPS);
+        let h = (u1 - u0) / pieces;
+        let mut total = 0.0;
+        for j in 0..pieces as usize {
+            for (x, w) in RISK_NODES {
+                let u = u0 + h * (j as Real + x);
+                let r = piece.r0 + v * u;
+                total += w
+                    * h
+                    * self
+                        .outline
+                        .entry_rate(r, v, &(cov + rate * u), &rate, &curvature);
+            }
+        }
+        total
+    }
+
     /// The smallest distance between the UAV on this segment and the (uninflated) obstacle,
     /// negative (minus the depth at the sampled deepest point) when the segment enters it.
     #[must_use]
     pub fn clearance(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
         let mut best = Real::INFINITY;
-        self.for_each_piece(a, ta, b, tb, false, |r0, r1, _| {
+        self.for_each_piece(a, ta, b, tb, false, |piece| {
+            let (r0, r1) = (piece.r0, piece.r1);
             let d = self.polygon.distance_to_segment(r0, r1);
             if d > 0.0 {
                 best = best.min(d);
@@ -315,9 +465,7 @@ impl FieldObstacle {
         best
     }
 
-    /// Calls `f(r0, r1, margin)` for each stretch of the segment between prediction knots,
-    /// with the UAV's positions relative to the obstacle's reference point (world positions
-    /// for static obstacles) and the clearance required on that stretch. With `only_near`,
+    /// Calls `f` for each [`Piece`] of the segment between prediction knots. With `only_near`,
     /// stretches that stay farther from the reference point than the polygon's radius plus
     /// the clearance (and the slack) are left out: they keep the clearance, however the
     /// polygon is turned, and most stretches of most segments are such.
@@ -328,10 +476,18 @@ impl FieldObstacle {
         b: Vec2,
         tb: Seconds,
         only_near: bool,
-        mut f: impl FnMut(Vec2, Vec2, Metres),
+        mut f: impl FnMut(&Piece),
     ) {
         match &self.motion {
-            FieldMotion::Static { margin } => f(a, b, *margin),
+            FieldMotion::Static { margin, .. } => f(&Piece {
+                r0: a,
+                r1: b,
+                t0: ta,
+                t1: tb,
+                margin: *margin,
+                knot: 0,
+                turn: 0.0,
+            }),
             FieldMotion::Moving {
                 t0,
                 step,
@@ -340,6 +496,7 @@ impl FieldObstacle {
                 margins,
                 radius,
                 blocks,
+                ..
             } => {
                 let duration = tb - ta;
                 let last = centers.len() - 1;
@@ -400,7 +557,15 @@ impl FieldObstacle {
                         } else {
                             -0.5 * (angles[k] + angles[k + 1])
                         };
-                        f(rotate(u0, turn), rotate(u1, turn), margins[k]);
+                        f(&Piece {
+                            r0: rotate(u0, turn),
+                            r1: rotate(u1, turn),
+                            t0: s0,
+                            t1: s1,
+                            margin: margins[k],
+                            knot: k,
+                            turn,
+                        });
                     }
                     if s1 >= tb {
                         break;
@@ -411,6 +576,33 @@ impl FieldObstacle {
             }
         }
     }
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1] for the risk's time integral.
+const RISK_NODES: [(Real, Real); 2] = [
+    (0.211_324_865_405_187_1, 0.5),
+    (0.788_675_134_594_812_9, 0.5),
+];
+
+/// Most sub-intervals of one piece's risk integral.
+const MAX_RISK_STEPS: Real = 64.0;
+
+/// The times u in [0, `dt`] at which `r0 + v·u` lies within `reach` of the origin, as an
+/// interval, or `None` when it never does.
+fn within(r0: Vec2, v: Vec2, reach: Metres, dt: Seconds) -> Option<(Seconds, Seconds)> {
+    let a = v.norm_squared();
+    let b = r0.dot(&v);
+    let c = r0.norm_squared() - reach * reach;
+    if a <= 1e-18 {
+        return (c <= 0.0).then_some((0.0, dt));
+    }
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let root = disc.sqrt();
+    let (lo, hi) = (((-b - root) / a).max(0.0), ((-b + root) / a).min(dt));
+    (lo < hi).then_some((lo, hi))
 }
 
 /// The reference point at `t`, linear between knots spaced `step` from `t0` (clamped to the
@@ -453,10 +645,20 @@ fn prepare(
         let margin = safety + k * now.sigma;
         let polygon = input.polygon.translated(offset);
         let reach = polygon.aabb().expanded(margin + SAFETY_SLACK);
+        let covariance = if input.relative && now.covariance.iter().all(|c| c.is_finite()) {
+            now.covariance
+        } else {
+            Matrix2::zeros()
+        };
+        let risk_reach = polygon
+            .aabb()
+            .expanded(safety + FAR_Z * now.sigma.min(1e12));
         return FieldObstacle {
+            outline: Outline::new(&polygon, safety),
             polygon,
-            motion: FieldMotion::Static { margin },
+            motion: FieldMotion::Static { margin, covariance },
             reach,
+            risk_reach,
         };
     }
     let horizon = (t_end - t_start).max(1e-3);
@@ -473,9 +675,11 @@ fn prepare(
             p.position,
             safety + k * p.sigma + heading_margin,
             p.rotation,
+            // A heading error δ moves a point at distance ρ by about ρ·δ, in any direction.
+            p.covariance + Matrix2::identity() * (radius * p.rotation_sigma).powi(2),
         )
     };
-    let knots: Vec<(Vec2, Metres, Real)> =
+    let knots: Vec<(Vec2, Metres, Real, Matrix2<Real>)> =
         (0..n).map(|i| sample(t_start + i as Real * step)).collect();
     let margins: Vec<Metres> = knots
         .windows(2)
@@ -490,7 +694,7 @@ fn prepare(
                 // The midpoint's deviation from the chord bounds a near-quadratic arc's
                 // deviation anywhere on the stretch; σ is not convex here, so include it.
                 // Checking at the mid heading misses at most half the stretch's turn.
-                let (mid, mid_margin, _) = sample(t_start + (i as Real + 0.5) * step);
+                let (mid, mid_margin, _, _) = sample(t_start + (i as Real + 0.5) * step);
                 let chord = (mid - (w[0].0 + w[1].0) * 0.5).norm();
                 let swing = turn_reach(0.5 * (w[1].2 - w[0].2).abs());
                 base.max(mid_margin) + 2.0 * chord + swing
@@ -542,7 +746,19 @@ fn prepare(
         max: swept.max + poly_box.max,
     }
     .expanded(max_margin.min(1e12) + SAFETY_SLACK);
+    let covariances: Vec<Matrix2<Real>> = knots.iter().map(|k| k.3).collect();
+    let widest = covariances
+        .iter()
+        .map(largest_sigma)
+        .fold(0.0, Real::max)
+        .min(1e12);
+    let risk_reach = Aabb {
+        min: swept.min - Vec2::new(radius, radius),
+        max: swept.max + Vec2::new(radius, radius),
+    }
+    .expanded(safety + FAR_Z * widest);
     FieldObstacle {
+        outline: Outline::new(input.polygon, safety),
         polygon: input.polygon.clone(),
         motion: FieldMotion::Moving {
             t0: t_start,
@@ -550,10 +766,12 @@ fn prepare(
             centers,
             angles,
             margins,
+            covariances,
             radius,
             blocks,
         },
         reach,
+        risk_reach,
     }
 }
 
@@ -692,9 +910,10 @@ mod tests {
             for o in &field.obstacles {
                 let fast = o.check(a, ta, b, tb, field.t_end).penetration;
                 let mut every: Metres = 0.0;
-                o.for_each_piece(a, ta, b, tb, false, |r0, r1, margin| {
-                    let need = margin + SAFETY_SLACK;
-                    every = every.max(need - o.polygon.distance_to_segment_within(r0, r1, need));
+                o.for_each_piece(a, ta, b, tb, false, |p| {
+                    let need = p.margin + SAFETY_SLACK;
+                    every =
+                        every.max(need - o.polygon.distance_to_segment_within(p.r0, p.r1, need));
                 });
                 assert_eq!(fast, every.max(0.0), "{a:?} at {ta} – {b:?} at {tb}");
                 hits += usize::from(fast > 0.0);

@@ -16,9 +16,11 @@ mod field;
 mod ga;
 mod input;
 mod operator;
+mod path_risk;
 mod planner;
 mod previous;
 mod report;
+mod risk;
 mod splice;
 #[cfg(test)]
 mod testing;
@@ -38,6 +40,7 @@ pub use input::{
     MAX_COMMIT_HORIZON_S, OnDeadline, PlanInput, PlannerParams,
 };
 pub use operator::{SearchResult, minimize_1d, minimize_point, parabola_vertex};
-pub use planner::plan;
+pub use path_risk::{ObstacleRisk, PathRisk};
+pub use planner::{assess, plan};
 pub use splice::Source;
 pub use timing::Flight;

@@ -13,6 +13,7 @@ use super::decision::{ConflictWindow, Decision, decide};
 use super::escape::escape;
 use super::field::{FieldInput, ObstacleField};
 use super::input::{Control, Interrupt, PlanInput};
+use super::path_risk::{PathRisk, path_risk};
 use super::previous::{Previous, ahead};
 use super::report::{Refusal, Report, Spliced};
 use super::splice::{
@@ -98,6 +99,21 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         },
     };
     Ok(PlanOutput { continuity, ..out })
+}
+
+/// The collision risk of flying `input`'s global path as it is, from its start, and then
+/// waiting at its end for `hold` seconds (DESIGN §3.8); `None` when the path cannot be
+/// flown in the wind.
+#[must_use]
+pub fn assess(input: &PlanInput, hold: Seconds) -> Option<PathRisk> {
+    let ObstaclePredictions { predictions, .. } =
+        predict_obstacles(&input.obstacles, &input.tracking);
+    let times = global_times(input).ok()?;
+    let global_time = times.last().copied().unwrap_or(input.start_time) - input.start_time;
+    let horizon = (4.0 * global_time).max(global_time + 60.0);
+    let field = obstacle_field(input, &predictions, input.start_time + horizon);
+    let timed: Vec<(Vec2, Seconds)> = input.global_path.iter().copied().zip(times).collect();
+    Some(path_risk(&field, &timed, hold, input.start_time))
 }
 
 /// The obstacles of `input`, with their `predictions` (same order), prepared from the

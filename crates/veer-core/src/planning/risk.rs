@@ -1,0 +1,274 @@
+//! Collision risk of a flight past one obstacle (DESIGN §3.8): the expected number of times
+//! the vehicle enters the obstacle's polygon grown by the safety distance, under the
+//! obstacle's Gaussian prediction, by Rice's formula for the entries of a Gaussian process
+//! into a convex set.
+//!
+//! In the obstacle's predicted frame the vehicle is at r(t) and the obstacle's error is
+//! e(t) ~ N(0, Σ(t)); the vehicle is inside when z = r − e lies in K, the convex hull of the
+//! polygon grown by the safety distance. Every collision starts with an entry, so the
+//! expected number of entries bounds the probability of a collision from above, and is
+//! close to it when entries are rare and a sample that enters stays in: one encounter
+//! counts once, however long the vehicle stays near, because a sample is counted where it
+//! crosses ∂K, not at every instant it is inside. The entry rate is the flux through ∂K:
+//!
+//!   ∮ E[((ė − ṙ)·n)⁺ | e = r − x] φ_Σ(r − x) ds(x),
+//!
+//! with ė given e Gaussian: mean ½Σ̇Σ⁻¹e (the regression of a process whose position and
+//! velocity errors have a symmetric cross-covariance, exact for e = e₀ + e_v·t), variance
+//! ½Σ̈ − ¼Σ̇Σ⁻¹Σ̇ (½Σ̈ is the velocity error's variance for the same process; with an
+//! acceleration error it is larger, which only raises the bound). The polygon and its
+//! grown outline are integrated with Gauss–Legendre nodes along each edge and each corner's
+//! arc.
+
+use std::f64::consts::{FRAC_1_SQRT_2, PI};
+
+use nalgebra::Matrix2;
+use parry2d_f64::transformation::convex_hull_idx;
+use statrs::function::erf::erfc;
+
+use crate::geometry::Polygon;
+use crate::math::{Metres, Real, Vec2, to_parry};
+
+/// Whitened distance beyond which a boundary point's density is left out: e^(−36/2) of the
+/// peak, below any risk worth a decision.
+pub const FAR_Z: Real = 6.0;
+/// σ below which an obstacle is taken to be where it is predicted: its risk is 0 and only
+/// the margin decides.
+pub const CERTAIN_SIGMA: Metres = 1.0e-3;
+
+/// Gauss–Legendre nodes and weights on [0, 1], four points.
+const NODES: [(Real, Real); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_9, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// One quadrature point of ∂K: where, its outward normal, and the arc length it stands for.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    x: Vec2,
+    n: Vec2,
+    ds: Metres,
+}
+
+/// The boundary of a polygon's convex hull grown by a distance, ready for the flux integral.
+#[derive(Debug, Clone)]
+pub struct Outline {
+    nodes: Vec<Node>,
+    /// How far ∂K reaches from the polygon's own origin.
+    pub radius: Metres,
+}
+
+/// Arc points per corner per radian (at least one).
+const ARC_NODES_PER_RAD: Real = 3.0;
+
+impl Outline {
+    /// The outline of `polygon`'s convex hull grown by `grow` (the safety distance), in the
+    /// polygon's own coordinates.
+    #[must_use]
+    pub fn new(polygon: &Polygon, grow: Metres) -> Self {
+        let pts: Vec<_> = polygon.vertices().iter().map(|v| to_parry(*v)).collect();
+        let hull: Vec<Vec2> = convex_hull_idx(&pts)
+            .into_iter()
+            .map(|i| polygon.vertices()[i])
+            .collect();
+        let mut nodes = Vec::new();
+        let m = hull.len();
+        let normal = |i: usize| {
+            let d = hull[(i + 1) % m] - hull[i];
+            // Counter-clockwise: the outward normal is the edge turned clockwise.
+            Vec2::new(d.y, -d.x) / d.norm()
+        };
+        for i in 0..m {
+            let (a, b) = (hull[i], hull[(i + 1) % m]);
+            let n = normal(i);
+            let len = (b - a).norm();
+            for (u, w) in NODES {
+                nodes.push(Node {
+                    x: a + (b - a) * u + n * grow,
+                    n,
+                    ds: len * w,
+                });
+            }
+            // The corner at b, from this edge's normal to the next one's.
+            let next = normal((i + 1) % m);
+            let from = n.y.atan2(n.x);
+            let mut turn = next.y.atan2(next.x) - from;
+            if turn < 0.0 {
+                turn += 2.0 * PI;
+            }
+            if grow > 0.0 && turn > 0.0 {
+                let count = (turn * ARC_NODES_PER_RAD).ceil().max(1.0) as usize;
+                let piece = turn / count as Real;
+                for j in 0..count {
+                    for (u, w) in NODES {
+                        let angle = from + piece * (j as Real + u);
+                        let n = Vec2::new(angle.cos(), angle.sin());
+                        nodes.push(Node {
+                            x: b + n * grow,
+                            n,
+                            ds: grow * piece * w,
+                        });
+                    }
+                }
+            }
+        }
+        let radius = hull.iter().map(|v| v.norm()).fold(0.0, Real::max) + grow;
+        Outline { nodes, radius }
+    }
+
+    /// The rate (per second) at which a vehicle at `r` moving at `r_dot` (both in the
+    /// polygon's frame) enters K, when the obstacle's error has covariance `cov` changing at
+    /// `cov_dot` and `cov_ddot` per second.
+    #[must_use]
+    pub fn entry_rate(
+        &self,
+        r: Vec2,
+        r_dot: Vec2,
+        cov: &Matrix2<Real>,
+        cov_dot: &Matrix2<Real>,
+        cov_ddot: &Matrix2<Real>,
+    ) -> Real {
+        let Some(inv) = cov.try_inverse() else {
+            return 0.0;
+        };
+        let det = cov.determinant();
+        if det.is_nan() || det <= 0.0 {
+            return 0.0;
+        }
+        let gain = 0.5 * cov_dot * inv;
+        let spread = 0.5 * cov_ddot - 0.25 * cov_dot * inv * cov_dot;
+        let peak = 1.0 / (2.0 * PI * det.sqrt());
+        let far = FAR_Z * FAR_Z;
+        let mut rate = 0.0;
+        for node in &self.nodes {
+            let e = r - node.x;
+            let q = e.dot(&(inv * e));
+            if q > far {
+                continue;
+            }
+            let density = peak * (-0.5 * q).exp();
+            let mean = node.n.dot(&(gain * e)) - node.n.dot(&r_dot);
+            let var = node.n.dot(&(spread * node.n)).max(0.0);
+            rate += node.ds * density * positive_part_mean(mean, var.sqrt());
+        }
+        rate
+    }
+}
+
+/// E[max(0, X)] for X ~ N(mean, sd²).
+#[must_use]
+pub fn positive_part_mean(mean: Real, sd: Real) -> Real {
+    if sd <= 1e-12 * mean.abs().max(1e-300) {
+        return mean.max(0.0);
+    }
+    let z = mean / sd;
+    mean * normal_cdf(z) + sd * (-0.5 * z * z).exp() / (2.0 * PI).sqrt()
+}
+
+/// Φ(z), the standard normal distribution function.
+#[must_use]
+pub fn normal_cdf(z: Real) -> Real {
+    0.5 * erfc(-z * FRAC_1_SQRT_2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(h: Real) -> Polygon {
+        Polygon::new(&[
+            Vec2::new(-h, -h),
+            Vec2::new(h, -h),
+            Vec2::new(h, h),
+            Vec2::new(-h, h),
+        ])
+        .expect("a square")
+    }
+
+    /// The outline's length is the hull's perimeter plus the grown circle's, whatever the
+    /// vertex order or a concave notch.
+    #[test]
+    fn the_outline_is_the_hull_grown_by_a_circle() {
+        let notched = Polygon::new(&[
+            Vec2::new(0.0, 0.0),
+            Vec2::new(4.0, 0.0),
+            Vec2::new(4.0, 3.0),
+            Vec2::new(2.0, 1.0),
+            Vec2::new(0.0, 3.0),
+        ])
+        .expect("a notched polygon");
+        let o = Outline::new(&notched, 2.0);
+        let length: Real = o.nodes.iter().map(|n| n.ds).sum();
+        assert!((length - (4.0 + 3.0 + 4.0 + 3.0 + 2.0 * PI * 2.0)).abs() < 1e-9);
+        for n in &o.nodes {
+            assert!((n.n.norm() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    /// A straight pass at constant speed past a thin set with a frozen error (Σ constant):
+    /// the entries are the error vectors that put the set across the line, a strip as wide
+    /// as the set seen along the motion, so the rate integrated over the pass is
+    /// Φ((m + w)/σ) − Φ((m − w)/σ) for a square of half-width w at miss distance m.
+    #[test]
+    fn a_straight_pass_with_a_frozen_error_integrates_to_the_strip_probability() {
+        let (h, sigma, miss, speed) = (3.0, 4.0, 5.0, 10.0);
+        let outline = Outline::new(&square(h), 0.0);
+        let cov = Matrix2::identity() * sigma * sigma;
+        let zero = Matrix2::zeros();
+        let (t0, t1, steps) = (-6.0, 6.0, 6000);
+        let dt = (t1 - t0) / Real::from(steps);
+        let mut total = 0.0;
+        for i in 0..steps {
+            let t = t0 + (Real::from(i) + 0.5) * dt;
+            let r = Vec2::new(speed * t, miss);
+            total += outline.entry_rate(r, Vec2::new(speed, 0.0), &cov, &zero, &zero) * dt;
+        }
+        let exact = normal_cdf((miss + h) / sigma) - normal_cdf((miss - h) / sigma);
+        assert!(
+            (total - exact).abs() < 1e-3 * exact,
+            "{total} against {exact}"
+        );
+    }
+
+    /// A vehicle holding still beside an obstacle known to be at rest now, whose velocity is
+    /// unknown, N(0, s²) per axis: the obstacle reaches the vehicle's disc of radius ρ at
+    /// distance D when its velocity points into the disc's angle and it is fast enough,
+    /// which over an unbounded time is the disc's angular share 2·asin(ρ/D)/(2π).
+    #[test]
+    fn a_hold_beside_an_obstacle_of_unknown_velocity_integrates_to_the_angle_it_subtends() {
+        let (rho, dist, s): (Real, Real, Real) = (2.0, 20.0, 1.0);
+        let point = Polygon::new(&[
+            Vec2::new(-1e-4, -1e-4),
+            Vec2::new(1e-4, -1e-4),
+            Vec2::new(0.0, 1e-4),
+        ])
+        .expect("a speck");
+        let outline = Outline::new(&point, rho);
+        let r = Vec2::new(dist, 0.0);
+        let mut total = 0.0;
+        let (mut t, dt): (Real, Real) = (1e-3, 0.01);
+        while t < 2000.0 {
+            let tm = t + 0.5 * dt;
+            let cov = Matrix2::identity() * (s * tm).powi(2);
+            let cov_dot = Matrix2::identity() * (2.0 * s * s * tm);
+            let cov_ddot = Matrix2::identity() * (2.0 * s * s);
+            total += outline.entry_rate(r, Vec2::zeros(), &cov, &cov_dot, &cov_ddot) * dt;
+            t += dt;
+        }
+        let exact = (rho / dist).asin() / PI;
+        assert!(
+            (total - exact).abs() < 0.02 * exact,
+            "{total} against {exact}"
+        );
+    }
+
+    #[test]
+    fn the_positive_part_of_a_normal_matches_its_limits() {
+        assert!((positive_part_mean(0.0, 1.0) - 1.0 / (2.0 * PI).sqrt()).abs() < 1e-15);
+        assert!((positive_part_mean(5.0, 1e-20) - 5.0).abs() < 1e-12);
+        assert_eq!(positive_part_mean(-5.0, 0.0), 0.0);
+        assert!((positive_part_mean(30.0, 1.0) - 30.0).abs() < 1e-9);
+    }
+}
