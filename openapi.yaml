@@ -710,6 +710,28 @@ components:
             With `previous_plan`: seconds ahead of the vehicle within which the previous
             path is kept as it is while it stays safe (default 1); 0 lets every answer
             move the next waypoint
+        hard_horizon_s:
+          type: number
+          minimum: 0
+          maximum: 3600
+          description: >-
+            Seconds from the start during which the margin safety distance + k·σ is kept
+            (default: the whole horizon); beyond it, the safety distance from the
+            predicted polygon and the risk budget `max_risk`
+        max_risk:
+          type: number
+          minimum: 1.0e-9
+          maximum: 1
+          description: >-
+            The total collision risk (expected entries within the safety distance under
+            veer's prediction) allowed beyond the hard horizon (default 0.001)
+        hold_after_arrival_s:
+          type: number
+          minimum: 0
+          maximum: 3600
+          description: >-
+            Seconds the vehicle is taken to wait at the path's end after arriving, judged
+            like any stretch of the path (default 0)
     PlanRequest:
       type: object
       additionalProperties: false

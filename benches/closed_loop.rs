@@ -3,7 +3,8 @@
 //!
 //! `cargo bench --bench closed_loop` (1000 encounters); `VEER_CLOSED_LOOP_RUNS=N` changes
 //! the count, `VEER_CLOSED_LOOP_SEED` the first seed, `VEER_CLOSED_LOOP_K` the confidence k
-//! sent with every plan.
+//! sent with every plan, `VEER_CLOSED_LOOP_RULE=HARD_S,HOLD_S,MAX_RISK` the two-tier rule
+//! (`planner.hard_horizon_s`, `hold_after_arrival_s`, `max_risk`, DESIGN §3.9).
 use veer_judge as support;
 
 use std::collections::BTreeMap;
@@ -22,12 +23,21 @@ struct Pair {
     ms_without: Vec<f64>,
 }
 
+/// The two-tier rule's options: hard horizon, hold, risk budget.
+type Rule = Option<(f64, f64, f64)>;
+
 /// Encounter `seed` flown with and without `previous_plan`, every plan at confidence `k`
-/// when given.
-fn fly(seed: u64, k: Option<f64>) -> Pair {
+/// and with the two-tier rule when given.
+fn fly(seed: u64, k: Option<f64>, rule: Rule) -> Pair {
     let (kind, sigma, mut s) = encounter(seed);
     if k.is_some() {
         s.tracking.get_or_insert_with(Default::default).confidence = k;
+    }
+    if let Some((hard, hold, max_risk)) = rule {
+        let p = s.planner.get_or_insert_with(Default::default);
+        p.hard_horizon_s = Some(hard);
+        p.hold_after_arrival_s = Some(hold);
+        p.max_risk = Some(max_risk);
     }
     s.send_previous_plan = true;
     let with = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
@@ -50,11 +60,21 @@ fn main() {
     let k: Option<f64> = std::env::var("VEER_CLOSED_LOOP_K")
         .ok()
         .map(|v| v.parse().expect("VEER_CLOSED_LOOP_K: a number"));
+    let rule: Rule = std::env::var("VEER_CLOSED_LOOP_RULE").ok().map(|v| {
+        let x: Vec<f64> = v
+            .split(',')
+            .map(|p| p.trim().parse().expect("VEER_CLOSED_LOOP_RULE: numbers"))
+            .collect();
+        assert_eq!(x.len(), 3, "VEER_CLOSED_LOOP_RULE: HARD_S,HOLD_S,MAX_RISK");
+        (x[0], x[1], x[2])
+    });
     let seeds: Vec<u64> = (first..first + runs).collect();
     let pairs: Vec<Pair> = std::thread::scope(|scope| {
         let halves: Vec<_> = seeds
             .chunks(seeds.len().div_ceil(2).max(1))
-            .map(|chunk| scope.spawn(move || chunk.iter().map(|&s| fly(s, k)).collect::<Vec<_>>()))
+            .map(|chunk| {
+                scope.spawn(move || chunk.iter().map(|&s| fly(s, k, rule)).collect::<Vec<_>>())
+            })
             .collect();
         halves
             .into_iter()
@@ -120,6 +140,36 @@ fn main() {
         percentile(&sorted, 0.95),
         percentile(&sorted, 1.0)
     );
+    println!();
+    println!(
+        "| noise σ (m) | runs | reached the goal | flown / mission p50 | p95 | worst | replans followed by an escape |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    let mut by_noise: BTreeMap<String, Vec<&Summary>> = BTreeMap::new();
+    for p in &pairs {
+        by_noise
+            .entry(format!("{}", p.sigma))
+            .or_default()
+            .push(&p.with);
+    }
+    for (sigma, set) in &by_noise {
+        let mut flown: Vec<f64> = set
+            .iter()
+            .map(|s| s.flown_length_m / s.global_length_m)
+            .collect();
+        flown.sort_by(f64::total_cmp);
+        let replans: usize = set.iter().map(|s| s.replans).sum();
+        let escapes: usize = set.iter().map(|s| s.escapes_flown).sum();
+        println!(
+            "| {sigma} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1} % |",
+            set.len(),
+            set.iter().filter(|s| s.arrived).count(),
+            percentile(&flown, 0.5),
+            percentile(&flown, 0.95),
+            percentile(&flown, 1.0),
+            100.0 * escapes as f64 / replans.max(1) as f64
+        );
+    }
     let encounters_switching = |with: bool| {
         pairs
             .iter()

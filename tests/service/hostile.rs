@@ -25,7 +25,7 @@ enum Grpc {
     Plan(Box<pb::PlanRequest>),
     Predict(pb::PredictRequest),
     PlanGeo(Box<pb::GeoPlanRequest>),
-    PlanFleet(pb::FleetPlanRequest),
+    PlanFleet(Box<pb::FleetPlanRequest>),
     Raw(&'static str, Vec<u8>),
     None(&'static str),
 }
@@ -308,10 +308,10 @@ fn cases() -> Vec<Case> {
             json!({"uavs": (0..100_000).map(fleet_uav).collect::<Vec<_>>()}),
         ),
         (422, "uavs"),
-        Grpc::PlanFleet(pb::FleetPlanRequest {
+        Grpc::PlanFleet(Box::new(pb::FleetPlanRequest {
             uavs: (0..100_000).map(fleet_uav_pb).collect(),
             ..Default::default()
-        }),
+        })),
         (Code::InvalidArgument, "uavs"),
     );
     add(
@@ -321,10 +321,10 @@ fn cases() -> Vec<Case> {
             json!({"uavs": [fleet_uav(0), fleet_uav(1), fleet_uav(0)]}),
         ),
         (422, "uavs[2].id"),
-        Grpc::PlanFleet(pb::FleetPlanRequest {
+        Grpc::PlanFleet(Box::new(pb::FleetPlanRequest {
             uavs: vec![fleet_uav_pb(0), fleet_uav_pb(1), fleet_uav_pb(0)],
             ..Default::default()
-        }),
+        })),
         (Code::InvalidArgument, "uavs[2].id"),
     );
     add(
@@ -768,7 +768,7 @@ fn hostile_inputs_get_clear_answers_over_both_transports() {
                         .map(|r| r.map(|_| ())),
                 ),
                 Grpc::PlanFleet(req) => Some(
-                    tokio::time::timeout(BOUND, planner.plan_fleet(req))
+                    tokio::time::timeout(BOUND, planner.plan_fleet(*req))
                         .await
                         .map(|r| r.map(|_| ())),
                 ),

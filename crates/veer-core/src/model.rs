@@ -191,6 +191,13 @@ pub struct PlannerMsg {
     /// With `previous_plan`: seconds ahead of the vehicle within which the previous path
     /// is kept as it is while it stays safe (default 1).
     pub commit_horizon_s: Option<f64>,
+    /// Seconds from the start during which the margin safety distance + k·σ is kept
+    /// (DESIGN §3.9; default: the whole horizon).
+    pub hard_horizon_s: Option<f64>,
+    /// The total collision risk allowed beyond the hard horizon (default 1e-3).
+    pub max_risk: Option<f64>,
+    /// Seconds the vehicle is taken to wait at the path's end after arriving (default 0).
+    pub hold_after_arrival_s: Option<f64>,
 }
 
 /// The path the vehicle is flying now (DESIGN §5.6).

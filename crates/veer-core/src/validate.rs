@@ -11,9 +11,10 @@ use crate::model::{
     PredictRequest, PresetMsg, SourceMsg, TrackingMsg,
 };
 use crate::planning::{
-    DEFAULT_COMMIT_HORIZON_S, DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS,
-    DEFAULT_WAYPOINTS, Encoding, Flight, GaParams, MAX_COMMIT_HORIZON_S, OnDeadline, PlanInput,
-    PlannerParams, Source,
+    DEFAULT_COMMIT_HORIZON_S, DEFAULT_HARD_HORIZON_S, DEFAULT_HOLD_AFTER_ARRIVAL_S,
+    DEFAULT_MAX_RISK, DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS,
+    DEFAULT_WAYPOINTS, Encoding, Flight, GaParams, MAX_COMMIT_HORIZON_S, MAX_HARD_HORIZON_S,
+    OnDeadline, PlanInput, PlannerParams, Source,
 };
 use crate::prediction::{Intent, Motion, Observation, ObstacleInput, Track, TrackingParams};
 
@@ -499,6 +500,17 @@ fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerP
         commit_horizon: p.commit_horizon_s.map_or(DEFAULT_COMMIT_HORIZON_S, |v| {
             c.number("planner.commit_horizon_s", v, 0.0, MAX_COMMIT_HORIZON_S)
         }),
+        hard_horizon: p.hard_horizon_s.map_or(DEFAULT_HARD_HORIZON_S, |v| {
+            c.number("planner.hard_horizon_s", v, 0.0, MAX_HARD_HORIZON_S)
+        }),
+        max_risk: p.max_risk.map_or(DEFAULT_MAX_RISK, |v| {
+            c.number("planner.max_risk", v, 1e-9, 1.0)
+        }),
+        hold_after_arrival: p
+            .hold_after_arrival_s
+            .map_or(DEFAULT_HOLD_AFTER_ARRIVAL_S, |v| {
+                c.number("planner.hold_after_arrival_s", v, 0.0, MAX_HARD_HORIZON_S)
+            }),
     }
 }
 

@@ -54,6 +54,20 @@ fn violations_name_their_fields() {
     );
 
     let mut r = base.clone();
+    let p = r.planner.get_or_insert_with(Default::default);
+    p.hard_horizon_s = Some(-1.0);
+    p.max_risk = Some(0.0);
+    p.hold_after_arrival_s = Some(f64::NAN);
+    assert_eq!(
+        fields(&r),
+        [
+            "planner.hard_horizon_s",
+            "planner.max_risk",
+            "planner.hold_after_arrival_s"
+        ]
+    );
+
+    let mut r = base.clone();
     r.global_path[1].y = 1e308;
     assert_eq!(fields(&r), ["global_path[1].y"]);
 

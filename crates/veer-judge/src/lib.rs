@@ -192,9 +192,15 @@ pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
 /// The smallest (clearance − required margin) over the path, sampled densely in time.
 /// Negative means unsafe.
 pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
+    worst_excess_tiered(req, resp, f64::INFINITY)
+}
+
+/// [`worst_excess`] with the margin safety distance + k·σ required up to time `hard_until`
+/// and the safety distance alone after it: the two-tier rule's margins.
+pub fn worst_excess_tiered(req: &PlanRequest, resp: &PlanResponse, hard_until: f64) -> f64 {
     let obstacles = check_obstacles(req);
     let safety = req.uav.safety_distance;
-    let k = tracking_of(req).confidence;
+    let confidence = tracking_of(req).confidence;
     let mut worst = f64::INFINITY;
     for w in resp.path.windows(2) {
         let (a, b) = ((w[0].x, w[0].y), (w[1].x, w[1].y));
@@ -204,6 +210,7 @@ pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
             let f = i as f64 / n as f64;
             let p = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
             let t = w[0].t + (w[1].t - w[0].t) * f;
+            let k = if t <= hard_until { confidence } else { 0.0 };
             for o in &obstacles {
                 let (poly, need) = o.required_at(t, safety, k);
                 worst = worst.min(point_polygon(p, &poly) - need);

@@ -179,10 +179,16 @@ pub(crate) fn planner_in(v: &mut Violations, p: pb::PlannerOptions) -> PlannerMs
         on_deadline,
         switch_margin,
         commit_horizon_s,
+        hard_horizon_s,
+        max_risk,
+        hold_after_arrival_s,
     } = p;
     PlannerMsg {
         switch_margin,
         commit_horizon_s,
+        hard_horizon_s,
+        max_risk,
+        hold_after_arrival_s,
         preset: enum_field(
             v,
             || "planner.preset".into(),
@@ -243,10 +249,16 @@ pub(crate) fn planner_out(p: PlannerMsg) -> pb::PlannerOptions {
         on_deadline,
         switch_margin,
         commit_horizon_s,
+        hard_horizon_s,
+        max_risk,
+        hold_after_arrival_s,
     } = p;
     pb::PlannerOptions {
         switch_margin,
         commit_horizon_s,
+        hard_horizon_s,
+        max_risk,
+        hold_after_arrival_s,
         preset: match preset {
             None => pb::Preset::Unspecified,
             Some(PresetMsg::Default) => pb::Preset::Default,

@@ -7,6 +7,7 @@ use super::answer::{Continuity, ContinuityCause, TimedWaypoint};
 use super::decision::decide;
 use super::field::ObstacleField;
 use super::input::PlanInput;
+use super::path_risk::keeps_rule;
 use super::previous::{MissionWalk, Previous, SAME_POINT_M};
 use super::report::{Refusal, Spliced};
 use super::splice::{LabeledPoint, legs_of};
@@ -49,16 +50,13 @@ pub(super) fn choose(
             ),
         );
     };
-    let safe = positions
-        .windows(2)
-        .zip(times.windows(2))
-        .all(|(p, t)| field.is_clear(p[0], t[0], p[1], t[1]));
-    if !safe {
+    if !keeps_rule(field, positions, times) {
         return (
             new,
             because(
                 ContinuityCause::Unsafe,
-                "the previous path no longer keeps the margins of the new prediction",
+                "the previous path no longer keeps the margins or the risk budget of the new \
+                 prediction",
             ),
         );
     }

@@ -4,6 +4,7 @@
 //! every unsafe one.
 
 use super::field::ObstacleField;
+use super::rule::RISK_WEIGHT_S;
 use super::timing::Flight;
 use crate::geometry::Aabb;
 use crate::math::{LENGTH_EPS, Metres, Real, Seconds, Vec2};
@@ -14,6 +15,8 @@ pub const UNSAFE_OFFSET: Real = 1.0e9;
 const PENETRATION_WEIGHT: Real = 1.0e4;
 /// Penalty for a segment that cannot be flown against the wind.
 const UNFLYABLE_PENALTY: Real = 1.0e6;
+/// Seconds of penalty per unit of risk beyond the budget, so the GA is led down to it.
+const RISK_EXCESS_WEIGHT: Real = 1.0e7;
 
 /// One local planning problem: a conflict window's entry P, exit Q and everything needed
 /// to score a candidate between them.
@@ -39,6 +42,11 @@ pub struct LocalProblem<'a> {
     pub bounds: Aabb,
     /// Seconds of penalty per radian of excess turn.
     pub turn_weight: Real,
+    /// The collision risk beyond the hard horizon this stretch may run (DESIGN §3.9): the
+    /// plan's budget less what the rest of the path runs.
+    pub risk_budget: Real,
+    /// How long the UAV waits at Q after arriving, when Q is the path's end (0 otherwise).
+    pub hold_at_q: Seconds,
 }
 
 /// A scored candidate.
@@ -50,6 +58,8 @@ pub struct Evaluation {
     pub time: Seconds,
     /// Total clearance shortfall (0 when safe).
     pub penetration: Metres,
+    /// Collision risk beyond the hard horizon.
+    pub risk: Real,
 }
 
 impl Evaluation {
@@ -125,33 +135,53 @@ impl LocalProblem<'_> {
         flown.t_end - self.t_p + self.turn_weight * flown.turn_excess
     }
 
-    /// The full cost, with the unsafe offset and penalties when they apply.
-    fn total_cost(&self, flown: &Flown, penetration: Metres) -> Real {
-        let mut cost = self.base_cost(flown);
-        if penetration > 0.0 || flown.unflyable > 0 {
+    /// The full cost, with the risk's price, and the unsafe offset and penalties when they
+    /// apply.
+    fn total_cost(&self, flown: &Flown, penetration: Metres, risk: Real) -> Real {
+        let mut cost = self.base_cost(flown) + RISK_WEIGHT_S * risk;
+        let excess = risk - self.risk_budget;
+        if penetration > 0.0 || flown.unflyable > 0 || excess > 0.0 {
             cost += UNSAFE_OFFSET
                 + PENETRATION_WEIGHT * penetration
-                + UNFLYABLE_PENALTY * Real::from(flown.unflyable);
+                + UNFLYABLE_PENALTY * Real::from(flown.unflyable)
+                + RISK_EXCESS_WEIGHT * excess.max(0.0);
         }
         cost
+    }
+
+    /// The shortfall and risk of waiting at Q from `t_q` (nothing unless Q ends the path).
+    fn hold_score(&self, t_q: Seconds) -> (Metres, Real) {
+        if self.hold_at_q <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let until = (t_q + self.hold_at_q).min(self.field.t_end).max(t_q);
+        (
+            self.field.penetration(self.q, t_q, self.q, until),
+            self.field.soft_risk(self.q, t_q, self.q, until),
+        )
     }
 
     /// Scores the path P → `interior` → Q without allocating.
     #[must_use]
     pub fn evaluate(&self, interior: &[Vec2]) -> Evaluation {
-        let mut penetration = 0.0;
+        let (mut penetration, mut risk) = (0.0, 0.0);
         let flown = self.fly(interior, |_, a, ta, b, tb| {
             penetration += self.field.penetration(a, ta, b, tb);
+            risk += self.field.soft_risk(a, ta, b, tb);
         });
+        let (hold_pen, hold_risk) = self.hold_score(flown.t_end);
+        penetration += hold_pen;
+        risk += hold_risk;
         let time = if flown.unflyable > 0 {
             Real::INFINITY
         } else {
             flown.t_end - self.t_p
         };
         Evaluation {
-            cost: self.total_cost(&flown, penetration),
+            cost: self.total_cost(&flown, penetration, risk),
             time,
             penetration,
+            risk,
         }
     }
 
@@ -172,6 +202,7 @@ impl LocalProblem<'_> {
                 dt,
                 unflyable,
                 penetration: self.field.penetration(a, ta, b, tb),
+                risk: self.field.soft_risk(a, ta, b, tb),
                 start: ta,
             });
         });
@@ -182,8 +213,10 @@ impl LocalProblem<'_> {
                 out.turns.push(self.turn_excess(before, after));
             }
         }
+        out.hold_penetration = self.hold_score(flown.t_end).0;
         out.flown = flown;
-        out.penetration = out.segments.iter().map(|s| s.penetration).sum();
+        out.penetration =
+            out.segments.iter().map(|s| s.penetration).sum::<Metres>() + out.hold_penetration;
     }
 
     /// A segment's flight time and whether it cannot be flown against the wind (then it
@@ -269,18 +302,26 @@ impl LocalProblem<'_> {
             turn_excess: turn_excess.max(0.0),
             unflyable,
         };
-        // A lower bound: penetration only adds.
-        let floor = self.total_cost(&flown, 0.0);
+        // A lower bound: penetration and risk only add.
+        let floor = self.total_cost(&flown, 0.0, 0.0);
         if floor >= bound {
             return floor;
         }
-        let penetration = if self.field.is_static() {
-            cache.penetration - old_in.penetration - old_out.penetration
-                + self.field.penetration(a, 0.0, w, 0.0)
-                + self.field.penetration(w, 0.0, b, 0.0)
+        let (penetration, risk) = if self.field.is_static() {
+            // Nothing moves: nothing runs a risk, and the hold is where it was.
+            let (hold, _) = self.hold_score(t_end);
+            (
+                cache.penetration - old_in.penetration - old_out.penetration
+                    + self.field.penetration(a, 0.0, w, 0.0)
+                    + self.field.penetration(w, 0.0, b, 0.0)
+                    - cache.hold_penetration
+                    + hold,
+                0.0,
+            )
         } else {
             // Before waypoint j nothing changed; from it on, the times did.
             let mut pen: Metres = cache.segments[..j].iter().map(|s| s.penetration).sum();
+            let mut risk: Real = cache.segments[..j].iter().map(|s| s.risk).sum();
             let mut t = old_in.start;
             for i in j..=n {
                 let (p0, p1) = (self.point(interior, i), self.point(interior, i + 1));
@@ -290,11 +331,13 @@ impl LocalProblem<'_> {
                     i => cache.segments[i].dt,
                 };
                 pen += self.field.penetration(p0, t, p1, t + dt);
+                risk += self.field.soft_risk(p0, t, p1, t + dt);
                 t += dt;
             }
-            pen
+            let (hold_pen, hold_risk) = self.hold_score(t);
+            (pen + hold_pen, risk + hold_risk)
         };
-        self.total_cost(&flown, penetration.max(0.0))
+        self.total_cost(&flown, penetration.max(0.0), risk.max(0.0))
     }
 }
 
@@ -307,6 +350,8 @@ struct SegmentScore {
     unflyable: bool,
     /// Clearance shortfall.
     penetration: Metres,
+    /// Collision risk beyond the hard horizon.
+    risk: Real,
     /// When the UAV starts it.
     start: Seconds,
 }
@@ -319,7 +364,10 @@ pub struct ProbeCache {
     /// Turn excess at every vertex, P and Q included.
     turns: Vec<Real>,
     flown: Flown,
+    /// Over the segments, the hold at Q included.
     penetration: Metres,
+    /// The hold's own share of it.
+    hold_penetration: Metres,
     /// A segment shorter than [`LENGTH_EPS`]: turns carry over it, and probes score the
     /// whole path.
     degenerate: bool,
@@ -336,6 +384,7 @@ impl Default for ProbeCache {
                 unflyable: 0,
             },
             penetration: 0.0,
+            hold_penetration: 0.0,
             degenerate: true,
         }
     }
@@ -362,6 +411,7 @@ pub fn turn_angle(u: Vec2, v: Vec2) -> Real {
 
 #[cfg(test)]
 mod tests {
+    use crate::planning::rule::SafetyRule;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -408,7 +458,8 @@ mod tests {
                     relative: true,
                 });
             }
-            let field = ObstacleField::new(&inputs, 0.5, 2.0, 0.0, 200.0);
+            let field =
+                ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.5, 2.0), 0.0, 200.0);
             let problem = LocalProblem {
                 p: Vec2::new(0.0, 0.0),
                 q: Vec2::new(20.0, 0.0),
@@ -423,6 +474,8 @@ mod tests {
                 field: &field,
                 bounds: Aabb::of_segment(Vec2::new(-5.0, -8.0), Vec2::new(25.0, 8.0)),
                 turn_weight: 10.0,
+                risk_budget: 1.0,
+                hold_at_q: 3.0,
             };
             let mut cache = ProbeCache::default();
             for _ in 0..300 {

@@ -1,6 +1,6 @@
 //! Which obstacles threaten the path, and where (DESIGN §4, article Figure 1).
 
-use super::field::ObstacleField;
+use super::field::{FieldObstacle, ObstacleField};
 use crate::geometry::point_at_arc_length;
 use crate::math::{Metres, Real, Seconds, Vec2};
 
@@ -9,8 +9,12 @@ use crate::math::{Metres, Real, Seconds, Vec2};
 pub struct ObstacleDecision {
     /// Smallest UAV–obstacle distance along the path (negative: the depth it enters).
     pub min_clearance: Metres,
-    /// Whether the required margin is violated anywhere.
+    /// Whether the required margin is violated anywhere, or the risk beyond the hard
+    /// horizon is one the budget cannot carry.
     pub threat: bool,
+    /// The collision risk beyond the hard horizon (DESIGN §3.9), the hold at the end
+    /// included.
+    pub risk: Real,
 }
 
 /// A stretch of path, in arc length, that must be replanned.
@@ -84,16 +88,14 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, legs: &Le
     let widen = field.safety_distance;
     let total: Metres = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     let step = (widen.max(total * 1e-4)).max(1e-6);
+    let pieces = timed_pieces(path, times, field);
     let mut obstacles = Vec::with_capacity(field.obstacles.len());
     let mut raw: Vec<(usize, Metres, Metres)> = Vec::new();
     for (i, obstacle) in field.obstacles.iter().enumerate() {
         let mut min_clearance = Real::INFINITY;
         let mut threat = false;
         let mut current: Option<(Metres, Metres)> = None;
-        let mut s = 0.0;
-        for (j, w) in path.windows(2).enumerate() {
-            let (a, b) = (w[0], w[1]);
-            let (ta, tb) = (times[j], times[j + 1]);
+        for &(s, a, ta, b, tb) in &pieces {
             let len = (b - a).norm();
             min_clearance = min_clearance.min(obstacle.clearance(a, ta, b, tb));
             if field.check(i, a, ta, b, tb).penetration > 0.0 {
@@ -116,7 +118,6 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, legs: &Le
             } else if let Some((lo, hi)) = current.take() {
                 raw.push((i, lo, hi));
             }
-            s += len;
         }
         if let Some((lo, hi)) = current.take() {
             raw.push((i, lo, hi));
@@ -124,7 +125,35 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, legs: &Le
         obstacles.push(ObstacleDecision {
             min_clearance,
             threat,
+            risk: if obstacle.is_moving() {
+                pieces
+                    .iter()
+                    .map(|&(_, a, ta, b, tb)| {
+                        obstacle.risk_with_peak(a, ta, b, tb, field.hard_until).0
+                    })
+                    .sum()
+            } else {
+                0.0
+            },
         });
+    }
+    // Over the budget: the riskiest obstacles' encounters become windows until what is
+    // left is at most half the budget, so that their detours have room (DESIGN §3.9).
+    let total_risk: Real = obstacles.iter().map(|o| o.risk).sum();
+    if total_risk > field.rule.max_risk {
+        let mut order: Vec<usize> = (0..obstacles.len()).collect();
+        order.sort_by(|a, b| obstacles[*b].risk.total_cmp(&obstacles[*a].risk));
+        let mut left = total_risk;
+        for i in order {
+            if left <= 0.5 * field.rule.max_risk || obstacles[i].risk <= 0.0 {
+                break;
+            }
+            if let Some((lo, hi)) = risky_span(&field.obstacles[i], field, &pieces, step) {
+                raw.push((i, lo, hi));
+                obstacles[i].threat = true;
+            }
+            left -= obstacles[i].risk;
+        }
     }
     // Each span cut at the waypoints it passes, each piece knowing its leg.
     let raw: Vec<ConflictWindow> = raw
@@ -150,6 +179,67 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, legs: &Le
         obstacles,
         windows: merge(raw),
     }
+}
+
+/// The path cut into its segments, each with the arc length it starts at, followed by the
+/// wait at its end (DESIGN §3.9) as a piece of no length.
+fn timed_pieces(
+    path: &[Vec2],
+    times: &[Seconds],
+    field: &ObstacleField,
+) -> Vec<(Metres, Vec2, Seconds, Vec2, Seconds)> {
+    let mut out = Vec::with_capacity(path.len());
+    let mut s = 0.0;
+    for (j, w) in path.windows(2).enumerate() {
+        out.push((s, w[0], times[j], w[1], times[j + 1]));
+        s += (w[1] - w[0]).norm();
+    }
+    if let (Some(&end), Some(&t)) = (path.last(), times.last()) {
+        let until = (t + field.rule.hold).min(field.t_end);
+        if until > t {
+            out.push((s, end, t, end, until));
+        }
+    }
+    out
+}
+
+/// Where along the path an obstacle's risk beyond the hard horizon is run: from where 1 %
+/// of it has accumulated to where 99 % has, in arc length, located to `step`.
+fn risky_span(
+    obstacle: &FieldObstacle,
+    field: &ObstacleField,
+    pieces: &[(Metres, Vec2, Seconds, Vec2, Seconds)],
+    step: Metres,
+) -> Option<(Metres, Metres)> {
+    let mut parts: Vec<(Metres, Metres, Real)> = Vec::new();
+    for &(s, a, ta, b, tb) in pieces {
+        let len = (b - a).norm();
+        let m = ((len / step).ceil() as usize).clamp(1, SUBSEGMENTS_PER_SEGMENT_MAX);
+        for k in 0..m {
+            let (f0, f1) = (k as Real / m as Real, (k + 1) as Real / m as Real);
+            let (p0, p1) = (a + (b - a) * f0, a + (b - a) * f1);
+            let (t0, t1) = (ta + (tb - ta) * f0, ta + (tb - ta) * f1);
+            let r = obstacle.risk_with_peak(p0, t0, p1, t1, field.hard_until).0;
+            if r > 0.0 {
+                parts.push((s + len * f0, s + len * f1, r));
+            }
+        }
+    }
+    let total: Real = parts.iter().map(|p| p.2).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let (mut acc, mut lo, mut hi) = (0.0, None, None);
+    for &(a, b, r) in &parts {
+        acc += r;
+        if lo.is_none() && acc >= 0.01 * total {
+            lo = Some(a);
+        }
+        if hi.is_none() && acc >= 0.99 * total {
+            hi = Some(b);
+        }
+    }
+    Some((lo?, hi?))
 }
 
 /// Joins the spans of one obstacle, unless the path goes away between them: a path that

@@ -16,6 +16,7 @@ use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use nalgebra::Matrix2;
 
 use super::risk::{CERTAIN_SIGMA, FAR_Z, Outline};
+use super::rule::SafetyRule;
 use crate::geometry::{Aabb, Polygon, point_segment_distance2};
 use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2, to_parry_box};
 use crate::prediction::{MotionClass, Prediction, largest_sigma};
@@ -107,6 +108,10 @@ pub struct ObstacleField {
     pub t_end: Seconds,
     /// The UAV's safety distance, which every obstacle's margin includes.
     pub safety_distance: Metres,
+    /// The rule the field was built for (DESIGN §3.9).
+    pub rule: SafetyRule,
+    /// When the hard tier ends: k·σ is kept up to here, the risk is counted from here on.
+    pub hard_until: Seconds,
     /// parry's bounding-volume tree over the obstacles' reach boxes, from
     /// [`BROAD_PHASE_MIN`] obstacles on: a segment then meets only the obstacles whose box it
     /// touches instead of testing every box.
@@ -129,18 +134,19 @@ pub struct FieldInput<'a> {
 }
 
 impl ObstacleField {
-    /// Samples each prediction from `t_start` to `t_end` (DESIGN §3.4–3.5).
+    /// Samples each prediction from `t_start` to `t_end` (DESIGN §3.4–3.5) for `rule`
+    /// (DESIGN §3.9).
     #[must_use]
     pub fn new(
         inputs: &[FieldInput<'_>],
-        safety_distance: Metres,
-        confidence: Real,
+        rule: SafetyRule,
         t_start: Seconds,
         t_end: Seconds,
     ) -> Self {
+        let hard_until = t_start + rule.hard_horizon;
         let obstacles = inputs
             .iter()
-            .map(|input| prepare(input, safety_distance, confidence, t_start, t_end))
+            .map(|input| prepare(input, &rule, hard_until, t_start, t_end))
             .collect::<Vec<FieldObstacle>>();
         let broad_phase = (obstacles.len() >= BROAD_PHASE_MIN).then(|| {
             let boxes: Vec<_> = obstacles
@@ -152,9 +158,29 @@ impl ObstacleField {
         ObstacleField {
             obstacles,
             t_end,
-            safety_distance,
+            safety_distance: rule.safety_distance,
+            rule,
+            hard_until,
             broad_phase,
         }
+    }
+
+    /// The collision risk the segment runs beyond the hard horizon, summed over the moving
+    /// obstacles: what the risk budget counts (DESIGN §3.9). A static obstacle's σ does not
+    /// grow, and its k·σ margin is kept over the whole path instead.
+    #[must_use]
+    pub fn soft_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Real {
+        if tb <= self.hard_until {
+            return 0.0;
+        }
+        self.obstacles
+            .iter()
+            .filter(|o| o.is_moving())
+            .map(|o| {
+                o.risk_with_peak(a, ta, b, tb.min(self.t_end), self.hard_until)
+                    .0
+            })
+            .sum()
     }
 
     /// Checks the segment flown from `a` at time `ta` to `b` at `tb` against obstacle `i`.
@@ -345,6 +371,9 @@ impl FieldObstacle {
         } else {
             (a, ta)
         };
+        if let FieldMotion::Moving { .. } = self.motion {
+            return self.moving_risk(a, ta, b, tb);
+        }
         let (mut total, mut peak) = (0.0, (0.0, ta));
         self.for_each_piece(a, ta, b, tb, false, |piece| {
             let r = self.piece_risk(piece);
@@ -353,6 +382,104 @@ impl FieldObstacle {
                 peak = (r, 0.5 * (piece.t0 + piece.t1));
             }
         });
+        (total, peak.1)
+    }
+
+    /// The risk of a segment past a moving obstacle, in time steps of its own: each step as
+    /// long as the relative motion takes to cover σ (at least [`RISK_STEP_MIN`], at most
+    /// [`RISK_STEP_MAX`] and a tenth of the time since the first knot, over which σ grows
+    /// little), two Gauss–Legendre nodes each. Far from the knots' spacing where σ is wide,
+    /// which is where most of a long path is.
+    fn moving_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> (Real, Seconds) {
+        let FieldMotion::Moving {
+            t0,
+            step,
+            centers,
+            angles,
+            covariances,
+            ..
+        } = &self.motion
+        else {
+            return (0.0, ta);
+        };
+        let last = centers.len() - 1;
+        let duration = tb - ta;
+        let v_uav = if duration > 0.0 {
+            (b - a) / duration
+        } else {
+            Vec2::zeros()
+        };
+        let knot = |t: Seconds| (((t - t0) / step).floor().max(0.0) as usize).min(last - 1);
+        let (mut total, mut peak) = (0.0, (0.0, ta));
+        let mut t = ta;
+        while t < tb {
+            let k = knot(t);
+            let v_obstacle = (centers[k + 1] - centers[k]) / *step;
+            let v_rel = v_uav - v_obstacle;
+            let c0 = covariances[k];
+            let c1 = covariances[k + 1];
+            if !c0.iter().chain(c1.iter()).all(|c| c.is_finite()) {
+                return (1.0, t);
+            }
+            let sigma_lo = largest_sigma(&c0)
+                .min(largest_sigma(&c1))
+                .max(CERTAIN_SIGMA);
+            let h = (sigma_lo / v_rel.norm().max(1e-9))
+                .min(RISK_STEP_MAX)
+                .min(0.1 * (t - t0).max(10.0 * RISK_STEP_MIN))
+                .max(RISK_STEP_MIN)
+                .min(tb - t);
+            let sigma_hi = largest_sigma(&c0).max(largest_sigma(&c1));
+            if sigma_hi < CERTAIN_SIGMA {
+                t += h;
+                continue;
+            }
+            let mid = t + 0.5 * h;
+            let r_mid = a + v_uav * (mid - ta) - interpolate(*t0, *step, centers, mid).0;
+            let reach = self.outline.radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
+            if r_mid.norm() <= reach {
+                let rate = (c1 - c0) / *step;
+                let curvature = if k + 2 <= last {
+                    (covariances[k + 2] - c1 * 2.0 + c0) / (step * step)
+                } else if k >= 1 {
+                    (c1 - c0 * 2.0 + covariances[k - 1]) / (step * step)
+                } else {
+                    Matrix2::zeros()
+                };
+                let spin = if angles.is_empty() {
+                    0.0
+                } else {
+                    (angles[k + 1] - angles[k]) / *step
+                };
+                let mut here = 0.0;
+                for (x, w) in RISK_NODES {
+                    let s = t + h * x;
+                    let kk = knot(s);
+                    let (c, _) = interpolate(*t0, *step, centers, s);
+                    let turn = -self.angle_at(s);
+                    let cov = covariances[kk]
+                        + (covariances[kk + 1] - covariances[kk]) * ((s - t0) / step - kk as Real);
+                    let r = rotate(a + v_uav * (s - ta) - c, turn);
+                    // In the polygon's turning frame the vehicle also moves by −ω × r.
+                    let v = rotate(v_rel, turn) - Vec2::new(-r.y, r.x) * spin;
+                    let turned = |m: Matrix2<Real>| rotated_matrix(m, turn);
+                    here += w
+                        * h
+                        * self.outline.entry_rate(
+                            r,
+                            v,
+                            &turned(cov),
+                            &turned(rate),
+                            &turned(curvature),
+                        );
+                }
+                total += here;
+                if here > peak.0 {
+                    peak = (here, mid);
+                }
+            }
+            t += h;
+        }
         (total, peak.1)
     }
 
@@ -422,7 +549,7 @@ impl FieldObstacle {
         let sigma_lo = largest_sigma(&cov)
             .min(largest_sigma(&end))
             .max(CERTAIN_SIGMA);
-        let pieces = ((v.norm() * (u1 - u0)) / (0.5 * sigma_lo))
+        let pieces = ((v.norm() * (u1 - u0)) / sigma_lo)
             .ceil()
             .clamp(1.0, MAX_RISK_STEPS);
         let h = (u1 - u0) / pieces;
@@ -584,6 +711,21 @@ const RISK_NODES: [(Real, Real); 2] = [
     (0.788_675_134_594_812_9, 0.5),
 ];
 
+/// Shortest time step of a moving obstacle's risk integral, seconds.
+const RISK_STEP_MIN: Seconds = 0.02;
+/// Longest time step of a moving obstacle's risk integral, seconds.
+const RISK_STEP_MAX: Seconds = 4.0;
+
+/// `m` in the frame turned by `angle`.
+fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
+    if angle == 0.0 {
+        return m;
+    }
+    let (s, c) = angle.sin_cos();
+    let r = Matrix2::new(c, -s, s, c);
+    r * m * r.transpose()
+}
+
 /// Most sub-intervals of one piece's risk integral.
 const MAX_RISK_STEPS: Real = 64.0;
 
@@ -627,11 +769,12 @@ fn knot_step(horizon: Seconds, nonlinear: bool) -> Seconds {
 
 fn prepare(
     input: &FieldInput<'_>,
-    safety: Metres,
-    k: Real,
+    rule: &SafetyRule,
+    hard_until: Seconds,
     t_start: Seconds,
     t_end: Seconds,
 ) -> FieldObstacle {
+    let (safety, k) = (rule.safety_distance, rule.confidence);
     let prediction = input.prediction;
     if prediction.is_fixed() || !input.relative {
         // A static obstacle seen through a noisy track keeps its position's σ; one whose
@@ -670,10 +813,16 @@ fn prepare(
     let turn_reach = |alpha: Real| 2.0 * radius * (0.5 * alpha.min(std::f64::consts::PI)).sin();
     let sample = |t: Seconds| {
         let p = prediction.at(t);
-        let heading_margin = turn_reach(k * p.rotation_sigma);
+        // Beyond the hard horizon only the safety distance is a margin; the uncertainty is
+        // the risk's (DESIGN §3.9).
+        let uncertainty = if t <= hard_until + 1e-9 {
+            k * p.sigma + turn_reach(k * p.rotation_sigma)
+        } else {
+            0.0
+        };
         (
             p.position,
-            safety + k * p.sigma + heading_margin,
+            safety + uncertainty,
             p.rotation,
             // A heading error δ moves a point at distance ρ by about ρ·δ, in any direction.
             p.covariance + Matrix2::identity() * (radius * p.rotation_sigma).powi(2),
@@ -825,7 +974,7 @@ mod tests {
                 relative: *relative,
             })
             .collect();
-        let field = ObstacleField::new(&inputs, 1.5, 2.0, 0.0, 120.0);
+        let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(1.5, 2.0), 0.0, 120.0);
         assert!(field.broad_phase.is_some());
         let mut hits = 0;
         for _ in 0..2000 {
@@ -900,7 +1049,7 @@ mod tests {
                 relative: true,
             })
             .collect();
-        let field = ObstacleField::new(&inputs, 1.0, 2.0, 0.0, 40.0);
+        let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(1.0, 2.0), 0.0, 40.0);
         let mut hits = 0;
         for _ in 0..3000 {
             let a = Vec2::new(rng.random_range(0.0..100.0), rng.random_range(-40.0..40.0));

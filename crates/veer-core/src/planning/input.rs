@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::ga::GaParams;
+use super::rule::SafetyRule;
 use super::splice::Source;
 use super::timing::Flight;
 use crate::math::{Metres, Real, Seconds, Vec2};
@@ -50,6 +51,12 @@ pub struct PlannerParams {
     /// How far ahead of the vehicle, seconds, the previous path is kept as it is while it
     /// stays safe.
     pub commit_horizon: Seconds,
+    /// How long from the start the hard tier lasts, seconds (DESIGN §3.9).
+    pub hard_horizon: Seconds,
+    /// The total collision risk allowed beyond it.
+    pub max_risk: Real,
+    /// How long the vehicle waits at the path's end after arriving, as the rule counts it.
+    pub hold_after_arrival: Seconds,
 }
 
 /// The default of [`PlannerParams::switch_margin`] (DESIGN §5.6).
@@ -99,6 +106,20 @@ pub struct PlanInput {
     pub planner: PlannerParams,
     /// The path the vehicle is flying now, timed, with its labels.
     pub previous: Option<Vec<(Vec2, Seconds, Source)>>,
+}
+
+impl PlanInput {
+    /// The safety rule this request is planned by (DESIGN §3.9).
+    #[must_use]
+    pub fn rule(&self) -> SafetyRule {
+        SafetyRule {
+            safety_distance: self.safety_distance,
+            confidence: self.tracking.confidence,
+            hard_horizon: self.planner.hard_horizon,
+            max_risk: self.planner.max_risk,
+            hold: self.planner.hold_after_arrival,
+        }
+    }
 }
 
 /// Why planning stopped before it finished.

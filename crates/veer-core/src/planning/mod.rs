@@ -21,6 +21,7 @@ mod planner;
 mod previous;
 mod report;
 mod risk;
+mod rule;
 mod splice;
 #[cfg(test)]
 mod testing;
@@ -42,5 +43,9 @@ pub use input::{
 pub use operator::{SearchResult, minimize_1d, minimize_point, parabola_vertex};
 pub use path_risk::{ObstacleRisk, PathRisk};
 pub use planner::{assess, plan};
+pub use rule::{
+    DEFAULT_HARD_HORIZON_S, DEFAULT_HOLD_AFTER_ARRIVAL_S, DEFAULT_MAX_RISK, MAX_HARD_HORIZON_S,
+    RISK_WEIGHT_S, SafetyRule,
+};
 pub use splice::Source;
 pub use timing::Flight;

@@ -134,13 +134,7 @@ pub(super) fn obstacle_field(
             relative: o.is_relative(),
         })
         .collect();
-    ObstacleField::new(
-        &inputs,
-        input.safety_distance,
-        input.tracking.confidence,
-        input.start_time,
-        t_end,
-    )
+    ObstacleField::new(&inputs, input.rule(), input.start_time, t_end)
 }
 
 /// Plans `input` from its start (with its global path's times and decision when the

@@ -56,9 +56,23 @@ struct Node {
 #[derive(Debug, Clone)]
 pub struct Outline {
     nodes: Vec<Node>,
+    /// The same boundary lumped by its normal's direction into [`NORMAL_BINS`] bins, each at
+    /// the mean position and normal of its part: where the error's density hardly changes
+    /// across a bin's part (σ well above [`Outline::lump_extent`]), one node per bin does.
+    lumped: Vec<Node>,
+    /// How far any node lies from its bin's lumped node.
+    lump_extent: Metres,
     /// How far ∂K reaches from the polygon's own origin.
     pub radius: Metres,
 }
+
+/// Normal directions the lumped boundary is binned into.
+const NORMAL_BINS: usize = 32;
+
+/// σ over [`Outline::lump_extent`] from which the lumped boundary is used: the density's
+/// linear change across a bin's part integrates to nothing about its mean, and the rest is
+/// second order in extent / σ.
+const LUMP_FROM: Real = 4.0;
 
 /// Arc points per corner per radian (at least one).
 const ARC_NODES_PER_RAD: Real = 3.0;
@@ -115,7 +129,39 @@ impl Outline {
             }
         }
         let radius = hull.iter().map(|v| v.norm()).fold(0.0, Real::max) + grow;
-        Outline { nodes, radius }
+        let bin_of = |n: Vec2| {
+            let angle = n.y.atan2(n.x).rem_euclid(2.0 * PI);
+            ((angle / (2.0 * PI) * NORMAL_BINS as Real) as usize).min(NORMAL_BINS - 1)
+        };
+        let mut sums = vec![(0.0, Vec2::zeros(), Vec2::zeros()); NORMAL_BINS];
+        for node in &nodes {
+            let sum = &mut sums[bin_of(node.n)];
+            sum.0 += node.ds;
+            sum.1 += node.x * node.ds;
+            sum.2 += node.n * node.ds;
+        }
+        let lumped: Vec<Node> = sums
+            .iter()
+            .filter(|(l, _, n)| *l > 0.0 && n.norm() > 0.0)
+            .map(|(l, x, n)| Node {
+                x: x / *l,
+                n: n / n.norm(),
+                ds: *l,
+            })
+            .collect();
+        let lump_extent = nodes
+            .iter()
+            .map(|node| {
+                let (l, x, _) = sums[bin_of(node.n)];
+                (node.x - x / l).norm()
+            })
+            .fold(0.0, Real::max);
+        Outline {
+            nodes,
+            lumped,
+            lump_extent,
+            radius,
+        }
     }
 
     /// The rate (per second) at which a vehicle at `r` moving at `r_dot` (both in the
@@ -141,8 +187,17 @@ impl Outline {
         let spread = 0.5 * cov_ddot - 0.25 * cov_dot * inv * cov_dot;
         let peak = 1.0 / (2.0 * PI * det.sqrt());
         let far = FAR_Z * FAR_Z;
+        // The smallest σ: √ of the smaller eigenvalue, det / largest.
+        let half_trace = 0.5 * (cov[(0, 0)] + cov[(1, 1)]);
+        let largest = half_trace + (half_trace * half_trace - det).max(0.0).sqrt();
+        let smallest_sigma = (det / largest).max(0.0).sqrt();
+        let nodes = if smallest_sigma >= LUMP_FROM * self.lump_extent {
+            &self.lumped
+        } else {
+            &self.nodes
+        };
         let mut rate = 0.0;
-        for node in &self.nodes {
+        for node in nodes {
             let e = r - node.x;
             let q = e.dot(&(inv * e));
             if q > far {
@@ -262,6 +317,49 @@ mod tests {
             (total - exact).abs() < 0.02 * exact,
             "{total} against {exact}"
         );
+    }
+
+    /// Where σ is wide against the boundary's bins, one node per bin gives the entry rate of
+    /// every node, to 3 %, for any position within 4σ, motion and growth of the error (the
+    /// rest is the normals' spread within a bin, which σ does not shrink).
+    #[test]
+    fn the_lumped_boundary_twins_the_full_one_where_sigma_is_wide() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let outline = Outline::new(&square(4.0), 5.0);
+        for _ in 0..200 {
+            let sigma = rng.random_range(LUMP_FROM..2.0 * LUMP_FROM) * outline.lump_extent;
+            let cov = Matrix2::new(
+                sigma * sigma,
+                0.0,
+                0.0,
+                sigma * sigma * rng.random_range(1.0..3.0),
+            );
+            let growth = Matrix2::identity() * rng.random_range(0.0..4.0) * sigma;
+            let curve = Matrix2::identity() * rng.random_range(0.0..2.0);
+            let r = Vec2::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)) * sigma;
+            let v = Vec2::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0));
+            let lumped = outline.entry_rate(r, v, &cov, &growth, &curve);
+            let inv = cov.try_inverse().expect("positive definite");
+            let gain = 0.5 * growth * inv;
+            let spread = 0.5 * curve - 0.25 * growth * inv * growth;
+            let peak = 1.0 / (2.0 * PI * cov.determinant().sqrt());
+            let full: Real = outline
+                .nodes
+                .iter()
+                .map(|n| {
+                    let e = r - n.x;
+                    let density = peak * (-0.5 * e.dot(&(inv * e))).exp();
+                    let mean = n.n.dot(&(gain * e)) - n.n.dot(&v);
+                    let sd = n.n.dot(&(spread * n.n)).max(0.0).sqrt();
+                    n.ds * density * positive_part_mean(mean, sd)
+                })
+                .sum();
+            assert!(
+                (lumped - full).abs() <= 0.03 * full + 1e-300,
+                "{lumped} against {full}"
+            );
+        }
     }
 
     #[test]

@@ -58,5 +58,7 @@ pub(super) fn problem<'a>(
         field,
         bounds: Aabb::of_segment(p, q).expanded(pad),
         turn_weight: (q - p).norm() / input.flight.speed,
+        risk_budget: input.planner.max_risk,
+        hold_at_q: 0.0,
     }
 }

@@ -209,6 +209,7 @@ mod tests {
     use super::*;
     use crate::geometry::Polygon;
     use crate::planning::field::{FieldInput, ObstacleField};
+    use crate::planning::rule::SafetyRule;
     use crate::planning::timing::Flight;
     use crate::prediction::Prediction;
 
@@ -232,6 +233,8 @@ mod tests {
             max_turn: std::f64::consts::PI,
             field,
             bounds: Aabb::of_segment(Vec2::new(-5.0, -5.0), Vec2::new(15.0, 5.0)),
+            risk_budget: 1.0,
+            hold_at_q: 0.0,
             turn_weight: 1.0,
         }
     }
@@ -256,7 +259,7 @@ mod tests {
             relative: false,
         }];
         let m = 0.5;
-        let field = ObstacleField::new(&inputs, m, 2.0, 0.0, 100.0);
+        let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(m, 2.0), 0.0, 100.0);
         let problem = across(&field);
         let interior = shortest_detour(&problem, &[0]).expect("a way round");
         let mut path = vec![problem.p];
@@ -305,7 +308,7 @@ mod tests {
                 relative: false,
             })
             .collect();
-        let field = ObstacleField::new(&inputs, 0.4, 2.0, 0.0, 100.0);
+        let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.4, 2.0), 0.0, 100.0);
         let shared = Visibility::new(&field);
         assert!(shared.memo.is_some());
         let mut found = 0;
@@ -348,7 +351,7 @@ mod tests {
             prediction: &prediction,
             relative: true,
         }];
-        let field = ObstacleField::new(&inputs, 0.5, 2.0, 0.0, 100.0);
+        let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.5, 2.0), 0.0, 100.0);
         let problem = across(&field);
         assert!(shortest_detour(&problem, &[0]).is_none());
     }

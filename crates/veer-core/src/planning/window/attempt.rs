@@ -18,6 +18,7 @@ use crate::planning::decision::ConflictWindow;
 use crate::planning::ga::{self, StopReason};
 use crate::planning::input::Interrupt;
 use crate::planning::operator::{Detour, avoidance_detours, refine};
+use crate::planning::path_risk::soft_risk_outside;
 use crate::planning::previous;
 
 /// Stall limit (generations) of a GA seeded with the visibility graph's shortest path.
@@ -101,6 +102,13 @@ impl WindowPlanner<'_> {
             field: self.field,
             bounds: self.bounds(obstacles, p, q, t_p, (s_exit - s_entry).max(1e-3)),
             turn_weight: (q - p).norm() / input.flight.speed,
+            risk_budget: self.field.rule.max_risk
+                - soft_risk_outside(self.field, path.positions, path.times, s_entry, s_exit),
+            hold_at_q: if s_exit >= total - 1e-9 {
+                self.field.rule.hold
+            } else {
+                0.0
+            },
         }
     }
 

@@ -1,0 +1,126 @@
+//! The two-tier rule (DESIGN §3.9): a crossing target met beyond the hard horizon gets a
+//! plan that keeps safety distance + k·σ up to the hard horizon and the safety distance
+//! after it, checked by the judges' own sampler, and whose risk beyond it is within the
+//! budget; without the options a request is planned by the single tier as before.
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use veer_core::engine;
+use veer_core::model::{
+    ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, StatusMsg, UavMsg,
+};
+use veer_core::validate::Limits;
+use veer_judge::worst_excess_tiered;
+
+/// A 10 m aircraft crossing a 600 m mission at 15 m/s, tracked for 9 s at 1 Hz through 1 m
+/// of noise: flown straight, the vehicle meets it about 32 s in.
+fn crossing(planner: PlannerMsg) -> PlanRequest {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let noise = Normal::new(0.0, 1.0).expect("a finite σ");
+    let polygon = (0..12)
+        .map(|i| {
+            let a = f64::from(i) * std::f64::consts::TAU / 12.0;
+            PointMsg {
+                x: 10.35 * a.cos(),
+                y: 10.35 * a.sin(),
+            }
+        })
+        .collect();
+    let track = (-9..=0)
+        .map(|k| {
+            let t = f64::from(k);
+            ObservationMsg {
+                t,
+                x: 330.0 + noise.sample(&mut rng),
+                y: 480.0 - 15.0 * t + noise.sample(&mut rng),
+                sigma: Some(1.0),
+            }
+        })
+        .collect();
+    PlanRequest {
+        global_path: vec![PointMsg { x: 0.0, y: 0.0 }, PointMsg { x: 600.0, y: 0.0 }],
+        obstacles: vec![ObstacleMsg {
+            id: Some("aircraft".into()),
+            polygon,
+            track,
+            ..ObstacleMsg::default()
+        }],
+        wind: None,
+        uav: UavMsg {
+            speed: 10.0,
+            safety_distance: 10.0,
+            start_time: None,
+            max_turn_deg: None,
+        },
+        tracking: None,
+        planner: Some(PlannerMsg {
+            seed: Some(1),
+            ..planner
+        }),
+        previous_plan: None,
+    }
+}
+
+const HARD: f64 = 10.0;
+const BUDGET: f64 = 0.1;
+
+#[test]
+fn a_far_crossing_gets_a_plan_that_keeps_the_hard_margin_near_and_the_budget_beyond() {
+    let single = crossing(PlannerMsg::default());
+    let answer = engine::plan(&single, &Limits::default(), engine::Control::none())
+        .expect("a valid request");
+    assert_eq!(
+        answer.status,
+        StatusMsg::Infeasible,
+        "the single tier's k·σ out to the horizon leaves no detour"
+    );
+    let tiered = crossing(PlannerMsg {
+        hard_horizon_s: Some(HARD),
+        hold_after_arrival_s: Some(10.0),
+        max_risk: Some(BUDGET),
+        ..PlannerMsg::default()
+    });
+    let answer = engine::plan(&tiered, &Limits::default(), engine::Control::none())
+        .expect("a valid request");
+    assert_eq!(answer.status, StatusMsg::Replanned, "{:?}", answer.reason);
+    let excess = worst_excess_tiered(&tiered, &answer, HARD);
+    assert!(excess >= -1e-6, "a margin broken by {excess} m");
+    let mut flown = tiered.clone();
+    flown.global_path = answer
+        .path
+        .iter()
+        .map(|p| PointMsg { x: p.x, y: p.y })
+        .collect();
+    let risk = engine::assess(&flown, &Limits::default(), 10.0)
+        .expect("a valid request")
+        .expect("flyable without wind");
+    assert!(
+        risk.beyond_hard_horizon <= BUDGET,
+        "risk {:.3e} beyond the hard horizon",
+        risk.beyond_hard_horizon
+    );
+    let straight = engine::assess(&tiered, &Limits::default(), 10.0)
+        .expect("a valid request")
+        .expect("flyable without wind");
+    assert!(
+        straight.beyond_hard_horizon > BUDGET,
+        "the straight path's risk {:.3e} would need no detour",
+        straight.beyond_hard_horizon
+    );
+}
+
+#[test]
+fn a_hard_horizon_past_the_prediction_horizon_is_the_single_tier() {
+    let plain = crossing(PlannerMsg::default());
+    let long = crossing(PlannerMsg {
+        hard_horizon_s: Some(3600.0),
+        ..PlannerMsg::default()
+    });
+    let a =
+        engine::plan(&plain, &Limits::default(), engine::Control::none()).expect("a valid request");
+    let b =
+        engine::plan(&long, &Limits::default(), engine::Control::none()).expect("a valid request");
+    assert_eq!(a.status, b.status);
+    assert_eq!(a.path, b.path);
+    assert_eq!(a.reason, b.reason);
+}
