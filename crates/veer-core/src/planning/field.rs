@@ -65,19 +65,13 @@ enum FieldMotion {
 
 /// One stretch of a segment between prediction knots, as [`FieldObstacle::for_each_piece`]
 /// hands it out: the UAV relative to the obstacle's reference point (world positions for a
-/// static obstacle), in the frame turned by `turn`, from time `t0` to `t1`.
+/// static obstacle), in the frame turned by the stretch's mid heading.
 #[derive(Debug, Clone, Copy)]
 struct Piece {
     r0: Vec2,
     r1: Vec2,
-    t0: Seconds,
-    t1: Seconds,
     /// The clearance required on the stretch.
     margin: Metres,
-    /// The knot the stretch starts after (0 for a static obstacle).
-    knot: usize,
-    /// The frame's rotation from the world's (radians).
-    turn: Real,
 }
 
 /// Stretches per block of [`FieldMotion::Moving::blocks`].
@@ -371,18 +365,12 @@ impl FieldObstacle {
         } else {
             (a, ta)
         };
-        if let FieldMotion::Moving { .. } = self.motion {
-            return self.moving_risk(a, ta, b, tb);
-        }
-        let (mut total, mut peak) = (0.0, (0.0, ta));
-        self.for_each_piece(a, ta, b, tb, false, |piece| {
-            let r = self.piece_risk(piece);
-            total += r;
-            if r > peak.0 {
-                peak = (r, 0.5 * (piece.t0 + piece.t1));
+        match &self.motion {
+            FieldMotion::Moving { .. } => self.moving_risk(a, ta, b, tb),
+            FieldMotion::Static { covariance, .. } => {
+                (self.frozen_risk(a, ta, b, tb, covariance), 0.5 * (ta + tb))
             }
-        });
-        (total, peak.1)
+        }
     }
 
     /// The risk of a segment past a moving obstacle, in time steps of its own: each step as
@@ -438,14 +426,7 @@ impl FieldObstacle {
             let r_mid = a + v_uav * (mid - ta) - interpolate(*t0, *step, centers, mid).0;
             let reach = self.outline.radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
             if r_mid.norm() <= reach {
-                let rate = (c1 - c0) / *step;
-                let curvature = if k + 2 <= last {
-                    (covariances[k + 2] - c1 * 2.0 + c0) / (step * step)
-                } else if k >= 1 {
-                    (c1 - c0 * 2.0 + covariances[k - 1]) / (step * step)
-                } else {
-                    Matrix2::zeros()
-                };
+                let (rate, curvature) = covariance_rates(covariances, k, *step);
                 let spin = if angles.is_empty() {
                     0.0
                 } else {
@@ -483,86 +464,41 @@ impl FieldObstacle {
         (total, peak.1)
     }
 
-    /// The covariance on a piece at its start, its rate of change and that rate's, all in
-    /// the piece's frame.
-    fn covariance_on(&self, piece: &Piece) -> [Matrix2<Real>; 3] {
-        let turned = |c: Matrix2<Real>| {
-            if piece.turn == 0.0 {
-                c
-            } else {
-                let (s, co) = piece.turn.sin_cos();
-                let r = Matrix2::new(co, -s, s, co);
-                r * c * r.transpose()
-            }
-        };
-        match &self.motion {
-            FieldMotion::Static { covariance, .. } => {
-                [*covariance, Matrix2::zeros(), Matrix2::zeros()]
-            }
-            FieldMotion::Moving {
-                t0,
-                step,
-                covariances,
-                ..
-            } => {
-                let k = piece.knot;
-                let last = covariances.len() - 1;
-                let (c0, c1) = (covariances[k], covariances[(k + 1).min(last)]);
-                let rate = (c1 - c0) / *step;
-                // The second difference about the stretch, from the knots on either side.
-                let curvature = if k + 2 <= last {
-                    (covariances[k + 2] - c1 * 2.0 + c0) / (step * step)
-                } else if k >= 1 {
-                    (c1 - c0 * 2.0 + covariances[k - 1]) / (step * step)
-                } else {
-                    Matrix2::zeros()
-                };
-                let at = c0 + rate * (piece.t0 - (t0 + k as Real * step));
-                [turned(at), turned(rate), turned(curvature)]
-            }
-        }
-    }
-
-    /// The risk of one piece: the entry rate integrated over the stretch of it that comes
-    /// within [`FAR_Z`] σ of the grown polygon.
-    fn piece_risk(&self, piece: &Piece) -> Real {
-        let dt = piece.t1 - piece.t0;
+    /// The risk of a segment past a static obstacle, whose error stays what it is now
+    /// (`cov`): the entry rate integrated, in sub-intervals of σ, over the stretch of the
+    /// segment within [`FAR_Z`] σ of the grown polygon.
+    fn frozen_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds, cov: &Matrix2<Real>) -> Real {
+        let dt = tb - ta;
         if dt <= 0.0 {
             return 0.0;
         }
-        let [cov, rate, curvature] = self.covariance_on(piece);
-        if !cov.iter().chain(rate.iter()).all(|c| c.is_finite()) {
+        if !cov.iter().all(|c| c.is_finite()) {
             // Nothing is known of where the obstacle is: no plan may count on missing it.
             return 1.0;
         }
-        let end = cov + rate * dt;
-        let sigma_hi = largest_sigma(&cov).max(largest_sigma(&end));
+        let sigma_hi = largest_sigma(cov);
         if sigma_hi < CERTAIN_SIGMA {
             return 0.0;
         }
-        // Where along the piece the UAV is within reach of the grown polygon.
-        let v = (piece.r1 - piece.r0) / dt;
+        let v = (b - a) / dt;
         let reach = self.outline.radius + FAR_Z * sigma_hi;
-        let Some((u0, u1)) = within(piece.r0, v, reach, dt) else {
+        let Some((u0, u1)) = within(a, v, reach, dt) else {
             return 0.0;
         };
-        let sigma_lo = largest_sigma(&cov)
-            .min(largest_sigma(&end))
+        let sigma_lo = (cov.determinant() / (sigma_hi * sigma_hi))
+            .max(0.0)
+            .sqrt()
             .max(CERTAIN_SIGMA);
         let pieces = ((v.norm() * (u1 - u0)) / sigma_lo)
             .ceil()
             .clamp(1.0, MAX_RISK_STEPS);
         let h = (u1 - u0) / pieces;
+        let still = Matrix2::zeros();
         let mut total = 0.0;
         for j in 0..pieces as usize {
             for (x, w) in RISK_NODES {
-                let u = u0 + h * (j as Real + x);
-                let r = piece.r0 + v * u;
-                total += w
-                    * h
-                    * self
-                        .outline
-                        .entry_rate(r, v, &(cov + rate * u), &rate, &curvature);
+                let r = a + v * (u0 + h * (j as Real + x));
+                total += w * h * self.outline.entry_rate(r, v, cov, &still, &still);
             }
         }
         total
@@ -609,11 +545,7 @@ impl FieldObstacle {
             FieldMotion::Static { margin, .. } => f(&Piece {
                 r0: a,
                 r1: b,
-                t0: ta,
-                t1: tb,
                 margin: *margin,
-                knot: 0,
-                turn: 0.0,
             }),
             FieldMotion::Moving {
                 t0,
@@ -687,11 +619,7 @@ impl FieldObstacle {
                         f(&Piece {
                             r0: rotate(u0, turn),
                             r1: rotate(u1, turn),
-                            t0: s0,
-                            t1: s1,
                             margin: margins[k],
-                            knot: k,
-                            turn,
                         });
                     }
                     if s1 >= tb {
@@ -715,6 +643,26 @@ const RISK_NODES: [(Real, Real); 2] = [
 const RISK_STEP_MIN: Seconds = 0.02;
 /// Longest time step of a moving obstacle's risk integral, seconds.
 const RISK_STEP_MAX: Seconds = 4.0;
+
+/// The rate of change of the covariance over the stretch after knot `k` (of knots `step`
+/// apart), and that rate's, the second difference about the stretch from the knots on
+/// either side.
+fn covariance_rates(
+    covariances: &[Matrix2<Real>],
+    k: usize,
+    step: Seconds,
+) -> (Matrix2<Real>, Matrix2<Real>) {
+    let last = covariances.len() - 1;
+    let (c0, c1) = (covariances[k], covariances[(k + 1).min(last)]);
+    let curvature = if k + 2 <= last {
+        (covariances[k + 2] - c1 * 2.0 + c0) / (step * step)
+    } else if k >= 1 {
+        (c1 - c0 * 2.0 + covariances[k - 1]) / (step * step)
+    } else {
+        Matrix2::zeros()
+    };
+    ((c1 - c0) / step, curvature)
+}
 
 /// `m` in the frame turned by `angle`.
 fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
