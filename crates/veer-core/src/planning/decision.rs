@@ -125,16 +125,10 @@ pub fn decide(path: &[Vec2], times: &[Seconds], field: &ObstacleField, legs: &Le
         obstacles.push(ObstacleDecision {
             min_clearance,
             threat,
-            risk: if obstacle.is_moving() {
-                pieces
-                    .iter()
-                    .map(|&(_, a, ta, b, tb)| {
-                        obstacle.risk_with_peak(a, ta, b, tb, field.hard_until).0
-                    })
-                    .sum()
-            } else {
-                0.0
-            },
+            risk: pieces
+                .iter()
+                .map(|&(_, a, ta, b, tb)| field.soft_risk_of(obstacle, a, ta, b, tb))
+                .sum(),
         });
     }
     // Over the budget: the riskiest obstacles' encounters become windows until what is
@@ -219,7 +213,7 @@ fn risky_span(
             let (f0, f1) = (k as Real / m as Real, (k + 1) as Real / m as Real);
             let (p0, p1) = (a + (b - a) * f0, a + (b - a) * f1);
             let (t0, t1) = (ta + (tb - ta) * f0, ta + (tb - ta) * f1);
-            let r = obstacle.risk_with_peak(p0, t0, p1, t1, field.hard_until).0;
+            let r = field.soft_risk_of(obstacle, p0, t0, p1, t1);
             if r > 0.0 {
                 parts.push((s + len * f0, s + len * f1, r));
             }

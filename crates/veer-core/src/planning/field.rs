@@ -169,12 +169,25 @@ impl ObstacleField {
         }
         self.obstacles
             .iter()
-            .filter(|o| o.is_moving())
-            .map(|o| {
-                o.risk_with_peak(a, ta, b, tb.min(self.t_end), self.hard_until)
-                    .0
-            })
+            .map(|o| self.soft_risk_of(o, a, ta, b, tb))
             .sum()
+    }
+
+    /// [`ObstacleField::soft_risk`] against one of the field's obstacles.
+    #[must_use]
+    pub fn soft_risk_of(
+        &self,
+        o: &FieldObstacle,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+    ) -> Real {
+        if !o.is_moving() || tb <= self.hard_until {
+            return 0.0;
+        }
+        o.risk_with_peak(a, ta, b, tb.min(self.t_end), self.hard_until)
+            .0
     }
 
     /// Checks the segment flown from `a` at time `ta` to `b` at `tb` against obstacle `i`.

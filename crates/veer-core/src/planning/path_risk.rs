@@ -62,18 +62,9 @@ pub(super) fn path_risk(
             }
         })
         .collect();
-    let beyond_hard_horizon = field
-        .obstacles
+    let beyond_hard_horizon = legs
         .iter()
-        .filter(|o| o.is_moving())
-        .map(|o| {
-            legs.iter()
-                .map(|&((a, ta), (b, tb))| {
-                    o.risk_with_peak(a, ta, b, tb.min(field.t_end), field.hard_until.max(from))
-                        .0
-                })
-                .sum::<Real>()
-        })
+        .map(|&((a, ta), (b, tb))| field.soft_risk(a, ta, b, tb))
         .sum();
     PathRisk {
         total: obstacles.iter().map(|o| o.risk).sum(),
