@@ -972,6 +972,54 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/PredictedPoint'
+        risk:
+          type: number
+          minimum: 0
+          description: >-
+            The collision risk the returned path runs against it: the expected number of
+            times it comes within the safety distance of the polygon under veer's Gaussian
+            prediction, the hold at the end included (absent when infeasible)
+        risk_peak_t:
+          type: number
+          description: When the largest part of that risk is run, seconds (absent when it is 0)
+    Safety:
+      type: object
+      description: What the answer promises, the rule it was planned by and the risk its path runs
+      additionalProperties: false
+      required: [safety_distance_m, confidence, hard_horizon_s, prediction_horizon_s, max_risk,
+                 hold_after_arrival_s, risk, risk_beyond_hard_horizon]
+      properties:
+        safety_distance_m:
+          type: number
+          description: Kept from every obstacle throughout, metres
+        confidence:
+          type: number
+          description: k of the margin safety distance + k·σ kept within the hard horizon
+        hard_horizon_s:
+          type: [number, 'null']
+          description: >-
+            How long after the start that margin was kept, seconds: `planner.hard_horizon_s`,
+            at most the prediction horizon (null when the request could not be timed)
+        prediction_horizon_s:
+          type: [number, 'null']
+          description: How far ahead predictions were trusted, seconds after the start
+        max_risk:
+          type: number
+          description: The largest risk allowed beyond the hard horizon
+        hold_after_arrival_s:
+          type: number
+          description: How long the vehicle is taken to wait at the path's end, seconds
+        risk:
+          type: [number, 'null']
+          minimum: 0
+          description: >-
+            The path's total collision risk from the start, the hold included (null when
+            infeasible): a bound on the chance of coming within the safety distance of any
+            obstacle under veer's prediction
+        risk_beyond_hard_horizon:
+          type: [number, 'null']
+          minimum: 0
+          description: The part of it the budget counts, moving obstacles beyond the hard horizon
     ConvergencePoint:
       type: object
       additionalProperties: false
@@ -1032,7 +1080,8 @@ components:
       type: object
       additionalProperties: false
       required: [status, path, obstacles, windows, length, global_length, flight_time,
-                 min_clearance, seed, elapsed_ms, reason, conflicting_obstacles, warnings]
+                 min_clearance, seed, elapsed_ms, reason, conflicting_obstacles, warnings,
+                 safety]
       properties:
         status:
           type: string
@@ -1086,6 +1135,8 @@ components:
           $ref: '#/components/schemas/Escape'
         continuity:
           $ref: '#/components/schemas/Continuity'
+        safety:
+          $ref: '#/components/schemas/Safety'
     Continuity:
       type: object
       description: With `previous_plan`, whether the answer keeps it
@@ -1115,12 +1166,13 @@ components:
       type: object
       description: >-
         When infeasible: the best move there is, NOT a safe path. Of the short paths the UAV
-        can fly from its start (straight on, or two legs), the one whose shortfall below the
-        required margin over the next `horizon_s` seconds is least (its worst plus its mean),
-        the nearest to the mission among equals. Fly it rather than a path veer found
-        unsafe, and ask again.
+        can fly from its start (straight on, or two legs), the one that runs the least risk
+        near-term first (the chance of being within the safety distance of an obstacle,
+        integrated over the next two horizons with a weight halving every `horizon_s` / 2
+        seconds), the nearest to the mission among equals. Fly it rather than a path veer
+        found unsafe, and ask again.
       additionalProperties: false
-      required: [path, horizon_s, shortfall_m]
+      required: [path, horizon_s, shortfall_m, risk]
       properties:
         path:
           type: array
@@ -1137,6 +1189,13 @@ components:
         min_clearance_m:
           type: number
           description: Its smallest distance to any obstacle, metres (negative inside one)
+        risk:
+          type: number
+          minimum: 0
+          description: >-
+            The collision risk it runs over `horizon_s`: the chance of being within the
+            safety distance now plus the expected entries while it flies, under veer's
+            prediction
     PredictRequest:
       type: object
       additionalProperties: false

@@ -43,6 +43,8 @@ function html(name, attrs, text) {
 }
 
 const fmt = (v, d = 1) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : v.toFixed(d));
+// A probability: 0 as 0, else two significant digits in scientific notation.
+const sci = (v) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : (v === 0 ? '0' : v.toExponential(1)));
 
 // ---------------------------------------------------------------- degrees to metres
 
@@ -265,8 +267,11 @@ function show(req, geo, resp) {
   state.response = resp;
   state.local = geo ? resp.local : resp;
   state.origin = geo ? resp.origin : null;
-  state.confidence = (req.tracking && req.tracking.confidence) || 2;
-  state.safety = req.uav ? req.uav.safety_distance : 0;
+  // The rule the answer was planned by: safety + k·σ up to the hard horizon, the safety
+  // distance beyond it.
+  const rule = state.local.safety || {};
+  state.confidence = rule.confidence ?? ((req.tracking && req.tracking.confidence) || 2);
+  state.safety = rule.safety_distance_m ?? (req.uav ? req.uav.safety_distance : 0);
   state.obstacles = geo ? geoObstacles(req, resp) : localObstacles(req, state.local);
   state.globalPath = geo ? geoGlobalPath(req, resp) : (req.global_path || []).map((p) => [p.x, p.y]);
   const local = state.local;
@@ -276,6 +281,7 @@ function show(req, geo, resp) {
   const start = (req.uav && req.uav.start_time) || 0;
   state.tMin = path.length ? path[0].t : start;
   state.tMax = path.length ? path[path.length - 1].t : Math.max(start, ...times);
+  state.hardUntil = (path.length ? path[0].t : start) + (rule.hard_horizon_s ?? Infinity);
   setTimeRange();
   summary();
   windows();
@@ -445,6 +451,14 @@ function draw() {
     el('polyline', { id: 'escape-path', points: pointsAttr(local.escape.path.map((p) => [p.x, p.y])), stroke: COLORS.threat, 'stroke-width': 2, 'stroke-dasharray': '8 3', ...thin }, g);
   }
   const overlay = el('g', { id: 'overlay' }, svg);
+  // Where the hard tier ends along the path: k·σ is kept up to here, a risk budget after.
+  const hardAt = path.length && state.hardUntil < path[path.length - 1].t ? uavAt(state.hardUntil) : null;
+  if (hardAt) {
+    const [hx, hy] = toScreen(hardAt);
+    el('circle', { id: 'hard-horizon', cx: hx, cy: hy, r: 7, fill: 'none', stroke: COLORS.window, 'stroke-width': 2.5, 'data-x': hardAt[0], 'data-y': hardAt[1], 'data-t': state.hardUntil }, overlay);
+    const tag = el('text', { x: hx + 9, y: hy + 14, 'font-size': 10, fill: COLORS.window }, overlay);
+    tag.textContent = 'hard horizon';
+  }
   for (const p of path) {
     const [sx, sy] = toScreen([p.x, p.y]);
     el('circle', { cx: sx, cy: sy, r: 3, fill: p.source === 'local' ? COLORS.local : COLORS.global }, overlay);
@@ -467,7 +481,8 @@ function drawDynamic(dyn, overlay) {
   for (const o of state.obstacles) {
     const when = $('margin-mode').value === 'closest' && o.relative ? closestTime(o) : t;
     const at = obstacleAt(o, when);
-    const margin = state.safety + state.confidence * at.sigma;
+    const hard = !(when > state.hardUntil);
+    const margin = state.safety + (hard ? state.confidence * at.sigma : 0);
     const threat = o.result && o.result.threat;
     const group = el('g', { class: 'obstacle', 'data-id': o.id, 'data-t': when }, dyn);
     if (at.centre) {
@@ -475,6 +490,7 @@ function drawDynamic(dyn, overlay) {
       group.setAttribute('data-y', at.centre[1]);
     }
     group.setAttribute('data-margin', margin);
+    group.setAttribute('data-tier', hard ? 'hard' : 'soft');
     if (at.outline.length) {
       // A stroke of twice the margin around the polygon is its offset by the margin.
       el('polygon', { class: 'margin', points: pointsAttr(at.outline), fill: COLORS.margin, 'fill-opacity': 0.3, stroke: COLORS.margin, 'stroke-opacity': 0.3, 'stroke-width': 2 * margin, 'stroke-linejoin': 'round' }, group);
@@ -522,6 +538,13 @@ function summary() {
   add('length', `${fmt(local.length)} m (global ${fmt(local.global_length)} m)`);
   add('flight time', `${fmt(local.flight_time)} s`);
   add('min clearance', `${fmt(local.min_clearance, 2)} m`);
+  const rule = local.safety;
+  if (rule) {
+    const hard = rule.hard_horizon_s === null ? '–' : `${fmt(rule.hard_horizon_s)} s`;
+    add('hard horizon', `${hard} of ${fmt(rule.prediction_horizon_s)} s: safety ${fmt(rule.safety_distance_m, 2)} m + ${fmt(rule.confidence, 2)}·σ`).id = 'hard-horizon-summary';
+    const risk = rule.risk === null ? '–' : `${sci(rule.risk)} (beyond the hard horizon ${sci(rule.risk_beyond_hard_horizon)}, budget ${sci(rule.max_risk)})`;
+    add('risk', risk).id = 'risk';
+  }
   add('planned in', `${fmt(local.elapsed_ms, 1)} ms (seed ${local.seed})`);
   if (local.continuity) add('continuity', `${local.continuity.kind}: ${local.continuity.reason || ''}`);
   box.appendChild(dl);
@@ -545,10 +568,12 @@ function obstacleTable(rows) {
     tr.appendChild(html('td', {}, r ? r.motion : '–'));
     tr.appendChild(html('td', {}, r ? (r.threat ? 'yes' : 'no') : '–'));
     tr.appendChild(html('td', { class: 'clearance' }, clearance === null ? '–' : `${fmt(clearance)} m (needs ${fmt(margin)})`));
+    const risk = r && r.risk !== undefined ? `${sci(r.risk)}${r.risk_peak_t !== undefined ? ` at ${fmt(r.risk_peak_t)} s` : ''}` : '–';
+    tr.appendChild(html('td', { class: 'risk' }, risk));
     body.appendChild(tr);
     if (r && r.reason) {
       const why = html('tr');
-      why.appendChild(html('td', { class: 'reason', colspan: 4 }, r.reason));
+      why.appendChild(html('td', { class: 'reason', colspan: 5 }, r.reason));
       body.appendChild(why);
     }
   }

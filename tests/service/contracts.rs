@@ -398,6 +398,7 @@ const MIRRORS: &[(&str, &str)] = &[
     ("PathPointXY", "Point"),
     ("PlanResponse", "PlanResponse"),
     ("Escape", "Escape"),
+    ("Safety", "Safety"),
     ("PreviousPlan", "PreviousPlan"),
     ("FleetUav", "FleetUav"),
     ("FleetPlanRequest", "FleetPlanRequest"),

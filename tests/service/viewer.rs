@@ -372,6 +372,62 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         assert!(at[4].as_str().unwrap().contains(&format!("{t:.2}")), "{at}");
     }
 
+    // Under two tiers the page marks where the hard tier ends and draws the k·σ margin only
+    // up to there; the summary gives the risk the answer reports.
+    eval(
+        &page,
+        "(() => { const box = document.getElementById('request'); const r = JSON.parse(box.value);
+             r.planner = Object.assign(r.planner || {}, { hard_horizon_s: 5, max_risk: 0.1 });
+             box.value = JSON.stringify(r); return true; })()",
+    )
+    .await;
+    press_plan(&page).await;
+    let local = eval(&page, "window.veer.state.local").await;
+    let problem = eval(&page, "document.getElementById('problem').textContent").await;
+    let start = local["path"][0]["t"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{problem} {local}"));
+    assert_eq!(local["safety"]["hard_horizon_s"].as_f64(), Some(5.0));
+    let marker = eval(
+        &page,
+        "(() => { const m = document.getElementById('hard-horizon');
+             return m ? [Number(m.dataset.t), document.getElementById('risk').textContent] : null; })()",
+    )
+    .await;
+    assert_eq!(marker[0].as_f64(), Some(start + 5.0), "{marker}");
+    let risk = local["safety"]["risk"]
+        .as_f64()
+        .expect("a planned answer's risk");
+    assert!(
+        marker[1]
+            .as_str()
+            .unwrap()
+            .starts_with(&format!("{risk:.1e}")),
+        "{marker} against {risk}"
+    );
+    let id = &local["obstacles"][0]["id"];
+    let safety = local["safety"]["safety_distance_m"].as_f64().unwrap();
+    for (t, tier) in [(start + 1.0, "hard"), (start + 9.0, "soft")] {
+        let at = slide(
+            &page,
+            t,
+            id,
+            &format!("[document.querySelector('#dynamic g.obstacle[data-id={id}]').dataset.tier,
+                Number(document.querySelector('#dynamic g.obstacle[data-id={id}]').dataset.margin)]"),
+        )
+        .await;
+        assert_eq!(at[4][0], tier, "at {t}: {at}");
+        let margin = at[4][1].as_f64().unwrap();
+        if tier == "soft" {
+            assert_eq!(
+                margin, safety,
+                "beyond the hard horizon only the safety distance"
+            );
+        } else {
+            assert!(margin > safety, "within it safety + k·σ: {margin}");
+        }
+    }
+
     // A simulation's replay: the slider moves each obstacle along its true trail and the
     // vehicle along its flown one.
     let out = std::env::temp_dir().join(format!("veer-viewer-sim-{}", std::process::id()));

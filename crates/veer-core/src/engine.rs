@@ -10,7 +10,7 @@ use crate::model::{
     ContinuityCauseMsg, ContinuityKindMsg, ContinuityMsg, ConvergencePointMsg, EscapeMsg,
     EstimateMsg, MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg, ObstaclePredictionMsg,
     ObstacleResultMsg, PathPointMsg, PlanRequest, PlanResponse, PointMsg, PredictRequest,
-    PredictResponse, PredictedPointMsg, SourceMsg, StatusMsg, StopReasonMsg, WindowMsg,
+    PredictResponse, PredictedPointMsg, SafetyMsg, SourceMsg, StatusMsg, StopReasonMsg, WindowMsg,
 };
 pub use crate::planning::Control;
 use crate::planning::{
@@ -97,7 +97,9 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
         warnings,
         escape,
         continuity,
+        safety,
     } = out;
+    let risk = safety.risk.as_ref();
     PlanResponse {
         status: match status {
             Status::Clear => StatusMsg::Clear,
@@ -116,6 +118,11 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
                 min_clearance_global: finite(o.min_clearance_global),
                 min_clearance: o.min_clearance.and_then(finite),
                 predicted: o.predicted.iter().map(predicted).collect(),
+                risk: o.risk.and_then(|r| finite(r.risk)),
+                risk_peak_t: o
+                    .risk
+                    .filter(|r| r.risk > 0.0)
+                    .and_then(|r| finite(r.peak_t)),
             })
             .collect(),
         windows: windows
@@ -159,6 +166,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
             horizon_s: e.horizon,
             shortfall_m: e.shortfall,
             min_clearance_m: finite(e.min_clearance),
+            risk: e.risk,
         }),
         continuity: continuity.map(|c| ContinuityMsg {
             kind: match c.kind {
@@ -177,6 +185,16 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
             },
             reason: c.reason,
         }),
+        safety: SafetyMsg {
+            safety_distance_m: safety.rule.safety_distance,
+            confidence: safety.rule.confidence,
+            hard_horizon_s: safety.hard_horizon().and_then(finite),
+            prediction_horizon_s: safety.prediction_horizon.and_then(finite),
+            max_risk: safety.rule.max_risk,
+            hold_after_arrival_s: safety.rule.hold,
+            risk: risk.and_then(|r| finite(r.total)),
+            risk_beyond_hard_horizon: risk.and_then(|r| finite(r.beyond_hard_horizon)),
+        },
     }
 }
 

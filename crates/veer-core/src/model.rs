@@ -397,6 +397,40 @@ pub struct ObstacleResultMsg {
     pub min_clearance: Option<f64>,
     /// Predicted positions.
     pub predicted: Vec<PredictedPointMsg>,
+    /// The collision risk the returned path runs against it (DESIGN §3.8): the expected
+    /// number of times it comes within the safety distance, under veer's prediction, the
+    /// hold at the end included (none when infeasible).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub risk: Option<f64>,
+    /// When the largest part of that risk is run, seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub risk_peak_t: Option<f64>,
+}
+
+/// What an answer promises (DESIGN §3.9): the rule it was planned by and the risk its path
+/// runs under it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Safety")]
+pub struct SafetyMsg {
+    /// The safety distance kept from every obstacle throughout, metres.
+    pub safety_distance_m: f64,
+    /// k of the margin safety distance + k·σ kept within the hard horizon.
+    pub confidence: f64,
+    /// How long after the start that margin was kept, seconds (at most the prediction
+    /// horizon; none when the request could not be timed).
+    pub hard_horizon_s: Option<f64>,
+    /// How far ahead the predictions were trusted, seconds after the start.
+    pub prediction_horizon_s: Option<f64>,
+    /// The largest risk allowed beyond the hard horizon.
+    pub max_risk: f64,
+    /// How long the vehicle is taken to wait at the path's end, seconds.
+    pub hold_after_arrival_s: f64,
+    /// The path's total collision risk from the start, the hold included (none when
+    /// infeasible): a bound on the chance of coming within the safety distance of any
+    /// obstacle, under veer's prediction.
+    pub risk: Option<f64>,
+    /// The part of it the budget counts: moving obstacles beyond the hard horizon.
+    pub risk_beyond_hard_horizon: Option<f64>,
 }
 
 /// Why a GA stopped.
@@ -485,6 +519,8 @@ pub struct PlanResponse {
     /// With `previous_plan`: whether the answer keeps it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuity: Option<ContinuityMsg>,
+    /// The rule the answer keeps and the risk its path runs.
+    pub safety: SafetyMsg,
 }
 
 /// The escape move of an `infeasible` answer.
@@ -499,6 +535,8 @@ pub struct EscapeMsg {
     pub shortfall_m: f64,
     /// Its smallest distance to any obstacle, metres (negative: inside one).
     pub min_clearance_m: Option<f64>,
+    /// The collision risk it runs over the horizon, by which it was chosen.
+    pub risk: f64,
 }
 
 /// `POST /v1/predict` body.

@@ -45,6 +45,9 @@ fn a_start_inside_a_margin_gets_out_of_it() {
         (e.min_clearance_m.expect("finite") - 5.0).abs() < 1e-6,
         "{e:?}"
     );
+    // Within the safety distance now, of an obstacle whose place is certain: a chance of 1,
+    // and no entry after (it leaves, and K is left for good).
+    assert!((e.risk - 1.0).abs() < 1e-9, "{e:?}");
     // It ends outside the margin, and every turn point is farther out than the start.
     let end = e.path.last().expect("an end");
     assert!(to_box(end.x, end.y, b) >= 10.0, "{e:?}");
@@ -72,6 +75,10 @@ fn a_mission_that_is_safe_for_now_is_the_escape() {
     }));
     let e = escape_of(&resp);
     assert_eq!(e.shortfall_m, 0.0);
+    assert_eq!(
+        e.risk, 0.0,
+        "an untracked box far from the move runs no risk"
+    );
     let end = e.path.last().expect("an end");
     assert!(
         (end.x - 100.0).abs() < 1e-9 && end.y.abs() < 1e-9,
@@ -98,6 +105,7 @@ fn a_wall_coming_head_on_is_fled_from() {
     // judged flying on for another 10 s).
     assert_eq!(e.shortfall_m, 0.0, "{e:?}");
     assert!(e.min_clearance_m.expect("finite") > 5.0, "{e:?}");
+    assert!(e.risk < 1e-6, "σ of centimetres and the margin kept: {e:?}");
     let n = e.path.len();
     assert!(e.path[n - 1].x < e.path[n - 2].x, "{e:?}");
     for w in e.path.windows(2) {

@@ -99,6 +99,23 @@ fn a_far_crossing_gets_a_plan_that_keeps_the_hard_margin_near_and_the_budget_bey
         "risk {:.3e} beyond the hard horizon",
         risk.beyond_hard_horizon
     );
+    // The answer says what it promises: the rule, and the risk its own path runs.
+    let safety = &answer.safety;
+    assert_eq!(safety.hard_horizon_s, Some(HARD));
+    assert_eq!(safety.max_risk, BUDGET);
+    assert_eq!(safety.hold_after_arrival_s, 10.0);
+    assert_eq!((safety.safety_distance_m, safety.confidence), (10.0, 2.0));
+    let said = safety.risk.expect("a planned answer has a risk");
+    assert!(
+        (said - risk.total).abs() <= 1e-9 * risk.total,
+        "{said} against {risk:?}"
+    );
+    let beyond = safety.risk_beyond_hard_horizon.expect("a planned answer");
+    assert!((beyond - risk.beyond_hard_horizon).abs() <= 1e-9 * risk.total.max(1e-12));
+    let aircraft = &answer.obstacles[0];
+    assert_eq!(aircraft.risk, Some(said), "one obstacle carries all of it");
+    let peak = aircraft.risk_peak_t.expect("a risk above 0 has a peak");
+    assert!(peak > 0.0 && peak < answer.flight_time + 10.0, "{peak}");
     let straight = engine::assess(&tiered, &Limits::default(), 10.0)
         .expect("a valid request")
         .expect("flyable without wind");
@@ -123,4 +140,11 @@ fn a_hard_horizon_past_the_prediction_horizon_is_the_single_tier() {
     assert_eq!(a.status, b.status);
     assert_eq!(a.path, b.path);
     assert_eq!(a.reason, b.reason);
+    // Both report the hard tier over the whole prediction horizon: four times the flight
+    // of 60 s.
+    for answer in [&a, &b] {
+        assert_eq!(answer.safety.hard_horizon_s, Some(240.0));
+        assert_eq!(answer.safety.prediction_horizon_s, Some(240.0));
+        assert_eq!(answer.safety.risk, None, "infeasible: no path, no risk");
+    }
 }

@@ -5,7 +5,7 @@ use veer_core::model::{
     EstimateMsg, FleetPlanRequest, FleetPlanResponse, FleetUavMsg, FleetUavResultMsg,
     MeasurementNoiseMsg, MotionClassMsg, NoiseSourceMsg, ObstaclePredictionMsg, ObstacleResultMsg,
     PathPointMsg, PlanRequest, PlanResponse, PredictRequest, PredictResponse, PredictedPointMsg,
-    SeparationMsg, StatusMsg, StopReasonMsg, WindowMsg,
+    SafetyMsg, SeparationMsg, StatusMsg, StopReasonMsg, WindowMsg,
 };
 
 use super::parts::{
@@ -137,7 +137,30 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         warnings,
         escape,
         continuity,
+        safety,
     } = r;
+    let safety = {
+        let pb::Safety {
+            safety_distance_m,
+            confidence,
+            hard_horizon_s,
+            prediction_horizon_s,
+            max_risk,
+            hold_after_arrival_s,
+            risk,
+            risk_beyond_hard_horizon,
+        } = safety.ok_or_else(|| bad("safety", "missing"))?;
+        SafetyMsg {
+            safety_distance_m,
+            confidence,
+            hard_horizon_s,
+            prediction_horizon_s,
+            max_risk,
+            hold_after_arrival_s,
+            risk,
+            risk_beyond_hard_horizon,
+        }
+    };
     let continuity = continuity
         .map(|c| {
             let pb::Continuity {
@@ -179,12 +202,14 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                 horizon_s,
                 shortfall_m,
                 min_clearance_m,
+                risk,
             } = e;
             Ok::<_, ResponseError>(EscapeMsg {
                 path: path_in("escape.path", path)?,
                 horizon_s,
                 shortfall_m,
                 min_clearance_m,
+                risk,
             })
         })
         .transpose()?;
@@ -210,6 +235,8 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                 min_clearance_global,
                 min_clearance,
                 predicted,
+                risk,
+                risk_peak_t,
             } = o;
             Ok(ObstacleResultMsg {
                 id,
@@ -222,6 +249,8 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
                 min_clearance_global,
                 min_clearance,
                 predicted: predicted.into_iter().map(predicted_in).collect(),
+                risk,
+                risk_peak_t,
             })
         })
         .collect::<Result<_, _>>()?;
@@ -297,6 +326,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
         warnings,
         escape,
         continuity,
+        safety,
     })
 }
 

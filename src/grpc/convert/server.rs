@@ -5,7 +5,7 @@ use veer_core::model::{
     EstimateMsg, FleetPlanRequest, FleetPlanResponse, FleetUavMsg, MeasurementNoiseMsg,
     MotionClassMsg, NoiseSourceMsg, ObstaclePredictionMsg, ObstacleResultMsg, PathPointMsg,
     PlanRequest, PlanResponse, PredictRequest, PredictResponse, PredictedPointMsg, PreviousPlanMsg,
-    SeparationMsg, StatusMsg, StopReasonMsg, WindowMsg,
+    SafetyMsg, SeparationMsg, StatusMsg, StopReasonMsg, WindowMsg,
 };
 use veer_core::validate::{ValidationError, Violations};
 
@@ -149,8 +149,29 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
         warnings,
         escape,
         continuity,
+        safety,
     } = r;
+    let SafetyMsg {
+        safety_distance_m,
+        confidence,
+        hard_horizon_s,
+        prediction_horizon_s,
+        max_risk,
+        hold_after_arrival_s,
+        risk,
+        risk_beyond_hard_horizon,
+    } = safety;
     pb::PlanResponse {
+        safety: Some(pb::Safety {
+            safety_distance_m,
+            confidence,
+            hard_horizon_s,
+            prediction_horizon_s,
+            max_risk,
+            hold_after_arrival_s,
+            risk,
+            risk_beyond_hard_horizon,
+        }),
         continuity: continuity.map(|c| {
             let ContinuityMsg {
                 kind,
@@ -181,12 +202,14 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                 horizon_s,
                 shortfall_m,
                 min_clearance_m,
+                risk,
             } = e;
             pb::Escape {
                 path: path.into_iter().map(path_point_out).collect(),
                 horizon_s,
                 shortfall_m,
                 min_clearance_m,
+                risk,
             }
         }),
         status: match status {
@@ -207,6 +230,8 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                     min_clearance_global,
                     min_clearance,
                     predicted,
+                    risk,
+                    risk_peak_t,
                 } = o;
                 pb::ObstacleResult {
                     id,
@@ -217,6 +242,8 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
                     min_clearance_global,
                     min_clearance,
                     predicted: predicted.into_iter().map(predicted_out).collect(),
+                    risk,
+                    risk_peak_t,
                 }
             })
             .collect(),

@@ -3,8 +3,10 @@
 //! answer and what became of the previous plan. A leaf: it names no step of the pipeline.
 
 use super::ga::{GenerationStat, StopReason};
+use super::path_risk::{ObstacleRisk, PathRisk};
+use super::rule::SafetyRule;
 use super::splice::Source;
-use crate::math::{Metres, Seconds, Vec2};
+use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::prediction::{MeasurementNoise, MotionClass, PredictedPosition};
 
 /// The outcome class (DESIGN §6.1).
@@ -48,6 +50,8 @@ pub struct ObstacleReport {
     pub min_clearance: Option<Metres>,
     /// Predicted positions over the flight.
     pub predicted: Vec<PredictedPosition>,
+    /// The collision risk the returned path runs against it (`None` when infeasible).
+    pub risk: Option<ObstacleRisk>,
 }
 
 /// One planned window.
@@ -104,6 +108,35 @@ pub struct PlanOutput {
     pub escape: Option<Escape>,
     /// With a previous plan: whether the answer keeps it (DESIGN §5.6).
     pub continuity: Option<Continuity>,
+    /// The rule the answer keeps and the risk its path runs.
+    pub safety: SafetyReport,
+}
+
+/// What an answer promises (DESIGN §3.9): the rule it was planned by, over which horizon,
+/// and the collision risk its path runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetyReport {
+    /// The rule.
+    pub rule: SafetyRule,
+    /// How far ahead predictions were trusted, seconds from the start (`None` when the
+    /// request could not be timed).
+    pub prediction_horizon: Option<Seconds>,
+    /// The risk of the returned path, the hold at its end included (`None` when
+    /// infeasible).
+    pub risk: Option<PathRisk>,
+}
+
+impl SafetyReport {
+    /// How long the hard tier lasted, seconds from the start: the rule's hard horizon, at
+    /// most the prediction horizon.
+    #[must_use]
+    pub fn hard_horizon(&self) -> Option<Seconds> {
+        let h = self.rule.hard_horizon;
+        match self.prediction_horizon {
+            Some(p) => Some(h.min(p)),
+            None => h.is_finite().then_some(h),
+        }
+    }
 }
 
 /// The best move the vehicle has when no safe path is known.
@@ -118,6 +151,8 @@ pub struct Escape {
     pub shortfall: Metres,
     /// The smallest distance to any obstacle along it (negative: inside one).
     pub min_clearance: Metres,
+    /// The collision risk it runs over the horizon (DESIGN §5.5).
+    pub risk: Real,
 }
 
 /// What became of the previous plan.

@@ -1,12 +1,12 @@
 //! The escape move of an `infeasible` answer (DESIGN §5.5): when no detour keeps every
 //! margin, the vehicle still needs something to fly until it asks again. Of the short
 //! paths it can fly from its start (straight on at 72 headings, two legs at 16 × 15, and
-//! the mission itself), the escape is the one whose shortfall below the required margin
-//! over the next [`ESCAPE_HORIZON`] seconds is least, by its worst plus its mean (the worst
-//! alone cannot tell apart paths that all start inside a margin); among equally good ones,
-//! the one that ends nearest to where the mission would have taken it. Each candidate is
-//! judged as if it flew on for another horizon (straight on, or along the mission): an
-//! escape that keeps the margins only until it is cornered is no escape.
+//! the mission itself), the escape is the one that runs the least risk, near-term first:
+//! the chance of being within the safety distance of an obstacle, integrated over time
+//! with a weight that halves every [`EXPOSURE_HALF_LIFE`] seconds; among equally good
+//! ones, the one that ends nearest to where the mission would have taken it. Each candidate
+//! is judged as if it flew on for another horizon (straight on, or along the mission): an
+//! escape that stays clear only until it is cornered is no escape.
 
 use super::answer::{Escape, TimedWaypoint};
 use super::field::ObstacleField;
@@ -23,8 +23,13 @@ const STRAIGHT_HEADINGS: usize = 72;
 const LEG_HEADINGS: usize = 16;
 /// Pieces each candidate is measured in (0.5 s each over the horizon).
 const PIECES: usize = 20;
-/// Shortfalls this close are equally good (metres); then progress decides.
-const TIE: Metres = 1e-3;
+/// Pieces each candidate's exposure is measured in (0.5 s each over twice the horizon).
+const EXPOSURE_PIECES: usize = 40;
+/// The exposure's weight halves every this many seconds: a chance of being close now
+/// outweighs the same chance later, when the vehicle will have asked again.
+pub const EXPOSURE_HALF_LIFE: Seconds = ESCAPE_HORIZON / 2.0;
+/// Exposures this close are equally good (seconds); then progress decides.
+const TIE: Seconds = 1e-3;
 
 /// The escape for `input` among `field`'s obstacles, `None` when nothing can be flown
 /// (the wind is faster than the UAV in every direction).
@@ -71,10 +76,10 @@ pub fn escape(input: &PlanInput, field: &ObstacleField) -> Option<Escape> {
         }
     }
     let scored = candidates.into_iter().map(|c| {
-        let (worst, mean) = shortfall(field, &c);
+        let score = exposure(field, &c);
         let flown = cut(&c, t1);
         let miss = (flown.last().map_or(start, |w| w.0) - goal).norm();
-        (flown, worst + mean, miss)
+        (flown, score, miss)
     });
     let (best, _, _) = scored.min_by(|a, b| {
         if (a.1 - b.1).abs() <= TIE {
@@ -83,7 +88,7 @@ pub fn escape(input: &PlanInput, field: &ObstacleField) -> Option<Escape> {
             a.1.total_cmp(&b.1)
         }
     })?;
-    let (shortfall, _) = shortfall(field, &best);
+    let shortfall = shortfall(field, &best);
     let min_clearance = best
         .windows(2)
         .flat_map(|w| {
@@ -93,6 +98,22 @@ pub fn escape(input: &PlanInput, field: &ObstacleField) -> Option<Escape> {
                 .map(move |o| o.clearance(w[0].0, w[0].1, w[1].0, w[1].1))
         })
         .fold(Real::INFINITY, Real::min);
+    // The chance of being close now, and of coming close later: entries into the grown
+    // polygons while it flies.
+    let risk = field
+        .obstacles
+        .iter()
+        .map(|o| o.inside_chance(start, t0, field.t_end))
+        .sum::<Real>()
+        + best
+            .windows(2)
+            .flat_map(|w| {
+                field
+                    .obstacles
+                    .iter()
+                    .map(move |o| o.risk_with_peak(w[0].0, w[0].1, w[1].0, w[1].1, t0).0)
+            })
+            .sum::<Real>();
     Some(Escape {
         path: best
             .iter()
@@ -105,27 +126,78 @@ pub fn escape(input: &PlanInput, field: &ObstacleField) -> Option<Escape> {
         horizon: ESCAPE_HORIZON,
         shortfall,
         min_clearance,
+        risk,
     })
 }
 
-/// The worst shortfall below any obstacle's required margin along the timed path, and its
-/// mean over time (each of [`PIECES`] equal stretches of time counted at its worst).
-fn shortfall(field: &ObstacleField, path: &[(Vec2, Seconds)]) -> (Metres, Metres) {
+/// Where the timed path is at `t`, held at its ends (`path` has at least two points).
+fn at(path: &[(Vec2, Seconds)], t: Seconds) -> Vec2 {
+    let k = path.partition_point(|w| w.1 < t).clamp(1, path.len() - 1);
+    let ((a, ta), (b, tb)) = (path[k - 1], path[k]);
+    let f = if tb > ta {
+        ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    a + (b - a) * f
+}
+
+/// The risk of the timed path near-term first: the chance of being within the safety
+/// distance of any obstacle (the sum of their bounds), integrated over time with the
+/// weight 2^(−t / [`EXPOSURE_HALF_LIFE`]). Each of [`EXPOSURE_PIECES`] pieces counts at its
+/// largest chance of three samples, and at least ½ where its mean passes within the
+/// safety distance of a polygon, so that a thin obstacle cannot hide between samples.
+fn exposure(field: &ObstacleField, path: &[(Vec2, Seconds)]) -> Seconds {
     let (Some(&(_, t0)), Some(&(_, t1))) = (path.first(), path.last()) else {
-        return (0.0, 0.0);
+        return 0.0;
     };
-    let at = |t: Seconds| {
-        let k = path.partition_point(|w| w.1 < t).clamp(1, path.len() - 1);
-        let ((a, ta), (b, tb)) = (path[k - 1], path[k]);
-        let f = if tb > ta {
-            ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        a + (b - a) * f
+    if path.len() < 2 {
+        return 0.0;
+    }
+    let dt = (t1 - t0) / EXPOSURE_PIECES as Real;
+    // Every piece's ends and middle: 2n + 1 samples, shared by neighbours.
+    let sample_t = |j: usize| t0 + 0.5 * dt * j as Real;
+    let mut total = 0.0;
+    for o in &field.obstacles {
+        let mut chance: Option<Vec<Real>> = None;
+        for k in 0..EXPOSURE_PIECES {
+            let (ta, tb) = (sample_t(2 * k), sample_t(2 * k + 2));
+            let (a, b) = (at(path, ta), at(path, tb));
+            if !o.within_risk_reach(a, b) {
+                continue;
+            }
+            let chance = chance.get_or_insert_with(|| {
+                (0..=2 * EXPOSURE_PIECES)
+                    .map(|j| {
+                        let t = sample_t(j);
+                        o.inside_chance(at(path, t), t, field.t_end)
+                    })
+                    .collect()
+            });
+            let sampled = chance[2 * k..=2 * k + 2]
+                .iter()
+                .copied()
+                .fold(0.0, Real::max);
+            let piece = if sampled < 0.5 && o.comes_within(a, ta, b, tb, field.safety_distance) {
+                0.5
+            } else {
+                sampled
+            };
+            total += dt * piece * (-(0.5 * (ta + tb) - t0) / EXPOSURE_HALF_LIFE).exp2();
+        }
+    }
+    total
+}
+
+/// The worst shortfall below any obstacle's required margin along the timed path (each of
+/// [`PIECES`] equal stretches of time counted at its worst).
+fn shortfall(field: &ObstacleField, path: &[(Vec2, Seconds)]) -> Metres {
+    let (Some(&(_, t0)), Some(&(_, t1))) = (path.first(), path.last()) else {
+        return 0.0;
     };
+    let at = |t: Seconds| at(path, t);
     let dt = (t1 - t0) / PIECES as Real;
-    let (mut worst, mut sum) = (0.0, 0.0);
+    let mut worst = 0.0;
     for k in 0..PIECES {
         let (ta, tb) = (t0 + dt * k as Real, t0 + dt * (k + 1) as Real);
         let (a, b) = (at(ta), at(tb));
@@ -142,9 +214,8 @@ fn shortfall(field: &ObstacleField, path: &[(Vec2, Seconds)]) -> (Metres, Metres
             })
             .fold(0.0, Real::max);
         worst = Real::max(worst, piece);
-        sum += piece;
     }
-    (worst, sum / PIECES as Real)
+    worst
 }
 
 /// The global path's first `duration` seconds, timed (less when it ends sooner).

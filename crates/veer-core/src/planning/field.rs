@@ -386,6 +386,49 @@ impl FieldObstacle {
         }
     }
 
+    /// Whether a segment from `a` to `b` can run any risk against the obstacle at all: it
+    /// touches the box of everything within [`FAR_Z`] σ of the grown polygon over the
+    /// horizon.
+    #[must_use]
+    pub fn within_risk_reach(&self, a: Vec2, b: Vec2) -> bool {
+        Aabb::of_segment(a, b).distance_to(&self.risk_reach) <= 0.0
+    }
+
+    /// An upper bound on the chance that a vehicle at `p` at time `t` is within the safety
+    /// distance of the obstacle, under its prediction (1 past the horizon `t_end`).
+    #[must_use]
+    pub fn inside_chance(&self, p: Vec2, t: Seconds, t_end: Seconds) -> Real {
+        match &self.motion {
+            FieldMotion::Static { covariance, .. } => {
+                if Aabb::of_segment(p, p).distance_to(&self.risk_reach) > 0.0 {
+                    return 0.0;
+                }
+                self.outline.inside_bound(p, covariance)
+            }
+            FieldMotion::Moving {
+                t0,
+                step,
+                centers,
+                covariances,
+                ..
+            } => {
+                if t > t_end {
+                    return 1.0;
+                }
+                let (c, k) = interpolate(*t0, *step, centers, t);
+                let u = ((t - t0) / step - k as Real).clamp(0.0, 1.0);
+                let cov = covariances[k] + (covariances[k + 1] - covariances[k]) * u;
+                let r = p - c;
+                if r.norm() > self.outline.radius + FAR_Z * largest_sigma(&cov) {
+                    return 0.0;
+                }
+                let turn = -self.angle_at(t);
+                self.outline
+                    .inside_bound(rotate(r, turn), &rotated_matrix(cov, turn))
+            }
+        }
+    }
+
     /// The risk of a segment past a moving obstacle, in time steps of its own: each step as
     /// long as the relative motion takes to cover σ (at least [`RISK_STEP_MIN`], at most
     /// [`RISK_STEP_MAX`] and a tenth of the time since the first knot, over which σ grows
@@ -539,6 +582,33 @@ impl FieldObstacle {
             }
         });
         best
+    }
+
+    /// Whether the UAV on this segment comes within `distance` (at most the safety distance)
+    /// of the predicted polygon.
+    #[must_use]
+    pub fn comes_within(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+        distance: Metres,
+    ) -> bool {
+        if Aabb::of_segment(a, b).distance_to(&self.reach) > 0.0 {
+            return false;
+        }
+        let mut near = false;
+        // The pieces' margins are at least the safety distance, so skipping by them skips
+        // nothing within `distance`.
+        self.for_each_piece(a, ta, b, tb, true, |piece| {
+            near = near
+                || self
+                    .polygon
+                    .distance_to_segment_within(piece.r0, piece.r1, distance)
+                    < distance.max(Real::MIN_POSITIVE);
+        });
+        near
     }
 
     /// Calls `f` for each [`Piece`] of the segment between prediction knots. With `only_near`,

@@ -45,7 +45,7 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
     };
     let global_times = match global_times(input) {
         Ok(t) => t,
-        Err(why) => return Ok(report.infeasible(None, why)),
+        Err(why) => return Ok(report.infeasible(None, why, None)),
     };
     let global_time = global_times.last().copied().unwrap_or(input.start_time) - input.start_time;
     let horizon = (4.0 * global_time).max(global_time + 60.0);
@@ -92,10 +92,10 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         )?,
     };
     let out = match outcome {
-        Ok(spliced) => report.planned(&global_decision, spliced),
+        Ok(spliced) => report.planned(&global_decision, spliced, &field),
         Err(why) => PlanOutput {
             escape: escape(input, &field),
-            ..report.infeasible(Some(&global_decision), why)
+            ..report.infeasible(Some(&global_decision), why, Some(&field))
         },
     };
     Ok(PlanOutput { continuity, ..out })

@@ -2,9 +2,13 @@
 //! was decided, predicted and searched. `Report` builds both answers, the planned one and
 //! the `infeasible` one, from the same pieces.
 
-use super::answer::{ObstacleReport, PlanOutput, Status, TimedWaypoint, WindowReport};
+use super::answer::{
+    ObstacleReport, PlanOutput, SafetyReport, Status, TimedWaypoint, WindowReport,
+};
 use super::decision::Decision;
+use super::field::ObstacleField;
 use super::input::PlanInput;
+use super::path_risk::{PathRisk, path_risk};
 use super::splice::Source;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::prediction::Prediction;
@@ -59,8 +63,9 @@ pub(super) struct Report<'a> {
 }
 
 impl Report<'_> {
-    /// The answer for a safe path, judged against the global path's decision.
-    pub fn planned(self, global: &Decision, spliced: Spliced) -> PlanOutput {
+    /// The answer for a safe path, judged against the global path's decision, with the risk
+    /// it runs among `field`'s obstacles.
+    pub fn planned(self, global: &Decision, spliced: Spliced, field: &ObstacleField) -> PlanOutput {
         let Spliced {
             path,
             decision,
@@ -82,6 +87,8 @@ impl Report<'_> {
             .iter()
             .map(|o| o.min_clearance)
             .reduce(Real::min);
+        let timed: Vec<(Vec2, Seconds)> = path.iter().map(|w| (w.position, w.t)).collect();
+        let risk = path_risk(field, &timed, field.rule.hold, t0);
         PlanOutput {
             // A kept previous detour has no window of its own, but is one.
             status: if windows.is_empty() && path.iter().all(|w| w.source == Source::Global) {
@@ -90,7 +97,7 @@ impl Report<'_> {
                 Status::Replanned
             },
             length: crate::geometry::polyline_length(&positions),
-            obstacles: self.obstacles(global, Some(&decision), t0 + flight_time),
+            obstacles: self.obstacles(global, Some((&decision, &risk)), t0 + flight_time),
             path,
             windows,
             global_length: self.global_length,
@@ -102,11 +109,22 @@ impl Report<'_> {
             warnings,
             escape: None,
             continuity: None,
+            safety: SafetyReport {
+                rule: field.rule,
+                prediction_horizon: Some(field.t_end - t0),
+                risk: Some(risk),
+            },
         }
     }
 
-    /// The `infeasible` answer; `global` is the global path's decision once it is known.
-    pub fn infeasible(self, global: Option<&Decision>, why: Refusal) -> PlanOutput {
+    /// The `infeasible` answer; `global` is the global path's decision once it is known,
+    /// `field` the obstacles once they are prepared.
+    pub fn infeasible(
+        self,
+        global: Option<&Decision>,
+        why: Refusal,
+        field: Option<&ObstacleField>,
+    ) -> PlanOutput {
         let Refusal {
             reason,
             conflicting,
@@ -132,15 +150,20 @@ impl Report<'_> {
             warnings: self.warnings,
             escape: None,
             continuity: None,
+            safety: SafetyReport {
+                rule: self.input.rule(),
+                prediction_horizon: field.map(|f| f.t_end - self.input.start_time),
+                risk: None,
+            },
         }
     }
 
-    /// Per obstacle: class, threat to the global path, clearances, and the prediction
-    /// sampled over the flight (one point for a static obstacle).
+    /// Per obstacle: class, threat to the global path, clearances and risk along the answer,
+    /// and the prediction sampled over the flight (one point for a static obstacle).
     fn obstacles(
         &self,
         global: &Decision,
-        final_decision: Option<&Decision>,
+        answer: Option<(&Decision, &PathRisk)>,
         t_end: Seconds,
     ) -> Vec<ObstacleReport> {
         let t0 = self.input.start_time;
@@ -169,10 +192,11 @@ impl Report<'_> {
                         .obstacles
                         .get(i)
                         .map_or(Real::INFINITY, |d| d.min_clearance),
-                    min_clearance: final_decision
-                        .and_then(|d| d.obstacles.get(i))
+                    min_clearance: answer
+                        .and_then(|(d, _)| d.obstacles.get(i))
                         .map(|d| d.min_clearance),
                     predicted,
+                    risk: answer.and_then(|(_, r)| r.obstacles.get(i)).copied(),
                 }
             })
             .collect()

@@ -210,6 +210,32 @@ impl Outline {
         }
         rate
     }
+
+    /// An upper bound on the chance that a vehicle at `r` (in the polygon's frame) is inside
+    /// K when the obstacle's error has covariance `cov`: K lies within each of its supporting
+    /// half-planes, so the chance is at most the least of theirs, Φ(−n·(r − x)/√(nᵀΣn)) at
+    /// each boundary node x with outward normal n. 1 when the covariance is not finite.
+    #[must_use]
+    pub fn inside_bound(&self, r: Vec2, cov: &Matrix2<Real>) -> Real {
+        if !cov.iter().all(|c| c.is_finite()) {
+            return 1.0;
+        }
+        // Φ is increasing: the least chance is at the largest whitened distance.
+        let z = self
+            .nodes
+            .iter()
+            .map(|node| {
+                let sd = node
+                    .n
+                    .dot(&(cov * node.n))
+                    .max(0.0)
+                    .sqrt()
+                    .max(CERTAIN_SIGMA);
+                node.n.dot(&(r - node.x)) / sd
+            })
+            .fold(Real::NEG_INFINITY, Real::max);
+        normal_cdf(-z).min(1.0)
+    }
 }
 
 /// E[max(0, X)] for X ~ N(mean, sd²).
@@ -260,6 +286,30 @@ mod tests {
         for n in &o.nodes {
             assert!((n.n.norm() - 1.0).abs() < 1e-12);
         }
+    }
+
+    /// Facing one edge of a grown square, the tightest supporting half-plane is that edge's:
+    /// the bound is the half-plane's chance Φ(−(D − h − g)/σ) at distance D from the centre,
+    /// and at the centre it is at least Φ((h + g)/σ).
+    #[test]
+    fn the_inside_bound_is_the_facing_half_plane() {
+        let (h, g, sigma) = (3.0, 2.0, 4.0);
+        let outline = Outline::new(&square(h), g);
+        let cov = Matrix2::identity() * sigma * sigma;
+        for d in [6.0, 10.0, 20.0] {
+            let bound = outline.inside_bound(Vec2::new(d, 0.0), &cov);
+            let exact = normal_cdf(-(d - h - g) / sigma);
+            assert!(
+                (bound - exact).abs() < 1e-12,
+                "{bound} against {exact} at {d}"
+            );
+        }
+        let centre = outline.inside_bound(Vec2::zeros(), &cov);
+        assert!((centre - normal_cdf((h + g) / sigma)).abs() < 1e-12);
+        // A certain obstacle: 0 outside, 1 inside.
+        let zero = Matrix2::zeros();
+        assert!(outline.inside_bound(Vec2::new(5.1, 0.0), &zero) < 1e-12);
+        assert!(outline.inside_bound(Vec2::new(4.9, 0.0), &zero) > 1.0 - 1e-12);
     }
 
     /// A straight pass at constant speed past a thin set with a frozen error (Σ constant):
