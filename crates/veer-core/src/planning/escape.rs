@@ -28,8 +28,10 @@ const EXPOSURE_PIECES: usize = 40;
 /// The exposure's weight halves every this many seconds: a chance of being close now
 /// outweighs the same chance later, when the vehicle will have asked again.
 pub const EXPOSURE_HALF_LIFE: Seconds = ESCAPE_HORIZON / 2.0;
-/// Exposures this close are equally good (seconds); then progress decides.
-const TIE: Seconds = 1e-3;
+/// Exposures this close to the least are equally good (seconds); then progress decides.
+/// Chosen in closed loop (BENCHMARKS §7): a tighter tie flees wide predictions that the
+/// next answers would have narrowed, and flies further with no fewer close passes.
+const TIE: Seconds = 0.2;
 
 /// The escape for `input` among `field`'s obstacles, `None` when nothing can be flown
 /// (the wind is faster than the UAV in every direction).
@@ -81,13 +83,12 @@ pub fn escape(input: &PlanInput, field: &ObstacleField) -> Option<Escape> {
         let miss = (flown.last().map_or(start, |w| w.0) - goal).norm();
         (flown, score, miss)
     });
-    let (best, _, _) = scored.min_by(|a, b| {
-        if (a.1 - b.1).abs() <= TIE {
-            a.2.total_cmp(&b.2)
-        } else {
-            a.1.total_cmp(&b.1)
-        }
-    })?;
+    let scored: Vec<_> = scored.collect();
+    let least = scored.iter().map(|c| c.1).fold(Real::INFINITY, Real::min);
+    let (best, _, _) = scored
+        .into_iter()
+        .filter(|c| c.1 <= least + TIE)
+        .min_by(|a, b| a.2.total_cmp(&b.2).then(a.1.total_cmp(&b.1)))?;
     let shortfall = shortfall(field, &best);
     let min_clearance = best
         .windows(2)
