@@ -7,6 +7,10 @@
 //! `VEER_TRUTH_PLANS=N VEER_TRUTH_TRACKS=M` change the counts, `VEER_TRUTH_SEED` the seeds.
 //! `VEER_TRUTH_K=1.5,2,2.5,3` plans at each confidence k in turn (the oracles too) and ends
 //! with the trade-off between collisions and `infeasible` answers, one row per planner and k.
+//! `VEER_TRUTH_RULE=HARD_S,HOLD_S,MAX_RISK` plans veer under the two-tier rule
+//! (`planner.hard_horizon_s`, `hold_after_arrival_s`, `max_risk`, DESIGN §3.9). The plans
+//! end with the risk's calibration: plans binned by the risk their answer declares, and how
+//! often each bin's plans, flown to their end, came within the safety distance of the truth.
 use veer_judge as support;
 
 use std::collections::BTreeMap;
@@ -187,6 +191,65 @@ impl AsPlanner {
     }
 }
 
+/// The two-tier rule of `VEER_TRUTH_RULE`, if set.
+fn rule() -> Option<(f64, f64, f64)> {
+    let v = std::env::var("VEER_TRUTH_RULE").ok()?;
+    let x: Vec<f64> = v
+        .split(',')
+        .map(|p| p.trim().parse().expect("VEER_TRUTH_RULE: numbers"))
+        .collect();
+    assert_eq!(x.len(), 3, "VEER_TRUTH_RULE: HARD_S,HOLD_S,MAX_RISK");
+    Some((x[0], x[1], x[2]))
+}
+
+/// Declared risk against what the truth did: per bin of declared risk, the plans, their
+/// mean declared risk, and the share that came within the safety distance with its 95 %
+/// Wilson interval. A calibrated risk has the observed share at most the declared mean.
+fn calibration_table(plans: &[(f64, bool)]) {
+    const EDGES: [f64; 5] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0];
+    println!();
+    println!(
+        "calibration: planned answers by the risk they declare (`safety.risk`), flown to \
+         their end against the truth"
+    );
+    println!();
+    println!(
+        "| declared risk | plans | mean declared | came within the safety distance | observed share [95 % interval] |"
+    );
+    println!("|---|---|---|---|---|");
+    let mut lower = 0.0;
+    for upper in EDGES.into_iter().chain([f64::INFINITY]) {
+        let bin: Vec<&(f64, bool)> = plans
+            .iter()
+            .filter(|(r, _)| *r >= lower && *r < upper)
+            .collect();
+        if !bin.is_empty() {
+            let hits = bin.iter().filter(|(_, hit)| *hit).count();
+            let mean = bin.iter().map(|(r, _)| r).sum::<f64>() / bin.len() as f64;
+            let e = support::risk::wilson(hits, bin.len());
+            println!(
+                "| [{lower:.0e}, {upper:.0e}) | {} | {mean:.2e} | {hits} | {:.2e} [{:.2e}, {:.2e}] |",
+                bin.len(),
+                e.p,
+                e.low,
+                e.high
+            );
+        }
+        lower = upper;
+    }
+    let hits = plans.iter().filter(|(_, hit)| *hit).count();
+    let declared: f64 = plans.iter().map(|(r, _)| r).sum();
+    let e = support::risk::wilson(hits, plans.len().max(1));
+    println!(
+        "| all | {} | {:.2e} | {hits} (declared {declared:.1}) | {:.2e} [{:.2e}, {:.2e}] |",
+        plans.len(),
+        declared / plans.len().max(1) as f64,
+        e.p,
+        e.low,
+        e.high
+    );
+}
+
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     support::percentile(v, 0.5)
@@ -203,6 +266,9 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
     // oracle and the oracle told the kinds answer without a k·σ detour.
     let mut shut: BTreeMap<String, [usize; 4]> = BTreeMap::new();
     let mut as_planner = [AsPlanner::default(); 3];
+    // Each planned answer's declared risk, and whether flown it came within the safety
+    // distance of the truth.
+    let mut calibration: Vec<(f64, bool)> = Vec::new();
     for i in 0..plans {
         let seed = base + i;
         let mut case = truth::plan_case(seed);
@@ -210,6 +276,12 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
             .tracking
             .get_or_insert_with(Default::default)
             .confidence = Some(k);
+        if let Some((hard, hold, max_risk)) = rule() {
+            let planner = case.request.planner.get_or_insert_with(Default::default);
+            planner.hard_horizon_s = Some(hard);
+            planner.hold_after_arrival_s = Some(hold);
+            planner.max_risk = Some(max_risk);
+        }
         let resp = match engine::plan(&case.request, &Limits::default(), engine::Control::none()) {
             Ok(r) => r,
             Err(e) => {
@@ -237,6 +309,9 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
             _ => None,
         };
         as_planner[0].add(flown, safety, truth_open);
+        if let (Some(Some(c)), Some(risk)) = (flown, resp.safety.risk) {
+            calibration.push((risk, c < safety));
+        }
         for (row, path) in [(1, &mixture), (2, &oracle)] {
             let planned = path.as_ref().map(|p| truth::detour_clearance(&case, p));
             as_planner[row].add(planned, safety, truth_open);
@@ -368,6 +443,7 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
             v[((v.len() - 1) as f64 * p).round() as usize]
         }
     };
+    calibration_table(&calibration);
     println!();
     println!(
         "plan time: median {:.1} ms, p95 {:.1} ms; infeasible answers median {:.1} ms",

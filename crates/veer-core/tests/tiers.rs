@@ -148,3 +148,31 @@ fn a_hard_horizon_past_the_prediction_horizon_is_the_single_tier() {
         assert_eq!(answer.safety.risk, None, "infeasible: no path, no risk");
     }
 }
+
+#[test]
+fn an_infeasible_answer_names_the_part_of_the_rule_no_detour_keeps() {
+    // A budget no detour within reach can keep: the reason names the budget and what the
+    // best detour runs beyond the hard horizon.
+    let tight = crossing(PlannerMsg {
+        hard_horizon_s: Some(HARD),
+        max_risk: Some(1e-9),
+        ..PlannerMsg::default()
+    });
+    let answer =
+        engine::plan(&tight, &Limits::default(), engine::Control::none()).expect("a valid request");
+    assert_eq!(answer.status, StatusMsg::Infeasible);
+    let reason = answer.reason.expect("an infeasible answer says why");
+    assert!(
+        reason.starts_with(
+            "no detour keeps the collision risk beyond the hard horizon within max_risk 1.0e-9"
+        ),
+        "{reason}"
+    );
+    let runs: f64 = reason
+        .rsplit("the best runs ")
+        .next()
+        .and_then(|r| r.strip_suffix(" there"))
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("a risk in {reason}"));
+    assert!(runs > 1e-9 && runs < BUDGET, "{reason}");
+}

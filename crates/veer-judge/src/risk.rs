@@ -134,7 +134,8 @@ pub fn monte_carlo(
 }
 
 /// The 95 % Wilson interval of `hits` out of `n`.
-fn wilson(hits: usize, n: usize) -> Estimate {
+#[must_use]
+pub fn wilson(hits: usize, n: usize) -> Estimate {
     let (k, n) = (hits as f64, n as f64);
     let z: f64 = 1.96;
     let p = k / n;

@@ -150,6 +150,8 @@ impl WindowPlanner<'_> {
         Ok(Attempt::Searched(Box::new(Search {
             cost: outcome.evaluation.cost,
             safe: outcome.evaluation.is_safe(),
+            shortfall: outcome.evaluation.penetration,
+            risk: outcome.evaluation.risk,
             static_window,
             planned: PlannedWindow {
                 s_entry,

@@ -90,6 +90,9 @@ pub(super) struct Search<'a> {
     pub(super) problem: LocalProblem<'a>,
     pub(super) cost: Real,
     pub(super) safe: bool,
+    /// The best detour's shortfall below the margins and its risk beyond the hard horizon.
+    pub(super) shortfall: Metres,
+    pub(super) risk: Real,
     /// The window's obstacles are static and the visibility graph found a way round: then
     /// opening out over the room finds the best entry and exit.
     pub(super) static_window: bool,

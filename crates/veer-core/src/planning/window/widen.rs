@@ -4,8 +4,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::parts::{
-    Attempt, PlannedWindow, TimedPath, WIDENINGS, WindowOutcome, WindowPlanner, at_inner_waypoints,
-    doubles_back, is_exact,
+    Attempt, PlannedWindow, Search, TimedPath, WIDENINGS, WindowOutcome, WindowPlanner,
+    at_inner_waypoints, doubles_back, is_exact,
 };
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{polyline_length, vertices_with_arcs};
@@ -147,6 +147,7 @@ impl WindowPlanner<'_> {
             if let Some(n) = narrow.take() {
                 return Ok(WindowOutcome::Planned(n));
             }
+            last_reason = self.why_unsafe(&search);
             last_report = Some(search.planned.report);
             if stop_reason == StopReason::TimeBudget {
                 last_reason = "the time budget ran out before a safe detour was found".into();
@@ -164,6 +165,37 @@ impl WindowPlanner<'_> {
             report: last_report,
             held_back_from,
         })
+    }
+
+    /// Which part of the rule (DESIGN §3.9) the best detour of an unsafe search breaks: a
+    /// margin (safety distance + k·σ up to the hard horizon, the safety distance after), or
+    /// the risk budget beyond the hard horizon.
+    fn why_unsafe(&self, search: &Search<'_>) -> String {
+        let field = self.field;
+        let rule = &field.rule;
+        if search.shortfall > 0.0 {
+            let margins = if field.hard_until < field.t_end {
+                format!(
+                    "safety distance + k·σ for the first {:.1} s, the safety distance after",
+                    rule.hard_horizon
+                )
+            } else {
+                "safety distance + k·σ".to_string()
+            };
+            format!(
+                "no detour keeps the required margin ({margins}): the best falls {:.2} m short",
+                search.shortfall
+            )
+        } else if search.risk > search.problem.risk_budget {
+            format!(
+                "no detour keeps the collision risk beyond the hard horizon within max_risk \
+                 {:.1e}: the best runs {:.2e} there",
+                rule.max_risk,
+                search.risk + (rule.max_risk - search.problem.risk_budget)
+            )
+        } else {
+            "no safe detour found".to_string()
+        }
     }
 
     /// Lets a planned detour leave and rejoin the working path anywhere within `room`
