@@ -21,6 +21,7 @@
 //! arc.
 
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
+use std::sync::LazyLock;
 
 use nalgebra::Matrix2;
 use parry2d_f64::transformation::convex_hull_idx;
@@ -238,14 +239,62 @@ impl Outline {
     }
 }
 
-/// E[max(0, X)] for X ~ N(mean, sd²).
+/// E[max(0, X)] for X ~ N(mean, sd²): sd·g(mean/sd), g(z) = zΦ(z) + φ(z).
 #[must_use]
 pub fn positive_part_mean(mean: Real, sd: Real) -> Real {
     if sd <= 1e-12 * mean.abs().max(1e-300) {
         return mean.max(0.0);
     }
-    let z = mean / sd;
-    mean * normal_cdf(z) + sd * (-0.5 * z * z).exp() / (2.0 * PI).sqrt()
+    sd * positive_part(mean / sd)
+}
+
+/// g(z) = zΦ(z) + φ(z) = E[max(0, z + N(0, 1))], exactly.
+fn positive_part_exact(z: Real) -> Real {
+    z * normal_cdf(z) + (-0.5 * z * z).exp() / (2.0 * PI).sqrt()
+}
+
+/// Where [`positive_part`] is tabulated: below −[`TABLE_Z`] g is under 1e-24, above it g(z)
+/// is z to within as little.
+const TABLE_Z: Real = 10.0;
+/// The table's spacing: cubic Hermite interpolation of g with its derivative Φ errs by at
+/// most h⁴/384·max|g''''|, about 1e-9 of φ's peak and 1e-5 of g itself at z = −8.
+const TABLE_STEP: Real = 1.0 / 32.0;
+
+/// g and its derivative Φ at every [`TABLE_STEP`] over [−[`TABLE_Z`], [`TABLE_Z`]]: the flux
+/// integral calls g at every boundary node of every step, and the error function is most of
+/// the risk's cost when computed each time.
+static POSITIVE_PART: LazyLock<Vec<(Real, Real)>> = LazyLock::new(|| {
+    let n = (2.0 * TABLE_Z / TABLE_STEP).round() as usize;
+    (0..=n)
+        .map(|i| {
+            let z = -TABLE_Z + TABLE_STEP * i as Real;
+            (positive_part_exact(z), normal_cdf(z))
+        })
+        .collect()
+});
+
+/// g(z) = zΦ(z) + φ(z), interpolated from [`POSITIVE_PART`].
+fn positive_part(z: Real) -> Real {
+    if z.is_nan() {
+        return Real::NAN;
+    }
+    if z <= -TABLE_Z {
+        return 0.0;
+    }
+    if z >= TABLE_Z {
+        return z;
+    }
+    let table = &*POSITIVE_PART;
+    // u > 0 here, so truncation is the floor.
+    let u = (z + TABLE_Z) / TABLE_STEP;
+    let i = (u as usize).min(table.len() - 2);
+    let f = u - i as Real;
+    let ((g0, d0), (g1, d1)) = (table[i], table[i + 1]);
+    let (f2, f3) = (f * f, f * f * f);
+    g0 * (2.0 * f3 - 3.0 * f2 + 1.0)
+        + d0 * TABLE_STEP * (f3 - 2.0 * f2 + f)
+        + g1 * (-2.0 * f3 + 3.0 * f2)
+        + d1 * TABLE_STEP * (f3 - f2)
 }
 
 /// Φ(z), the standard normal distribution function.
@@ -286,6 +335,24 @@ mod tests {
         for n in &o.nodes {
             assert!((n.n.norm() - 1.0).abs() < 1e-12);
         }
+    }
+
+    /// The tabulated g(z) = zΦ(z) + φ(z) agrees with the formula to 1e-6 of itself wherever
+    /// it is above 1e-300, and to 1e-12 absolutely.
+    #[test]
+    fn the_positive_part_table_is_the_formula() {
+        let mut z = -9.99;
+        while z < 9.99 {
+            let (got, want) = (positive_part(z), positive_part_exact(z));
+            assert!(
+                (got - want).abs() <= 1e-6 * want + 1e-12,
+                "g({z}) = {got} against {want}"
+            );
+            z += 0.0137;
+        }
+        assert_eq!(positive_part(-10.5), 0.0);
+        assert_eq!(positive_part(10.5), 10.5);
+        assert!((positive_part_mean(2.0, 0.0) - 2.0).abs() < 1e-15);
     }
 
     /// Facing one edge of a grown square, the tightest supporting half-plane is that edge's:
