@@ -12,6 +12,7 @@ use super::answer::{Escape, TimedWaypoint};
 use super::field::ObstacleField;
 use super::input::PlanInput;
 use super::splice::Source;
+use crate::geometry::polyline::position_at_time;
 use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// How far ahead an escape is judged, seconds: long enough to turn away from what is
@@ -27,7 +28,7 @@ const PIECES: usize = 20;
 const EXPOSURE_PIECES: usize = 40;
 /// The exposure's weight halves every this many seconds: a chance of being close now
 /// outweighs the same chance later, when the vehicle will have asked again.
-pub const EXPOSURE_HALF_LIFE: Seconds = ESCAPE_HORIZON / 2.0;
+const EXPOSURE_HALF_LIFE: Seconds = ESCAPE_HORIZON / 2.0;
 /// Exposures this close to the least are equally good (seconds); then progress decides.
 /// Chosen in closed loop (BENCHMARKS §7): a tighter tie flees wide predictions that the
 /// next answers would have narrowed, and flies further with no fewer close passes.
@@ -131,16 +132,10 @@ pub fn escape(input: &PlanInput, field: &ObstacleField) -> Option<Escape> {
     })
 }
 
-/// Where the timed path is at `t`, held at its ends (`path` has at least two points).
+/// Where the timed path is at `t`, held at its ends (the origin for an empty path, which
+/// no caller passes).
 fn at(path: &[(Vec2, Seconds)], t: Seconds) -> Vec2 {
-    let k = path.partition_point(|w| w.1 < t).clamp(1, path.len() - 1);
-    let ((a, ta), (b, tb)) = (path[k - 1], path[k]);
-    let f = if tb > ta {
-        ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
-    a + (b - a) * f
+    position_at_time(path, t, |w| w.1, |w| w.0).unwrap_or_else(Vec2::zeros)
 }
 
 /// The risk of the timed path near-term first: the chance of being within the safety

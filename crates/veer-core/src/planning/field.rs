@@ -400,7 +400,7 @@ impl FieldObstacle {
     pub fn inside_chance(&self, p: Vec2, t: Seconds, t_end: Seconds) -> Real {
         match &self.motion {
             FieldMotion::Static { covariance, .. } => {
-                if Aabb::of_segment(p, p).distance_to(&self.risk_reach) > 0.0 {
+                if !self.within_risk_reach(p, p) {
                     return 0.0;
                 }
                 self.outline.inside_bound(p, covariance)
