@@ -142,32 +142,40 @@ fn main() {
     );
     println!();
     println!(
-        "| noise σ (m) | runs | reached the goal | flown / mission p50 | p95 | worst | replans followed by an escape |"
+        "| noise σ (m) | runs | reached the goal | flown / mission p50 | p95 | worst | replans followed by an escape | runs inside the safety distance | plan time p99 (ms) |"
     );
-    println!("|---|---|---|---|---|---|---|");
-    let mut by_noise: BTreeMap<String, Vec<&Summary>> = BTreeMap::new();
+    println!("|---|---|---|---|---|---|---|---|---|");
+    // Keyed by millimetres, so that the levels sort by size.
+    let mut by_noise: BTreeMap<u64, Vec<&Pair>> = BTreeMap::new();
     for p in &pairs {
         by_noise
-            .entry(format!("{}", p.sigma))
+            .entry((p.sigma * 1000.0).round() as u64)
             .or_default()
-            .push(&p.with);
+            .push(p);
     }
-    for (sigma, set) in &by_noise {
+    for (mm, set) in &by_noise {
         let mut flown: Vec<f64> = set
             .iter()
-            .map(|s| s.flown_length_m / s.global_length_m)
+            .map(|p| p.with.flown_length_m / p.with.global_length_m)
             .collect();
         flown.sort_by(f64::total_cmp);
-        let replans: usize = set.iter().map(|s| s.replans).sum();
-        let escapes: usize = set.iter().map(|s| s.escapes_flown).sum();
+        let replans: usize = set.iter().map(|p| p.with.replans).sum();
+        let escapes: usize = set.iter().map(|p| p.with.escapes_flown).sum();
+        let mut ms: Vec<f64> = set.iter().flat_map(|p| p.ms_with.iter().copied()).collect();
+        ms.sort_by(f64::total_cmp);
         println!(
-            "| {sigma} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1} % |",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1} % | {} | {:.0} |",
+            *mm as f64 / 1000.0,
             set.len(),
-            set.iter().filter(|s| s.arrived).count(),
+            set.iter().filter(|p| p.with.arrived).count(),
             percentile(&flown, 0.5),
             percentile(&flown, 0.95),
             percentile(&flown, 1.0),
-            100.0 * escapes as f64 / replans.max(1) as f64
+            100.0 * escapes as f64 / replans.max(1) as f64,
+            set.iter()
+                .filter(|p| p.with.time_inside_safety_s > 0.0)
+                .count(),
+            percentile(&ms, 0.99),
         );
     }
     let encounters_switching = |with: bool| {

@@ -151,13 +151,19 @@ fn a_hard_horizon_past_the_prediction_horizon_is_the_single_tier() {
 
 #[test]
 fn an_infeasible_answer_names_the_part_of_the_rule_no_detour_keeps() {
-    // A budget no detour within reach can keep: the reason names the budget and what the
-    // best detour runs beyond the hard horizon.
-    let tight = crossing(PlannerMsg {
+    // The aircraft crosses the goal a few seconds after the earliest arrival, while the
+    // vehicle waits there: no detour changes that, and the wait is beyond the hard horizon.
+    // The reason names the budget and what the best detour runs beyond it.
+    let mut tight = crossing(PlannerMsg {
         hard_horizon_s: Some(HARD),
+        hold_after_arrival_s: Some(10.0),
         max_risk: Some(1e-9),
         ..PlannerMsg::default()
     });
+    for fix in &mut tight.obstacles[0].track {
+        fix.x += 270.0;
+        fix.y += 15.0 * 34.0;
+    }
     let answer =
         engine::plan(&tight, &Limits::default(), engine::Control::none()).expect("a valid request");
     assert_eq!(answer.status, StatusMsg::Infeasible);
@@ -174,5 +180,8 @@ fn an_infeasible_answer_names_the_part_of_the_rule_no_detour_keeps() {
         .and_then(|r| r.strip_suffix(" there"))
         .and_then(|r| r.parse().ok())
         .unwrap_or_else(|| panic!("a risk in {reason}"));
-    assert!(runs > 1e-9 && runs < BUDGET, "{reason}");
+    assert!(
+        runs > BUDGET && runs <= 1.0,
+        "waiting in the aircraft's way is a large risk: {reason}"
+    );
 }

@@ -1,6 +1,6 @@
 //! Random closed-loop encounters (DESIGN §10) for `tests/simulate.rs` and
 //! `benches/closed_loop.rs`: a target meeting a 600 m mission near where the UAV gets
-//! there, by one of five kinds of true motion, seen at 0.1-3 m of noise.
+//! there, by one of five kinds of true motion, seen at 0.1-10 m of noise.
 
 use crate::simulate::scenario::SimScenario;
 use rand::{RngExt, SeedableRng};
@@ -16,8 +16,8 @@ pub const KINDS: [&str; 5] = [
     "accelerating",
 ];
 
-/// Sensor noise levels, by `(seed / 5) % 4`, metres.
-pub const NOISE: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
+/// Sensor noise levels, by `(seed / 5) % 5`, metres: from a lidar's to ADS-B's.
+pub const NOISE: [f64; 5] = [0.1, 0.3, 1.0, 3.0, 10.0];
 
 /// Encounter `seed`: its kind, noise and scenario.
 #[must_use]
@@ -28,7 +28,7 @@ pub const NOISE: [f64; 4] = [0.1, 0.3, 1.0, 3.0];
 pub fn encounter(seed: u64) -> (&'static str, f64, SimScenario) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let kind = KINDS[(seed % 5) as usize];
-    let sigma = NOISE[((seed / 5) % 4) as usize];
+    let sigma = NOISE[((seed / 5) % 5) as usize];
     let meet_x = 200.0 + 250.0 * rng.random::<f64>();
     let meet_t = meet_x / 10.0;
     let (heading, speed, motion) = match kind {

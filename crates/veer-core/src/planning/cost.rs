@@ -322,20 +322,39 @@ impl LocalProblem<'_> {
             // Before waypoint j nothing changed; from it on, the times did.
             let mut pen: Metres = cache.segments[..j].iter().map(|s| s.penetration).sum();
             let mut risk: Real = cache.segments[..j].iter().map(|s| s.risk).sum();
-            let mut t = old_in.start;
-            for i in j..=n {
-                let (p0, p1) = (self.point(interior, i), self.point(interior, i + 1));
-                let dt = match i {
-                    i if i == j => dt_in,
-                    i if i == j + 1 => dt_out,
-                    i => cache.segments[i].dt,
-                };
-                pen += self.field.penetration(p0, t, p1, t + dt);
-                risk += self.field.soft_risk(p0, t, p1, t + dt);
-                t += dt;
+            let timed: Vec<(Vec2, Seconds, Vec2, Seconds)> = (j..=n)
+                .scan(old_in.start, |t, i| {
+                    let dt = match i {
+                        i if i == j => dt_in,
+                        i if i == j + 1 => dt_out,
+                        i => cache.segments[i].dt,
+                    };
+                    let piece = (
+                        self.point(interior, i),
+                        *t,
+                        self.point(interior, i + 1),
+                        *t + dt,
+                    );
+                    *t += dt;
+                    Some(piece)
+                })
+                .collect();
+            for &(p0, t0, p1, t1) in &timed {
+                pen += self.field.penetration(p0, t0, p1, t1);
             }
-            let (hold_pen, hold_risk) = self.hold_score(t);
-            (pen + hold_pen, risk + hold_risk)
+            let arrival = timed.last().map_or(old_in.start, |piece| piece.3);
+            let (hold_pen, hold_risk) = self.hold_score(arrival);
+            pen += hold_pen;
+            risk += hold_risk;
+            // The risk is the dear part and only adds: stop once the bound is passed.
+            for &(p0, t0, p1, t1) in &timed {
+                let floor = self.total_cost(&flown, pen.max(0.0), risk.max(0.0));
+                if floor >= bound {
+                    return floor;
+                }
+                risk += self.field.soft_risk(p0, t0, p1, t1);
+            }
+            (pen, risk)
         };
         self.total_cost(&flown, penetration.max(0.0), risk.max(0.0))
     }

@@ -842,8 +842,16 @@ fn prepare(
     let radius = input.polygon.radius();
     // A rotation by α moves a point at distance ρ from the reference point by 2ρ sin(α/2).
     let turn_reach = |alpha: Real| 2.0 * radius * (0.5 * alpha.min(std::f64::consts::PI)).sin();
+    // Beyond the hard horizon the vehicle will have asked again before it gets there: the
+    // error it cannot react to is that of a prediction made a hard horizon ahead, which is
+    // what σ is at the hard horizon now (DESIGN §3.9).
+    let reacted = (hard_until < t_end).then(|| prediction.at(hard_until.max(t_start)));
     let sample = |t: Seconds| {
         let p = prediction.at(t);
+        let error = match reacted {
+            Some(at_hard) if t > hard_until => at_hard,
+            _ => p,
+        };
         // Beyond the hard horizon only the safety distance is a margin; the uncertainty is
         // the risk's (DESIGN §3.9).
         let uncertainty = if t <= hard_until + 1e-9 {
@@ -856,7 +864,7 @@ fn prepare(
             safety + uncertainty,
             p.rotation,
             // A heading error δ moves a point at distance ρ by about ρ·δ, in any direction.
-            p.covariance + Matrix2::identity() * (radius * p.rotation_sigma).powi(2),
+            error.covariance + Matrix2::identity() * (radius * error.rotation_sigma).powi(2),
         )
     };
     let knots: Vec<(Vec2, Metres, Real, Matrix2<Real>)> =
@@ -1100,5 +1108,70 @@ mod tests {
             }
         }
         assert!(hits > 100 && hits < 20000, "{hits} of 24000 checks hit");
+    }
+
+    /// Beyond the hard horizon the risk is judged with the error a prediction a hard horizon
+    /// ahead has: the same pass ahead of a uniformly moving target runs the same risk at 20 s
+    /// as at 40 s, and less than where the error keeps growing.
+    #[test]
+    fn beyond_the_hard_horizon_the_error_stops_growing() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let v = Vec2::new(0.0, -3.0);
+        let obs = (0..10)
+            .map(|k| {
+                let t = Real::from(k) - 9.0;
+                let noise = Vec2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+                let mut o = Observation::at(t, Vec2::new(100.0, 0.0) + v * t + noise);
+                o.sigma = Some(0.5);
+                o
+            })
+            .collect();
+        let track = Track::new(obs).unwrap();
+        let prediction = Prediction::from_track(&track, Motion::Linear, &TrackingParams::default());
+        let square = Polygon::new(&[
+            Vec2::new(-2.0, -2.0),
+            Vec2::new(2.0, -2.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(-2.0, 2.0),
+        ])
+        .unwrap();
+        let input = || FieldInput {
+            polygon: &square,
+            prediction: &prediction,
+            relative: true,
+        };
+        let rule = |hard: Seconds| SafetyRule {
+            hard_horizon: hard,
+            max_risk: 1e-3,
+            hold: 0.0,
+            ..SafetyRule::hard_throughout(5.0, 2.0)
+        };
+        // Across the target's predicted track 12 m ahead of it, at 10 m/s, reaching the
+        // track at `t`.
+        let pass = |field: &ObstacleField, t: Seconds| {
+            let c = prediction.at(t).position + Vec2::new(0.0, -12.0);
+            let o = &field.obstacles[0];
+            o.risk_with_peak(
+                c - Vec2::new(50.0, 0.0),
+                t - 5.0,
+                c + Vec2::new(50.0, 0.0),
+                t + 5.0,
+                0.0,
+            )
+            .0
+        };
+        let growing = ObstacleField::new(&[input()], rule(Seconds::INFINITY), 0.0, 120.0);
+        let reacting = ObstacleField::new(&[input()], rule(5.0), 0.0, 120.0);
+        let (at_20, at_40) = (pass(&reacting, 20.0), pass(&reacting, 40.0));
+        assert!(at_20 > 1e-9, "a pass 12 m ahead runs a risk: {at_20}");
+        assert!(
+            (at_20 - at_40).abs() <= 1e-9 * at_20,
+            "the same risk at 20 s and 40 s: {at_20} and {at_40}"
+        );
+        let grown = pass(&growing, 40.0);
+        assert!(
+            grown > 2.0 * at_40,
+            "σ(40 s) > σ(5 s): {grown} against {at_40}"
+        );
     }
 }
