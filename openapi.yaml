@@ -717,7 +717,8 @@ components:
           description: >-
             Seconds from the start during which the margin safety distance + k·σ is kept
             (default: the whole horizon); beyond it, the safety distance from the
-            predicted polygon and the risk budget `max_risk`
+            predicted polygon and the risk budget `max_risk`, the risk judged with the
+            prediction's error at the hard horizon (the vehicle asks again before then)
         max_risk:
           type: number
           minimum: 1.0e-9

@@ -269,6 +269,8 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
     // Each planned answer's declared risk, and whether flown it came within the safety
     // distance of the truth.
     let mut calibration: Vec<(f64, bool)> = Vec::new();
+    // Plans inside the safety distance (not touching) and colliding within the hard horizon.
+    let mut close_within_hard = [0usize; 2];
     for i in 0..plans {
         let seed = base + i;
         let mut case = truth::plan_case(seed);
@@ -311,6 +313,20 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
         as_planner[0].add(flown, safety, truth_open);
         if let (Some(Some(c)), Some(risk)) = (flown, resp.safety.risk) {
             calibration.push((risk, c < safety));
+        }
+        // Under two tiers a plan is only held to the safety distance + k·σ up to the hard
+        // horizon: what it meets after that, flown blind, the vehicle would have asked again
+        // about. So the close passes are split at the hard horizon.
+        if let (Some(Some(c)), Some(hard)) = (flown, resp.safety.hard_horizon_s)
+            && c < safety
+        {
+            let start = resp.path.first().map_or(0.0, |p| p.t);
+            let near = until(&resp.path, start + hard);
+            let c_near = truth::flown_clearance(&near, &case.truths, &case.shapes);
+            println!(
+                "case {seed}: within the hard horizon ({hard} s) the clearance is {c_near:.2} m"
+            );
+            close_within_hard[usize::from(c_near <= 0.0)] += usize::from(c_near < safety);
         }
         for (row, path) in [(1, &mixture), (2, &oracle)] {
             let planned = path.as_ref().map(|p| truth::detour_clearance(&case, p));
@@ -369,6 +385,11 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
     }
     println!();
     println!("## {plans} plans flown against the true motion");
+    println!();
+    println!(
+        "within the hard horizon: {} inside the safety distance, {} collisions",
+        close_within_hard[0], close_within_hard[1]
+    );
     println!();
     for (name, n) in &counts {
         println!("- {name}: {n} ({:.1} %)", 100.0 * *n as f64 / plans as f64);
@@ -452,4 +473,25 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
         pct(&mut infeasible_times, 0.5)
     );
     as_planner
+}
+
+/// The timed path up to `t_end`, cut there.
+fn until(path: &[veer_core::model::PathPointMsg], t_end: f64) -> Vec<((f64, f64), f64)> {
+    let mut out: Vec<((f64, f64), f64)> = Vec::new();
+    for w in path.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if out.is_empty() {
+            out.push(((a.x, a.y), a.t));
+        }
+        if b.t <= t_end {
+            out.push(((b.x, b.y), b.t));
+        } else {
+            if a.t < t_end {
+                let u = (t_end - a.t) / (b.t - a.t);
+                out.push(((a.x + u * (b.x - a.x), a.y + u * (b.y - a.y)), t_end));
+            }
+            break;
+        }
+    }
+    out
 }

@@ -13,9 +13,8 @@ pub const DEFAULT_MAX_RISK: Real = 1.0e-3;
 /// The default of [`SafetyRule::hold`], seconds (DESIGN §3.9).
 pub const DEFAULT_HOLD_AFTER_ARRIVAL_S: Seconds = 0.0;
 /// Seconds of flight one unit of risk is worth in the cost: a detour 1 s longer that takes
-/// 1/30 of risk off is neither better nor worse. Chosen in closed loop (BENCHMARKS §7):
-/// the risk is what the plan would run if flown blind, and the vehicle asks again every
-/// second, so a far risk is worth less than its face value.
+/// 1/30 of risk off is neither better nor worse. Chosen in closed loop against 1000 s
+/// (DESIGN §3.9, `docs/decisions.md`).
 pub const RISK_WEIGHT_S: Real = 30.0;
 
 /// What a plan must keep.
