@@ -430,7 +430,7 @@ impl FieldObstacle {
     }
 
     /// The risk of a segment past a moving obstacle, in time steps of its own: each step as
-    /// long as the relative motion takes to cover σ (at least [`RISK_STEP_MIN`], at most
+    /// long as the relative motion takes to cover [`RISK_STEP_SIGMAS`] σ (at least [`RISK_STEP_MIN`], at most
     /// [`RISK_STEP_MAX`] and a tenth of the time since the first knot, over which σ grows
     /// little), two Gauss–Legendre nodes each. Far from the knots' spacing where σ is wide,
     /// which is where most of a long path is.
@@ -468,7 +468,7 @@ impl FieldObstacle {
             let sigma_lo = largest_sigma(&c0)
                 .min(largest_sigma(&c1))
                 .max(CERTAIN_SIGMA);
-            let h = (sigma_lo / v_rel.norm().max(1e-9))
+            let h = (RISK_STEP_SIGMAS * sigma_lo / v_rel.norm().max(1e-9))
                 .min(RISK_STEP_MAX)
                 .min(0.1 * (t - t0).max(10.0 * RISK_STEP_MIN))
                 .max(RISK_STEP_MIN)
@@ -722,6 +722,10 @@ const RISK_NODES: [(Real, Real); 2] = [
     (0.788_675_134_594_812_9, 0.5),
 ];
 
+/// How many σ of relative motion one time step of a moving obstacle's risk integral spans:
+/// within 1.2 % of steps of one σ on the Monte-Carlo encounters, for half the work
+/// (DESIGN §3.8).
+const RISK_STEP_SIGMAS: Real = 2.0;
 /// Shortest time step of a moving obstacle's risk integral, seconds.
 const RISK_STEP_MIN: Seconds = 0.02;
 /// Longest time step of a moving obstacle's risk integral, seconds.
