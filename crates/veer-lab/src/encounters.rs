@@ -7,7 +7,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 
-/// The kinds of encounter, by `seed % 5`.
+/// The kinds of encounter, by `seed` modulo their number.
 pub const KINDS: [&str; 5] = [
     "crossing",
     "head-on",
@@ -16,7 +16,8 @@ pub const KINDS: [&str; 5] = [
     "accelerating",
 ];
 
-/// Sensor noise levels, by `(seed / 5) % 5`, metres: from a lidar's to ADS-B's.
+/// Sensor noise levels, by `seed / KINDS.len()` modulo their number, metres: from a lidar's
+/// to ADS-B's.
 pub const NOISE: [f64; 5] = [0.1, 0.3, 1.0, 3.0, 10.0];
 
 /// Encounter `seed`: its kind, noise and scenario.
@@ -27,8 +28,9 @@ pub const NOISE: [f64; 5] = [0.1, 0.3, 1.0, 3.0, 10.0];
 )]
 pub fn encounter(seed: u64) -> (&'static str, f64, SimScenario) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let kind = KINDS[(seed % 5) as usize];
-    let sigma = NOISE[((seed / 5) % 5) as usize];
+    let (kinds, levels) = (KINDS.len() as u64, NOISE.len() as u64);
+    let kind = KINDS[(seed % kinds) as usize];
+    let sigma = NOISE[((seed / kinds) % levels) as usize];
     let meet_x = 200.0 + 250.0 * rng.random::<f64>();
     let meet_t = meet_x / 10.0;
     let (heading, speed, motion) = match kind {

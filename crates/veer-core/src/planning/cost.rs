@@ -322,8 +322,10 @@ impl LocalProblem<'_> {
             // Before waypoint j nothing changed; from it on, the times did.
             let mut pen: Metres = cache.segments[..j].iter().map(|s| s.penetration).sum();
             let mut risk: Real = cache.segments[..j].iter().map(|s| s.risk).sum();
-            let timed: Vec<(Vec2, Seconds, Vec2, Seconds)> = (j..=n)
-                .scan(old_in.start, |t, i| {
+            // The segments from waypoint j on, timed anew: walked twice, not collected, since
+            // this runs for every probe.
+            let timed = || {
+                (j..=n).scan(old_in.start, |t, i| {
                     let dt = match i {
                         i if i == j => dt_in,
                         i if i == j + 1 => dt_out,
@@ -338,16 +340,17 @@ impl LocalProblem<'_> {
                     *t += dt;
                     Some(piece)
                 })
-                .collect();
-            for &(p0, t0, p1, t1) in &timed {
+            };
+            let mut arrival = old_in.start;
+            for (p0, t0, p1, t1) in timed() {
                 pen += self.field.penetration(p0, t0, p1, t1);
+                arrival = t1;
             }
-            let arrival = timed.last().map_or(old_in.start, |piece| piece.3);
             let (hold_pen, hold_risk) = self.hold_score(arrival);
             pen += hold_pen;
             risk += hold_risk;
             // The risk is the dear part and only adds: stop once the bound is passed.
-            for &(p0, t0, p1, t1) in &timed {
+            for (p0, t0, p1, t1) in timed() {
                 let floor = self.total_cost(&flown, pen.max(0.0), risk.max(0.0));
                 if floor >= bound {
                     return floor;

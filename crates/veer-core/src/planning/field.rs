@@ -430,9 +430,9 @@ impl FieldObstacle {
     }
 
     /// The risk of a segment past a moving obstacle, in time steps of its own: each step as
-    /// long as the relative motion takes to cover [`RISK_STEP_SIGMAS`] σ (at least [`RISK_STEP_MIN`], at most
-    /// [`RISK_STEP_MAX`] and a tenth of the time since the first knot, over which σ grows
-    /// little), two Gauss–Legendre nodes each. Far from the knots' spacing where σ is wide,
+    /// long as the relative motion takes to cover [`RISK_STEP_SIGMAS`] σ (at least
+    /// [`RISK_STEP_MIN`], at most [`RISK_STEP_MAX`] and a tenth of the time since the first
+    /// knot, over which σ grows little), two Gauss–Legendre nodes each. Far from the knots' spacing where σ is wide,
     /// which is where most of a long path is.
     fn moving_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> (Real, Seconds) {
         let FieldMotion::Moving {
