@@ -19,7 +19,7 @@ use super::risk::{CERTAIN_SIGMA, FAR_Z, Outline};
 use super::rule::SafetyRule;
 use crate::geometry::{Aabb, Polygon, point_segment_distance2};
 use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2, to_parry_box};
-use crate::prediction::{MotionClass, Prediction, largest_sigma};
+use crate::prediction::{MotionClass, Prediction, largest_sigma, smallest_sigma};
 
 /// One obstacle ready for collision queries.
 #[derive(Debug, Clone)]
@@ -57,10 +57,28 @@ enum FieldMotion {
         covariances: Vec<Matrix2<Real>>,
         /// How far the polygon reaches from the reference point, however it turns.
         radius: Metres,
+        /// The error beyond the hard horizon, when the horizon ends within the prediction.
+        frozen: Option<Frozen>,
         /// Per [`BLOCK`] stretches: the box of their knots' reference points and their
         /// largest clearance, to pass over a whole block the UAV stays far from.
         blocks: Vec<(Aabb, Metres)>,
     },
+}
+
+/// A moving obstacle's error from the first knot beyond the hard horizon on: what it is at
+/// the hard horizon (DESIGN §3.9), so that a stretch over which the vehicle's motion
+/// relative to the polygon is straight has its risk in closed form.
+#[derive(Debug, Clone)]
+struct Frozen {
+    /// The first knot beyond the hard horizon.
+    from: usize,
+    covariance: Matrix2<Real>,
+    /// Its largest and smallest σ.
+    sigma_hi: Metres,
+    sigma_lo: Metres,
+    /// Whether the reference point moves on a straight line at a constant speed from
+    /// `from` on, and the polygon does not turn: then no stretch needs splitting.
+    straight: bool,
 }
 
 /// One stretch of a segment between prediction knots, as [`FieldObstacle::for_each_piece`]
@@ -380,9 +398,7 @@ impl FieldObstacle {
         };
         match &self.motion {
             FieldMotion::Moving { .. } => self.moving_risk(a, ta, b, tb),
-            FieldMotion::Static { covariance, .. } => {
-                (self.frozen_risk(a, ta, b, tb, covariance), 0.5 * (ta + tb))
-            }
+            FieldMotion::Static { covariance, .. } => self.frozen_risk(a, ta, b, tb, covariance),
         }
     }
 
@@ -441,6 +457,7 @@ impl FieldObstacle {
             centers,
             angles,
             covariances,
+            frozen,
             ..
         } = &self.motion
         else {
@@ -455,28 +472,80 @@ impl FieldObstacle {
         };
         let knot = |t: Seconds| (((t - t0) / step).floor().max(0.0) as usize).min(last - 1);
         let (mut total, mut peak) = (0.0, (0.0, ta));
+        let uav_at = |t: Seconds| a + v_uav * (t - ta);
+        let center_at = |t: Seconds| interpolate(*t0, *step, centers, t).0;
         let mut t = ta;
         while t < tb {
             let k = knot(t);
             let v_obstacle = (centers[k + 1] - centers[k]) / *step;
             let v_rel = v_uav - v_obstacle;
-            let c0 = covariances[k];
-            let c1 = covariances[k + 1];
-            if !c0.iter().chain(c1.iter()).all(|c| c.is_finite()) {
+            let frozen_here = frozen.as_ref().filter(|f| k >= f.from);
+            let (c0, c1) = (covariances[k], covariances[k + 1]);
+            let (sigma_lo, sigma_hi) = match frozen_here {
+                Some(f) => (f.sigma_hi, f.sigma_hi),
+                None => {
+                    let (s0, s1) = (largest_sigma(&c0), largest_sigma(&c1));
+                    (s0.min(s1), s0.max(s1))
+                }
+            };
+            if !sigma_hi.is_finite() {
                 return (1.0, t);
             }
-            let sigma_lo = largest_sigma(&c0)
-                .min(largest_sigma(&c1))
-                .max(CERTAIN_SIGMA);
-            let h = (RISK_STEP_SIGMAS * sigma_lo / v_rel.norm().max(1e-9))
+            let h = (RISK_STEP_SIGMAS * sigma_lo.max(CERTAIN_SIGMA) / v_rel.norm().max(1e-9))
                 .min(RISK_STEP_MAX)
                 .min(0.1 * (t - t0).max(10.0 * RISK_STEP_MIN))
                 .max(RISK_STEP_MIN)
                 .min(tb - t);
-            let sigma_hi = largest_sigma(&c0).max(largest_sigma(&c1));
             if sigma_hi < CERTAIN_SIGMA {
                 t += h;
                 continue;
+            }
+            if let Some(f) = frozen_here {
+                // The error no longer changes: the longest stretch over which the vehicle's
+                // motion relative to the polygon is straight, found by halving, has its risk
+                // in closed form, if it is longer than the time step.
+                let bend = |span: Seconds| {
+                    let (c_a, c_b) = (center_at(t), center_at(t + span));
+                    let chord = [0.25, 0.5, 0.75]
+                        .iter()
+                        .map(|&u| (center_at(t + span * u) - (c_a + (c_b - c_a) * u)).norm())
+                        .fold(0.0, Real::max);
+                    let turn = if angles.is_empty() {
+                        0.0
+                    } else {
+                        self.angle_at(t + span) - self.angle_at(t)
+                    };
+                    chord + 0.5 * turn.abs() * self.outline.radius
+                };
+                let mut span = tb - t;
+                let allowed = CHORD_SIGMAS * f.sigma_lo.max(CERTAIN_SIGMA);
+                while !f.straight && span > h && bend(span) > allowed {
+                    span *= 0.5;
+                }
+                if span > h {
+                    let mid_turn = if angles.is_empty() {
+                        0.0
+                    } else {
+                        -self.angle_at(t + 0.5 * span)
+                    };
+                    let r0 = rotate(uav_at(t) - center_at(t), mid_turn);
+                    let r1 = rotate(uav_at(t + span) - center_at(t + span), mid_turn);
+                    let reach = self.outline.radius + FAR_Z * sigma_hi;
+                    if point_segment_distance2(Vec2::zeros(), r0, r1) <= reach * reach {
+                        let (here, after) = self.outline.straight_pass(
+                            r0,
+                            (r1 - r0) / span,
+                            span,
+                            &rotated_matrix(f.covariance, mid_turn),
+                        );
+                        total += here;
+                        if here > peak.0 {
+                            peak = (here, t + after);
+                        }
+                    }
+                    t += span;
+                    continue;
+                }
             }
             let mid = t + 0.5 * h;
             let r_mid = a + v_uav * (mid - ta) - interpolate(*t0, *step, centers, mid).0;
@@ -521,43 +590,28 @@ impl FieldObstacle {
     }
 
     /// The risk of a segment past a static obstacle, whose error stays what it is now
-    /// (`cov`): the entry rate integrated, in sub-intervals of σ, over the stretch of the
-    /// segment within [`FAR_Z`] σ of the grown polygon.
-    fn frozen_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds, cov: &Matrix2<Real>) -> Real {
+    /// (`cov`): a straight pass against a constant error, in closed form.
+    fn frozen_risk(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+        cov: &Matrix2<Real>,
+    ) -> (Real, Seconds) {
         let dt = tb - ta;
         if dt <= 0.0 {
-            return 0.0;
+            return (0.0, ta);
         }
         if !cov.iter().all(|c| c.is_finite()) {
             // Nothing is known of where the obstacle is: no plan may count on missing it.
-            return 1.0;
+            return (1.0, ta);
         }
-        let sigma_hi = largest_sigma(cov);
-        if sigma_hi < CERTAIN_SIGMA {
-            return 0.0;
+        if largest_sigma(cov) < CERTAIN_SIGMA {
+            return (0.0, ta);
         }
-        let v = (b - a) / dt;
-        let reach = self.outline.radius + FAR_Z * sigma_hi;
-        let Some((u0, u1)) = within(a, v, reach, dt) else {
-            return 0.0;
-        };
-        let sigma_lo = (cov.determinant() / (sigma_hi * sigma_hi))
-            .max(0.0)
-            .sqrt()
-            .max(CERTAIN_SIGMA);
-        let pieces = ((v.norm() * (u1 - u0)) / sigma_lo)
-            .ceil()
-            .clamp(1.0, MAX_RISK_STEPS);
-        let h = (u1 - u0) / pieces;
-        let still = Matrix2::zeros();
-        let mut total = 0.0;
-        for j in 0..pieces as usize {
-            for (x, w) in RISK_NODES {
-                let r = a + v * (u0 + h * (j as Real + x));
-                total += w * h * self.outline.entry_rate(r, v, cov, &still, &still);
-            }
-        }
-        total
+        let (risk, after) = self.outline.straight_pass(a, (b - a) / dt, dt, cov);
+        (risk, ta + after)
     }
 
     /// The smallest distance between the UAV on this segment and the (uninflated) obstacle,
@@ -726,6 +780,10 @@ const RISK_NODES: [(Real, Real); 2] = [
 /// within 1.2 % of steps of one σ on the Monte-Carlo encounters, for half the work
 /// (DESIGN §3.8).
 const RISK_STEP_SIGMAS: Real = 2.0;
+/// How far, in the error's smallest σ, the vehicle's motion relative to the polygon may
+/// leave a straight line for the closed-form straight pass to stand for it: a shift of
+/// 0.02σ changes the density at 4σ by 8 % at most, at the stretch's middle only.
+const CHORD_SIGMAS: Real = 0.02;
 /// Shortest time step of a moving obstacle's risk integral, seconds.
 const RISK_STEP_MIN: Seconds = 0.02;
 /// Longest time step of a moving obstacle's risk integral, seconds.
@@ -759,27 +817,6 @@ fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
     let (s, c) = angle.sin_cos();
     let r = Matrix2::new(c, -s, s, c);
     r * m * r.transpose()
-}
-
-/// Most sub-intervals of one piece's risk integral.
-const MAX_RISK_STEPS: Real = 64.0;
-
-/// The times u in [0, `dt`] at which `r0 + v·u` lies within `reach` of the origin, as an
-/// interval, or `None` when it never does.
-fn within(r0: Vec2, v: Vec2, reach: Metres, dt: Seconds) -> Option<(Seconds, Seconds)> {
-    let a = v.norm_squared();
-    let b = r0.dot(&v);
-    let c = r0.norm_squared() - reach * reach;
-    if a <= 1e-18 {
-        return (c <= 0.0).then_some((0.0, dt));
-    }
-    let disc = b * b - a * c;
-    if disc < 0.0 {
-        return None;
-    }
-    let root = disc.sqrt();
-    let (lo, hi) = (((-b - root) / a).max(0.0), ((-b + root) / a).min(dt));
-    (lo < hi).then_some((lo, hi))
 }
 
 /// The reference point at `t`, linear between knots spaced `step` from `t0` (clamped to the
@@ -873,6 +910,25 @@ fn prepare(
     };
     let knots: Vec<(Vec2, Metres, Real, Matrix2<Real>)> =
         (0..n).map(|i| sample(t_start + i as Real * step)).collect();
+    let frozen = reacted.and_then(|_| {
+        let from = (0..n).find(|&i| t_start + i as Real * step > hard_until)?;
+        let covariance = knots[from].3;
+        // Straight: the polygon does not turn (only the nonlinear model turns it), and every
+        // later knot is where the first and last put it, to a micrometre.
+        let (first, end) = (knots[from].0, knots[n - 1].0);
+        let straight = !nonlinear
+            && (from..n).all(|i| {
+                let u = (i - from) as Real / (n - 1 - from).max(1) as Real;
+                (knots[i].0 - (first + (end - first) * u)).norm() <= 1e-6
+            });
+        Some(Frozen {
+            from,
+            covariance,
+            sigma_hi: largest_sigma(&covariance),
+            sigma_lo: smallest_sigma(&covariance),
+            straight,
+        })
+    });
     let margins: Vec<Metres> = knots
         .windows(2)
         .enumerate()
@@ -960,6 +1016,7 @@ fn prepare(
             margins,
             covariances,
             radius,
+            frozen,
             blocks,
         },
         reach,
@@ -1177,5 +1234,87 @@ mod tests {
             grown > 2.0 * at_40,
             "σ(40 s) > σ(5 s): {grown} against {at_40}"
         );
+    }
+
+    /// Beyond the hard horizon the closed-form straight stretches give the risk that time
+    /// steps of the same frozen error give, to 3 %, for a target on a straight track and
+    /// for one speeding up along it at 1.5 m/s² (whose stretches the bend splits), on
+    /// random passes.
+    #[test]
+    fn closed_form_stretches_twin_time_steps_beyond_the_hard_horizon() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let square = Polygon::new(&[
+            Vec2::new(-3.0, -2.0),
+            Vec2::new(3.0, -2.0),
+            Vec2::new(3.0, 2.0),
+            Vec2::new(-3.0, 2.0),
+        ])
+        .unwrap();
+        let rule = SafetyRule {
+            hard_horizon: 5.0,
+            max_risk: 1e-3,
+            hold: 0.0,
+            ..SafetyRule::hard_throughout(5.0, 2.0)
+        };
+        for (motion, accel) in [(Motion::Linear, 0.0), (Motion::Maneuvering, 1.5)] {
+            let (speed, noise): (Real, Real) = (12.0, 1.0);
+            let obs = (0..12)
+                .map(|k| {
+                    let t = Real::from(k) - 11.0;
+                    let at = Vec2::new(speed * t + 0.5 * accel * t * t, 0.0);
+                    let jitter = Vec2::new(
+                        rng.random_range(-noise..noise),
+                        rng.random_range(-noise..noise),
+                    );
+                    let mut o = Observation::at(t, at + jitter);
+                    o.sigma = Some(noise);
+                    o
+                })
+                .collect();
+            let track = Track::new(obs).unwrap();
+            let prediction = Prediction::from_track(&track, motion, &TrackingParams::default());
+            let input = FieldInput {
+                polygon: &square,
+                prediction: &prediction,
+                relative: true,
+            };
+            let field = ObstacleField::new(&[input], rule, 0.0, 60.0);
+            let closed = &field.obstacles[0];
+            let mut stepped = closed.clone();
+            if let FieldMotion::Moving { frozen, .. } = &mut stepped.motion {
+                *frozen = None;
+            }
+            let (mut compared, mut split) = (0, 0);
+            for _ in 0..60 {
+                let t_pass = rng.random_range(8.0..30.0);
+                let sigma = prediction.at(5.0).sigma;
+                let offset = 5.0 + 3.0 + rng.random_range(0.0..3.0) * sigma;
+                let dir: Real = rng.random_range(0.0..std::f64::consts::TAU);
+                let along = Vec2::new(dir.cos(), dir.sin());
+                let pass = prediction.at(t_pass).position + Vec2::new(-along.y, along.x) * offset;
+                let uav = rng.random_range(6.0..15.0);
+                let before = rng.random_range(2.0..6.0);
+                let after = rng.random_range(2.0..6.0);
+                let (a, b) = (pass - along * uav * before, pass + along * uav * after);
+                let (ta, tb) = (t_pass - before, t_pass + after);
+                let (want, _) = stepped.risk_with_peak(a, ta, b, tb, 5.0);
+                let (got, peak) = closed.risk_with_peak(a, ta, b, tb, 5.0);
+                assert!((ta..=tb).contains(&peak));
+                if want > 1e-8 {
+                    split += usize::from(got != want);
+                    compared += 1;
+                    assert!(
+                        (got - want).abs() <= 0.03 * want,
+                        "{motion:?}: {got} against {want} passing at {t_pass} s"
+                    );
+                }
+            }
+            assert!(compared >= 20, "{motion:?}: only {compared} passes at risk");
+            // Not a twin by construction: most passes do go through the closed form.
+            assert!(
+                2 * split > compared,
+                "{motion:?}: {split} of {compared} passes in closed form"
+            );
+        }
     }
 }

@@ -28,7 +28,8 @@ use parry2d_f64::transformation::convex_hull_idx;
 use statrs::function::erf::erfc;
 
 use crate::geometry::Polygon;
-use crate::math::{Metres, Real, Vec2, to_parry};
+use crate::math::{Metres, Real, Seconds, Vec2, to_parry};
+use crate::prediction::smallest_sigma;
 
 /// Whitened distance beyond which a boundary point's density is left out: e^(−36/2) of the
 /// peak, below any risk worth a decision.
@@ -188,15 +189,7 @@ impl Outline {
         let spread = 0.5 * cov_ddot - 0.25 * cov_dot * inv * cov_dot;
         let peak = 1.0 / (2.0 * PI * det.sqrt());
         let far = FAR_Z * FAR_Z;
-        // The smallest σ: √ of the smaller eigenvalue, det / largest.
-        let half_trace = 0.5 * (cov[(0, 0)] + cov[(1, 1)]);
-        let largest = half_trace + (half_trace * half_trace - det).max(0.0).sqrt();
-        let smallest_sigma = (det / largest).max(0.0).sqrt();
-        let nodes = if smallest_sigma >= LUMP_FROM * self.lump_extent {
-            &self.lumped
-        } else {
-            &self.nodes
-        };
+        let nodes = self.nodes_for(cov);
         let mut rate = 0.0;
         for node in nodes {
             let e = r - node.x;
@@ -210,6 +203,87 @@ impl Outline {
             rate += node.ds * density * positive_part_mean(mean, var.sqrt());
         }
         rate
+    }
+
+    /// The expected number of entries into K of a vehicle that starts at `r0` and moves at
+    /// `v` for `duration` seconds (in the polygon's frame) while the obstacle's error keeps
+    /// the covariance `cov`, and when, after the start, the largest contribution is run.
+    ///
+    /// With a constant error the flux through a boundary node x integrates over time in
+    /// closed form: along the line d(t) = r0 − x + v·t the whitened square distance is
+    /// q(t) = a·t² + 2b·t + c (a = vᵀΣ⁻¹v, b = (r0 − x)ᵀΣ⁻¹v, c = (r0 − x)ᵀΣ⁻¹(r0 − x)), so
+    ///
+    ///   ∫₀ᵀ φ_Σ(d(t)) dt = φ-peak · e^(−(c − b²/a)/2) · √(2π/a) · [Φ((aT + b)/√a) − Φ(b/√a)],
+    ///
+    /// and the node contributes that times its length and (−v·n)⁺. Exact for a straight
+    /// pass: no time steps, and the nodes the vehicle moves away from cost nothing.
+    #[must_use]
+    pub fn straight_pass(
+        &self,
+        r0: Vec2,
+        v: Vec2,
+        duration: Seconds,
+        cov: &Matrix2<Real>,
+    ) -> (Real, Seconds) {
+        let Some(inv) = cov.try_inverse() else {
+            return (0.0, 0.0);
+        };
+        let det = cov.determinant();
+        if det.is_nan() || det <= 0.0 || duration <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let w = inv * v;
+        let a = v.dot(&w);
+        // Still against a still error: nothing crosses ∂K.
+        if a.is_nan() || a <= 1e-300 {
+            return (0.0, 0.0);
+        }
+        let root_a = a.sqrt();
+        let far = FAR_Z * FAR_Z;
+        let nodes = self.nodes_for(cov);
+        let table = &*NORMAL_CDF;
+        let cdf = |z: Real| normal_cdf_tabled(table, z);
+        let (mut total, mut peak) = (0.0, (0.0, 0.0));
+        for node in nodes {
+            let toward = -node.n.dot(&v);
+            if toward <= 0.0 {
+                continue;
+            }
+            let d = r0 - node.x;
+            let b = d.dot(&w);
+            let closest = (d.dot(&(inv * d)) - b * b / a).max(0.0);
+            if closest > far {
+                continue;
+            }
+            let (z0, z1) = (b / root_a, b / root_a + root_a * duration);
+            if z1 <= -TABLE_Z || z0 >= TABLE_Z {
+                continue;
+            }
+            // The difference of the smaller tails, which keeps its digits where both Φ are
+            // near 1.
+            let mass = if z0 > 0.0 {
+                cdf(-z0) - cdf(-z1)
+            } else {
+                cdf(z1) - cdf(z0)
+            };
+            let here = node.ds * toward * (-0.5 * closest).exp() * mass;
+            total += here;
+            if here > peak.0 {
+                peak = (here, (-b / a).clamp(0.0, duration));
+            }
+        }
+        let scale = (2.0 * PI / a).sqrt() / (2.0 * PI * det.sqrt());
+        (total * scale, peak.1)
+    }
+
+    /// The boundary nodes fit for an error of covariance `cov`: the lumped ones where its
+    /// smallest σ is wide against their extent.
+    fn nodes_for(&self, cov: &Matrix2<Real>) -> &[Node] {
+        if smallest_sigma(cov) >= LUMP_FROM * self.lump_extent {
+            &self.lumped
+        } else {
+            &self.nodes
+        }
     }
 
     /// An upper bound on the chance that a vehicle at `r` (in the polygon's frame) is inside
@@ -288,13 +362,51 @@ fn positive_part(z: Real) -> Real {
     // u > 0 here, so truncation is the floor.
     let u = (z + TABLE_Z) / TABLE_STEP;
     let i = (u as usize).min(table.len() - 2);
-    let f = u - i as Real;
-    let ((g0, d0), (g1, d1)) = (table[i], table[i + 1]);
+    hermite(table[i], table[i + 1], u - i as Real, TABLE_STEP)
+}
+
+/// Spacing of [`NORMAL_CDF`]: cubic Hermite interpolation of Φ with its derivative φ errs
+/// by at most h⁴/384·max|φ'''|, under 1e-10.
+const CDF_STEP: Real = 1.0 / 64.0;
+
+/// Φ and φ at every [`CDF_STEP`] over [−[`TABLE_Z`], [`TABLE_Z`]]: the straight pass calls
+/// Φ twice at every boundary node, and the error function would be most of its cost.
+static NORMAL_CDF: LazyLock<Vec<(Real, Real)>> = LazyLock::new(|| {
+    let n = (2.0 * TABLE_Z / CDF_STEP).round() as usize;
+    (0..=n)
+        .map(|i| {
+            let z = -TABLE_Z + CDF_STEP * i as Real;
+            (normal_cdf(z), (-0.5 * z * z).exp() / (2.0 * PI).sqrt())
+        })
+        .collect()
+});
+
+/// Φ(z), interpolated from `table`, [`NORMAL_CDF`] (0 and 1 beyond it, within 1e-23).
+#[inline]
+fn normal_cdf_tabled(table: &[(Real, Real)], z: Real) -> Real {
+    if z.is_nan() {
+        return Real::NAN;
+    }
+    if z <= -TABLE_Z {
+        return 0.0;
+    }
+    if z >= TABLE_Z {
+        return 1.0;
+    }
+    let u = (z + TABLE_Z) / CDF_STEP;
+    let i = (u as usize).min(table.len() - 2);
+    hermite(table[i], table[i + 1], u - i as Real, CDF_STEP)
+}
+
+/// The cubic through values `v0`, `v1` with slopes `d0`, `d1` at the ends of a step `h`,
+/// at the fraction `f` of it.
+#[inline]
+fn hermite((v0, d0): (Real, Real), (v1, d1): (Real, Real), f: Real, h: Real) -> Real {
     let (f2, f3) = (f * f, f * f * f);
-    g0 * (2.0 * f3 - 3.0 * f2 + 1.0)
-        + d0 * TABLE_STEP * (f3 - 2.0 * f2 + f)
-        + g1 * (-2.0 * f3 + 3.0 * f2)
-        + d1 * TABLE_STEP * (f3 - f2)
+    v0 * (2.0 * f3 - 3.0 * f2 + 1.0)
+        + d0 * h * (f3 - 2.0 * f2 + f)
+        + v1 * (-2.0 * f3 + 3.0 * f2)
+        + d1 * h * (f3 - f2)
 }
 
 /// Φ(z), the standard normal distribution function.
@@ -338,7 +450,7 @@ mod tests {
     }
 
     /// The tabulated g(z) = zΦ(z) + φ(z) agrees with the formula to 1e-6 of itself wherever
-    /// it is above 1e-300, and to 1e-12 absolutely.
+    /// it is above 1e-300, and to 1e-12 absolutely; the tabulated Φ to 1e-10.
     #[test]
     fn the_positive_part_table_is_the_formula() {
         let mut z = -9.99;
@@ -348,6 +460,12 @@ mod tests {
                 (got - want).abs() <= 1e-6 * want + 1e-12,
                 "g({z}) = {got} against {want}"
             );
+            z += 0.0137;
+        }
+        let mut z = -9.99;
+        while z < 9.99 {
+            let (got, want) = (normal_cdf_tabled(&NORMAL_CDF, z), normal_cdf(z));
+            assert!((got - want).abs() <= 1e-10, "Φ({z}) = {got} against {want}");
             z += 0.0137;
         }
         assert_eq!(positive_part(-10.5), 0.0);
@@ -402,6 +520,64 @@ mod tests {
             (total - exact).abs() < 1e-3 * exact,
             "{total} against {exact}"
         );
+    }
+
+    /// The closed-form straight pass is the strip probability of the test above (up to the
+    /// edges' quadrature, which the time steps share), and twins
+    /// the entry rate integrated in fine time steps for any start, motion, duration and
+    /// anisotropic error, the lumped boundary included.
+    #[test]
+    fn a_straight_pass_in_closed_form_twins_the_integrated_entry_rate() {
+        use rand::{RngExt, SeedableRng};
+        let (h, sigma, miss, speed) = (3.0, 4.0, 5.0, 10.0);
+        let cov = Matrix2::identity() * sigma * sigma;
+        let (whole, _) = Outline::new(&square(h), 0.0).straight_pass(
+            Vec2::new(-60.0, miss),
+            Vec2::new(speed, 0.0),
+            12.0,
+            &cov,
+        );
+        let exact = normal_cdf((miss + h) / sigma) - normal_cdf((miss - h) / sigma);
+        // What remains is the edges' four-point quadrature.
+        assert!(
+            (whole - exact).abs() < 1e-5 * exact,
+            "{whole} against {exact}"
+        );
+
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let zero = Matrix2::zeros();
+        for _ in 0..100 {
+            let outline = Outline::new(
+                &square(rng.random_range(1.0..6.0)),
+                rng.random_range(0.0..6.0),
+            );
+            let (s1, s2) = (rng.random_range(0.5..40.0), rng.random_range(0.5..40.0));
+            let tilt: Real = rng.random_range(0.0..PI);
+            let (sn, cs) = tilt.sin_cos();
+            let turn = Matrix2::new(cs, -sn, sn, cs);
+            let cov = turn * Matrix2::new(s1 * s1, 0.0, 0.0, s2 * s2) * turn.transpose();
+            let spread = 3.0 * s1.max(s2) + 10.0;
+            let r0 = Vec2::new(
+                rng.random_range(-spread..spread),
+                rng.random_range(-spread..spread),
+            );
+            let v = Vec2::new(rng.random_range(-25.0..25.0), rng.random_range(-25.0..25.0));
+            let duration = rng.random_range(0.1..12.0);
+            let (closed, peak) = outline.straight_pass(r0, v, duration, &cov);
+            let steps = 20_000;
+            let dt = duration / Real::from(steps);
+            let stepped: Real = (0..steps)
+                .map(|i| {
+                    let t = (Real::from(i) + 0.5) * dt;
+                    outline.entry_rate(r0 + v * t, v, &cov, &zero, &zero) * dt
+                })
+                .sum();
+            assert!(
+                (closed - stepped).abs() <= 1e-4 * stepped + 1e-9,
+                "{closed} against {stepped}"
+            );
+            assert!((0.0..=duration).contains(&peak));
+        }
     }
 
     /// A vehicle holding still beside an obstacle known to be at rest now, whose velocity is

@@ -24,7 +24,7 @@ pub mod ukf;
 pub use class::{Motion, MotionClass};
 pub use classify::Classification;
 pub use intent::{Intent, IntentError};
-pub use motion_model::largest_sigma;
+pub use motion_model::{largest_sigma, smallest_sigma};
 pub use noise::{MeasurementNoise, NoiseSource};
 pub use obstacle::{ObstacleInput, ObstaclePredictions, predict_obstacles};
 pub use predicted::{Estimate, PredictedPosition};

@@ -279,12 +279,22 @@ pub(super) fn position_with_cov(
 /// √λ_max of a symmetric 2×2 covariance (closed form; clamped at 0 against round-off).
 #[must_use]
 pub fn largest_sigma(c: &Matrix2<Real>) -> Real {
-    let a = c[(0, 0)];
-    let d = c[(1, 1)];
-    let b = 0.5 * (c[(0, 1)] + c[(1, 0)]);
-    let mean = 0.5 * (a + d);
-    let rad = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+    let (mean, rad) = eigen_spread(c);
     (mean + rad).max(0.0).sqrt()
+}
+
+/// √λ_min of a symmetric 2×2 covariance: the smallest standard deviation in any direction.
+#[must_use]
+pub fn smallest_sigma(c: &Matrix2<Real>) -> Real {
+    let (mean, rad) = eigen_spread(c);
+    (mean - rad).max(0.0).sqrt()
+}
+
+/// The mean of a symmetric 2×2 matrix's eigenvalues and half their difference.
+fn eigen_spread(c: &Matrix2<Real>) -> (Real, Real) {
+    let (a, d) = (c[(0, 0)], c[(1, 1)]);
+    let b = 0.5 * (c[(0, 1)] + c[(1, 0)]);
+    (0.5 * (a + d), (0.25 * (a - d) * (a - d) + b * b).sqrt())
 }
 
 /// How far the constant-velocity filter falls behind a target with a unit acceleration, h
