@@ -185,6 +185,37 @@ impl LocalProblem<'_> {
         }
     }
 
+    /// The cost of P → `interior` → Q, [`evaluate`](Self::evaluate)'s to the bit, when
+    /// `keep` keeps it; otherwise `None`. `keep` sees lower bounds of the cost on the way
+    /// (everything but the risk not yet added) and the cost itself last, and must say no to
+    /// any cost above one it said no to: then the risk, the dear part, is only added until
+    /// the answer is known.
+    pub fn evaluate_kept(
+        &self,
+        interior: &[Vec2],
+        mut keep: impl FnMut(Real) -> bool,
+    ) -> Option<Real> {
+        let mut penetration = 0.0;
+        let flown = self.fly(interior, |_, a, ta, b, tb| {
+            penetration += self.field.penetration(a, ta, b, tb);
+        });
+        let (hold_pen, hold_risk) = self.hold_score(flown.t_end);
+        penetration += hold_pen;
+        let (mut risk, mut rejected) = (0.0, false);
+        self.fly(interior, |_, a, ta, b, tb| {
+            rejected = rejected || !keep(self.total_cost(&flown, penetration, risk));
+            if !rejected {
+                risk += self.field.soft_risk(a, ta, b, tb);
+            }
+        });
+        if rejected {
+            return None;
+        }
+        risk += hold_risk;
+        let cost = self.total_cost(&flown, penetration, risk);
+        keep(cost).then_some(cost)
+    }
+
     /// Scores P → `interior` → Q segment by segment into `out`: the cache
     /// [`cost_below`](Self::cost_below) reuses when a probe moves one waypoint.
     pub fn fill_probe_cache(&self, interior: &[Vec2], out: &mut ProbeCache) {

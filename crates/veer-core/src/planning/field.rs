@@ -57,6 +57,10 @@ enum FieldMotion {
         covariances: Vec<Matrix2<Real>>,
         /// How far the polygon reaches from the reference point, however it turns.
         radius: Metres,
+        /// The largest σ of each knot's covariance (∞ where it is not finite).
+        sigmas: Vec<Metres>,
+        /// The reference point's highest speed between knots.
+        top_speed: Real,
         /// The error beyond the hard horizon, when the horizon ends within the prediction.
         frozen: Option<Frozen>,
         /// Per [`BLOCK`] stretches: the box of their knots' reference points and their
@@ -73,8 +77,7 @@ struct Frozen {
     /// The first knot beyond the hard horizon.
     from: usize,
     covariance: Matrix2<Real>,
-    /// Its largest and smallest σ.
-    sigma_hi: Metres,
+    /// Its smallest σ.
     sigma_lo: Metres,
     /// Whether the reference point moves on a straight line at a constant speed from
     /// `from` on, and the polygon does not turn: then no stretch needs splitting.
@@ -445,11 +448,14 @@ impl FieldObstacle {
         }
     }
 
-    /// The risk of a segment past a moving obstacle, in time steps of its own: each step as
-    /// long as the relative motion takes to cover [`RISK_STEP_SIGMAS`] σ (at least
-    /// [`RISK_STEP_MIN`], at most [`RISK_STEP_MAX`] and a tenth of the time since the first
-    /// knot, over which σ grows little), two Gauss–Legendre nodes each. Far from the knots' spacing where σ is wide,
-    /// which is where most of a long path is.
+    /// The risk of a segment past a moving obstacle. Stretches that cannot come within
+    /// [`FAR_Z`] σ of K are skipped whole. Where the error no longer changes (beyond the
+    /// hard horizon), a stretch over which the vehicle's path in the polygon's frame stays
+    /// within [`CHORD_SIGMAS`] σ of its chord has its risk in closed form. Elsewhere time is
+    /// integrated in steps of its own: each as long as the relative motion takes to cover
+    /// [`RISK_STEP_SIGMAS`] σ (at least [`RISK_STEP_MIN`], at most [`RISK_STEP_MAX`] and a
+    /// tenth of the time since the first knot, over which σ grows little), two
+    /// Gauss–Legendre nodes each.
     fn moving_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> (Real, Seconds) {
         let FieldMotion::Moving {
             t0,
@@ -457,6 +463,8 @@ impl FieldObstacle {
             centers,
             angles,
             covariances,
+            sigmas,
+            top_speed,
             frozen,
             ..
         } = &self.motion
@@ -474,23 +482,50 @@ impl FieldObstacle {
         let (mut total, mut peak) = (0.0, (0.0, ta));
         let uav_at = |t: Seconds| a + v_uav * (t - ta);
         let center_at = |t: Seconds| interpolate(*t0, *step, centers, t).0;
+        // The vehicle in the polygon's own frame.
+        let relative = |t: Seconds| {
+            let r = uav_at(t) - center_at(t);
+            if angles.is_empty() {
+                r
+            } else {
+                rotate(r, -self.angle_at(t))
+            }
+        };
+        // Nothing moves apart faster than this.
+        let closing = v_uav.norm() + top_speed;
+        let mut span = tb - ta;
         let mut t = ta;
         while t < tb {
             let k = knot(t);
+            // Skipped: as long as the vehicle cannot reach 6σ of K (σ the largest over the
+            // next [`SKIP_MAX`] seconds).
+            let ahead = (t + SKIP_MAX).min(tb);
+            let widest = sigmas[k..=(knot(ahead) + 1)]
+                .iter()
+                .copied()
+                .fold(0.0, Real::max);
+            if !widest.is_finite() {
+                return (1.0, t);
+            }
+            let gap = (uav_at(t) - center_at(t)).norm() - self.outline.radius - FAR_Z * widest;
+            if gap > 0.0 {
+                let skip = if closing > 0.0 {
+                    (gap / closing).min(ahead - t)
+                } else {
+                    ahead - t
+                };
+                if t + skip >= tb {
+                    break;
+                }
+                if skip >= RISK_STEP_MIN {
+                    t += skip;
+                    continue;
+                }
+            }
             let v_obstacle = (centers[k + 1] - centers[k]) / *step;
             let v_rel = v_uav - v_obstacle;
             let frozen_here = frozen.as_ref().filter(|f| k >= f.from);
-            let (c0, c1) = (covariances[k], covariances[k + 1]);
-            let (sigma_lo, sigma_hi) = match frozen_here {
-                Some(f) => (f.sigma_hi, f.sigma_hi),
-                None => {
-                    let (s0, s1) = (largest_sigma(&c0), largest_sigma(&c1));
-                    (s0.min(s1), s0.max(s1))
-                }
-            };
-            if !sigma_hi.is_finite() {
-                return (1.0, t);
-            }
+            let (sigma_lo, sigma_hi) = (sigmas[k].min(sigmas[k + 1]), sigmas[k].max(sigmas[k + 1]));
             let h = (RISK_STEP_SIGMAS * sigma_lo.max(CERTAIN_SIGMA) / v_rel.norm().max(1e-9))
                 .min(RISK_STEP_MAX)
                 .min(0.1 * (t - t0).max(10.0 * RISK_STEP_MIN))
@@ -501,42 +536,34 @@ impl FieldObstacle {
                 continue;
             }
             if let Some(f) = frozen_here {
-                // The error no longer changes: the longest stretch over which the vehicle's
-                // motion relative to the polygon is straight, found by halving, has its risk
-                // in closed form, if it is longer than the time step.
-                let bend = |span: Seconds| {
-                    let (c_a, c_b) = (center_at(t), center_at(t + span));
-                    let chord = [0.25, 0.5, 0.75]
-                        .iter()
-                        .map(|&u| (center_at(t + span * u) - (c_a + (c_b - c_a) * u)).norm())
-                        .fold(0.0, Real::max);
-                    let turn = if angles.is_empty() {
-                        0.0
-                    } else {
-                        self.angle_at(t + span) - self.angle_at(t)
-                    };
-                    chord + 0.5 * turn.abs() * self.outline.radius
-                };
-                let mut span = tb - t;
+                // The longest stretch (from twice the last one, halving) whose path in the
+                // polygon's frame stays near its chord, if longer than a time step.
                 let allowed = CHORD_SIGMAS * f.sigma_lo.max(CERTAIN_SIGMA);
+                let bend = |span: Seconds| {
+                    let (r_a, r_b) = (relative(t), relative(t + span));
+                    [0.25, 0.5, 0.75]
+                        .iter()
+                        .map(|&u| (relative(t + span * u) - (r_a + (r_b - r_a) * u)).norm())
+                        .fold(0.0, Real::max)
+                };
+                span = if f.straight {
+                    tb - t
+                } else {
+                    (2.0 * span).min(tb - t)
+                };
                 while !f.straight && span > h && bend(span) > allowed {
                     span *= 0.5;
                 }
                 if span > h {
-                    let mid_turn = if angles.is_empty() {
-                        0.0
-                    } else {
-                        -self.angle_at(t + 0.5 * span)
-                    };
-                    let r0 = rotate(uav_at(t) - center_at(t), mid_turn);
-                    let r1 = rotate(uav_at(t + span) - center_at(t + span), mid_turn);
+                    let (r0, r1) = (relative(t), relative(t + span));
                     let reach = self.outline.radius + FAR_Z * sigma_hi;
                     if point_segment_distance2(Vec2::zeros(), r0, r1) <= reach * reach {
+                        let turn = -self.angle_at(t + 0.5 * span);
                         let (here, after) = self.outline.straight_pass(
                             r0,
                             (r1 - r0) / span,
                             span,
-                            &rotated_matrix(f.covariance, mid_turn),
+                            &rotated_matrix(f.covariance, turn),
                         );
                         total += here;
                         if here > peak.0 {
@@ -780,10 +807,13 @@ const RISK_NODES: [(Real, Real); 2] = [
 /// within 1.2 % of steps of one σ on the Monte-Carlo encounters, for half the work
 /// (DESIGN §3.8).
 const RISK_STEP_SIGMAS: Real = 2.0;
-/// How far, in the error's smallest σ, the vehicle's motion relative to the polygon may
-/// leave a straight line for the closed-form straight pass to stand for it: a shift of
-/// 0.02σ changes the density at 4σ by 8 % at most, at the stretch's middle only.
+/// How far, in the error's smallest σ, the vehicle's path in the polygon's frame may leave
+/// a straight line for the closed-form straight pass to stand for it: a shift of 0.02σ
+/// changes the density at 4σ by 8 % at most, at the stretch's middle only.
 const CHORD_SIGMAS: Real = 0.02;
+/// The longest stretch skipped in one go when the vehicle stays far from an obstacle,
+/// seconds: over longer ones the largest σ would be taken over too much of the prediction.
+const SKIP_MAX: Seconds = 2.0;
 /// Shortest time step of a moving obstacle's risk integral, seconds.
 const RISK_STEP_MIN: Seconds = 0.02;
 /// Longest time step of a moving obstacle's risk integral, seconds.
@@ -924,7 +954,6 @@ fn prepare(
         Some(Frozen {
             from,
             covariance,
-            sigma_hi: largest_sigma(&covariance),
             sigma_lo: smallest_sigma(&covariance),
             straight,
         })
@@ -995,6 +1024,20 @@ fn prepare(
     }
     .expanded(max_margin.min(1e12) + SAFETY_SLACK);
     let covariances: Vec<Matrix2<Real>> = knots.iter().map(|k| k.3).collect();
+    let sigmas: Vec<Metres> = covariances
+        .iter()
+        .map(|c| {
+            if c.iter().all(|x| x.is_finite()) {
+                largest_sigma(c)
+            } else {
+                Real::INFINITY
+            }
+        })
+        .collect();
+    let top_speed = centers
+        .windows(2)
+        .map(|w| (w[1] - w[0]).norm() / step)
+        .fold(0.0, Real::max);
     let widest = covariances
         .iter()
         .map(largest_sigma)
@@ -1016,6 +1059,8 @@ fn prepare(
             margins,
             covariances,
             radius,
+            sigmas,
+            top_speed,
             frozen,
             blocks,
         },

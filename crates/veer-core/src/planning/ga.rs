@@ -97,6 +97,27 @@ impl GaParams {
     }
 }
 
+/// Whether a child costing `c` replaces a parent costing `parent`: always when it is no
+/// worse, otherwise with the annealing's chance e^(−Δ/T), Δ = 10⁴·(c − parent)/`scale`,
+/// from one draw taken the first time a worse cost is seen. The chance falls with `c`, so
+/// a bound the closure refuses refuses the cost too.
+fn acceptance<R: Rng>(
+    parent: Real,
+    temperature: Real,
+    scale: Real,
+    rng: &mut R,
+) -> impl FnMut(Real) -> bool + '_ {
+    let mut draw: Option<Real> = None;
+    move |c: Real| {
+        if c <= parent {
+            return true;
+        }
+        let delta = 1.0e4 * (c - parent) / scale;
+        temperature > 0.0
+            && *draw.get_or_insert_with(|| rng.random::<Real>()) < (-delta / temperature).exp()
+    }
+}
+
 /// Why the GA stopped (DESIGN §5.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopReason {
@@ -191,12 +212,12 @@ fn normal(rng: &mut impl Rng) -> Real {
 
 /// Runs the GA from `seeds` (each exactly `n` waypoints). `stop` is polled once per
 /// generation and returns why to stop early, if it should.
-pub fn run(
+pub fn run<R: Rng>(
     problem: &LocalProblem<'_>,
     seeds: &[Vec<Vec2>],
     n: usize,
     params: &GaParams,
-    rng: &mut impl Rng,
+    rng: &mut R,
     mut stop: impl FnMut() -> Option<StopReason>,
 ) -> GaOutcome {
     let len = 2 * n;
@@ -295,12 +316,12 @@ pub fn run(
         let progress = Real::from(g) / Real::from(generations);
         let temperature = params.sa_temperature * (10.0 as Real).powf(-4.0 * progress);
         let scale = best.abs().max(1e-9);
-        let accept_worse = |rng: &mut dyn FnMut() -> Real, child: Real, parent: Real| {
-            if child <= parent {
-                return true;
-            }
-            let delta = 1.0e4 * (child - parent) / scale;
-            temperature > 0.0 && rng() < (-delta / temperature).exp()
+        // Scores a child against the cost it would replace, only as far as needed to tell
+        // whether it is kept: its cost if so.
+        let mut kept = |genes: &[Real], points: &mut [Vec2], parent: Real, rng: &mut R| {
+            decode(problem, genes, points);
+            evaluations += 1;
+            problem.evaluate_kept(points, acceptance(parent, temperature, scale, rng))
         };
 
         // Elitism.
@@ -357,12 +378,11 @@ pub fn run(
             // cost; it is accepted without a random draw, so skipping the score changes
             // nothing but the work done.
             let f1 = if *c1 == genes[p1 * len..(p1 + 1) * len] {
-                costs[p1]
+                Some(costs[p1])
             } else {
-                score(c1, &mut points, &mut evaluations)
+                kept(c1, &mut points, costs[p1], rng)
             };
-            let keep1 = accept_worse(&mut || rng.random::<Real>(), f1, costs[p1]);
-            if keep1 {
+            if let Some(f1) = f1 {
                 next_costs[slot] = f1;
             } else {
                 c1.copy_from_slice(&genes[p1 * len..(p1 + 1) * len]);
@@ -370,12 +390,11 @@ pub fn run(
             }
             if has_second {
                 let f2 = if *c2 == genes[p2 * len..(p2 + 1) * len] {
-                    costs[p2]
+                    Some(costs[p2])
                 } else {
-                    score(c2, &mut points, &mut evaluations)
+                    kept(c2, &mut points, costs[p2], rng)
                 };
-                let keep2 = accept_worse(&mut || rng.random::<Real>(), f2, costs[p2]);
-                if keep2 {
+                if let Some(f2) = f2 {
                     next_costs[slot + 1] = f2;
                 } else {
                     c2.copy_from_slice(&genes[p2 * len..(p2 + 1) * len]);
@@ -400,11 +419,11 @@ pub fn run(
             }
             scratch[gi] = proposal;
             let f = if proposal == old {
-                current
+                Some(current)
             } else {
-                score(&scratch, &mut points, &mut evaluations)
+                kept(&scratch, &mut points, current, rng)
             };
-            if accept_worse(&mut || rng.random::<Real>(), f, current) {
+            if let Some(f) = f {
                 current = f;
                 if f < best_visit {
                     best_visit = f;
