@@ -4,7 +4,9 @@
 //! `cargo bench --bench closed_loop` (1000 encounters); `VEER_CLOSED_LOOP_RUNS=N` changes
 //! the count, `VEER_CLOSED_LOOP_SEED` the first seed, `VEER_CLOSED_LOOP_K` the confidence k
 //! sent with every plan, `VEER_CLOSED_LOOP_RULE=HARD_S,HOLD_S,MAX_RISK` the two-tier rule
-//! (`planner.hard_horizon_s`, `hold_after_arrival_s`, `max_risk`, DESIGN §3.9).
+//! (`planner.hard_horizon_s`, `hold_after_arrival_s`, `max_risk`, DESIGN §3.9), and
+//! `VEER_CLOSED_LOOP_DUMP=DIR` writes each encounter to `DIR/encounter-SEED.json` for
+//! `veer simulate` to replay.
 use veer_judge as support;
 
 use std::collections::BTreeMap;
@@ -40,6 +42,12 @@ fn fly(seed: u64, k: Option<f64>, rule: Rule) -> Pair {
         p.max_risk = Some(max_risk);
     }
     s.send_previous_plan = true;
+    if let Ok(dir) = std::env::var("VEER_CLOSED_LOOP_DUMP") {
+        // The scenario as flown with `previous_plan`, for `veer simulate` to replay.
+        let file = std::path::Path::new(&dir).join(format!("encounter-{seed}.json"));
+        let text = serde_json::to_string_pretty(&s).expect("a scenario serialises");
+        std::fs::write(&file, text).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    }
     let with = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
     s.send_previous_plan = false;
     let without = run(&s).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
@@ -242,4 +250,11 @@ fn main() {
     println!(
         "seeds inside the safety distance with previous_plan (seed, s, closest m): {inside:?}"
     );
+    let unforced: Vec<u64> = pairs
+        .iter()
+        .zip(&seeds)
+        .filter(|(p, _)| p.with.side_switches > p.with.forced_switches)
+        .map(|(_, s)| *s)
+        .collect();
+    println!("seeds with an unforced switch with previous_plan: {unforced:?}");
 }

@@ -10,6 +10,7 @@ use super::input::PlanInput;
 use super::path_risk::keeps_rule;
 use super::previous::{MissionWalk, Previous, SAME_POINT_M};
 use super::report::{Refusal, Spliced};
+use super::risk::FAR_Z;
 use super::splice::{LabeledPoint, legs_of};
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{nearest_arc_length, point_at_arc_length};
@@ -160,7 +161,8 @@ fn same_sides(
 
 /// Per obstacle of the field, where the path comes closest to it (by its bounding box): on
 /// which side (`true`: the obstacle on the path's left) and whether it comes within the
-/// obstacle's margin plus one safety distance; `None` for a path with nothing to sample.
+/// obstacle's margin plus one safety distance (beyond the hard horizon, plus 6σ of the
+/// error the risk is judged with); `None` for a path with nothing to sample.
 fn passing_sides(
     field: &ObstacleField,
     positions: &[Vec2],
@@ -194,7 +196,14 @@ fn passing_sides(
             }
             closest.map(|(gap, at, here, dir)| {
                 let to = o.at(at).0.centroid() - here;
-                (dir.x * to.y - dir.y * to.x > 0.0, gap <= safety)
+                // Beyond the hard horizon the margin is the safety distance alone, and a pass
+                // is near wherever it runs a risk: within 6σ of the error it is judged with.
+                let reach = if at > field.hard_until {
+                    FAR_Z * o.sigma_at(at)
+                } else {
+                    0.0
+                };
+                (dir.x * to.y - dir.y * to.x > 0.0, gap <= safety + reach)
             })
         })
         .collect()

@@ -339,6 +339,23 @@ impl FieldObstacle {
         }
     }
 
+    /// The largest σ of the error the risk is judged with at `t` (the error at the hard
+    /// horizon beyond it, DESIGN §3.9); ∞ where it is not finite.
+    #[must_use]
+    pub fn sigma_at(&self, t: Seconds) -> Metres {
+        match &self.motion {
+            FieldMotion::Static { covariance, .. } => largest_sigma(covariance),
+            FieldMotion::Moving {
+                t0, step, sigmas, ..
+            } => {
+                let last = sigmas.len() - 1;
+                let u = ((t - t0) / step).clamp(0.0, last as Real);
+                let i = (u.floor() as usize).min(last - 1);
+                sigmas[i] + (sigmas[i + 1] - sigmas[i]) * (u - i as Real)
+            }
+        }
+    }
+
     /// Whether the obstacle moves.
     #[must_use]
     pub fn is_moving(&self) -> bool {
