@@ -988,7 +988,7 @@ components:
       description: What the answer promises, the rule it was planned by and the risk its path runs
       additionalProperties: false
       required: [safety_distance_m, confidence, hard_horizon_s, prediction_horizon_s, max_risk,
-                 hold_after_arrival_s, risk, risk_beyond_hard_horizon]
+                 hold_after_arrival_s, risk, risk_beyond_hard_horizon, risk_flown_blind]
       properties:
         safety_distance_m:
           type: number
@@ -1021,6 +1021,14 @@ components:
           type: [number, 'null']
           minimum: 0
           description: The part of it the budget counts, moving obstacles beyond the hard horizon
+        risk_flown_blind:
+          type: [number, 'null']
+          minimum: 0
+          description: >-
+            The path's total risk if it were flown to its end without asking again, the
+            error growing to the horizon (`risk` itself under one tier; null when
+            infeasible). Two tiers judge the far error as it will be when the vehicle asks
+            again, so their `risk` is not a blind flight's
     ConvergencePoint:
       type: object
       additionalProperties: false

@@ -209,8 +209,8 @@ fn calibration_table(plans: &[(f64, bool)]) {
     const EDGES: [f64; 5] = [1e-4, 1e-3, 1e-2, 1e-1, 1.0];
     println!();
     println!(
-        "calibration: planned answers by the risk they declare (`safety.risk`), flown to \
-         their end against the truth"
+        "calibration: planned answers by the risk they declare for a blind flight \
+         (`safety.risk_flown_blind`), flown to their end against the truth"
     );
     println!();
     println!(
@@ -311,7 +311,9 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
             _ => None,
         };
         as_planner[0].add(flown, safety, truth_open);
-        if let (Some(Some(c)), Some(risk)) = (flown, resp.safety.risk) {
+        // Flown to its end without asking again: the risk of a blind flight is the one to
+        // hold it to (`risk` itself under one tier).
+        if let (Some(Some(c)), Some(risk)) = (flown, resp.safety.risk_flown_blind) {
             calibration.push((risk, c < safety));
         }
         // Under two tiers a plan is only held to the safety distance + k·σ up to the hard

@@ -542,7 +542,7 @@ function summary() {
   if (rule) {
     const hard = rule.hard_horizon_s === null ? '–' : `${fmt(rule.hard_horizon_s)} s`;
     add('hard horizon', `${hard} of ${fmt(rule.prediction_horizon_s)} s: safety ${fmt(rule.safety_distance_m, 2)} m + ${fmt(rule.confidence, 2)}·σ`).id = 'hard-horizon-summary';
-    const risk = rule.risk === null ? '–' : `${sci(rule.risk)} (beyond the hard horizon ${sci(rule.risk_beyond_hard_horizon)}, budget ${sci(rule.max_risk)})`;
+    const risk = rule.risk === null ? '–' : `${sci(rule.risk)} (beyond the hard horizon ${sci(rule.risk_beyond_hard_horizon)}, budget ${sci(rule.max_risk)}; flown blind ${sci(rule.risk_flown_blind)})`;
     add('risk', risk).id = 'risk';
   }
   add('planned in', `${fmt(local.elapsed_ms, 1)} ms (seed ${local.seed})`);

@@ -405,6 +405,17 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
             .starts_with(&format!("{risk:.1e}")),
         "{marker} against {risk}"
     );
+    let blind = local["safety"]["risk_flown_blind"]
+        .as_f64()
+        .expect("a planned answer's blind risk");
+    assert!(blind >= risk, "{blind} against {risk}");
+    assert!(
+        marker[1]
+            .as_str()
+            .unwrap()
+            .contains(&format!("flown blind {blind:.1e}")),
+        "{marker} against {blind}"
+    );
     let id = &local["obstacles"][0]["id"];
     let safety = local["safety"]["safety_distance_m"].as_f64().unwrap();
     for (t, tier) in [(start + 1.0, "hard"), (start + 9.0, "soft")] {

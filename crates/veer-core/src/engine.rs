@@ -194,6 +194,7 @@ fn plan_response(out: PlanOutput, elapsed_ms: f64) -> PlanResponse {
             hold_after_arrival_s: safety.rule.hold,
             risk: risk.and_then(|r| finite(r.total)),
             risk_beyond_hard_horizon: risk.and_then(|r| finite(r.beyond_hard_horizon)),
+            risk_flown_blind: safety.risk_flown_blind.and_then(finite),
         },
     }
 }

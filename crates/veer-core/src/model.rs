@@ -431,6 +431,9 @@ pub struct SafetyMsg {
     pub risk: Option<f64>,
     /// The part of it the budget counts: moving obstacles beyond the hard horizon.
     pub risk_beyond_hard_horizon: Option<f64>,
+    /// The path's total risk if it were flown to its end without asking again, the error
+    /// growing to the horizon (`risk` itself under one tier; none when infeasible).
+    pub risk_flown_blind: Option<f64>,
 }
 
 /// Why a GA stopped.

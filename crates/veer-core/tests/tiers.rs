@@ -112,6 +112,21 @@ fn a_far_crossing_gets_a_plan_that_keeps_the_hard_margin_near_and_the_budget_bey
     );
     let beyond = safety.risk_beyond_hard_horizon.expect("a planned answer");
     assert!((beyond - risk.beyond_hard_horizon).abs() <= 1e-9 * risk.total.max(1e-12));
+    // Flown blind, the same path meets the error as it grows: the single tier's risk of it.
+    let mut blind = flown.clone();
+    blind.planner = None;
+    let grown = engine::assess(&blind, &Limits::default(), 10.0)
+        .expect("a valid request")
+        .expect("flyable without wind");
+    let said_blind = safety.risk_flown_blind.expect("a planned answer");
+    assert!(
+        (said_blind - grown.total).abs() <= 1e-6 * grown.total,
+        "{said_blind} against {grown:?}"
+    );
+    assert!(
+        said_blind > 2.0 * said,
+        "the error at the hard horizon is smaller than the grown one: {said_blind} against {said}"
+    );
     let aircraft = &answer.obstacles[0];
     assert_eq!(aircraft.risk, Some(said), "one obstacle carries all of it");
     let peak = aircraft.risk_peak_t.expect("a risk above 0 has a peak");
@@ -146,6 +161,7 @@ fn a_hard_horizon_past_the_prediction_horizon_is_the_single_tier() {
         assert_eq!(answer.safety.hard_horizon_s, Some(240.0));
         assert_eq!(answer.safety.prediction_horizon_s, Some(240.0));
         assert_eq!(answer.safety.risk, None, "infeasible: no path, no risk");
+        assert_eq!(answer.safety.risk_flown_blind, None);
     }
 }
 

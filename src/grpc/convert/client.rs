@@ -149,6 +149,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
             hold_after_arrival_s,
             risk,
             risk_beyond_hard_horizon,
+            risk_flown_blind,
         } = safety.ok_or_else(|| bad("safety", "missing"))?;
         SafetyMsg {
             safety_distance_m,
@@ -159,6 +160,7 @@ pub fn plan_response_in(r: pb::PlanResponse) -> Result<PlanResponse, ResponseErr
             hold_after_arrival_s,
             risk,
             risk_beyond_hard_horizon,
+            risk_flown_blind,
         }
     };
     let continuity = continuity

@@ -160,6 +160,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
         hold_after_arrival_s,
         risk,
         risk_beyond_hard_horizon,
+        risk_flown_blind,
     } = safety;
     pb::PlanResponse {
         safety: Some(pb::Safety {
@@ -171,6 +172,7 @@ pub fn plan_response_out(r: PlanResponse) -> pb::PlanResponse {
             hold_after_arrival_s,
             risk,
             risk_beyond_hard_horizon,
+            risk_flown_blind,
         }),
         continuity: continuity.map(|c| {
             let ContinuityMsg {

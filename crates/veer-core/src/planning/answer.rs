@@ -124,6 +124,9 @@ pub struct SafetyReport {
     /// The risk of the returned path, the hold at its end included (`None` when
     /// infeasible).
     pub risk: Option<PathRisk>,
+    /// The same path's total risk if it were flown to its end without asking again: the
+    /// error growing to the horizon, as under one tier (`None` when infeasible).
+    pub risk_flown_blind: Option<Real>,
 }
 
 impl SafetyReport {

@@ -16,6 +16,7 @@ use super::input::{Control, Interrupt, PlanInput};
 use super::path_risk::{PathRisk, path_risk};
 use super::previous::{Previous, ahead};
 use super::report::{Refusal, Report, Spliced};
+use super::rule::SafetyRule;
 use super::splice::{
     LabeledPoint, caller_path, legs_of, positions_of, simplify, splice, waypoints_between,
 };
@@ -117,11 +118,22 @@ pub fn assess(input: &PlanInput, hold: Seconds) -> Option<PathRisk> {
 }
 
 /// The obstacles of `input`, with their `predictions` (same order), prepared from the
-/// request's start until `t_end` with its safety distance and confidence.
+/// request's start until `t_end` for its rule.
 #[must_use]
 pub(super) fn obstacle_field(
     input: &PlanInput,
     predictions: &[Prediction],
+    t_end: Seconds,
+) -> ObstacleField {
+    obstacle_field_for(input, predictions, input.rule(), t_end)
+}
+
+/// [`obstacle_field`] for another `rule`.
+#[must_use]
+pub(super) fn obstacle_field_for(
+    input: &PlanInput,
+    predictions: &[Prediction],
+    rule: SafetyRule,
     t_end: Seconds,
 ) -> ObstacleField {
     let inputs: Vec<FieldInput<'_>> = input
@@ -134,7 +146,7 @@ pub(super) fn obstacle_field(
             relative: o.is_relative(),
         })
         .collect();
-    ObstacleField::new(&inputs, input.rule(), input.start_time, t_end)
+    ObstacleField::new(&inputs, rule, input.start_time, t_end)
 }
 
 /// Plans `input` from its start (with its global path's times and decision when the

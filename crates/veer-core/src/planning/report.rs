@@ -9,6 +9,8 @@ use super::decision::Decision;
 use super::field::ObstacleField;
 use super::input::PlanInput;
 use super::path_risk::{PathRisk, path_risk};
+use super::planner::obstacle_field_for;
+use super::rule::SafetyRule;
 use super::splice::Source;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::prediction::Prediction;
@@ -89,6 +91,18 @@ impl Report<'_> {
             .reduce(Real::min);
         let timed: Vec<(Vec2, Seconds)> = path.iter().map(|w| (w.position, w.t)).collect();
         let risk = path_risk(field, &timed, field.rule.hold, t0);
+        let risk_flown_blind = if field.rule.hard_horizon.is_finite() {
+            // Two tiers judge the far error as it will be when the vehicle asks again; a
+            // blind flight meets the error as it grows.
+            let blind = SafetyRule {
+                hard_horizon: Seconds::INFINITY,
+                ..field.rule
+            };
+            let blind_field = obstacle_field_for(self.input, self.predictions, blind, field.t_end);
+            path_risk(&blind_field, &timed, field.rule.hold, t0).total
+        } else {
+            risk.total
+        };
         PlanOutput {
             // A kept previous detour has no window of its own, but is one.
             status: if windows.is_empty() && path.iter().all(|w| w.source == Source::Global) {
@@ -113,6 +127,7 @@ impl Report<'_> {
                 rule: field.rule,
                 prediction_horizon: Some(field.t_end - t0),
                 risk: Some(risk),
+                risk_flown_blind: Some(risk_flown_blind),
             },
         }
     }
@@ -154,6 +169,7 @@ impl Report<'_> {
                 rule: self.input.rule(),
                 prediction_horizon: field.map(|f| f.t_end - self.input.start_time),
                 risk: None,
+                risk_flown_blind: None,
             },
         }
     }
