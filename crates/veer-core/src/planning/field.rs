@@ -278,10 +278,8 @@ impl FieldObstacle {
             FieldMotion::Moving {
                 t0, step, angles, ..
             } if !angles.is_empty() => {
-                let last = angles.len() - 1;
-                let u = ((t - t0) / step).clamp(0.0, last as Real);
-                let i = (u.floor() as usize).min(last - 1);
-                angles[i] + (angles[i + 1] - angles[i]) * (u - i as Real)
+                let (i, f) = knot_at(*t0, *step, angles.len(), t);
+                angles[i] + (angles[i + 1] - angles[i]) * f
             }
             _ => 0.0,
         }
@@ -348,10 +346,8 @@ impl FieldObstacle {
             FieldMotion::Moving {
                 t0, step, sigmas, ..
             } => {
-                let last = sigmas.len() - 1;
-                let u = ((t - t0) / step).clamp(0.0, last as Real);
-                let i = (u.floor() as usize).min(last - 1);
-                sigmas[i] + (sigmas[i + 1] - sigmas[i]) * (u - i as Real)
+                let (i, f) = knot_at(*t0, *step, sigmas.len(), t);
+                sigmas[i] + (sigmas[i + 1] - sigmas[i]) * f
             }
         }
     }
@@ -869,13 +865,17 @@ fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
 /// The reference point at `t`, linear between knots spaced `step` from `t0` (clamped to the
 /// first and last knot), and the index of the stretch it lies on. Needs ≥ 2 knots.
 fn interpolate(t0: Seconds, step: Seconds, centers: &[Vec2], t: Seconds) -> (Vec2, usize) {
-    let last = centers.len() - 1;
+    let (i, f) = knot_at(t0, step, centers.len(), t);
+    (centers[i] + (centers[i + 1] - centers[i]) * f, i)
+}
+
+/// Where `t` falls among `knots` knots spaced `step` from `t0` (clamped to the first and
+/// last): the stretch it lies on and how far along it. Needs ≥ 2 knots.
+fn knot_at(t0: Seconds, step: Seconds, knots: usize, t: Seconds) -> (usize, Real) {
+    let last = knots - 1;
     let u = ((t - t0) / step).clamp(0.0, last as Real);
     let i = (u.floor() as usize).min(last - 1);
-    (
-        centers[i] + (centers[i + 1] - centers[i]) * (u - i as Real),
-        i,
-    )
+    (i, u - i as Real)
 }
 
 /// Knot spacing: fine enough for the CTRA chord error to stay small (the linear model is
