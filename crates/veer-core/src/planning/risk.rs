@@ -337,15 +337,24 @@ const TABLE_STEP: Real = 1.0 / 32.0;
 /// g and its derivative Φ at every [`TABLE_STEP`] over [−[`TABLE_Z`], [`TABLE_Z`]]: the flux
 /// integral calls g at every boundary node of every step, and the error function is most of
 /// the risk's cost when computed each time.
-static POSITIVE_PART: LazyLock<Vec<(Real, Real)>> = LazyLock::new(|| {
-    let n = (2.0 * TABLE_Z / TABLE_STEP).round() as usize;
-    (0..=n)
-        .map(|i| {
-            let z = -TABLE_Z + TABLE_STEP * i as Real;
-            (positive_part_exact(z), normal_cdf(z))
-        })
-        .collect()
-});
+static POSITIVE_PART: LazyLock<Vec<(Real, Real)>> =
+    LazyLock::new(|| tabulate(TABLE_STEP, |z| (positive_part_exact(z), normal_cdf(z))));
+
+/// A function and its derivative, `f(z)`, at every `step` over [−[`TABLE_Z`], [`TABLE_Z`]].
+fn tabulate(step: Real, f: impl Fn(Real) -> (Real, Real)) -> Vec<(Real, Real)> {
+    let n = (2.0 * TABLE_Z / step).round() as usize;
+    (0..=n).map(|i| f(-TABLE_Z + step * i as Real)).collect()
+}
+
+/// The function of `table` (spaced `step`, from [`tabulate`]) at `z` within
+/// (−[`TABLE_Z`], [`TABLE_Z`]), by cubic Hermite interpolation.
+#[inline]
+fn interpolate_table(table: &[(Real, Real)], step: Real, z: Real) -> Real {
+    // u > 0 here, so truncation is the floor.
+    let u = (z + TABLE_Z) / step;
+    let i = (u as usize).min(table.len() - 2);
+    hermite(table[i], table[i + 1], u - i as Real, step)
+}
 
 /// g(z) = zΦ(z) + φ(z), interpolated from [`POSITIVE_PART`].
 fn positive_part(z: Real) -> Real {
@@ -358,11 +367,7 @@ fn positive_part(z: Real) -> Real {
     if z >= TABLE_Z {
         return z;
     }
-    let table = &*POSITIVE_PART;
-    // u > 0 here, so truncation is the floor.
-    let u = (z + TABLE_Z) / TABLE_STEP;
-    let i = (u as usize).min(table.len() - 2);
-    hermite(table[i], table[i + 1], u - i as Real, TABLE_STEP)
+    interpolate_table(&POSITIVE_PART, TABLE_STEP, z)
 }
 
 /// Spacing of [`NORMAL_CDF`]: cubic Hermite interpolation of Φ with its derivative φ errs
@@ -372,13 +377,9 @@ const CDF_STEP: Real = 1.0 / 64.0;
 /// Φ and φ at every [`CDF_STEP`] over [−[`TABLE_Z`], [`TABLE_Z`]]: the straight pass calls
 /// Φ twice at every boundary node, and the error function would be most of its cost.
 static NORMAL_CDF: LazyLock<Vec<(Real, Real)>> = LazyLock::new(|| {
-    let n = (2.0 * TABLE_Z / CDF_STEP).round() as usize;
-    (0..=n)
-        .map(|i| {
-            let z = -TABLE_Z + CDF_STEP * i as Real;
-            (normal_cdf(z), (-0.5 * z * z).exp() / (2.0 * PI).sqrt())
-        })
-        .collect()
+    tabulate(CDF_STEP, |z| {
+        (normal_cdf(z), (-0.5 * z * z).exp() / (2.0 * PI).sqrt())
+    })
 });
 
 /// Φ(z), interpolated from `table`, [`NORMAL_CDF`] (0 and 1 beyond it, within 1e-23).
@@ -393,9 +394,7 @@ fn normal_cdf_tabled(table: &[(Real, Real)], z: Real) -> Real {
     if z >= TABLE_Z {
         return 1.0;
     }
-    let u = (z + TABLE_Z) / CDF_STEP;
-    let i = (u as usize).min(table.len() - 2);
-    hermite(table[i], table[i + 1], u - i as Real, CDF_STEP)
+    interpolate_table(table, CDF_STEP, z)
 }
 
 /// The cubic through values `v0`, `v1` with slopes `d0`, `d1` at the ends of a step `h`,
