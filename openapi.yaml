@@ -716,7 +716,8 @@ components:
           maximum: 3600
           description: >-
             Seconds from the start during which the margin safety distance + k·σ is kept
-            (default: the whole horizon); beyond it, the safety distance from the
+            (default 3: a 1 s replan period and about 2 s to turn away; 3600 keeps it over
+            the whole horizon, for a caller that flies the plan to its end); beyond it, the safety distance from the
             predicted polygon and the risk budget `max_risk`, the risk judged with the
             prediction's error at the hard horizon (the vehicle asks again before then)
         max_risk:
@@ -732,7 +733,7 @@ components:
           maximum: 3600
           description: >-
             Seconds the vehicle is taken to wait at the path's end after arriving, judged
-            like any stretch of the path (default 0)
+            like any stretch of the path (default 10)
     PlanRequest:
       type: object
       additionalProperties: false

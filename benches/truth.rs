@@ -323,7 +323,7 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
             && c < safety
         {
             let start = resp.path.first().map_or(0.0, |p| p.t);
-            let near = until(&resp.path, start + hard);
+            let near = truth::flown_until(&resp.path, start + hard);
             let c_near = truth::flown_clearance(&near, &case.truths, &case.shapes);
             println!(
                 "case {seed}: within the hard horizon ({hard} s) the clearance is {c_near:.2} m"
@@ -475,25 +475,4 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
         pct(&mut infeasible_times, 0.5)
     );
     as_planner
-}
-
-/// The timed path up to `t_end`, cut there.
-fn until(path: &[veer_core::model::PathPointMsg], t_end: f64) -> Vec<((f64, f64), f64)> {
-    let mut out: Vec<((f64, f64), f64)> = Vec::new();
-    for w in path.windows(2) {
-        let (a, b) = (&w[0], &w[1]);
-        if out.is_empty() {
-            out.push(((a.x, a.y), a.t));
-        }
-        if b.t <= t_end {
-            out.push(((b.x, b.y), b.t));
-        } else {
-            if a.t < t_end {
-                let u = (t_end - a.t) / (b.t - a.t);
-                out.push(((a.x + u * (b.x - a.x), a.y + u * (b.y - a.y)), t_end));
-            }
-            break;
-        }
-    }
-    out
 }

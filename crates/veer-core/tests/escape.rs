@@ -89,15 +89,16 @@ fn a_mission_that_is_safe_for_now_is_the_escape() {
 
 #[test]
 fn a_wall_coming_head_on_is_fled_from() {
-    // A 400 m wide front closing at 10 m/s from 150 m: no detour gets round it, and flying
-    // the mission meets it after 7.5 s. Flying away at 10 m/s holds the gap.
+    // A 1200 m wide front closing at 10 m/s from 150 m: no detour gets round it (its ends
+    // are 600 m off, and it closes on a vehicle fleeing sideways at 10 m/s within 30 s), and
+    // flying the mission meets it after 7.5 s. Flying away at 10 m/s holds the gap.
     let track: Vec<_> = (0..5)
         .map(|k| json!({"t": -4.0 + f64::from(k), "x": 190.0 - 10.0 * f64::from(k), "y": 0.0, "sigma": 0.1}))
         .collect();
     let resp = plan(json!({
         "global_path": [{"x": 0, "y": 0}, {"x": 1000, "y": 0}],
         "obstacles": [{"id": "front", "motion": "linear", "track": track,
-            "polygon": [{"x": 0, "y": -200}, {"x": 20, "y": -200}, {"x": 20, "y": 200}, {"x": 0, "y": 200}]}],
+            "polygon": [{"x": 0, "y": -600}, {"x": 20, "y": -600}, {"x": 20, "y": 600}, {"x": 0, "y": 600}]}],
         "uav": {"speed": 10, "safety_distance": 5}, "planner": {"seed": 1}
     }));
     let e = escape_of(&resp);

@@ -8,7 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use veer_core::engine;
 use veer_core::model::{
-    MotionMsg, ObservationMsg, ObstacleMsg, PlanRequest, PointMsg, PredictRequest, UavMsg,
+    MotionMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, PredictRequest,
+    UavMsg,
 };
 use veer_core::validate::Limits;
 use veer_judge::P;
@@ -111,7 +112,11 @@ fn encounter(seed: u64) -> Encounter {
             max_turn_deg: None,
         },
         tracking: None,
-        planner: None,
+        // The error growing to the horizon, as the Monte Carlo samples it.
+        planner: Some(PlannerMsg {
+            hard_horizon_s: Some(3600.0),
+            ..PlannerMsg::default()
+        }),
         previous_plan: None,
     };
     Encounter {

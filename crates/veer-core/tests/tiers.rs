@@ -1,7 +1,8 @@
 //! The two-tier rule (DESIGN §3.9): a crossing target met beyond the hard horizon gets a
 //! plan that keeps safety distance + k·σ up to the hard horizon and the safety distance
 //! after it, checked by the judges' own sampler, and whose risk beyond it is within the
-//! budget; without the options a request is planned by the single tier as before.
+//! budget; asked for a hard horizon past the prediction horizon, the single tier of a
+//! caller that flies the plan to its end.
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -64,9 +65,18 @@ fn crossing(planner: PlannerMsg) -> PlanRequest {
 const HARD: f64 = 10.0;
 const BUDGET: f64 = 0.1;
 
+/// The single tier: k·σ out to the prediction horizon, no wait judged at the goal.
+fn single_tier() -> PlannerMsg {
+    PlannerMsg {
+        hard_horizon_s: Some(3600.0),
+        hold_after_arrival_s: Some(0.0),
+        ..PlannerMsg::default()
+    }
+}
+
 #[test]
 fn a_far_crossing_gets_a_plan_that_keeps_the_hard_margin_near_and_the_budget_beyond() {
-    let single = crossing(PlannerMsg::default());
+    let single = crossing(single_tier());
     let answer = engine::plan(&single, &Limits::default(), engine::Control::none())
         .expect("a valid request");
     assert_eq!(
@@ -114,7 +124,10 @@ fn a_far_crossing_gets_a_plan_that_keeps_the_hard_margin_near_and_the_budget_bey
     assert!((beyond - risk.beyond_hard_horizon).abs() <= 1e-9 * risk.total.max(1e-12));
     // Flown blind, the same path meets the error as it grows: the single tier's risk of it.
     let mut blind = flown.clone();
-    blind.planner = None;
+    blind.planner = Some(PlannerMsg {
+        hold_after_arrival_s: Some(10.0),
+        ..single_tier()
+    });
     let grown = engine::assess(&blind, &Limits::default(), 10.0)
         .expect("a valid request")
         .expect("flyable without wind");
@@ -143,10 +156,10 @@ fn a_far_crossing_gets_a_plan_that_keeps_the_hard_margin_near_and_the_budget_bey
 
 #[test]
 fn a_hard_horizon_past_the_prediction_horizon_is_the_single_tier() {
-    let plain = crossing(PlannerMsg::default());
+    let plain = crossing(single_tier());
     let long = crossing(PlannerMsg {
-        hard_horizon_s: Some(3600.0),
-        ..PlannerMsg::default()
+        hard_horizon_s: Some(240.0),
+        ..single_tier()
     });
     let a =
         engine::plan(&plain, &Limits::default(), engine::Control::none()).expect("a valid request");

@@ -60,11 +60,12 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
     }
 }
 
-/// Safety against the truth, and completeness against what the track can tell: a plan
-/// never touches the true obstacle, rarely comes inside the safety distance, and
-/// `infeasible` is rare where a detour keeps veer's own k·σ margin. Where only a detour
-/// that knows the true motion exists (the track cannot rule out the motion that blocks
-/// every other), `infeasible` is the honest answer; those are counted, and the ones where
+/// Safety against the truth, and completeness against what the track can tell. Within the
+/// hard horizon a plan never touches the true obstacle and rarely comes inside the safety
+/// distance; flown blind to its end, it comes within the safety distance no more often
+/// than the risk it declares for that (`safety.risk_flown_blind`) allows. `infeasible` is
+/// rare where a detour keeps veer's own margins. Where only a detour that knows the true
+/// motion exists, `infeasible` is the honest answer; those are counted, and the ones where
 /// a mixture oracle told the true noise (DESIGN §3.6) keeps k·σ are held to 15 % of the
 /// plans (BENCHMARKS.md has the current share), so that σ growing wider than the track
 /// warrants fails here.
@@ -72,40 +73,71 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
     let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);
     let mut mixture_open = 0;
+    // Flown blind to the end: the risk declared for it, and whether it came within the
+    // safety distance.
+    let (mut declared, mut came_close, mut flown) = (0.0, 0, 0);
     for seed in 0..PLANS {
         let case = truth::plan_case(seed);
         let resp = engine::plan(&case.request, &Limits::default(), engine::Control::none())
             .expect("a valid plan request");
+        let safety = case.request.uav.safety_distance;
+        if let (Some(hard), Some(start), Some(blind)) = (
+            resp.safety.hard_horizon_s,
+            resp.path.first(),
+            resp.safety.risk_flown_blind,
+        ) {
+            let near = truth::flown_until(&resp.path, start.t + hard);
+            let c = truth::flown_clearance(&near, &case.truths, &case.shapes);
+            if c <= 0.0 {
+                collisions.push((seed, c));
+            } else if c < safety {
+                inside += 1;
+            }
+            let whole = truth::flown_until(&resp.path, f64::INFINITY);
+            flown += 1;
+            declared += blind;
+            came_close +=
+                usize::from(truth::flown_clearance(&whole, &case.truths, &case.shapes) < safety);
+        }
         match truth::judge(&case, &resp) {
-            Outcome::Collision(c) => collisions.push((seed, c)),
-            Outcome::InsideSafety(_) => inside += 1,
             Outcome::InfeasibleMissed => missed.push(seed),
             Outcome::InfeasibleUncertain => {
                 uncertain += 1;
                 mixture_open += usize::from(truth::mixture_aware_detour(&case).is_some());
             }
-            Outcome::Safe(_) | Outcome::InfeasibleJustified => {}
+            _ => {}
         }
     }
+    let observed = support::risk::wilson(came_close, flown.max(1));
     eprintln!(
-        "{PLANS} plans: {} collisions, {inside} inside the safety distance, {} planner misses, \
-         {uncertain} infeasible where only the truth leaves a detour, {mixture_open} of them \
-         with a detour that keeps k·σ of the mixture oracle's prediction",
+        "{PLANS} plans: within the hard horizon {} collisions and {inside} inside the safety \
+         distance; flown blind {came_close} of {flown} within it (declared {declared:.2}, \
+         observed share {:.3} [{:.3}, {:.3}]); {} planner misses, {uncertain} infeasible where \
+         only the truth leaves a detour, {mixture_open} of them with a detour that keeps k·σ \
+         of the mixture oracle's prediction",
         collisions.len(),
+        observed.p,
+        observed.low,
+        observed.high,
         missed.len()
     );
     assert!(
         collisions.is_empty(),
-        "collisions with the true obstacle: {collisions:?}"
+        "collisions with the true obstacle within the hard horizon: {collisions:?}"
     );
     let share = |n: usize| n as f64 / PLANS as f64;
     assert!(
         share(inside) <= 0.05,
-        "{inside} of {PLANS} plans inside the safety distance"
+        "{inside} of {PLANS} plans inside the safety distance within the hard horizon"
+    );
+    assert!(
+        observed.low <= declared / flown.max(1) as f64,
+        "flown blind, {came_close} of {flown} came within the safety distance: more than the \
+         {declared:.2} declared"
     );
     assert!(
         share(missed.len()) <= 0.05,
-        "{} of {PLANS} answers infeasible although a detour keeps the k·σ margin: {missed:?}",
+        "{} of {PLANS} answers infeasible although a detour keeps the margins: {missed:?}",
         missed.len()
     );
     assert!(
@@ -118,11 +150,15 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
 /// A target that crosses the goal 2 s in and moves on at 5 m/s: tracked to 1 cm the goal is
 /// free by the time the UAV arrives (6 s) and the plan goes straight; tracked to 3 m over
 /// 1.5 s its k·σ circle (σ_v ≈ 3√2/1.5 m/s alone) keeps the goal covered from the earliest
-/// arrival to the horizon, and veer says so at once instead of searching its whole budget.
+/// arrival to the horizon, and under the single tier veer says so at once instead of
+/// searching its whole budget. Under the two tiers the arrival is beyond the hard horizon,
+/// where the error is the one at 3 s: the goal is free by then, at a risk within budget.
 #[test]
 fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
-    use veer_core::model::{ObservationMsg, ObstacleMsg, PlanRequest, StatusMsg, UavMsg};
-    let request = |sigma: f64| {
+    use veer_core::model::{
+        ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, StatusMsg, UavMsg,
+    };
+    let request = |sigma: f64, planner: Option<PlannerMsg>| {
         // Deterministic "noise": alternating ±σ on both axes, and the sigma sent per fix.
         let track = (0..4)
             .map(|i| {
@@ -154,20 +190,30 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
             wind: None,
             previous_plan: None,
             tracking: None,
-            planner: None,
+            planner,
         }
     };
-    let precise = engine::plan(&request(0.01), &Limits::default(), engine::Control::none())
-        .expect("a valid plan request");
+    let single_tier = PlannerMsg {
+        hard_horizon_s: Some(3600.0),
+        hold_after_arrival_s: Some(0.0),
+        ..PlannerMsg::default()
+    };
+    let plan = |r: &PlanRequest| {
+        engine::plan(r, &Limits::default(), engine::Control::none()).expect("a valid request")
+    };
+    let precise = plan(&request(0.01, Some(single_tier)));
     assert_eq!(precise.status, StatusMsg::Clear, "{:?}", precise.reason);
-    let noisy = engine::plan(&request(3.0), &Limits::default(), engine::Control::none())
-        .expect("a valid plan request");
+    let noisy = plan(&request(3.0, Some(single_tier)));
     assert_eq!(noisy.status, StatusMsg::Infeasible);
     let reason = noisy.reason.unwrap_or_default();
     assert!(
         reason.contains("end of the path stays within the required margin"),
         "{reason}"
     );
+    let tiered = plan(&request(3.0, None));
+    assert_ne!(tiered.status, StatusMsg::Infeasible, "{:?}", tiered.reason);
+    let beyond = tiered.safety.risk_beyond_hard_horizon.expect("planned");
+    assert!(beyond <= 1e-3, "{beyond:e}");
 }
 
 /// The oracle that `infeasible` answers are measured against (DESIGN §3.6) is the exact

@@ -189,10 +189,15 @@ pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
         .collect()
 }
 
-/// The smallest (clearance − required margin) over the path, sampled densely in time.
-/// Negative means unsafe.
+/// The smallest (clearance − required margin) over the path, sampled densely in time, the
+/// margin being the one the answer says it kept: safety distance + k·σ within its hard
+/// horizon and the safety distance after it. Negative means unsafe.
 pub fn worst_excess(req: &PlanRequest, resp: &PlanResponse) -> f64 {
-    worst_excess_tiered(req, resp, f64::INFINITY)
+    let hard_until = match (resp.path.first(), resp.safety.hard_horizon_s) {
+        (Some(start), Some(h)) => start.t + h,
+        _ => f64::INFINITY,
+    };
+    worst_excess_tiered(req, resp, hard_until)
 }
 
 /// [`worst_excess`] with the margin safety distance + k·σ required up to time `hard_until`

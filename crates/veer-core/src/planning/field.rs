@@ -35,6 +35,9 @@ pub struct FieldObstacle {
     /// Everything within [`FAR_Z`] σ of the grown polygon over the horizon: where the risk
     /// can be more than nothing.
     risk_reach: Aabb,
+    /// When this obstacle's hard tier ends: the field's, or the horizon for one whose
+    /// motion is known exactly.
+    hard_until: Seconds,
 }
 
 #[derive(Debug, Clone)]
@@ -138,6 +141,10 @@ pub struct ObstacleField {
 /// 128 obstacles 1.5× and among 256 1.7× faster, and is within noise at 50.
 pub const BROAD_PHASE_MIN: usize = 64;
 
+/// The error a motion known exactly is given for its risk, metres: small enough that the
+/// risk is 0 for a path that keeps the margin and about 1 for each entry into it.
+pub const EXACT_SIGMA: Metres = 0.01;
+
 /// How an obstacle enters the field.
 pub struct FieldInput<'a> {
     /// Polygon in world coordinates (static, no track) or relative to the reference point.
@@ -204,7 +211,7 @@ impl ObstacleField {
         b: Vec2,
         tb: Seconds,
     ) -> Real {
-        if !o.is_moving() || tb <= self.hard_until {
+        if !o.is_moving() || tb <= o.hard_until {
             return 0.0;
         }
         o.risk_with_peak(a, ta, b, tb.min(self.t_end), self.hard_until)
@@ -921,8 +928,17 @@ fn prepare(
             motion: FieldMotion::Static { margin, covariance },
             reach,
             risk_reach,
+            hard_until: t_end,
         };
     }
+    // A motion known exactly (an intent without error) leaves nothing for a budget to weigh:
+    // its margin is kept over the whole horizon, and its risk only says whether that margin
+    // is broken, from an error of [`EXACT_SIGMA`] (DESIGN §3.9).
+    let exact = [t_start, t_end].into_iter().all(|t| {
+        let p = prediction.at(t);
+        p.sigma == 0.0 && p.rotation_sigma == 0.0
+    });
+    let hard_until = if exact { t_end } else { hard_until };
     let horizon = (t_end - t_start).max(1e-3);
     let nonlinear = prediction.class == MotionClass::Maneuvering;
     let step = knot_step(horizon, nonlinear);
@@ -934,6 +950,7 @@ fn prepare(
     // error it cannot react to is that of a prediction made a hard horizon ahead, which is
     // what σ is at the hard horizon now (DESIGN §3.9).
     let reacted = (hard_until < t_end).then(|| prediction.at(hard_until.max(t_start)));
+    let exact_floor = if exact { EXACT_SIGMA } else { 0.0 };
     let sample = |t: Seconds| {
         let p = prediction.at(t);
         let error = match reacted {
@@ -952,7 +969,9 @@ fn prepare(
             safety + uncertainty,
             p.rotation,
             // A heading error δ moves a point at distance ρ by about ρ·δ, in any direction.
-            error.covariance + Matrix2::identity() * (radius * error.rotation_sigma).powi(2),
+            error.covariance
+                + Matrix2::identity()
+                    * ((radius * error.rotation_sigma).powi(2) + exact_floor * exact_floor),
         )
     };
     let knots: Vec<(Vec2, Metres, Real, Matrix2<Real>)> =
@@ -1083,6 +1102,7 @@ fn prepare(
         },
         reach,
         risk_reach,
+        hard_until,
     }
 }
 

@@ -5,8 +5,7 @@
 
 use super::input::PlanInput;
 use super::splice::{LabeledPoint, Source};
-use crate::geometry::polyline::{nearest_arc_length, vertices_between};
-use crate::math::{Real, Seconds, Vec2};
+use crate::math::{Real, Seconds, Vec2, cross};
 
 /// A waypoint this close to one of the mission's is that waypoint, metres.
 pub(super) const SAME_POINT_M: Real = 1e-6;
@@ -88,15 +87,55 @@ pub(super) fn ahead(previous: &[(Vec2, Seconds, Source)], start_time: Seconds) -
 }
 
 /// The warm start's seed for a window from `p` to `q` (DESIGN §5.6): the previous path's
-/// vertices between its points nearest to P and to Q, if it turns there at all.
+/// stretch between where it crosses the perpendiculars to P → Q through P and through Q,
+/// if it leaves the line P → Q there at all. Taken by progress along P → Q rather than by
+/// the points nearest P and Q, so that a window narrower than the previous detour gets the
+/// part of it that passes beside the window, not a spike out to the detour's far corner.
 pub(super) fn warm_seed(ahead: &[Vec2], p: Vec2, q: Vec2) -> Option<Vec<Vec2>> {
-    if ahead.len() < 2 {
+    let d = q - p;
+    let l2 = d.norm_squared();
+    if ahead.len() < 2 || l2 <= 0.0 {
         return None;
     }
-    let (s_p, s_q) = (nearest_arc_length(ahead, p), nearest_arc_length(ahead, q));
-    let interior = vertices_between(ahead, s_p, s_q);
-    (s_q > s_p && !interior.is_empty()).then_some(interior)
+    let progress = |x: Vec2| (x - p).dot(&d) / l2;
+    let crossing = |a: Vec2, b: Vec2, level: Real| {
+        let (ua, ub) = (progress(a), progress(b));
+        a + (b - a) * ((level - ua) / (ub - ua))
+    };
+    let mut seed = Vec::new();
+    let mut started = progress(ahead[0]) >= 0.0;
+    if started {
+        if progress(ahead[0]) >= 1.0 {
+            return None;
+        }
+        seed.push(ahead[0]);
+    }
+    let mut ended = false;
+    for w in ahead.windows(2) {
+        let (ua, ub) = (progress(w[0]), progress(w[1]));
+        if !started {
+            if ua < 0.0 && ub >= 0.0 {
+                started = true;
+                seed.push(crossing(w[0], w[1], 0.0));
+            } else {
+                continue;
+            }
+        }
+        if ub >= 1.0 {
+            seed.push(crossing(w[0], w[1], 1.0));
+            ended = true;
+            break;
+        }
+        seed.push(w[1]);
+    }
+    let scale = l2.sqrt();
+    let off_line = |x: &Vec2| cross(d, x - p).abs() / scale > WARM_OFF_LINE_M;
+    seed.retain(|x| (x - p).norm() > WARM_OFF_LINE_M && (x - q).norm() > WARM_OFF_LINE_M);
+    (ended && seed.iter().any(off_line)).then_some(seed)
 }
+
+/// How far from the line P → Q a previous path must pass to be a warm seed, metres.
+const WARM_OFF_LINE_M: Real = 1e-3;
 
 /// The previous path from where the vehicle is now: its start, then the previous path's
 /// points after the start time, with the mission's waypoints it leaves out; it must visit
@@ -152,7 +191,7 @@ mod tests {
     }
 
     #[test]
-    fn the_warm_seed_is_the_previous_detour_between_the_points_nearest_p_and_q() {
+    fn the_warm_seed_is_the_previous_detour_beside_p_to_q() {
         let previous = [
             (v(0.0, 0.0), 0.0, Source::Global),
             (v(10.0, 0.0), 1.0, Source::Global),
@@ -165,15 +204,20 @@ mod tests {
         let ahead = ahead(&previous, 1.5);
         assert_eq!(ahead[0], v(10.0, 0.0));
         assert_eq!(ahead.len(), 5);
-        // P and Q on the mission, beside the previous path: its two turns between them.
+        // P and Q on the mission, beside the previous path: from where it passes P (1.6 m
+        // above it) through its turns to where it passes Q (on Q itself: left out).
+        let seed = warm_seed(&ahead, v(12.0, 0.0), v(45.0, 0.0)).expect("a seed");
+        assert_eq!(seed.len(), 4, "{seed:?}");
+        assert!((seed[0] - v(12.0, 1.6)).norm() < 1e-12, "{seed:?}");
+        assert_eq!(seed[1..], [v(20.0, 8.0), v(30.0, 8.0), v(40.0, 0.0)]);
+        // A window narrower than the detour gets the part of it beside the window.
+        let seed = warm_seed(&ahead, v(22.0, 0.0), v(28.0, 0.0)).expect("a seed");
+        assert!((seed[0] - v(22.0, 8.0)).norm() < 1e-12, "{seed:?}");
+        assert!((seed[1] - v(28.0, 8.0)).norm() < 1e-12, "{seed:?}");
         assert_eq!(
-            warm_seed(&ahead, v(12.0, 0.0), v(45.0, 0.0)),
-            Some(vec![v(20.0, 8.0), v(30.0, 8.0), v(40.0, 0.0)])
-        );
-        assert_eq!(
-            warm_seed(&ahead, v(45.0, 1.0), v(55.0, -1.0)),
+            warm_seed(&ahead, v(42.0, 0.0), v(55.0, 0.0)),
             None,
-            "straight between the nearest points: no seed beyond the straight line"
+            "on the line P → Q all along: no seed beyond the straight line"
         );
         assert_eq!(warm_seed(&ahead, v(45.0, 0.0), v(12.0, 0.0)), None);
         assert_eq!(warm_seed(&ahead[..1], v(12.0, 0.0), v(45.0, 0.0)), None);

@@ -3,15 +3,15 @@
 
 use crate::math::{Metres, Real, Seconds};
 
-/// The default of [`SafetyRule::hard_horizon`], seconds: the whole horizon, until the
-/// tiers' defaults are chosen by measurement (DESIGN §3.9).
-pub const DEFAULT_HARD_HORIZON_S: Seconds = Seconds::INFINITY;
+/// The default of [`SafetyRule::hard_horizon`], seconds: a replan period of 1 s and about
+/// 2 s to turn away, chosen in closed loop (DESIGN §3.9).
+pub const DEFAULT_HARD_HORIZON_S: Seconds = 3.0;
 /// The largest hard horizon and hold a request may ask for, seconds.
 pub const MAX_HARD_HORIZON_S: Seconds = 3600.0;
 /// The default of [`SafetyRule::max_risk`] (DESIGN §3.9).
 pub const DEFAULT_MAX_RISK: Real = 1.0e-3;
 /// The default of [`SafetyRule::hold`], seconds (DESIGN §3.9).
-pub const DEFAULT_HOLD_AFTER_ARRIVAL_S: Seconds = 0.0;
+pub const DEFAULT_HOLD_AFTER_ARRIVAL_S: Seconds = 10.0;
 /// Seconds of flight one unit of risk is worth in the cost: a detour 1 s longer that takes
 /// 1/30 of risk off is neither better nor worse. Chosen in closed loop against 1000 s
 /// (DESIGN §3.9, `docs/decisions.md`).

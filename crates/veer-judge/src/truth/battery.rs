@@ -5,8 +5,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use veer_core::model::{
-    ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, PredictRequest, TrackingMsg,
-    UavMsg,
+    ObservationMsg, ObstacleMsg, PathPointMsg, PlanRequest, PlannerMsg, PointMsg, PredictRequest,
+    TrackingMsg, UavMsg,
 };
 
 use crate::{P, convex_polygon, norm, pts, segment_polygon, star_polygon, sub};
@@ -435,6 +435,28 @@ pub(crate) fn point_at(path: &[P], s: f64) -> P {
         left -= l;
     }
     path[path.len() - 1]
+}
+
+/// The timed path of an answer up to `t_end`, cut there, for [`flown_clearance`].
+#[must_use]
+pub fn flown_until(path: &[PathPointMsg], t_end: f64) -> Vec<(P, f64)> {
+    let mut out: Vec<(P, f64)> = Vec::new();
+    for w in path.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if out.is_empty() {
+            out.push(((a.x, a.y), a.t));
+        }
+        if b.t <= t_end {
+            out.push(((b.x, b.y), b.t));
+        } else {
+            if a.t < t_end {
+                let u = (t_end - a.t) / (b.t - a.t);
+                out.push(((a.x + u * (b.x - a.x), a.y + u * (b.y - a.y)), t_end));
+            }
+            break;
+        }
+    }
+    out
 }
 
 /// Time step of the flown check.

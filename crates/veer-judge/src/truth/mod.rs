@@ -9,7 +9,7 @@ mod verdict;
 
 pub use battery::{
     COVERAGE_K, Coverage, HORIZONS, KINDS, Kind, NOISE_LEVELS, PlanCase, Told, TrackCase, Truth,
-    flown_clearance, motion, nominal, observe, plan_case, timed, track_case,
+    flown_clearance, flown_until, motion, nominal, observe, plan_case, timed, track_case,
 };
 pub use oracles::{
     ORACLE_ACCELERATION_PRIOR, ORACLE_TURN_RATE_PRIOR, detour_clearance, mixture_aware_detour,

@@ -11,13 +11,13 @@ use super::parts::{
 };
 use crate::geometry::Aabb;
 use crate::geometry::polyline::{locate_arc_length, polyline_length, resample, segment_direction};
-use crate::math::{Metres, Real, Seconds, Vec2};
+use crate::math::{Metres, Real, Seconds, Vec2, cross};
 use crate::planning::answer::WindowReport;
 use crate::planning::cost::{Evaluation, LocalProblem};
 use crate::planning::decision::ConflictWindow;
 use crate::planning::ga::{self, StopReason};
 use crate::planning::input::Interrupt;
-use crate::planning::operator::{Detour, avoidance_detours, refine};
+use crate::planning::operator::{Detour, Side, avoidance_detours, refine};
 use crate::planning::path_risk::soft_risk_outside;
 use crate::planning::previous;
 
@@ -60,6 +60,35 @@ impl Seeds {
 }
 
 /// The cheapest of `detours`.
+/// The safe operator detour on `side` that costs least.
+fn cheapest_on(detours: &[Detour], side: Side) -> Option<&Detour> {
+    detours
+        .iter()
+        .filter(|d| d.side == side && d.evaluation.is_safe())
+        .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
+}
+
+/// Which side of P → Q the interior waypoints `w` keep to, if all that leave the line keep
+/// to one.
+fn side_of(p: Vec2, q: Vec2, w: &[Vec2]) -> Option<Side> {
+    let d = q - p;
+    let scale = d.norm().max(1e-9);
+    let (mut left, mut right) = (false, false);
+    for x in w {
+        let c = cross(d, x - p) / scale;
+        left |= c > SIDE_TOLERANCE_M;
+        right |= c < -SIDE_TOLERANCE_M;
+    }
+    match (left, right) {
+        (true, false) => Some(Side::Left),
+        (false, true) => Some(Side::Right),
+        _ => None,
+    }
+}
+
+/// How far off P → Q a waypoint must be to count for a side, metres.
+const SIDE_TOLERANCE_M: Metres = 1e-3;
+
 fn cheapest(detours: &[Detour]) -> Option<&Detour> {
     detours
         .iter()
@@ -372,9 +401,22 @@ impl WindowPlanner<'_> {
             } else {
                 (e, w)
             };
-            if best.cost <= outcome.evaluation.cost * (1.0 + self.input.planner.switch_margin) {
+            let within = |cost: Real| {
+                cost <= outcome.evaluation.cost * (1.0 + self.input.planner.switch_margin)
+            };
+            let warm_side = side_of(p, q, &candidate);
+            if within(best.cost) {
                 outcome.waypoints = candidate;
                 outcome.evaluation = best;
+            } else if let Some(side) = warm_side
+                && side_of(p, q, &outcome.waypoints) != Some(side)
+                && let Some(d) = cheapest_on(&detours, side)
+                && within(d.evaluation.cost)
+            {
+                // A previous detour far wider than it need now be is narrowed on its own
+                // side, with the operator's detour there, rather than traded for the other.
+                outcome.waypoints = d.waypoints.clone();
+                outcome.evaluation = d.evaluation;
             }
         }
         (outcome, polish_evals + shortest_evals + warm_evals)
