@@ -398,11 +398,9 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
     let risk = local["safety"]["risk"]
         .as_f64()
         .expect("a planned answer's risk");
+    let label = marker[1].as_str().expect("the marker's risk label");
     assert!(
-        marker[1]
-            .as_str()
-            .unwrap()
-            .starts_with(&format!("{risk:.1e}")),
+        label.starts_with(&format!("{risk:.1e}")),
         "{marker} against {risk}"
     );
     let blind = local["safety"]["risk_flown_blind"]
@@ -410,10 +408,7 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
         .expect("a planned answer's blind risk");
     assert!(blind >= risk, "{blind} against {risk}");
     assert!(
-        marker[1]
-            .as_str()
-            .unwrap()
-            .contains(&format!("flown blind {blind:.1e}")),
+        label.contains(&format!("flown blind {blind:.1e}")),
         "{marker} against {blind}"
     );
     let id = &local["obstacles"][0]["id"];

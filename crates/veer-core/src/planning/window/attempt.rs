@@ -60,12 +60,19 @@ impl Seeds {
 }
 
 /// The cheapest of `detours`.
+fn cheapest<'a>(detours: impl IntoIterator<Item = &'a Detour>) -> Option<&'a Detour> {
+    detours
+        .into_iter()
+        .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
+}
+
 /// The safe operator detour on `side` that costs least.
 fn cheapest_on(detours: &[Detour], side: Side) -> Option<&Detour> {
-    detours
-        .iter()
-        .filter(|d| d.side == side && d.evaluation.is_safe())
-        .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
+    cheapest(
+        detours
+            .iter()
+            .filter(|d| d.side == side && d.evaluation.is_safe()),
+    )
 }
 
 /// Which side of P → Q the interior waypoints `w` keep to, if all that leave the line keep
@@ -88,12 +95,6 @@ fn side_of(p: Vec2, q: Vec2, w: &[Vec2]) -> Option<Side> {
 
 /// How far off P → Q a waypoint must be to count for a side, metres.
 const SIDE_TOLERANCE_M: Metres = 1e-3;
-
-fn cheapest(detours: &[Detour]) -> Option<&Detour> {
-    detours
-        .iter()
-        .min_by(|a, b| a.evaluation.cost.total_cmp(&b.evaluation.cost))
-}
 
 impl WindowPlanner<'_> {
     /// The local problem from P to Q at arc lengths `s_entry` and `s_exit` of `path`, its box
@@ -404,11 +405,10 @@ impl WindowPlanner<'_> {
             let within = |cost: Real| {
                 cost <= outcome.evaluation.cost * (1.0 + self.input.planner.switch_margin)
             };
-            let warm_side = side_of(p, q, &candidate);
             if within(best.cost) {
                 outcome.waypoints = candidate;
                 outcome.evaluation = best;
-            } else if let Some(side) = warm_side
+            } else if let Some(side) = side_of(p, q, &candidate)
                 && side_of(p, q, &outcome.waypoints) != Some(side)
                 && let Some(d) = cheapest_on(&detours, side)
                 && within(d.evaluation.cost)
