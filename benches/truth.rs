@@ -302,9 +302,11 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
                 truth::truth_aware_detour(&case).is_some()
             }
         };
-        // Both oracles planned as if they were the planner, and flown against the truth.
-        let mixture = truth::mixture_aware_detour(&case);
-        let oracle = truth::oracle_aware_detour(&case);
+        // Both oracles planned as if they were the planner, under the rule veer's answer
+        // states, and flown against the truth.
+        let oracle_rule = truth::OracleRule::stated(&resp.safety);
+        let mixture = truth::mixture_aware_detour(&case, oracle_rule);
+        let oracle = truth::oracle_aware_detour(&case, oracle_rule);
         let safety = case.request.uav.safety_distance;
         let flown = match outcome {
             Outcome::Safe(c) | Outcome::InsideSafety(c) | Outcome::Collision(c) => Some(Some(c)),
@@ -341,13 +343,13 @@ fn plan_table(plans: u64, base: u64, k: f64) -> [AsPlanner; 3] {
             Outcome::Collision(_) => ("collision", 2),
             Outcome::InfeasibleJustified => ("infeasible, no safe detour exists", 3),
             Outcome::InfeasibleUncertain if !oracle_open => (
-                "infeasible: a detour is safe against the truth, none against k·σ of veer's \
-                 prediction nor of the oracle's",
+                "infeasible: a detour is safe against the truth, none keeps the rule under \
+                 veer's prediction nor under the oracle's",
                 4,
             ),
             Outcome::InfeasibleUncertain => (
-                "infeasible: a detour is safe against the truth and one keeps k·σ of the \
-                 oracle's prediction, none of veer's",
+                "infeasible: a detour is safe against the truth and one keeps the rule under \
+                 the oracle's prediction, none under veer's",
                 6,
             ),
             Outcome::InfeasibleMissed => ("infeasible although a k·σ-safe detour exists", 5),

@@ -66,7 +66,8 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// than the risk it declares for that (`safety.risk_flown_blind`) allows. `infeasible` is
 /// rare where a detour keeps veer's own margins. Where only a detour that knows the true
 /// motion exists, `infeasible` is the honest answer; those are counted, and the ones where
-/// a mixture oracle told the true noise (DESIGN §3.6) keeps k·σ are held to 15 % of the
+/// a mixture oracle told the true noise (DESIGN §3.6) keeps the rule the answer states
+/// (k·σ within the hard horizon, the budget's quantile of σ there beyond) are held to 15 % of the
 /// plans (BENCHMARKS.md has the current share), so that σ growing wider than the track
 /// warrants fails here.
 #[test]
@@ -103,7 +104,8 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
             Outcome::InfeasibleMissed => missed.push(seed),
             Outcome::InfeasibleUncertain => {
                 uncertain += 1;
-                mixture_open += usize::from(truth::mixture_aware_detour(&case).is_some());
+                let rule = truth::OracleRule::stated(&resp.safety);
+                mixture_open += usize::from(truth::mixture_aware_detour(&case, rule).is_some());
             }
             _ => {}
         }
@@ -113,8 +115,8 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
         "{PLANS} plans: within the hard horizon {} collisions and {inside} inside the safety \
          distance; flown blind {came_close} of {flown} within it (declared {declared:.2}, \
          observed share {:.3} [{:.3}, {:.3}]); {} planner misses, {uncertain} infeasible where \
-         only the truth leaves a detour, {mixture_open} of them with a detour that keeps k·σ \
-         of the mixture oracle's prediction",
+         only the truth leaves a detour, {mixture_open} of them with a detour that keeps the \
+         stated rule under the mixture oracle's prediction",
         collisions.len(),
         observed.p,
         observed.low,
@@ -142,8 +144,8 @@ fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_lea
     );
     assert!(
         share(mixture_open) <= 0.15,
-        "{mixture_open} of {PLANS} answers infeasible although a detour keeps k·σ of the \
-         mixture oracle's prediction"
+        "{mixture_open} of {PLANS} answers infeasible although a detour keeps the stated rule \
+         under the mixture oracle's prediction"
     );
 }
 

@@ -559,23 +559,46 @@ impl FieldObstacle {
                 // The longest stretch (from twice the last one, halving) whose path in the
                 // polygon's frame stays near its chord, if longer than a time step.
                 let allowed = CHORD_SIGMAS * f.sigma_lo.max(CERTAIN_SIGMA);
-                let bend = |span: Seconds| {
-                    let (r_a, r_b) = (relative(t), relative(t + span));
-                    [0.25, 0.5, 0.75]
-                        .iter()
-                        .map(|&u| (relative(t + span * u) - (r_a + (r_b - r_a) * u)).norm())
-                        .fold(0.0, Real::max)
-                };
                 span = if f.straight {
                     tb - t
                 } else {
                     (2.0 * span).min(tb - t)
                 };
-                while !f.straight && span > h && bend(span) > allowed {
-                    span *= 0.5;
-                }
+                // The chord's ends, once the stretch is longer than a time step. Halving
+                // reuses the samples: the old quarter and half points are the new half point
+                // and end.
+                let mut chord = None;
                 if span > h {
-                    let (r0, r1) = (relative(t), relative(t + span));
+                    let r0 = relative(t);
+                    let mut end = relative(t + span);
+                    if f.straight {
+                        chord = Some((r0, end));
+                    } else {
+                        let mut inner = [0.25, 0.5, 0.75].map(|u| relative(t + span * u));
+                        loop {
+                            let bend = [0.25, 0.5, 0.75]
+                                .iter()
+                                .zip(&inner)
+                                .map(|(&u, r)| (r - (r0 + (end - r0) * u)).norm())
+                                .fold(0.0, Real::max);
+                            if bend <= allowed {
+                                chord = Some((r0, end));
+                                break;
+                            }
+                            span *= 0.5;
+                            if span <= h {
+                                break;
+                            }
+                            end = inner[1];
+                            inner = [
+                                relative(t + span * 0.25),
+                                inner[0],
+                                relative(t + span * 0.75),
+                            ];
+                        }
+                    }
+                }
+                if let Some((r0, r1)) = chord {
                     let reach = self.outline.radius + FAR_Z * sigma_hi;
                     if point_segment_distance2(Vec2::zeros(), r0, r1) <= reach * reach {
                         let turn = -self.angle_at(t + 0.5 * span);

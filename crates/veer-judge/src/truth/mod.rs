@@ -12,8 +12,8 @@ pub use battery::{
     flown_clearance, flown_until, motion, nominal, observe, plan_case, timed, track_case,
 };
 pub use oracles::{
-    ORACLE_ACCELERATION_PRIOR, ORACLE_TURN_RATE_PRIOR, detour_clearance, mixture_aware_detour,
-    mixture_prediction, model_aware_detour, oracle_aware_detour, oracle_prediction,
-    truth_aware_detour,
+    ORACLE_ACCELERATION_PRIOR, ORACLE_TURN_RATE_PRIOR, OracleRule, detour_clearance,
+    mixture_aware_detour, mixture_prediction, model_aware_detour, oracle_aware_detour,
+    oracle_prediction, truth_aware_detour,
 };
 pub use verdict::{Outcome, judge, prediction_errors, reported};

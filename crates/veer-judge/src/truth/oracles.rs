@@ -2,10 +2,90 @@
 //! documented prediction, an oracle told the kind of motion and the noise, and the
 //! Bayesian mixture told only the noise.
 
-use veer_core::model::ObservationMsg;
+use veer_core::model::{ObservationMsg, SafetyMsg};
 
 use super::battery::{FLY_STEP, Kind, PlanCase, Truth, flown_clearance, point_at, timed};
 use crate::{P, check_obstacles, norm, point_polygon, sub, tracking_of};
+
+/// The safety rule an oracle plans under: veer's contract (DESIGN §3.9) told to the judge
+/// as numbers. Within `hard_s` of the start the oracle keeps the safety distance + k·σ of
+/// its prediction; beyond, the safety distance + z·σ(`hard_s`), the error it could not react
+/// to held at the hard horizon's, with Φ(−z) = `max_risk`: the chance that a constant offset
+/// of that σ carries the obstacle past the margin of one straight pass. After the arrival it
+/// waits `hold_s` at the end under the same rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OracleRule {
+    /// How long the hard tier lasts from the start, seconds.
+    pub hard_s: f64,
+    /// How long the end is held after the arrival, seconds.
+    pub hold_s: f64,
+    /// The far tier's chance of a pass.
+    pub max_risk: f64,
+}
+
+impl OracleRule {
+    /// One tier: k·σ over the whole flight, no hold (the contract before two tiers).
+    pub const SINGLE: OracleRule = OracleRule {
+        hard_s: f64::INFINITY,
+        hold_s: 0.0,
+        max_risk: 0.0,
+    };
+
+    /// The rule an answer says it was planned by: its hard horizon (counted from a start at
+    /// t = 0, as the battery's plans start), hold and risk budget.
+    #[must_use]
+    pub fn stated(safety: &SafetyMsg) -> Self {
+        OracleRule {
+            hard_s: safety.hard_horizon_s.unwrap_or(f64::INFINITY),
+            hold_s: safety.hold_after_arrival_s,
+            max_risk: safety.max_risk,
+        }
+    }
+
+    /// The clearance required at time `t` from an obstacle predicted with σ `sd` then and
+    /// `sd_hard` at the hard horizon.
+    fn need(&self, safety: f64, k: f64, t: f64, sd: f64, sd_hard: f64) -> f64 {
+        if t <= self.hard_s {
+            safety + k * sd
+        } else {
+            safety + upper_tail_z(self.max_risk) * sd_hard
+        }
+    }
+}
+
+/// z with Φ(−z) = p, by bisection (p in (0, ½]).
+fn upper_tail_z(p: f64) -> f64 {
+    if p <= 0.0 {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (0.0, 40.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if 0.5 * erfc(mid / std::f64::consts::SQRT_2) > p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The complementary error function, to 1.2·10⁻⁷ relative (Numerical Recipes' Chebyshev
+/// fit, `erfcc`).
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
 
 /// A truth-aware search for a safe detour: the global path with the stretch between arc
 /// lengths s₁ ≤ s₂ replaced by the two points offset sideways by d, over a grid of s₁, s₂
@@ -41,7 +121,7 @@ pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
                 .collect(),
         })
         .collect();
-    margin_aware_detour(case, &view)
+    margin_aware_detour(case, &view, 0.0)
 }
 
 /// The same search against the best prediction a planner could have short of the truth: an
@@ -57,8 +137,8 @@ pub fn model_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
 /// knowing the kind of motion (and of allowing maneuvers to change); what the oracle cannot
 /// plan either, no planner can that keeps k·σ of an honest prediction: the track leaves the
 /// way open to motions the truth did not take.
-pub fn oracle_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
-    predicted_aware_detour(case, |i, times| {
+pub fn oracle_aware_detour(case: &PlanCase, rule: OracleRule) -> Option<Vec<P>> {
+    predicted_aware_detour(case, rule, |i, times| {
         oracle_prediction(
             &case.request.obstacles[i].track,
             &case.truths[i],
@@ -69,10 +149,11 @@ pub fn oracle_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
 }
 
 /// The grid search against a prediction of each obstacle `i` given as (mean, σ) at each
-/// sample time: the true polygon (turning with the true heading) moved to the mean, and
-/// safety distance + k·σ required from it.
+/// sample time: the true polygon (turning with the true heading) moved to the mean, and the
+/// clearance `rule` requires from it.
 fn predicted_aware_detour(
     case: &PlanCase,
+    rule: OracleRule,
     predict: impl Fn(usize, &[f64]) -> Vec<(P, f64)>,
 ) -> Option<Vec<P>> {
     let req = &case.request;
@@ -83,6 +164,11 @@ fn predicted_aware_detour(
     let view: Vec<Vec<(Vec<P>, f64)>> = (0..case.truths.len())
         .map(|i| {
             let (truth, shape) = (&case.truths[i], &case.shapes[i]);
+            let sd_hard = if rule.hard_s.is_finite() {
+                predict(i, &[rule.hard_s])[0].1
+            } else {
+                0.0
+            };
             times
                 .iter()
                 .zip(predict(i, &times))
@@ -93,12 +179,12 @@ fn predicted_aware_detour(
                         .iter()
                         .map(|v| (v.0 - at.0 + mean.0, v.1 - at.1 + mean.1))
                         .collect();
-                    (poly, safety + k * sd)
+                    (poly, rule.need(safety, k, t, sd, sd_hard))
                 })
                 .collect()
         })
         .collect();
-    margin_aware_detour(case, &view)
+    margin_aware_detour(case, &view, rule.hold_s)
 }
 
 /// The oracle's prediction (see [`oracle_aware_detour`]) of the target moving as `truth`
@@ -130,8 +216,8 @@ pub fn oracle_prediction(
 /// covariance at each time; σ is the root of the largest eigenvalue, as veer's. Polygons
 /// turn with the true heading. What veer answers `infeasible` beyond this oracle is veer's
 /// to recover; what it shares with it is what not knowing the kind costs.
-pub fn mixture_aware_detour(case: &PlanCase) -> Option<Vec<P>> {
-    predicted_aware_detour(case, |i, times| {
+pub fn mixture_aware_detour(case: &PlanCase, rule: OracleRule) -> Option<Vec<P>> {
+    predicted_aware_detour(case, rule, |i, times| {
         mixture_prediction(&case.request.obstacles[i].track, case.sigma, times)
     })
 }
@@ -324,27 +410,41 @@ fn horizon_samples(case: &PlanCase) -> Option<usize> {
     Some((t_end / FLY_STEP).ceil() as usize + 1)
 }
 
-/// The grid search against per-obstacle, per-sample (polygon, required clearance).
-fn margin_aware_detour(case: &PlanCase, view: &[Vec<(Vec<P>, f64)>]) -> Option<Vec<P>> {
+/// The grid search against per-obstacle, per-sample (polygon, required clearance), the end
+/// held for `hold_s` after the arrival.
+fn margin_aware_detour(
+    case: &PlanCase,
+    view: &[Vec<(Vec<P>, f64)>],
+    hold_s: f64,
+) -> Option<Vec<P>> {
     let req = &case.request;
     let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
+    let clear = |q: P, t: f64| {
+        let i = (t / FLY_STEP).round() as usize;
+        view.iter().all(|o| {
+            let (poly, need) = &o[i.min(o.len() - 1)];
+            point_polygon(q, poly) >= need + MODEL_SLACK
+        })
+    };
     grid_search(case, |pts| {
         let Some(tp) = timed(pts, req.uav.speed, wind) else {
             return false;
         };
-        tp.windows(2).all(|w| {
+        let flown = tp.windows(2).all(|w| {
             let ((a, ta), (b, tb)) = (w[0], w[1]);
             let steps = (((tb - ta) / FLY_STEP).ceil() as usize).max(1);
             (0..=steps).all(|j| {
                 let f = j as f64 / steps as f64;
                 let q = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
-                let i = ((ta + (tb - ta) * f) / FLY_STEP).round() as usize;
-                view.iter().all(|o| {
-                    let (poly, need) = &o[i.min(o.len() - 1)];
-                    point_polygon(q, poly) >= need + MODEL_SLACK
-                })
+                clear(q, ta + (tb - ta) * f)
             })
-        })
+        });
+        let Some(&(end, arrival)) = tp.last() else {
+            return false;
+        };
+        let held = (0..=(hold_s / FLY_STEP).ceil() as usize)
+            .all(|j| clear(end, arrival + (j as f64 * FLY_STEP).min(hold_s)));
+        flown && held
     })
 }
 
@@ -592,4 +692,28 @@ pub fn detour_clearance(case: &PlanCase, path: &[P]) -> Option<f64> {
     let req = &case.request;
     let wind = req.wind.map_or((0.0, 0.0), |w| (w.x, w.y));
     timed(path, req.uav.speed, wind).map(|tp| flown_clearance(&tp, &case.truths, &case.shapes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_far_tier_keeps_the_one_sided_normal_quantile_of_the_budget() {
+        // Tables: erfc(1) = 0.157 299 2, erfc(0.5) = 0.479 500 1; Φ⁻¹(0.999) = 3.090 232,
+        // Φ⁻¹(0.99) = 2.326 348.
+        assert!((erfc(1.0) - 0.157_299_2).abs() < 1e-6);
+        assert!((erfc(-0.5) - (2.0 - 0.479_500_1)).abs() < 1e-6);
+        assert!((upper_tail_z(1e-3) - 3.090_232).abs() < 1e-4);
+        assert!((upper_tail_z(1e-2) - 2.326_348).abs() < 1e-4);
+        let rule = OracleRule {
+            hard_s: 3.0,
+            hold_s: 10.0,
+            max_risk: 1e-3,
+        };
+        // Within the hard horizon k·σ of the moment, beyond it z·σ of the hard horizon.
+        assert_eq!(rule.need(5.0, 2.0, 2.0, 1.5, 4.0), 8.0);
+        assert!((rule.need(5.0, 2.0, 20.0, 99.0, 4.0) - (5.0 + 4.0 * 3.090_232)).abs() < 1e-3);
+        assert_eq!(OracleRule::SINGLE.need(5.0, 2.0, 1e6, 3.0, 0.0), 11.0);
+    }
 }

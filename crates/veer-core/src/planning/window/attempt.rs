@@ -28,6 +28,11 @@ const SEEDED_STALL: u32 = 10;
 /// starts in the basin it found a second ago (DESIGN §5.6).
 const WARM_STALL: u32 = 20;
 
+/// Stall limit (generations) of a GA past moving obstacles: its answer is replaced at the
+/// next replan, and the generations after 30 without gain shorten the path by 0.003 % at the
+/// median on the truth battery for 1.7 times the plan time (DESIGN §5.2).
+const MOVING_STALL: u32 = 30;
+
 /// A warm seed with more vertices than this many times the operator's is not used: the
 /// chromosome would grow with every replan.
 const WARM_MAX_GROWTH: usize = 2;
@@ -310,6 +315,9 @@ impl WindowPlanner<'_> {
         let mut params = self.input.planner.ga;
         if seeds.shortest.is_some() {
             params.stall_generations = params.stall_generations.map(|s| s.min(SEEDED_STALL));
+        }
+        if !self.field.is_static() {
+            params.stall_generations = params.stall_generations.map(|s| s.min(MOVING_STALL));
         }
         if seeds.warm.as_ref().is_some_and(|(e, _)| e.is_safe()) {
             params.stall_generations = params.stall_generations.map(|s| s.min(WARM_STALL));
