@@ -28,9 +28,9 @@ const SEEDED_STALL: u32 = 10;
 /// starts in the basin it found a second ago (DESIGN §5.6).
 const WARM_STALL: u32 = 20;
 
-/// Stall limit (generations) of a GA past moving obstacles: its answer is replaced at the
-/// next replan, and the generations after 30 without gain shorten the path by 0.003 % at the
-/// median on the truth battery for 1.7 times the plan time (DESIGN §5.2).
+/// Stall limit (generations) of a GA past moving obstacles, whose answer the next replan
+/// replaces: on the truth battery the generations from 30 to 60 without gain leave the
+/// median path as it is, for a fifth of the plan time (DESIGN §5.2).
 const MOVING_STALL: u32 = 30;
 
 /// A warm seed with more vertices than this many times the operator's is not used: the
