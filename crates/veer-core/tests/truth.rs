@@ -67,9 +67,9 @@ fn predicted_sigma_covers_the_true_position_at_the_nominal_rate() {
 /// rare where a detour keeps veer's own margins. Where only a detour that knows the true
 /// motion exists, `infeasible` is the honest answer; those are counted, and the ones where
 /// a mixture oracle told the true noise (DESIGN §3.6) keeps the rule the answer states
-/// (k·σ within the hard horizon, the budget's quantile of σ there beyond) are held to 15 % of the
-/// plans (BENCHMARKS.md has the current share), so that σ growing wider than the track
-/// warrants fails here.
+/// (k·σ within the hard horizon, the budget's quantile of σ there beyond) are held to 15 %
+/// of the plans (BENCHMARKS.md has the current share), so that σ growing wider than the
+/// track warrants fails here.
 #[test]
 fn plans_are_safe_against_the_true_motion_and_infeasible_only_when_the_track_leaves_no_detour() {
     let (mut collisions, mut inside, mut missed, mut uncertain) = (Vec::new(), 0, Vec::new(), 0);

@@ -42,13 +42,19 @@ impl OracleRule {
         }
     }
 
+    /// z of the far tier: Φ(−z) = `max_risk`.
+    fn far_z(&self) -> f64 {
+        upper_tail_z(self.max_risk)
+    }
+
     /// The clearance required at time `t` from an obstacle predicted with σ `sd` then and
-    /// `sd_hard` at the hard horizon.
-    fn need(&self, safety: f64, k: f64, t: f64, sd: f64, sd_hard: f64) -> f64 {
+    /// `sd_hard` at the hard horizon, with `far_z` from [`OracleRule::far_z`] (worked out
+    /// once per view, not per sample).
+    fn need(&self, safety: f64, k: f64, far_z: f64, t: f64, sd: f64, sd_hard: f64) -> f64 {
         if t <= self.hard_s {
             safety + k * sd
         } else {
-            safety + upper_tail_z(self.max_risk) * sd_hard
+            safety + far_z * sd_hard
         }
     }
 }
@@ -161,17 +167,21 @@ fn predicted_aware_detour(
     let k = tracking_of(req).confidence;
     let samples = horizon_samples(case)?;
     let times: Vec<f64> = (0..samples).map(|j| j as f64 * FLY_STEP).collect();
+    // The hard horizon rides along as one more time, so that each prediction is made once.
+    let hard = rule.hard_s.is_finite().then_some(rule.hard_s);
+    let asked: Vec<f64> = times.iter().copied().chain(hard).collect();
+    let far_z = rule.far_z();
     let view: Vec<Vec<(Vec<P>, f64)>> = (0..case.truths.len())
         .map(|i| {
             let (truth, shape) = (&case.truths[i], &case.shapes[i]);
-            let sd_hard = if rule.hard_s.is_finite() {
-                predict(i, &[rule.hard_s])[0].1
-            } else {
-                0.0
+            let mut predicted = predict(i, &asked);
+            let sd_hard = match hard {
+                Some(_) => predicted.pop().map_or(0.0, |(_, sd)| sd),
+                None => 0.0,
             };
             times
                 .iter()
-                .zip(predict(i, &times))
+                .zip(predicted)
                 .map(|(&t, (mean, sd))| {
                     let at = truth.position(t);
                     let poly = truth
@@ -179,7 +189,7 @@ fn predicted_aware_detour(
                         .iter()
                         .map(|v| (v.0 - at.0 + mean.0, v.1 - at.1 + mean.1))
                         .collect();
-                    (poly, rule.need(safety, k, t, sd, sd_hard))
+                    (poly, rule.need(safety, k, far_z, t, sd, sd_hard))
                 })
                 .collect()
         })
@@ -712,8 +722,10 @@ mod tests {
             max_risk: 1e-3,
         };
         // Within the hard horizon k·σ of the moment, beyond it z·σ of the hard horizon.
-        assert_eq!(rule.need(5.0, 2.0, 2.0, 1.5, 4.0), 8.0);
-        assert!((rule.need(5.0, 2.0, 20.0, 99.0, 4.0) - (5.0 + 4.0 * 3.090_232)).abs() < 1e-3);
-        assert_eq!(OracleRule::SINGLE.need(5.0, 2.0, 1e6, 3.0, 0.0), 11.0);
+        let z = rule.far_z();
+        assert_eq!(rule.need(5.0, 2.0, z, 2.0, 1.5, 4.0), 8.0);
+        assert!((rule.need(5.0, 2.0, z, 20.0, 99.0, 4.0) - (5.0 + 4.0 * 3.090_232)).abs() < 1e-3);
+        let single = OracleRule::SINGLE;
+        assert_eq!(single.need(5.0, 2.0, single.far_z(), 1e6, 3.0, 0.0), 11.0);
     }
 }
