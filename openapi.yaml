@@ -124,7 +124,8 @@ paths:
         final paths of the UAVs planned before it: a polygon whose inscribed circle is that
         UAV's safety distance plus both footprints. One `infeasible` UAV does not fail the
         others (the later ones avoid its escape, or its global path without one). The
-        answer has every UAV's plan and every pair's closest approach while both fly.
+        answer has every UAV's plan and the closest approach while both fly of every pair
+        that comes within 100 m of its separation.
         Every UAV is planned with the same seed: the same request gives the same answer,
         and a UAV that meets no other gets the path it would get alone. The request's one
         deadline covers the whole fleet.
@@ -798,7 +799,7 @@ components:
           type: array
           minItems: 1
           maxItems: 50
-          description: The UAVs (at most `--max-fleet`, default 50)
+          description: The UAVs (at most `--max-fleet`, default 500)
           items:
             $ref: '#/components/schemas/FleetUav'
         obstacles:
@@ -863,7 +864,7 @@ components:
             $ref: '#/components/schemas/FleetUavResult'
         separations:
           type: array
-          description: Every pair, the least spare separation first
+          description: Every pair whose paths come within 100 m of its separation while both fly (the others are farther apart), the least spare separation first
           items:
             $ref: '#/components/schemas/Separation'
         deconflicted:
@@ -1657,7 +1658,7 @@ components:
           type: array
           minItems: 1
           maxItems: 50
-          description: The UAVs (at most `--max-fleet`, default 50)
+          description: The UAVs (at most `--max-fleet`, default 500)
           items:
             $ref: '#/components/schemas/GeoFleetUav'
         obstacles:
@@ -1702,7 +1703,7 @@ components:
             $ref: '#/components/schemas/GeoFleetUavResult'
         separations:
           type: array
-          description: Every pair in metres, the least spare separation first
+          description: Every pair whose paths come within 100 m of its separation while both fly, in metres, the least spare separation first
           items:
             $ref: '#/components/schemas/Separation'
         deconflicted:

@@ -1,6 +1,11 @@
 //! The one place where requests meet the planner's threads: a fixed pool of blocking workers
 //! behind a bounded admission count, shared by REST and gRPC.
 //!
+//! - The workers are a rayon thread pool: a job that splits its work (a fleet plans its UAVs
+//!   alone in parallel) hands the parts to the same threads, so the pool never runs more
+//!   planning threads than it has workers. Jobs start in the order they were admitted; a
+//!   worker that waits for another worker's part of its job may start the next admitted job
+//!   meanwhile.
 //! - Admission is counted, not queued without bound: at most `workers + queue` requests are
 //!   in the executor at once; the next one is refused at once with [`Error::Overloaded`].
 //! - The async runtime never plans: a request's future only waits on a oneshot channel, so
@@ -102,7 +107,7 @@ impl Drop for CancelOnDrop {
 #[derive(Clone)]
 pub struct Executor {
     shared: Arc<Shared>,
-    jobs: crossbeam_channel::Sender<Job>,
+    pool: Arc<rayon::ThreadPool>,
     workers: usize,
 }
 
@@ -117,7 +122,8 @@ impl std::fmt::Debug for Executor {
 }
 
 impl Executor {
-    /// Starts `size.workers` named threads. They exit when the last clone is dropped.
+    /// Starts `size.workers` named threads. They exit when the last clone is dropped and
+    /// their jobs are done.
     pub fn start(size: PoolSize, metrics: ExecutorMetrics) -> std::io::Result<Self> {
         let workers = size.workers.max(1);
         let shared = Arc::new(Shared {
@@ -127,18 +133,14 @@ impl Executor {
             closed: AtomicBool::new(false),
             metrics,
         });
-        // The channel is unbounded, but the admission count bounds what is ever in it.
-        let (jobs, rx) = crossbeam_channel::unbounded::<Job>();
-        for i in 0..workers {
-            let rx = rx.clone();
-            let shared = shared.clone();
-            std::thread::Builder::new()
-                .name(format!("veer-planner-{i}"))
-                .spawn(move || worker(&rx, &shared))?;
-        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(workers)
+            .thread_name(|i| format!("veer-planner-{i}"))
+            .build()
+            .map_err(std::io::Error::other)?;
         Ok(Executor {
             shared,
-            jobs,
+            pool: Arc::new(pool),
             workers,
         })
     }
@@ -234,9 +236,10 @@ impl Executor {
             deadline,
             _permit: permit,
         };
-        if self.jobs.send(job).is_err() {
-            return Err(Error::Internal("planner workers have stopped".into()));
-        }
+        // FIFO from outside the pool: jobs start in admission order. The admission count
+        // bounds how many ever wait.
+        let shared = self.shared.clone();
+        self.pool.spawn_fifo(move || execute(job, &shared));
         let answer = match deadline {
             Some(d) => match tokio::time::timeout_at(d.into(), rx).await {
                 Ok(a) => a,
@@ -248,30 +251,28 @@ impl Executor {
     }
 }
 
-fn worker(rx: &crossbeam_channel::Receiver<Job>, shared: &Shared) {
-    for job in rx.iter() {
-        let Job {
-            work,
-            cancelled,
-            deadline,
-            _permit,
-        } = job;
-        // Nobody waits for it any more: skip it (dropping `work` drops its sender).
-        if cancelled.load(Ordering::Relaxed) {
-            continue;
-        }
-        shared.busy.fetch_add(1, Ordering::Relaxed);
-        shared.metrics.busy.inc();
-        shared.update_queued();
-        let deliver = work(Control {
-            deadline,
-            cancelled: Some(&cancelled),
-        });
-        shared.busy.fetch_sub(1, Ordering::Relaxed);
-        shared.metrics.busy.dec();
-        drop(_permit);
-        deliver();
+fn execute(job: Job, shared: &Shared) {
+    let Job {
+        work,
+        cancelled,
+        deadline,
+        _permit,
+    } = job;
+    // Nobody waits for it any more: skip it (dropping `work` drops its sender).
+    if cancelled.load(Ordering::Relaxed) {
+        return;
     }
+    shared.busy.fetch_add(1, Ordering::Relaxed);
+    shared.metrics.busy.inc();
+    shared.update_queued();
+    let deliver = work(Control {
+        deadline,
+        cancelled: Some(&cancelled),
+    });
+    shared.busy.fetch_sub(1, Ordering::Relaxed);
+    shared.metrics.busy.dec();
+    drop(_permit);
+    deliver();
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -304,6 +305,28 @@ mod tests {
         assert_eq!(ex.run(None, |_| Ok(7)).await, Ok(7));
         assert_eq!(ex.admitted(), 0);
         assert_eq!(ex.shared.metrics.panics.get(), 1);
+    }
+
+    #[tokio::test]
+    async fn a_job_that_splits_its_work_runs_every_part_on_the_pool() {
+        use rayon::prelude::*;
+        let ex = pool(2, 0);
+        let names = ex
+            .run(None, |_| {
+                Ok((0..64)
+                    .into_par_iter()
+                    .map(|_| {
+                        std::thread::sleep(std::time::Duration::from_millis(1));
+                        std::thread::current().name().map(str::to_owned)
+                    })
+                    .collect::<Vec<_>>())
+            })
+            .await
+            .unwrap();
+        let threads: std::collections::BTreeSet<_> = names.into_iter().collect();
+        // Both workers took part, and no thread outside the pool did.
+        let expected = ["veer-planner-0", "veer-planner-1"].map(|n| Some(n.to_owned()));
+        assert_eq!(threads, expected.into_iter().collect());
     }
 
     #[tokio::test]

@@ -142,8 +142,8 @@ impl Service {
         answer
     }
 
-    /// Plans a fleet on the pool (DESIGN §5.7): one worker plans its UAVs one after
-    /// another, under the request's one admission and deadline.
+    /// Plans a fleet on the pool (DESIGN §5.7) under the request's one admission and
+    /// deadline: its UAVs' plans alone are shared among the pool's workers.
     pub async fn plan_fleet(
         &self,
         transport: Transport,

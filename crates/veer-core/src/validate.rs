@@ -58,7 +58,7 @@ impl Default for Limits {
             max_sa_iterations: 100_000,
             max_time_budget_ms: 600_000,
             max_times: 10_000,
-            max_fleet: 50,
+            max_fleet: 500,
         }
     }
 }

@@ -5,7 +5,9 @@
 use veer_judge as support;
 
 use serde_json::json;
-use support::fleet::{random_fleet, sampled_separation};
+use support::fleet::{
+    airspace_fleet, pairs_too_close, random_fleet, sampled_separation, sequential_fleet,
+};
 use support::{P, segment_polygon};
 use veer_core::engine::{self, Control};
 use veer_core::error::Error;
@@ -233,4 +235,75 @@ fn the_reported_separation_is_the_exact_closest_approach() {
         (s.min_distance_m.expect("a distance") - 50f64.sqrt()).abs() < 1e-9,
         "{s:?}"
     );
+}
+
+/// Over shared airspaces, the fleet planner (plans alone, then only the UAVs that meet
+/// planned again) keeps apart every fleet that the sequential priority planner keeps apart,
+/// with no pair too close by the judge's own sampling, and the same path lengths at the
+/// median.
+#[test]
+fn over_shared_airspaces_the_fleet_keeps_apart_what_the_sequential_planner_does() {
+    let limits = Limits::default();
+    let (mut ratios, mut replanned) = (Vec::new(), 0);
+    for seed in 0..6u64 {
+        let n = 10 + 2 * seed as usize;
+        let req = airspace_fleet(seed, n);
+        let resp = fleet(&req).expect("valid");
+        let paths: Vec<_> = resp.uavs.iter().map(|u| u.plan.path.clone()).collect();
+        let too_close = pairs_too_close(&paths, &|_| 5.0, 15.0);
+        assert_eq!(too_close, 0, "seed {seed}");
+        let infeasible = resp
+            .uavs
+            .iter()
+            .filter(|u| u.plan.status == StatusMsg::Infeasible)
+            .count();
+        assert_eq!(resp.deconflicted, infeasible == 0, "seed {seed}");
+        let sequential = sequential_fleet(&req, &limits);
+        let seq_paths: Vec<_> = sequential.iter().map(|p| p.path.clone()).collect();
+        let seq_clean = sequential.iter().all(|p| p.status != StatusMsg::Infeasible)
+            && pairs_too_close(&seq_paths, &|_| 5.0, 15.0) == 0;
+        assert!(resp.deconflicted || !seq_clean, "seed {seed}");
+        for (u, s) in resp.uavs.iter().zip(&sequential) {
+            replanned += usize::from(u.plan.obstacles.iter().any(|o| o.id.starts_with("uav:")));
+            if u.plan.path.len() > 1 && s.path.len() > 1 {
+                ratios.push(length(&u.plan.path) / length(&s.path));
+            }
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    let median = ratios[ratios.len() / 2];
+    eprintln!(
+        "{} UAVs, {replanned} planned again, median length ratio {median}",
+        ratios.len()
+    );
+    assert!((median - 1.0).abs() <= 0.01, "{median}");
+    // Some UAVs met others, or the comparison would prove little.
+    assert!(replanned >= 5, "{replanned}");
+}
+
+/// Pairs that never come within 100 m of their separation are not listed, and a fleet of
+/// them is deconflicted.
+#[test]
+fn only_pairs_that_come_near_are_listed() {
+    let uav = |id: &str, y: f64| {
+        json!({"id": id, "global_path": [{"x": 0, "y": y}, {"x": 300, "y": y}],
+               "uav": {"speed": 10, "safety_distance": 5}})
+    };
+    let resp = fleet(&json!({
+        "uavs": [uav("a", 0.0), uav("b", 50.0), uav("c", 500.0)],
+        "planner": {"seed": 2}
+    }))
+    .expect("valid");
+    assert!(resp.deconflicted);
+    // a and b fly 50 m apart (40 m spare): listed; c is 450 m from b.
+    assert_eq!(resp.separations.len(), 1, "{:?}", resp.separations);
+    let s = &resp.separations[0];
+    assert_eq!((s.a.as_str(), s.b.as_str()), ("a", "b"));
+    assert!((s.min_distance_m.expect("a distance") - 50.0).abs() < 1e-9);
+}
+
+fn length(path: &[veer_core::model::PathPointMsg]) -> f64 {
+    path.windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .sum()
 }

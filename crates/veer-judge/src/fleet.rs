@@ -4,7 +4,9 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
-use veer_core::model::PathPointMsg;
+use veer_core::engine::{self, Control};
+use veer_core::model::{PathPointMsg, PlanRequest, PlanResponse};
+use veer_core::validate::Limits;
 
 use super::P;
 
@@ -107,4 +109,243 @@ pub fn sampled_separation(a: &[PathPointMsg], b: &[PathPointMsg]) -> f64 {
             (p.0 - q.0).hypot(p.1 - q.1)
         })
         .fold(f64::INFINITY, f64::min)
+}
+
+/// The diameter of the shared airspace of an `n`-UAV [`airspace_fleet`], metres: 1.2 km up
+/// to 50 UAVs, then growing with √n (2 km at 100, 4.5 km at 500), so that fleets of
+/// hundreds are about as dense as 50 in 1.2 km.
+#[must_use]
+pub fn airspace_diameter(n: usize) -> f64 {
+    (2000.0 * (n as f64 / 100.0).sqrt()).max(1200.0)
+}
+
+/// A random fleet sharing one airspace, as a fleet manager would send it: `n` UAVs all
+/// airborne at t = 0, start and goal on the rim of a circle of [`airspace_diameter`] (beyond
+/// 100 UAVs, within its outer tenth: a 4.5 km circle has room for fewer than 1000 ends 15 m
+/// apart), each at least 15 m from every other start and goal and at least 60° round from
+/// its own start; 30 % of the paths bent through a point of the inner half; 8-15 m/s,
+/// safety distance 5 m, priority 0-2; 0-3 static boxes of 20-80 m inside, clear of every
+/// start and goal.
+///
+/// # Panics
+/// If the ends cannot be placed (never for the sizes of the fleet bench).
+#[must_use]
+pub fn airspace_fleet(seed: u64, n: usize) -> serde_json::Value {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let r = airspace_diameter(n) / 2.0;
+    let band = if n > 100 { 0.1 * r } else { 0.0 };
+    let rim = |a: f64, inward: f64| {
+        let radius = r - band * inward;
+        (radius * a.cos(), radius * a.sin())
+    };
+    let mut tries = 0u32;
+    let mut ends: Vec<P> = Vec::new();
+    let far_from_ends =
+        |ends: &[P], p: P| ends.iter().all(|q| (q.0 - p.0).hypot(q.1 - p.1) >= 15.0);
+    let mut uavs = Vec::new();
+    while uavs.len() < n {
+        let a = std::f64::consts::TAU * rng.random::<f64>();
+        let turn = std::f64::consts::FRAC_PI_3
+            + (std::f64::consts::TAU - 2.0 * std::f64::consts::FRAC_PI_3) * rng.random::<f64>();
+        tries += 1;
+        assert!(tries < 10_000_000, "no room for {n} UAVs' ends");
+        let (s, g) = (
+            rim(a, rng.random::<f64>()),
+            rim(a + turn, rng.random::<f64>()),
+        );
+        if !far_from_ends(&ends, s)
+            || !far_from_ends(&ends, g)
+            || (s.0 - g.0).hypot(s.1 - g.1) < 15.0
+        {
+            continue;
+        }
+        ends.extend([s, g]);
+        let mut path = vec![json!({"x": s.0, "y": s.1})];
+        if rng.random::<f64>() < 0.3 {
+            let (ra, rr) = (
+                std::f64::consts::TAU * rng.random::<f64>(),
+                0.5 * r * rng.random::<f64>().sqrt(),
+            );
+            path.push(json!({"x": rr * ra.cos(), "y": rr * ra.sin()}));
+        }
+        path.push(json!({"x": g.0, "y": g.1}));
+        uavs.push(json!({
+            "id": format!("u{}", uavs.len()),
+            "global_path": path,
+            "uav": {"speed": 8.0 + 7.0 * rng.random::<f64>(), "safety_distance": 5.0, "start_time": 0.0},
+            "priority": rng.random_range(0..3)
+        }));
+    }
+    let boxes = rng.random_range(0..4);
+    let mut obstacles = Vec::new();
+    while obstacles.len() < boxes {
+        let (w, h) = (
+            20.0 + 60.0 * rng.random::<f64>(),
+            20.0 + 60.0 * rng.random::<f64>(),
+        );
+        let (ca, cr) = (
+            std::f64::consts::TAU * rng.random::<f64>(),
+            0.8 * r * rng.random::<f64>().sqrt(),
+        );
+        let c = (cr * ca.cos(), cr * ca.sin());
+        let clear = ends
+            .iter()
+            .all(|e| (e.0 - c.0).abs() > w / 2.0 + 10.0 || (e.1 - c.1).abs() > h / 2.0 + 10.0);
+        if !clear {
+            continue;
+        }
+        let (x0, y0, x1, y1) = (c.0 - w / 2.0, c.1 - h / 2.0, c.0 + w / 2.0, c.1 + h / 2.0);
+        obstacles.push(json!({"id": format!("box{}", obstacles.len()),
+            "polygon": [{"x": x0, "y": y0}, {"x": x1, "y": y0}, {"x": x1, "y": y1}, {"x": x0, "y": y1}]}));
+    }
+    json!({"uavs": uavs, "obstacles": obstacles, "planner": {"seed": seed}})
+}
+
+/// The number of pairs whose paths come closer than `need(a) + need(b)` while both fly,
+/// by the judge's own sampling: every path sampled on a common 0.5 s grid and bucketed in
+/// a square grid; where two come within their separation plus what two UAVs at `max_speed`
+/// close in 0.5 s, the pair is sampled every 5 ms over that second.
+#[must_use]
+pub fn pairs_too_close(
+    paths: &[Vec<PathPointMsg>],
+    need: &dyn Fn(usize) -> f64,
+    max_speed: f64,
+) -> usize {
+    const COARSE_S: f64 = 0.5;
+    const FINE_S: f64 = 0.005;
+    let flying: Vec<usize> = (0..paths.len()).filter(|&i| !paths[i].is_empty()).collect();
+    let widest = flying.iter().map(|&i| need(i)).fold(0.0, f64::max);
+    let closing = 2.0 * max_speed * COARSE_S;
+    let cell = 2.0 * widest + closing;
+    let span = |i: usize| (paths[i][0].t, paths[i][paths[i].len() - 1].t);
+    let t_start = flying
+        .iter()
+        .map(|&i| span(i).0)
+        .fold(f64::INFINITY, f64::min);
+    let t_end = flying
+        .iter()
+        .map(|&i| span(i).1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut too_close = std::collections::BTreeSet::new();
+    let steps = ((t_end - t_start) / COARSE_S).ceil().max(0.0) as usize;
+    for k in 0..=steps {
+        let t = t_start + k as f64 * COARSE_S;
+        let mut grid: std::collections::HashMap<(i64, i64), Vec<(usize, P)>> =
+            std::collections::HashMap::new();
+        for &i in &flying {
+            let (a, b) = span(i);
+            if t < a - COARSE_S || t > b + COARSE_S {
+                continue;
+            }
+            let q = at(&paths[i], t);
+            let key = ((q.0 / cell).floor() as i64, (q.1 / cell).floor() as i64);
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    let Some(others) = grid.get(&(key.0 + dx, key.1 + dy)) else {
+                        continue;
+                    };
+                    for &(j, r) in others {
+                        let limit = need(i) + need(j);
+                        if (q.0 - r.0).hypot(q.1 - r.1) >= limit + closing
+                            || too_close.contains(&(j, i))
+                        {
+                            continue;
+                        }
+                        // Both fly over this second?
+                        let from = (t - COARSE_S).max(span(i).0).max(span(j).0);
+                        let to = (t + COARSE_S).min(span(i).1).min(span(j).1);
+                        let n = ((to - from) / FINE_S).ceil().max(0.0) as usize;
+                        let close = from <= to
+                            && (0..=n).any(|s| {
+                                let u = from + (to - from) * s as f64 / n.max(1) as f64;
+                                let (p, o) = (at(&paths[i], u), at(&paths[j], u));
+                                (p.0 - o.0).hypot(p.1 - o.1) < limit - 1e-3
+                            });
+                        if close {
+                            too_close.insert((j, i));
+                        }
+                    }
+                }
+            }
+            grid.entry(key).or_default().push((i, q));
+        }
+    }
+    too_close.len()
+}
+
+/// The fleet as it was planned before the fleet core planned in parallel: every UAV in
+/// priority order (ties in request order), one after another, against the shared obstacles
+/// and every UAV planned before it as an obstacle with an intent (a 16-gon about its final
+/// path whose inscribed circle is that UAV's safety distance). The baseline of the fleet
+/// bench; answers in request order.
+///
+/// # Panics
+/// On a request that is not a valid fleet without footprints.
+#[must_use]
+pub fn sequential_fleet(v: &serde_json::Value, limits: &Limits) -> Vec<PlanResponse> {
+    let uavs = v["uavs"].as_array().expect("uavs");
+    let mut order: Vec<usize> = (0..uavs.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(uavs[i]["priority"].as_i64().unwrap_or(0)));
+    let inner = Limits {
+        max_obstacles: limits.max_obstacles + limits.max_fleet,
+        ..*limits
+    };
+    let mut answers: Vec<Option<PlanResponse>> = vec![None; uavs.len()];
+    let mut intents: Vec<serde_json::Value> = Vec::new();
+    for &i in &order {
+        let u = &uavs[i];
+        let mut obstacles = v["obstacles"].as_array().cloned().unwrap_or_default();
+        obstacles.extend(intents.iter().cloned());
+        let req: PlanRequest = serde_json::from_value(json!({
+            "global_path": u["global_path"], "obstacles": obstacles,
+            "uav": u["uav"], "planner": v["planner"]
+        }))
+        .expect("a request");
+        let resp = engine::plan(&req, &inner, Control::none()).expect("valid");
+        let flown: Vec<serde_json::Value> = flown(&resp, &req)
+            .into_iter()
+            .map(|(x, y, t)| json!({"x": x, "y": y, "t": t}))
+            .collect();
+        let inscribed = req.uav.safety_distance.max(0.01);
+        let corner = inscribed / (std::f64::consts::PI / 16.0).cos();
+        let polygon: Vec<serde_json::Value> = (0..16)
+            .map(|k| {
+                let a = std::f64::consts::TAU * (f64::from(k) + 0.5) / 16.0;
+                json!({"x": corner * a.cos(), "y": corner * a.sin()})
+            })
+            .collect();
+        intents.push(
+            json!({"id": format!("uav:{}", u["id"].as_str().expect("an id")),
+            "polygon": polygon, "intent": flown}),
+        );
+        answers[i] = Some(resp);
+    }
+    answers.into_iter().flatten().collect()
+}
+
+/// What a UAV flies after an answer: its path, the escape of an `infeasible` one, or its
+/// global path at its airspeed; times strictly increasing.
+#[must_use]
+pub fn flown(resp: &PlanResponse, req: &PlanRequest) -> Vec<(f64, f64, f64)> {
+    let mut points: Vec<(f64, f64, f64)> = if !resp.path.is_empty() {
+        resp.path.iter().map(|p| (p.x, p.y, p.t)).collect()
+    } else if let Some(e) = resp.escape.as_ref().filter(|e| !e.path.is_empty()) {
+        e.path.iter().map(|p| (p.x, p.y, p.t)).collect()
+    } else {
+        let mut t = req.uav.start_time.unwrap_or(0.0);
+        let mut out: Vec<(f64, f64, f64)> = Vec::new();
+        for p in &req.global_path {
+            if let Some(&(x, y, _)) = out.last() {
+                t += (p.x - x).hypot(p.y - y) / req.uav.speed;
+            }
+            out.push((p.x, p.y, t));
+        }
+        out
+    };
+    points.dedup_by(|b, a| b.2 <= a.2);
+    if points.len() == 1 {
+        let p = points[0];
+        points.push((p.0, p.1, p.2 + 1.0));
+    }
+    points
 }

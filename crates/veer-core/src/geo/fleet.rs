@@ -51,20 +51,25 @@ pub fn plan(
     } = convert(req, limits, seed)?;
     let apart = |a: usize, b: usize| vertically_apart(bands[a], bands[b]);
     let outcome = fleet::plan_members(&members, &apart, limits, control)?;
-    let orders: Vec<u32> = outcome.plans.iter().map(|(order, _)| *order).collect();
     let origin: GeoPositionMsg = contexts[0].origin();
     let epoch = contexts[0].time(0.0);
     let mut uavs = Vec::with_capacity(members.len());
-    for (i, (context, (order, local))) in contexts.into_iter().zip(outcome.plans).enumerate() {
-        // The UAVs planned before this one, as its obstacle list reports them.
-        let earlier: Vec<GeoObstacleResultMsg> = (0..members.len())
-            .filter(|&j| orders[j] < order)
-            .map(|j| {
+    let answers = contexts
+        .into_iter()
+        .zip(outcome.plans)
+        .zip(outcome.neighbours);
+    for (i, ((context, (order, local)), neighbours)) in answers.enumerate() {
+        // The UAVs planned before this one whose paths came near, as its obstacle list
+        // reports them.
+        let earlier: Vec<GeoObstacleResultMsg> = neighbours
+            .iter()
+            .map(|n| {
+                let j = n.member;
                 let id = format!("{UAV_OBSTACLE_PREFIX}{}", members[j].id);
                 let (threat, reason) = match apart(i, j) {
                     Some(why) => (false, why),
                     None => match local.obstacles.iter().find(|o| o.id == id) {
-                        Some(o) if o.threat => (
+                        Some(o) if n.planned_against && o.threat => (
                             true,
                             "its path comes within the separation: planned against".into(),
                         ),

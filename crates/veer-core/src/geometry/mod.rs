@@ -7,6 +7,7 @@
 mod polygon;
 pub(crate) mod polyline;
 mod segment;
+pub mod space_time;
 
 pub use polygon::{Polygon, PolygonError};
 pub use polyline::{point_at_arc_length, polyline_length};
