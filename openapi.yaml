@@ -790,6 +790,15 @@ components:
           description: The radius of its body, metres (default 0), added to each separation it needs
         previous_plan:
           $ref: '#/components/schemas/PreviousPlan'
+        max_delay_s:
+          type: number
+          minimum: 0
+          maximum: 3600
+          description: When no detour keeps its separation, how much later than `uav.start_time` it may leave, seconds (default none; not with `previous_plan`). The answer's `delay_s` says what it was given
+        min_speed:
+          type: number
+          minimum: 0.01
+          description: When no detour keeps its separation, the slowest it may fly, m/s, at most `uav.speed` (default none). The answer's `speed` says what it was given
     FleetPlanRequest:
       type: object
       additionalProperties: false
@@ -798,7 +807,6 @@ components:
         uavs:
           type: array
           minItems: 1
-          maxItems: 50
           description: The UAVs (at most `--max-fleet`, default 500)
           items:
             $ref: '#/components/schemas/FleetUav'
@@ -826,6 +834,12 @@ components:
           description: Its place in the planning order, 0 first
         plan:
           $ref: '#/components/schemas/PlanResponse'
+        delay_s:
+          type: number
+          description: The later departure it was given, seconds (only when `max_delay_s` was used); its path starts that much after `uav.start_time`
+        speed:
+          type: number
+          description: The lower speed it was given, m/s (only when `min_speed` was used)
     Separation:
       type: object
       additionalProperties: false
@@ -1639,6 +1653,15 @@ components:
           description: The radius of its body, metres (default 0), added to each separation it needs
         previous_plan:
           $ref: '#/components/schemas/GeoPreviousPlan'
+        max_delay_s:
+          type: number
+          minimum: 0
+          maximum: 3600
+          description: When no detour keeps its separation, how much later than `uav.start_time` it may leave, seconds (default none; not with `previous_plan`). The answer's `delay_s` says what it was given
+        min_speed:
+          type: number
+          minimum: 0.01
+          description: When no detour keeps its separation, the slowest it may fly, m/s, at most `uav.speed` (default none). The answer's `speed` says what it was given
         outputs:
           type: array
           description: Documents to add to its answer, as in `GeoPlanRequest`
@@ -1657,7 +1680,6 @@ components:
         uavs:
           type: array
           minItems: 1
-          maxItems: 50
           description: The UAVs (at most `--max-fleet`, default 500)
           items:
             $ref: '#/components/schemas/GeoFleetUav'
@@ -1687,6 +1709,12 @@ components:
           description: Its place in the planning order, 0 first
         plan:
           $ref: '#/components/schemas/GeoPlanResponse'
+        delay_s:
+          type: number
+          description: The later departure it was given, seconds (only when `max_delay_s` was used); its path starts that much after `uav.start_time`
+        speed:
+          type: number
+          description: The lower speed it was given, m/s (only when `min_speed` was used)
     GeoFleetPlanResponse:
       type: object
       additionalProperties: false

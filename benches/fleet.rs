@@ -5,12 +5,19 @@
 //! `cargo bench --bench fleet`. `VEER_FLEET_RUNS=N` fleets per size (default 10; 5 at 100
 //! UAVs and more); `VEER_FLEET_SEQUENTIAL_MAX=N` the largest fleet also planned
 //! sequentially (default 100: at 500 UAVs one sequential fleet takes minutes);
-//! `VEER_FLEET_SIZES=50,100` the fleet sizes.
+//! `VEER_FLEET_SIZES=50,100` the fleet sizes; `VEER_FLEET_PLOT=docs/fleet-scaling.svg` draws
+//! plan time against fleet size there. Then crowded depots (`depot_fleet`):
+//! `VEER_FLEET_DEPOTS=N` fleets per size (default 10), UAVs `infeasible` without leeway, with
+//! up to 30 s of delay, down to half speed, and both, for 20 UAVs leaving and for 40 half
+//! leaving, half returning.
 use veer_judge as support;
 
 use std::time::Instant;
 
-use support::fleet::{airspace_diameter, airspace_fleet, pairs_too_close, sequential_fleet};
+use plotters::prelude::*;
+use support::fleet::{
+    airspace_diameter, airspace_fleet, depot_fleet, pairs_too_close, sequential_fleet, with_leeway,
+};
 use support::{env_or, percentile};
 use veer_core::engine::Control;
 use veer_core::model::{FleetPlanRequest, PathPointMsg, PlanResponse, StatusMsg};
@@ -21,6 +28,17 @@ fn length(path: &[PathPointMsg]) -> f64 {
         .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
         .sum()
 }
+
+/// Plan times at one fleet size, ms.
+struct SizeTimes {
+    uavs: f64,
+    p50: f64,
+    p95: f64,
+    sequential_p50: Option<f64>,
+}
+
+/// A chart's points, (x, y).
+type Points = Vec<(f64, f64)>;
 
 fn infeasible(plans: &[&PlanResponse]) -> usize {
     plans
@@ -49,6 +67,7 @@ fn main() {
         .ok()
         .map(|v| v.split(',').filter_map(|n| n.trim().parse().ok()).collect())
         .unwrap_or_else(|| vec![10, 20, 50, 100, 200, 500]);
+    let mut curve: Vec<SizeTimes> = Vec::new();
     for n in sizes {
         let runs = if n >= 100 { runs.min(5) } else { runs };
         let (mut ms, mut seq_ms, mut speedup, mut ratio) =
@@ -121,5 +140,140 @@ fn main() {
             percentile(&ms, 0.95),
             ms.last().copied().unwrap_or(0.0),
         );
+        curve.push(SizeTimes {
+            uavs: n as f64,
+            p50: percentile(&ms, 0.5),
+            p95: percentile(&ms, 0.95),
+            sequential_p50: (!seq_ms.is_empty()).then(|| percentile(&seq_ms, 0.5)),
+        });
     }
+    if let Ok(path) = std::env::var("VEER_FLEET_PLOT") {
+        match plot(&path, &curve) {
+            Ok(()) => println!("\nplan time against fleet size drawn in {path}"),
+            Err(e) => println!("\nno plot: {e}"),
+        }
+    }
+    depots(&limits);
+}
+
+/// Crowded depots: UAVs `infeasible` without leeway and with each kind of it, the UAVs
+/// retimed, pairs too close by the judge, and plan time.
+fn depots(limits: &Limits) {
+    let runs = env_or("VEER_FLEET_DEPOTS", 10);
+    println!();
+    println!(
+        "| UAVs at one depot | fleets | leeway | UAVs infeasible | delayed | slowed | pairs too close | `deconflicted` wrong | plan ms p50 / max |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let kinds: [(&str, Option<f64>, Option<f64>); 4] = [
+        ("none", None, None),
+        ("up to 30 s of delay", Some(30.0), None),
+        ("down to half speed", None, Some(0.5)),
+        ("both", Some(30.0), Some(0.5)),
+    ];
+    for (n, returning) in [(20, false), (40, true)] {
+        for (name, delay, speed) in kinds {
+            let (mut inf, mut delayed, mut slowed, mut close, mut wrong) = (0, 0, 0, 0, 0);
+            let mut ms = Vec::new();
+            for seed in 0..runs {
+                let v = with_leeway(depot_fleet(7000 + seed, n, returning), delay, speed);
+                let req: FleetPlanRequest = serde_json::from_value(v).expect("a fleet");
+                let started = Instant::now();
+                let resp = veer_core::fleet::plan(&req, limits, Control::none()).expect("valid");
+                ms.push(started.elapsed().as_secs_f64() * 1e3);
+                let plans: Vec<&PlanResponse> = resp.uavs.iter().map(|u| &u.plan).collect();
+                let bad = infeasible(&plans);
+                inf += bad;
+                delayed += resp.uavs.iter().filter(|u| u.delay_s.is_some()).count();
+                slowed += resp.uavs.iter().filter(|u| u.speed.is_some()).count();
+                let paths: Vec<Vec<PathPointMsg>> = plans.iter().map(|p| p.path.clone()).collect();
+                let too_close = pairs_too_close(&paths, &|_| 5.0, 15.0);
+                close += too_close;
+                wrong += usize::from(resp.deconflicted != (bad == 0 && too_close == 0));
+            }
+            ms.sort_by(f64::total_cmp);
+            let flows = if returning {
+                "half leaving, half returning"
+            } else {
+                "all leaving"
+            };
+            println!(
+                "| {n}, {flows} | {runs} | {name} | {inf} of {} | {delayed} | {slowed} | {close} | {wrong} | {:.0} / {:.0} |",
+                n as u64 * runs,
+                percentile(&ms, 0.5),
+                ms.last().copied().unwrap_or(0.0),
+            );
+        }
+    }
+}
+
+/// Plan time p50 and p95 against fleet size, log-log, with the sequential planner's p50
+/// and the targets.
+fn plot(path: &str, curve: &[SizeTimes]) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Debug| format!("{e:?}");
+    let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let x_max = curve.iter().map(|c| c.uavs).fold(10.0, f64::max) * 1.3;
+    let y_max = curve
+        .iter()
+        .flat_map(|c| [c.p95, c.sequential_p50.unwrap_or(0.0)])
+        .fold(1000.0, f64::max)
+        * 1.5;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Fleet plan time against fleet size (2 threads)",
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(65)
+        .build_cartesian_2d((8.0..x_max).log_scale(), (5.0..y_max).log_scale())
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("UAVs in the fleet")
+        .y_desc("plan time, ms")
+        .draw()
+        .map_err(|e| err(&e))?;
+    let p50: Points = curve.iter().map(|c| (c.uavs, c.p50)).collect();
+    let p95: Points = curve.iter().map(|c| (c.uavs, c.p95)).collect();
+    let sequential: Points = curve
+        .iter()
+        .filter_map(|c| Some((c.uavs, c.sequential_p50?)))
+        .collect();
+    let series = [
+        ("p50", p50, BLUE),
+        ("p95", p95, CYAN),
+        ("sequential planner, p50", sequential, RED),
+    ];
+    for (name, data, color) in series {
+        chart
+            .draw_series(LineSeries::new(data.clone(), color.stroke_width(2)))
+            .map_err(|e| err(&e))?
+            .label(name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(data.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+            .map_err(|e| err(&e))?;
+    }
+    let targets = [(50.0, 100.0), (100.0, 300.0), (500.0, 2000.0)];
+    chart
+        .draw_series(
+            targets
+                .iter()
+                .map(|&p| TriangleMarker::new(p, 6, BLACK.filled())),
+        )
+        .map_err(|e| err(&e))?
+        .label("target p50")
+        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, BLACK.filled()));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
 }

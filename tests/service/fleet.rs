@@ -72,6 +72,43 @@ async fn a_fleet_is_planned_alike_over_rest_and_grpc() {
         );
     }
     assert_eq!(rest.separations, grpc.separations);
+    // A ground hold (DESIGN §5.7): "north" starts 2 m beside "east"'s line 5 m ahead of it,
+    // with no detour; allowed to wait, it leaves 2 s later (veer-core's tests/fleet.rs works it out)
+    // over both transports.
+    let mut held = request();
+    held.obstacles.clear();
+    held.uavs[0].global_path[0].x = -5.0;
+    held.uavs[1].global_path = vec![
+        veer_core::model::PointMsg { x: 0.0, y: 2.0 },
+        veer_core::model::PointMsg { x: 0.0, y: 200.0 },
+    ];
+    held.uavs[1].max_delay_s = Some(8.0);
+    held.uavs[1].min_speed = Some(5.0);
+    let resp = post_json(
+        &server,
+        "/v1/fleet/plan",
+        serde_json::to_vec(&held).expect("json"),
+    )
+    .await;
+    assert_eq!(resp.status(), 200);
+    let body: serde_json::Value = resp.json().await.expect("JSON");
+    assert_matches_spec("/v1/fleet/plan", "post", 200, &body);
+    assert_eq!(body["uavs"][1]["delay_s"], 2.0, "{body}");
+    assert!(body["uavs"][0].get("delay_s").is_none());
+    let rest: FleetPlanResponse = serde_json::from_value(body).expect("a fleet answer");
+    let grpc = client
+        .plan_fleet(veer::grpc::convert::fleet_request_out(held))
+        .await
+        .expect("a fleet answer")
+        .into_inner();
+    let grpc = veer::grpc::convert::fleet_response_in(grpc).expect("a well-formed answer");
+    assert!(grpc.deconflicted);
+    for (a, b) in rest.uavs.iter().zip(&grpc.uavs) {
+        assert_eq!(
+            (a.delay_s, a.speed, &a.plan.path),
+            (b.delay_s, b.speed, &b.plan.path)
+        );
+    }
     server.shutdown().await;
 }
 
@@ -81,6 +118,7 @@ async fn a_bad_fleet_is_refused_naming_its_fields_over_both_transports() {
     let mut bad = request();
     bad.uavs[1].id = "east".into();
     bad.uavs[0].uav.speed = -1.0;
+    bad.uavs[1].min_speed = Some(20.0);
     let resp = post_json(
         &server,
         "/v1/fleet/plan",
@@ -89,7 +127,10 @@ async fn a_bad_fleet_is_refused_naming_its_fields_over_both_transports() {
     .await;
     assert_eq!(resp.status(), 422);
     let fields = problem_fields(resp).await;
-    assert_eq!(fields, ["uavs[0].uav.speed", "uavs[1].id"]);
+    assert_eq!(
+        fields,
+        ["uavs[0].uav.speed", "uavs[1].id", "uavs[1].min_speed"]
+    );
     let mut client = server.grpc().await;
     let status = client
         .plan_fleet(veer::grpc::convert::fleet_request_out(bad))
@@ -97,7 +138,10 @@ async fn a_bad_fleet_is_refused_naming_its_fields_over_both_transports() {
         .expect_err("refused");
     assert_eq!(status.code(), Code::InvalidArgument);
     let fields = violation_fields(&status);
-    assert_eq!(fields, ["uavs[0].uav.speed", "uavs[1].id"]);
+    assert_eq!(
+        fields,
+        ["uavs[0].uav.speed", "uavs[1].id", "uavs[1].min_speed"]
+    );
     server.shutdown().await;
 }
 
@@ -157,6 +201,35 @@ async fn a_geographic_fleet_is_planned_alike_over_rest_and_grpc() {
         );
     }
     assert_eq!(rest.separations, grpc.separations);
+    // At one altitude, the two meet; "north" may wait or slow, and both transports say
+    // alike what it was given.
+    let mut level = geo_request();
+    level.uavs[1].uav.altitude_m = Some(60.0);
+    level.uavs[1].max_delay_s = Some(20.0);
+    level.uavs[1].min_speed = Some(5.0);
+    let resp = post_json(
+        &server,
+        "/v1/geo/fleet/plan",
+        serde_json::to_vec(&level).expect("json"),
+    )
+    .await;
+    assert_eq!(resp.status(), 200);
+    let body: serde_json::Value = resp.json().await.expect("JSON");
+    assert_matches_spec("/v1/geo/fleet/plan", "post", 200, &body);
+    let rest: GeoFleetPlanResponse = serde_json::from_value(body).expect("a fleet answer");
+    let grpc = client
+        .plan_geo_fleet(veer::grpc::geo::fleet_request_out(level))
+        .await
+        .expect("a fleet answer")
+        .into_inner();
+    let grpc = veer::grpc::geo::fleet_response_in(grpc).expect("a well-formed answer");
+    assert_eq!(rest.deconflicted, grpc.deconflicted);
+    for (a, b) in rest.uavs.iter().zip(&grpc.uavs) {
+        assert_eq!(
+            (a.delay_s, a.speed, &a.plan.path),
+            (b.delay_s, b.speed, &b.plan.path)
+        );
+    }
     server.shutdown().await;
 }
 

@@ -613,6 +613,12 @@ pub struct FleetUavMsg {
     pub footprint_radius_m: Option<f64>,
     /// The path it is flying now (DESIGN §5.6).
     pub previous_plan: Option<PreviousPlanMsg>,
+    /// How much later than `uav.start_time` it may leave, seconds, when no detour keeps its
+    /// separation (DESIGN §5.7; default none; not with `previous_plan`).
+    pub max_delay_s: Option<f64>,
+    /// The slowest it may fly, m/s, when no detour keeps its separation (DESIGN §5.7;
+    /// default none: only `uav.speed`).
+    pub min_speed: Option<f64>,
 }
 
 /// `POST /v1/fleet/plan` body (DESIGN §5.7).
@@ -643,6 +649,12 @@ pub struct FleetUavResultMsg {
     pub order: u32,
     /// Its plan, made against the obstacles and the UAVs planned before it.
     pub plan: PlanResponse,
+    /// The later departure it was given, seconds (only when `max_delay_s` was used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_s: Option<f64>,
+    /// The lower speed it was given, m/s (only when `min_speed` was used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
 }
 
 /// The closest two UAVs' final paths come, in time.

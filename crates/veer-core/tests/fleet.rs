@@ -6,7 +6,8 @@ use veer_judge as support;
 
 use serde_json::json;
 use support::fleet::{
-    airspace_fleet, pairs_too_close, random_fleet, sampled_separation, sequential_fleet,
+    airspace_fleet, depot_fleet, pairs_too_close, random_fleet, sampled_separation,
+    sequential_fleet, with_leeway,
 };
 use support::{P, segment_polygon};
 use veer_core::engine::{self, Control};
@@ -300,6 +301,147 @@ fn only_pairs_that_come_near_are_listed() {
     let s = &resp.separations[0];
     assert_eq!((s.a.as_str(), s.b.as_str()), ("a", "b"));
     assert!((s.min_distance_m.expect("a distance") - 50.0).abs() < 1e-9);
+}
+
+/// B's pad lies 2 m beside A's line 5 m after A's start: at t = 0 they are √29 m apart,
+/// inside the 10 m they need, so B has no detour. Held on the ground, B leaves when A is
+/// 10 m away: A is at (10t − 5, 0) and B at (0, 2) until it leaves, so at a delay d the pair
+/// is √((10d − 5)² + 4) apart, ≥ 10 from d = 1.48 s; of the delays tried (1, 2, … 8 s up
+/// to 8 s), 2 s is the first.
+#[test]
+fn a_uav_whose_pad_is_flown_over_leaves_once_the_other_has_passed() {
+    let mut req = json!({
+        "uavs": [
+            {"id": "A", "global_path": [{"x": -5, "y": 0}, {"x": 200, "y": 0}],
+             "uav": {"speed": 10, "safety_distance": 5}, "priority": 1},
+            {"id": "B", "global_path": [{"x": 0, "y": 2}, {"x": 0, "y": 200}],
+             "uav": {"speed": 10, "safety_distance": 5}}
+        ],
+        "planner": {"seed": 3}
+    });
+    let resp = fleet(&req).expect("valid");
+    assert_eq!(resp.uavs[1].plan.status, StatusMsg::Infeasible);
+    assert_eq!((resp.uavs[1].delay_s, resp.uavs[1].speed), (None, None));
+    assert!(!resp.deconflicted);
+    // A lower speed does not help a UAV that is too close before it moves.
+    req["uavs"][1]["min_speed"] = json!(2.0);
+    let resp = fleet(&req).expect("valid");
+    assert_eq!(resp.uavs[1].plan.status, StatusMsg::Infeasible);
+    assert_eq!(resp.uavs[1].speed, None);
+    req["uavs"][1]["max_delay_s"] = json!(8.0);
+    let resp = fleet(&req).expect("valid");
+    let (a, b) = (&resp.uavs[0], &resp.uavs[1]);
+    assert_eq!((b.delay_s, b.speed), (Some(2.0), None));
+    assert_eq!((a.delay_s, a.speed), (None, None));
+    assert_ne!(b.plan.status, StatusMsg::Infeasible, "{:?}", b.plan.reason);
+    assert_eq!(b.plan.path[0].t, 2.0);
+    assert!(resp.deconflicted, "{:?}", resp.separations);
+    let d = sampled_separation(&a.plan.path, &b.plan.path);
+    assert!(d >= 10.0 - 1e-3, "{d} m");
+    // The pair measure starts when B leaves: (15, 0) and (0, 2).
+    let s = &resp.separations[0];
+    assert!(
+        (s.min_distance_m.expect("both fly") - 229f64.sqrt()).abs() < 1e-6,
+        "{s:?}"
+    );
+    // A UAV in the air cannot be held on the ground; bounds are named.
+    let mut flying = req.clone();
+    flying["uavs"][1]["previous_plan"] = json!({"path": [
+        {"x": 0, "y": 2, "t": 0, "source": "global"},
+        {"x": 0, "y": 200, "t": 19.8, "source": "global"}
+    ]});
+    flying["uavs"][1]["min_speed"] = json!(11.0);
+    flying["uavs"][0]["max_delay_s"] = json!(-1.0);
+    match fleet(&flying) {
+        Err(Error::Invalid(e)) => {
+            let fields: Vec<&str> = e.violations.iter().map(|v| v.field.as_str()).collect();
+            assert_eq!(
+                fields,
+                [
+                    "uavs[0].max_delay_s",
+                    "uavs[1].max_delay_s",
+                    "uavs[1].min_speed"
+                ]
+            );
+        }
+        other => panic!("not refused: {other:?}"),
+    }
+}
+
+/// A depot launching its fleet at once leaves UAVs with no detour (a UAV planned before
+/// flies over the pad in its first seconds). Allowed to leave later or to fly slower, fewer
+/// are `infeasible`; each answer says what it was given and its path keeps it: it leaves
+/// that much later or flies no faster, within the bounds; no pair comes too close by the
+/// judge's sampling, and a UAV that needed nothing is answered as without.
+#[test]
+fn a_crowded_depot_leaves_fewer_uavs_infeasible_when_they_may_wait_or_slow() {
+    let infeasible = |resp: &FleetPlanResponse| {
+        resp.uavs
+            .iter()
+            .filter(|u| u.plan.status == StatusMsg::Infeasible)
+            .count()
+    };
+    let (mut without, mut delayed, mut slowed) = (0, 0, 0);
+    let (mut delays, mut speeds) = (0, 0);
+    for seed in 0..4u64 {
+        let base = depot_fleet(seed, 19, false);
+        let plain = fleet(&base).expect("valid");
+        without += infeasible(&plain);
+        for (leeway, count) in [
+            (with_leeway(base.clone(), Some(30.0), None), &mut delayed),
+            (with_leeway(base.clone(), None, Some(0.5)), &mut slowed),
+        ] {
+            let resp = fleet(&leeway).expect("valid");
+            *count += infeasible(&resp);
+            let paths: Vec<_> = resp.uavs.iter().map(|u| u.plan.path.clone()).collect();
+            assert_eq!(pairs_too_close(&paths, &|_| 5.0, 15.0), 0, "seed {seed}");
+            assert_eq!(resp.deconflicted, infeasible(&resp) == 0, "seed {seed}");
+            // Up to the first UAV retimed, in planning order, every answer is as without.
+            let first_retimed = resp
+                .uavs
+                .iter()
+                .filter(|u| u.delay_s.is_some() || u.speed.is_some())
+                .map(|u| u.order)
+                .min()
+                .unwrap_or(u32::MAX);
+            let asked = leeway["uavs"].as_array().expect("uavs");
+            for ((u, asked), alone) in resp.uavs.iter().zip(asked).zip(&plain.uavs) {
+                let speed = asked["uav"]["speed"].as_f64().expect("a speed");
+                if u.order < first_retimed {
+                    assert_eq!(u.plan.path, alone.plan.path, "seed {seed} {}", u.id);
+                }
+                match (u.delay_s, u.speed) {
+                    (None, None) => {}
+                    (Some(d), None) => {
+                        delays += 1;
+                        assert!(d > 0.0 && d <= 30.0, "{d}");
+                        assert_ne!(u.plan.status, StatusMsg::Infeasible);
+                        assert!((u.plan.path[0].t - d).abs() < 1e-9, "seed {seed} {}", u.id);
+                    }
+                    (None, Some(v)) => {
+                        speeds += 1;
+                        assert!(v < speed && v >= 0.5 * speed - 1e-9, "{v} of {speed}");
+                        assert_ne!(u.plan.status, StatusMsg::Infeasible);
+                        for w in u.plan.path.windows(2) {
+                            let d = (w[1].x - w[0].x).hypot(w[1].y - w[0].y);
+                            assert!(d <= v * (w[1].t - w[0].t) + 1e-6, "seed {seed} {}", u.id);
+                        }
+                    }
+                    both => panic!("both retimings: {both:?}"),
+                }
+            }
+        }
+    }
+    eprintln!(
+        "infeasible UAVs of 76: {without} without leeway, {delayed} with up to 30 s of delay \
+         ({delays} delayed), {slowed} down to half speed ({speeds} slowed)"
+    );
+    // 8, 0 (8 delayed) and 7 (1 slowed) on 2026-12-24: the UAVs with no detour are too
+    // close before they move, which waiting mends and flying slower mostly does not.
+    assert!(without >= 4, "the depot is not crowded: {without}");
+    assert!(4 * delayed <= without, "{without} {delayed}");
+    assert!(slowed <= without, "{without} {slowed}");
+    assert!(delays > 0 && speeds > 0);
 }
 
 fn length(path: &[veer_core::model::PathPointMsg]) -> f64 {

@@ -131,8 +131,18 @@ pub fn airspace_diameter(n: usize) -> f64 {
 /// If the ends cannot be placed (never for the sizes of the fleet bench).
 #[must_use]
 pub fn airspace_fleet(seed: u64, n: usize) -> serde_json::Value {
+    airspace_fleet_in(seed, n, airspace_diameter(n))
+}
+
+/// An [`airspace_fleet`] in a circle of `diameter` metres instead: crowded below its
+/// [`airspace_diameter`].
+///
+/// # Panics
+/// If the ends cannot be placed.
+#[must_use]
+pub fn airspace_fleet_in(seed: u64, n: usize, diameter: f64) -> serde_json::Value {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let r = airspace_diameter(n) / 2.0;
+    let r = diameter / 2.0;
     let band = if n > 100 { 0.1 * r } else { 0.0 };
     let rim = |a: f64, inward: f64| {
         let radius = r - band * inward;
@@ -199,6 +209,77 @@ pub fn airspace_fleet(seed: u64, n: usize) -> serde_json::Value {
             "polygon": [{"x": x0, "y": y0}, {"x": x1, "y": y0}, {"x": x1, "y": y1}, {"x": x0, "y": y1}]}));
     }
     json!({"uavs": uavs, "obstacles": obstacles, "planner": {"seed": seed}})
+}
+
+/// A depot launching its fleet at once, as a delivery hub would: `n` UAVs on pads 12 m apart
+/// (a hexagonal grid about the origin), all airborne at t = 0, each to a goal on a 400 m
+/// circle at least 15 m from every other goal; 8-15 m/s, safety distance 5 m (a pair needs
+/// 10 m), priority 0-2, no obstacles. With `returning`, every other UAV flies the other way,
+/// from the circle to its pad. A UAV whose pad a UAV planned before it flies over in its
+/// first seconds has no detour: the crowded case that a later departure or a lower speed
+/// may mend ([`with_leeway`]).
+#[must_use]
+pub fn depot_fleet(seed: u64, n: usize, returning: bool) -> serde_json::Value {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    const PAD_M: f64 = 12.0;
+    // Pads in rings of the hexagonal grid, nearest the centre first.
+    let mut pads: Vec<P> = Vec::new();
+    let rings = (1..)
+        .find(|&k: &i64| 3 * k * (k + 1) + 1 >= n as i64)
+        .unwrap_or(1);
+    for q in -rings..=rings {
+        for r in (-rings).max(-q - rings)..=rings.min(-q + rings) {
+            let x = PAD_M * (q as f64 + r as f64 / 2.0);
+            let y = PAD_M * r as f64 * 3f64.sqrt() / 2.0;
+            pads.push((x, y));
+        }
+    }
+    pads.sort_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)));
+    pads.truncate(n);
+    let mut goals: Vec<P> = Vec::new();
+    while goals.len() < n {
+        let a = std::f64::consts::TAU * rng.random::<f64>();
+        let g = (400.0 * a.cos(), 400.0 * a.sin());
+        if goals.iter().all(|q| (q.0 - g.0).hypot(q.1 - g.1) >= 15.0) {
+            goals.push(g);
+        }
+    }
+    let uavs: Vec<serde_json::Value> = pads
+        .iter()
+        .zip(&goals)
+        .enumerate()
+        .map(|(k, (s, g))| {
+            let (from, to) = if returning && k % 2 == 1 { (g, s) } else { (s, g) };
+            json!({
+                "id": format!("d{k}"),
+                "global_path": [{"x": from.0, "y": from.1}, {"x": to.0, "y": to.1}],
+                "uav": {"speed": 8.0 + 7.0 * rng.random::<f64>(), "safety_distance": 5.0, "start_time": 0.0},
+                "priority": rng.random_range(0..3)
+            })
+        })
+        .collect();
+    json!({"uavs": uavs, "obstacles": [], "planner": {"seed": seed}})
+}
+
+/// `fleet` with every UAV allowed to leave up to `max_delay_s` later and to fly down to
+/// `min_speed_fraction` of its speed (each `None`: not that one).
+#[must_use]
+pub fn with_leeway(
+    mut fleet: serde_json::Value,
+    max_delay_s: Option<f64>,
+    min_speed_fraction: Option<f64>,
+) -> serde_json::Value {
+    if let Some(uavs) = fleet["uavs"].as_array_mut() {
+        for u in uavs {
+            if let Some(d) = max_delay_s {
+                u["max_delay_s"] = json!(d);
+            }
+            if let (Some(f), Some(v)) = (min_speed_fraction, u["uav"]["speed"].as_f64()) {
+                u["min_speed"] = json!(f * v);
+            }
+        }
+    }
+    fleet
 }
 
 /// The number of pairs whose paths come closer than `need(a) + need(b)` while both fly,

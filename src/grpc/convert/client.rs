@@ -399,6 +399,8 @@ pub fn fleet_request_out(r: FleetPlanRequest) -> pb::FleetPlanRequest {
                     priority,
                     footprint_radius_m,
                     previous_plan,
+                    max_delay_s,
+                    min_speed,
                 } = u;
                 let own = plan_request_out(PlanRequest {
                     global_path,
@@ -416,6 +418,8 @@ pub fn fleet_request_out(r: FleetPlanRequest) -> pb::FleetPlanRequest {
                     priority,
                     footprint_radius_m,
                     previous_plan: own.previous_plan,
+                    max_delay_s,
+                    min_speed,
                 }
             })
             .collect(),
@@ -468,6 +472,8 @@ pub fn fleet_response_in(r: pb::FleetPlanResponse) -> Result<FleetPlanResponse, 
                 id: u.id,
                 order: u.order,
                 plan,
+                delay_s: u.delay_s,
+                speed: u.speed,
             })
         })
         .collect::<Result<Vec<_>, ResponseError>>()?;

@@ -391,6 +391,8 @@ pub fn fleet_request_in(r: pb::FleetPlanRequest) -> Result<FleetPlanRequest, Val
             priority,
             footprint_radius_m,
             previous_plan,
+            max_delay_s,
+            min_speed,
         } = u;
         match plan_request_in(pb::PlanRequest {
             global_path,
@@ -405,6 +407,8 @@ pub fn fleet_request_in(r: pb::FleetPlanRequest) -> Result<FleetPlanRequest, Val
                 priority,
                 footprint_radius_m,
                 previous_plan: own.previous_plan,
+                max_delay_s,
+                min_speed,
             }),
             Err(e) => {
                 for f in e.violations {
@@ -441,6 +445,8 @@ pub fn fleet_response_out(r: FleetPlanResponse) -> pb::FleetPlanResponse {
                 id: u.id,
                 order: u.order,
                 plan: Some(plan_response_out(u.plan)),
+                delay_s: u.delay_s,
+                speed: u.speed,
             })
             .collect(),
         separations: separations.into_iter().map(separation_out).collect(),

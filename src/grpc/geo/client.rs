@@ -253,6 +253,8 @@ pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
                     footprint_radius_m,
                     previous_plan,
                     outputs,
+                    max_delay_s,
+                    min_speed,
                 } = u;
                 pb::GeoFleetUav {
                     id,
@@ -265,6 +267,8 @@ pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
                         path: p.path.into_iter().map(geo_path_point_out).collect(),
                     }),
                     outputs: outputs.into_iter().map(output_out).collect(),
+                    max_delay_s,
+                    min_speed,
                 }
             })
             .collect(),
@@ -295,11 +299,23 @@ pub fn fleet_response_in(
         .into_iter()
         .enumerate()
         .map(|(i, u)| {
-            let pb::GeoFleetUavResult { id, order, plan } = u;
+            let pb::GeoFleetUavResult {
+                id,
+                order,
+                plan,
+                delay_s,
+                speed,
+            } = u;
             let plan = plan
                 .ok_or_else(|| bad(format!("uavs[{i}].plan"), "missing"))
                 .and_then(plan_response_in)?;
-            Ok(GeoFleetUavResultMsg { id, order, plan })
+            Ok(GeoFleetUavResultMsg {
+                id,
+                order,
+                plan,
+                delay_s,
+                speed,
+            })
         })
         .collect::<Result<Vec<_>, ResponseError>>()?;
     Ok(GeoFleetPlanResponse {

@@ -269,6 +269,8 @@ pub fn fleet_request_in(
             footprint_radius_m,
             previous_plan,
             outputs,
+            max_delay_s,
+            min_speed,
         } = u;
         match plan_request_in(pb::GeoPlanRequest {
             global_path,
@@ -287,6 +289,8 @@ pub fn fleet_request_in(
                 footprint_radius_m,
                 previous_plan: own.previous_plan,
                 outputs: own.outputs,
+                max_delay_s,
+                min_speed,
             }),
             Err(e) => {
                 for v in e.violations {
@@ -328,11 +332,19 @@ pub fn fleet_response_out(r: GeoFleetPlanResponse) -> pb::GeoFleetPlanResponse {
         uavs: uavs
             .into_iter()
             .map(|u| {
-                let GeoFleetUavResultMsg { id, order, plan } = u;
+                let GeoFleetUavResultMsg {
+                    id,
+                    order,
+                    plan,
+                    delay_s,
+                    speed,
+                } = u;
                 pb::GeoFleetUavResult {
                     id,
                     order,
                     plan: Some(plan_response_out(plan)),
+                    delay_s,
+                    speed,
                 }
             })
             .collect(),

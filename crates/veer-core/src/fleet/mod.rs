@@ -1,7 +1,8 @@
 //! One call that deconflicts a fleet (DESIGN §5.7): every UAV is planned alone against the
 //! shared obstacles, in parallel; then, in priority order, only those whose paths come too
 //! close to a UAV planned before them are planned again, against the final paths of the UAVs
-//! they meet as obstacles with an intent.
+//! they meet as obstacles with an intent; one that no detour keeps apart and that may
+//! leave later or fly slower is tried so, the least added arrival time first.
 
 mod approach;
 mod traffic;
@@ -44,6 +45,14 @@ const NEIGHBOURHOOD_M: f64 = 30.0;
 /// Pairs whose paths come within this much more than their separation while both fly are
 /// reported, metres; the others are clear by at least that much.
 pub const REPORT_M: f64 = 100.0;
+/// How many later departures, and how many lower speeds, a member with [`Leeway`] is tried
+/// at, evenly spaced up to its bound: enough to find a gap in the traffic a few seconds
+/// wide, few enough that a member no retiming mends costs at most this many plans twice.
+const RETIMINGS: usize = 8;
+/// Largest `max_delay_s`, seconds: an hour's ground hold.
+pub const MAX_DELAY_S: f64 = 3600.0;
+/// Smallest `min_speed`, m/s.
+pub const MIN_SPEED: f64 = 0.01;
 
 /// One UAV as the fleet planner sees it: its id, its place in the order, and its own plan
 /// request with the obstacles it avoids (the UAVs planned before it are added to them).
@@ -57,6 +66,41 @@ pub struct Member {
     pub footprint_m: f64,
     /// Its plan request, already checked.
     pub request: PlanRequest,
+    /// What it may give up in time when no detour keeps it apart.
+    pub leeway: Leeway,
+}
+
+/// How a member may be retimed when no detour keeps its separation (DESIGN §5.7): a later
+/// departure, as UTM's ground holds, and a lower speed. None of either: it is not retimed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Leeway {
+    /// How much later than its start time it may leave, seconds.
+    pub max_delay_s: Option<f64>,
+    /// The slowest it may fly, m/s.
+    pub min_speed: Option<f64>,
+}
+
+/// What a member's answer was given instead of its own start time or speed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Retiming {
+    /// Its later departure, seconds.
+    pub delay_s: Option<f64>,
+    /// Its lower speed, m/s.
+    pub speed: Option<f64>,
+}
+
+impl Retiming {
+    /// `request` retimed: its start time later by the delay, its speed the lower one.
+    fn apply(self, request: &PlanRequest) -> PlanRequest {
+        let mut out = request.clone();
+        if let Some(d) = self.delay_s {
+            out.uav.start_time = Some(request.uav.start_time.unwrap_or(0.0) + d);
+        }
+        if let Some(v) = self.speed {
+            out.uav.speed = v;
+        }
+        out
+    }
 }
 
 /// What planning a fleet's members gave.
@@ -64,6 +108,8 @@ pub struct Member {
 pub struct Outcome {
     /// Per member, in member order: its place in the planning order and its plan.
     pub plans: Vec<(u32, PlanResponse)>,
+    /// Per member, in member order: the departure or speed its plan was given.
+    pub retimings: Vec<Retiming>,
     /// The closest approach of every pair that comes within [`REPORT_M`] of its
     /// separation, the least spare separation first.
     pub separations: Vec<SeparationMsg>,
@@ -110,16 +156,23 @@ pub fn plan(
             priority: u.priority.unwrap_or(0),
             footprint_m: u.footprint_radius_m.unwrap_or(0.0),
             request: request_for(req, u, req.obstacles.clone(), planner),
+            leeway: Leeway {
+                max_delay_s: u.max_delay_s,
+                min_speed: u.min_speed,
+            },
         })
         .collect();
     let outcome = plan_members(&members, &|_, _| None, limits, control)?;
     let uavs = members
         .into_iter()
         .zip(outcome.plans)
-        .map(|(m, (order, plan))| FleetUavResultMsg {
+        .zip(outcome.retimings)
+        .map(|((m, (order, plan)), r)| FleetUavResultMsg {
             id: m.id,
             order,
             plan,
+            delay_s: r.delay_s,
+            speed: r.speed,
         })
         .collect();
     Ok(FleetPlanResponse {
@@ -141,7 +194,8 @@ pub fn seed_of(planner: Option<PlannerMsg>) -> u64 {
 
 /// Plans checked members (DESIGN §5.7): every one alone against its own obstacles, in
 /// parallel; then, in priority order, each whose path comes too close to a member planned
-/// before it again, against those members' final paths; then measures every pair that comes
+/// before it again, against those members' final paths (and, where that leaves it too close
+/// or `infeasible` and it has [`Leeway`], retimed); then measures every pair that comes
 /// near. `apart(a, b)` says why members `a` and `b` cannot meet whatever their paths (the
 /// geographic front end's altitude bands): such a pair is neither planned against each other
 /// nor required to keep apart.
@@ -195,7 +249,7 @@ pub fn plan_members(
             continue;
         };
         let s = fleet.settle(i, plan, &view)?;
-        let path = timed_path(&s.plan, &members[i].request);
+        let path = timed_path(&s.plan, s.request.as_ref().unwrap_or(&members[i].request));
         final_traffic.insert(i, &path);
         finals[i] = Some(path);
         settled[i] = Some(s);
@@ -207,6 +261,7 @@ pub fn plan_members(
         && settled
             .iter()
             .all(|s| s.plan.status != StatusMsg::Infeasible);
+    let retimings = settled.iter().map(|s| s.retiming).collect();
     let (plans, neighbours) = settled
         .into_iter()
         .zip(rank)
@@ -214,6 +269,7 @@ pub fn plan_members(
         .unzip();
     Ok(Outcome {
         plans,
+        retimings,
         separations,
         deconflicted,
         neighbours,
@@ -233,6 +289,10 @@ fn spare(s: &SeparationMsg) -> f64 {
 struct Settled {
     plan: PlanResponse,
     neighbours: Vec<Neighbour>,
+    /// What its plan was given instead of its own start time or speed.
+    retiming: Retiming,
+    /// The request retimed, when it was.
+    request: Option<PlanRequest>,
 }
 
 /// The final paths of the members settled so far, indexed.
@@ -267,14 +327,12 @@ impl Fleet<'_> {
     fn look(
         &self,
         i: usize,
+        request: &PlanRequest,
         plan: &PlanResponse,
         view: &View<'_>,
     ) -> (BTreeSet<usize>, Vec<(usize, f64)>) {
         let m = &self.members[i];
-        let own = with_hold(
-            timed_path(plan, &m.request),
-            plan.safety.hold_after_arrival_s,
-        );
+        let own = with_hold(timed_path(plan, request), plan.safety.hold_after_arrival_s);
         let reach = needs(m) + self.limit(i, self.widest) + NEIGHBOURHOOD_M;
         let hits: BTreeSet<usize> = view
             .traffic
@@ -294,16 +352,77 @@ impl Fleet<'_> {
         (hits, near)
     }
 
-    /// Member `i`'s final plan, from its plan alone: while its path (with the wait at its
-    /// goal) comes closer than it must to the final path of a member planned before it, it
-    /// is planned again against those members and the ones near them. Each round adds at
+    /// Member `i`'s final plan, from its plan alone ([`Fleet::detour`]); when that leaves it
+    /// `infeasible` or closer than a pair's separation to a member before it while both fly,
+    /// and it has [`Leeway`], the first of its retimings, the least added arrival time first,
+    /// whose detour does neither (none: the plan as it was).
+    fn settle(&self, i: usize, plan: PlanResponse, view: &View<'_>) -> Result<Settled, Error> {
+        let m = &self.members[i];
+        let first = self.detour(i, &m.request, plan, view)?;
+        if !self.unresolved(i, &m.request, &first.plan, view) {
+            return Ok(first);
+        }
+        for retiming in retimings(m) {
+            let request = retiming.apply(&m.request);
+            // A retiming the planner refuses (a speed the wind outruns, a start time out of
+            // range) is not a way out.
+            let settled = match engine::plan(&request, self.limits, self.control)
+                .and_then(|plan| self.detour(i, &request, plan, view))
+            {
+                Err(Error::Invalid(_)) => continue,
+                other => other?,
+            };
+            if !self.unresolved(i, &request, &settled.plan, view) {
+                return Ok(Settled {
+                    retiming,
+                    request: Some(request),
+                    ..settled
+                });
+            }
+        }
+        Ok(first)
+    }
+
+    /// Whether member `i`'s `plan` is `infeasible` or comes closer than a pair's separation to
+    /// a member settled before it while both fly: what [`Fleet::separations`] would find.
+    fn unresolved(
+        &self,
+        i: usize,
+        request: &PlanRequest,
+        plan: &PlanResponse,
+        view: &View<'_>,
+    ) -> bool {
+        if plan.status == StatusMsg::Infeasible {
+            return true;
+        }
+        let m = &self.members[i];
+        let own = timed_path(plan, request);
+        view.traffic
+            .near(&own, needs(m) + self.widest)
+            .into_iter()
+            .filter(|&j| self.rank[j] < self.rank[i] && (self.apart)(j, i).is_none())
+            .any(|j| {
+                closest_approach(&own, view.path(j))
+                    .is_some_and(|(d, _)| d < needs(m) + needs(&self.members[j]) - 1e-6)
+            })
+    }
+
+    /// Member `i`'s plan for `request`, from its plan alone: while its path (with the wait at
+    /// its goal) comes closer than it must to the final path of a member planned before it,
+    /// it is planned again against those members and the ones near them. Each round adds at
     /// least one member, so it ends; a member it was planned against and still meets (no
     /// detour kept it, or the meeting lies beyond the horizon) adds none.
-    fn settle(&self, i: usize, mut plan: PlanResponse, view: &View<'_>) -> Result<Settled, Error> {
+    fn detour(
+        &self,
+        i: usize,
+        request: &PlanRequest,
+        mut plan: PlanResponse,
+        view: &View<'_>,
+    ) -> Result<Settled, Error> {
         let m = &self.members[i];
         let mut against: Vec<usize> = Vec::new();
         loop {
-            let (hits, near) = self.look(i, &plan, view);
+            let (hits, near) = self.look(i, request, &plan, view);
             let meets = near
                 .iter()
                 .any(|&(j, excess)| excess < 0.0 && !against.contains(&j));
@@ -319,7 +438,12 @@ impl Fleet<'_> {
                     })
                     .collect();
                 neighbours.sort_by_key(|n| self.rank[n.member]);
-                return Ok(Settled { plan, neighbours });
+                return Ok(Settled {
+                    plan,
+                    neighbours,
+                    retiming: Retiming::default(),
+                    request: None,
+                });
             }
             against.extend(
                 near.iter()
@@ -328,7 +452,7 @@ impl Fleet<'_> {
                     .collect::<Vec<_>>(),
             );
             against.sort_by_key(|&j| self.rank[j]);
-            let mut req = m.request.clone();
+            let mut req = request.clone();
             req.obstacles.extend(
                 against
                     .iter()
@@ -388,6 +512,47 @@ fn needs(m: &Member) -> f64 {
     m.request.uav.safety_distance + m.footprint_m
 }
 
+/// Member `m`'s retimings within its [`Leeway`]: [`RETIMINGS`] delays up to `max_delay_s`
+/// and as many speeds down to `min_speed`, the least added arrival time first (a delay adds
+/// itself; a speed `v` adds `L/v − L/v₀` over the global path's length `L`).
+fn retimings(m: &Member) -> Vec<Retiming> {
+    let steps = (1..=RETIMINGS).map(|k| k as f64 / RETIMINGS as f64);
+    let v0 = m.request.uav.speed;
+    let length: f64 = m
+        .request
+        .global_path
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .sum();
+    let mut out: Vec<(f64, Retiming)> = Vec::new();
+    if let Some(max) = m.leeway.max_delay_s.filter(|&d| d > 0.0) {
+        out.extend(steps.clone().map(|f| {
+            let d = max * f;
+            (
+                d,
+                Retiming {
+                    delay_s: Some(d),
+                    speed: None,
+                },
+            )
+        }));
+    }
+    if let Some(min) = m.leeway.min_speed.filter(|&v| v < v0) {
+        out.extend(steps.map(|f| {
+            let v = v0 - (v0 - min) * f;
+            (
+                length / v - length / v0,
+                Retiming {
+                    delay_s: None,
+                    speed: Some(v),
+                },
+            )
+        }));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.into_iter().map(|(_, r)| r).collect()
+}
+
 /// UAV `u`'s own plan request, with `obstacles`.
 fn request_for(
     req: &FleetPlanRequest,
@@ -414,6 +579,15 @@ fn check(req: &FleetPlanRequest, limits: &Limits) -> Result<(), ValidationError>
     }
     for (i, u) in req.uavs.iter().enumerate() {
         checker.uav(i, &u.id, u.footprint_radius_m);
+        checker.leeway(
+            i,
+            Leeway {
+                max_delay_s: u.max_delay_s,
+                min_speed: u.min_speed,
+            },
+            u.uav.speed,
+            u.previous_plan.is_some(),
+        );
         let alone = request_for(
             req,
             u,
@@ -493,6 +667,34 @@ impl FleetChecker {
                 format!("uavs[{i}].footprint_radius_m"),
                 format!("must be within [0, {MAX_FOOTPRINT_M}], got {f}"),
             );
+        }
+    }
+
+    /// UAV `i`'s [`Leeway`], for a UAV of `speed` that is or is not `flying` a previous
+    /// plan: a delay within [0, [`MAX_DELAY_S`]] and only on the ground, a lowest speed
+    /// within [[`MIN_SPEED`], `speed`].
+    pub fn leeway(&mut self, i: usize, leeway: Leeway, speed: f64, flying: bool) {
+        if let Some(d) = leeway.max_delay_s {
+            if !(d.is_finite() && (0.0..=MAX_DELAY_S).contains(&d)) {
+                self.fail(
+                    format!("uavs[{i}].max_delay_s"),
+                    format!("must be within [0, {MAX_DELAY_S}], got {d}"),
+                );
+            } else if flying {
+                self.fail(
+                    format!("uavs[{i}].max_delay_s"),
+                    "a UAV flying its previous plan cannot be held on the ground".into(),
+                );
+            }
+        }
+        if let Some(v) = leeway.min_speed {
+            let top = if speed.is_finite() { speed } else { f64::MAX };
+            if !(v.is_finite() && v >= MIN_SPEED && v <= top) {
+                self.fail(
+                    format!("uavs[{i}].min_speed"),
+                    format!("must be within [{MIN_SPEED}, uav.speed = {speed}], got {v}"),
+                );
+            }
         }
     }
 

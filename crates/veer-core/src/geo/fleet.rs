@@ -13,7 +13,7 @@ use super::model::{
 use super::request_in::plan_to_local;
 use crate::engine::Control;
 use crate::error::Error;
-use crate::fleet::{self, FleetChecker, Member, UAV_OBSTACLE_PREFIX};
+use crate::fleet::{self, FleetChecker, Leeway, Member, UAV_OBSTACLE_PREFIX};
 use crate::math::Metres;
 use crate::model::PlannerMsg;
 use crate::validate::{self, Limits, ValidationError};
@@ -57,8 +57,9 @@ pub fn plan(
     let answers = contexts
         .into_iter()
         .zip(outcome.plans)
-        .zip(outcome.neighbours);
-    for (i, ((context, (order, local)), neighbours)) in answers.enumerate() {
+        .zip(outcome.neighbours)
+        .zip(outcome.retimings);
+    for (i, (((context, (order, local)), neighbours), retiming)) in answers.enumerate() {
         // The UAVs planned before this one whose paths came near, as its obstacle list
         // reports them.
         let earlier: Vec<GeoObstacleResultMsg> = neighbours
@@ -98,6 +99,8 @@ pub fn plan(
             id: members[i].id.clone(),
             order,
             plan,
+            delay_s: retiming.delay_s,
+            speed: retiming.speed,
         });
     }
     Ok(GeoFleetPlanResponse {
@@ -174,6 +177,11 @@ fn convert(
     let mut converted = Converted::default();
     for (i, u) in req.uavs.iter().enumerate() {
         checker.uav(i, &u.id, u.footprint_radius_m);
+        let leeway = Leeway {
+            max_delay_s: u.max_delay_s,
+            min_speed: u.min_speed,
+        };
+        checker.leeway(i, leeway, u.uav.speed, u.previous_plan.is_some());
         match plan_to_local(&own_request(req, u, origin, planner), limits) {
             Err(e) => checker.member(i, e, &OWN_FIELDS),
             Ok((request, context)) => {
@@ -191,6 +199,7 @@ fn convert(
                     priority: u.priority.unwrap_or(0),
                     footprint_m: u.footprint_radius_m.unwrap_or(0.0),
                     request,
+                    leeway,
                 });
             }
         }

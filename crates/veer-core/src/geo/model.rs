@@ -356,6 +356,12 @@ pub struct GeoFleetUavMsg {
     pub footprint_radius_m: Option<f64>,
     /// The path it is flying now, as its last answer's `path`.
     pub previous_plan: Option<GeoPreviousPlanMsg>,
+    /// How much later than `uav.start_time` it may leave, seconds, when no detour keeps its
+    /// separation (DESIGN §5.7; default none; not with `previous_plan`).
+    pub max_delay_s: Option<f64>,
+    /// The slowest it may fly, m/s, when no detour keeps its separation (DESIGN §5.7;
+    /// default none: only `uav.speed`).
+    pub min_speed: Option<f64>,
     /// Documents to add to its answer.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub outputs: Vec<OutputMsg>,
@@ -397,6 +403,12 @@ pub struct GeoFleetUavResultMsg {
     /// Its plan, made against the obstacles and the UAVs planned before it (the UAVs are in
     /// its `obstacles` as `uav:<id>`).
     pub plan: GeoPlanResponse,
+    /// The later departure it was given, seconds (only when `max_delay_s` was used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_s: Option<f64>,
+    /// The lower speed it was given, m/s (only when `min_speed` was used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
 }
 
 /// `POST /v1/geo/fleet/plan` answer.
