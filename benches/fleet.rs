@@ -231,6 +231,9 @@ fn plot(path: &str, curve: &[SizeTimes]) -> Result<(), String> {
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
+        .light_line_style(WHITE)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
         .x_desc("UAVs in the fleet")
         .y_desc("plan time, ms")
         .draw()
