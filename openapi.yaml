@@ -738,7 +738,7 @@ components:
     PlanRequest:
       type: object
       additionalProperties: false
-      required: [global_path, obstacles, uav]
+      required: [global_path, uav]
       properties:
         global_path:
           type: array
@@ -750,6 +750,7 @@ components:
             $ref: '#/components/schemas/Point'
         obstacles:
           type: array
+          description: Obstacles to avoid (default none)
           items:
             $ref: '#/components/schemas/Obstacle'
         wind:
@@ -1576,7 +1577,7 @@ components:
       type: object
       description: Exactly one of `global_path` and `qgc_plan` gives the path
       additionalProperties: false
-      required: [obstacles, uav]
+      required: [uav]
       properties:
         origin:
           $ref: '#/components/schemas/GeoPosition'
@@ -1598,6 +1599,7 @@ components:
             its own items; complex items without them are refused.
         obstacles:
           type: array
+          description: Obstacles to avoid (default none; a `.plan`'s geofence may be all there is)
           items:
             $ref: '#/components/schemas/GeoObstacle'
         obstacles_geojson:

@@ -84,6 +84,14 @@ async fn client_errors_are_problems_naming_the_field() {
     assert_eq!(status, 422);
     assert_eq!(fields(&p), ["obstacles[0].polygon"]);
 
+    // Nothing to avoid needs no `obstacles` field.
+    let mut v = scenario_json();
+    v.as_object_mut().expect("an object").remove("obstacles");
+    let resp = post_json(&server, "/v1/plan", v.to_string()).await;
+    assert_eq!(resp.status(), 200);
+    let body: Value = resp.json().await.expect("JSON");
+    assert_eq!(body["status"], "clear", "{body}");
+
     let resp = http()
         .post(server.url("/v1/plan"))
         .header("content-type", "text/plain")

@@ -258,7 +258,8 @@ pub enum ContinuityCauseMsg {
 pub struct PlanRequest {
     /// The global path, ≥ 2 waypoints.
     pub global_path: Vec<PointMsg>,
-    /// Obstacles (may be empty).
+    /// Obstacles (default none).
+    #[serde(default)]
     pub obstacles: Vec<ObstacleMsg>,
     /// Wind, m/s (default calm).
     pub wind: Option<PointMsg>,

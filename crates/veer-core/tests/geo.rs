@@ -707,6 +707,12 @@ fn a_qgc_plan_flies_its_items_around_its_fences_and_inside_its_inclusion_area() 
         assert!(p.x >= -45.0 && p.x <= 1045.0 && p.y.abs() <= 145.0, "{p:?}");
     }
 
+    // The fence is all there is: no `obstacles` field, the same answer.
+    let mut bare = plan_request(qgc_plan(false));
+    bare.as_object_mut().expect("an object").remove("obstacles");
+    let bare: GeoPlanRequest = serde_json::from_value(bare).expect("a request");
+    assert_eq!(plan_geo(&bare).expect("valid").local.path, resp.local.path);
+
     // A corridor 24 m wide cannot pass a 30 m box with 5 m to spare: infeasible, and the
     // answer names the fence.
     let req: GeoPlanRequest =

@@ -188,7 +188,8 @@ pub struct GeoPlanRequest {
     /// A QGroundControl `.plan` document instead of `global_path`: its mission's
     /// coordinate-bearing items are the path, its geofence obstacles and walls.
     pub qgc_plan: Option<serde_json::Value>,
-    /// Obstacles (may be empty).
+    /// Obstacles (default none: a `.plan`'s fence may be all there is).
+    #[serde(default)]
     pub obstacles: Vec<GeoObstacleMsg>,
     /// More static obstacles as a GeoJSON FeatureCollection: Polygon, MultiPolygon, and
     /// Point features with a `radius_m` property (`altitude_min_m` and `altitude_max_m`
