@@ -354,6 +354,9 @@ fn tokens_never_reach_the_logs() {
             assert_eq!(r.status(), status, "{token}");
         }
     });
+    // The client's pooled connection lives with its runtime: closed first, the drain has
+    // nothing left to wait for.
+    drop(rt);
     veer.sigterm();
     veer.next("stopped");
     assert_eq!(veer.wait(), Some(0));
