@@ -359,10 +359,10 @@ impl Fleet<'_> {
     fn settle(&self, i: usize, plan: PlanResponse, view: &View<'_>) -> Result<Settled, Error> {
         let m = &self.members[i];
         let first = self.detour(i, &m.request, plan, view)?;
-        if !self.unresolved(i, &m.request, &first.plan, view) {
+        if m.leeway == Leeway::default() || !self.unresolved(i, &m.request, &first.plan, view) {
             return Ok(first);
         }
-        for retiming in retimings(m) {
+        for retiming in retimings(m, first.plan.global_length) {
             let request = retiming.apply(&m.request);
             // A retiming the planner refuses (a speed the wind outruns, a start time out of
             // range) is not a way out.
@@ -514,16 +514,10 @@ fn needs(m: &Member) -> f64 {
 
 /// Member `m`'s retimings within its [`Leeway`]: [`RETIMINGS`] delays up to `max_delay_s`
 /// and as many speeds down to `min_speed`, the least added arrival time first (a delay adds
-/// itself; a speed `v` adds `L/v − L/v₀` over the global path's length `L`).
-fn retimings(m: &Member) -> Vec<Retiming> {
+/// itself; a speed `v` adds `L/v − L/v₀` over its global path's `length` `L`).
+fn retimings(m: &Member, length: f64) -> Vec<Retiming> {
     let steps = (1..=RETIMINGS).map(|k| k as f64 / RETIMINGS as f64);
     let v0 = m.request.uav.speed;
-    let length: f64 = m
-        .request
-        .global_path
-        .windows(2)
-        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
-        .sum();
     let mut out: Vec<(f64, Retiming)> = Vec::new();
     if let Some(max) = m.leeway.max_delay_s.filter(|&d| d > 0.0) {
         out.extend(steps.clone().map(|f| {
