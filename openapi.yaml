@@ -596,9 +596,9 @@ components:
       properties:
         speed:
           type: number
-          exclusiveMinimum: 0
+          minimum: 0.01
           maximum: 10000
-          description: Airspeed, m/s
+          description: Airspeed, m/s. The global path flown at it must take at most 1e9 s (with `start_time`), since every time of the answer follows from it
         safety_distance:
           type: number
           minimum: 0
@@ -1491,8 +1491,9 @@ components:
       properties:
         speed:
           type: number
-          exclusiveMinimum: 0
+          minimum: 0.01
           maximum: 10000
+          description: Airspeed, m/s, as in `Uav`
         safety_distance:
           type: number
           minimum: 0

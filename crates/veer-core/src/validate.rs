@@ -65,6 +65,11 @@ impl Default for Limits {
 
 /// Times must stay within this many seconds of 0 (about 30 years).
 pub const TIME_LIMIT: Real = 1.0e9;
+/// Slowest airspeed a UAV is planned at, m/s: below it a mission's times leave any scale a
+/// plan is read at (and at 5e-324 m/s they are not even finite).
+pub const MIN_SPEED: Real = 0.01;
+/// Fastest airspeed, m/s.
+pub const MAX_SPEED: Real = 1.0e4;
 /// Largest per-observation sigma (m): a fix worse than 10 km says nothing about an obstacle.
 pub const MAX_SIGMA: Real = 1.0e4;
 
@@ -550,7 +555,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
         }
     }
     let wind = req.wind.map_or(Vec2::zeros(), |w| c.point("wind", &w));
-    let speed = c.positive("uav.speed", req.uav.speed, 1e4);
+    let speed = c.number("uav.speed", req.uav.speed, MIN_SPEED, MAX_SPEED);
     let safety_distance = c.number("uav.safety_distance", req.uav.safety_distance, 0.0, 1e6);
     let start_time = req.uav.start_time.map_or(0.0, |v| {
         c.number("uav.start_time", v, -TIME_LIMIT, TIME_LIMIT)
@@ -558,8 +563,26 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
     let max_turn_deg = req.uav.max_turn_deg.map_or(DEFAULT_MAX_TURN_DEG, |v| {
         c.number("uav.max_turn_deg", v, 1.0, 180.0)
     });
-    if speed.is_finite() && wind.norm() >= 1e4 {
-        c.fail("wind", "must be slower than 10 km/s");
+    if speed.is_finite() && wind.norm() >= MAX_SPEED {
+        c.fail("wind", format!("must be slower than {MAX_SPEED} m/s"));
+    }
+    // Every time of the answer follows from the mission's: it has to stay in range.
+    let mission_s = global_path
+        .windows(2)
+        .map(|w| (w[1] - w[0]).norm())
+        .sum::<Real>()
+        / speed;
+    let in_range = |v: &Vec2| v.x.abs() <= COORD_LIMIT && v.y.abs() <= COORD_LIMIT;
+    if (MIN_SPEED..=MAX_SPEED).contains(&speed)
+        && global_path.iter().all(in_range)
+        && start_time.abs() + mission_s > TIME_LIMIT
+    {
+        c.fail(
+            "uav.speed",
+            format!(
+                "flying the global path at {speed} m/s takes {mission_s:.3e} s, past the {TIME_LIMIT:e} s that times may reach"
+            ),
+        );
     }
     let tracking = tracking(&mut c, req.tracking.as_ref());
     let planner = planner(&mut c, req.planner.as_ref(), limits);

@@ -208,6 +208,12 @@ fn a_bad_fleet_is_refused_naming_the_field() {
         fields(json!({"uavs": [uav("a"), bad]})),
         ["uavs[1].footprint_radius_m", "uavs[1].global_path[1].x"]
     );
+    let mut slow = uav("b");
+    slow["uav"]["speed"] = json!(5e-324);
+    assert_eq!(
+        fields(json!({"uavs": [uav("a"), slow]})),
+        ["uavs[1].uav.speed"]
+    );
     // A shared obstacle's error is named once, not once per UAV.
     assert_eq!(
         fields(json!({"uavs": [uav("a"), uav("b")],

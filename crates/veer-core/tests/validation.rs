@@ -81,6 +81,36 @@ fn violations_name_their_fields() {
     assert_eq!(fields(&r), ["obstacles[0].track[6].t"]);
 }
 
+/// Found by contract fuzzing: 5e-324 m/s passed as "> 0" and answered predictions at
+/// infinite times (written as `null`) or "cannot be flown against the wind" with no wind.
+#[test]
+fn speeds_whose_times_leave_the_range_name_the_speed() {
+    let (base, _) = load_scenario("paper-5.2-uniform-moving.json");
+    let message =
+        |req: &PlanRequest| match engine::plan(req, &Limits::default(), engine::Control::none()) {
+            Err(Error::Invalid(e)) => {
+                assert_eq!(e.violations.len(), 1, "{e}");
+                assert_eq!(e.violations[0].field, "uav.speed");
+                e.violations[0].message.clone()
+            }
+            other => panic!("expected a validation error, got {other:?}"),
+        };
+    let mut r = base.clone();
+    r.uav.speed = 5e-324;
+    assert!(message(&r).contains("[0.01, 10000]"), "{}", message(&r));
+    // The slowest speed is answered; a path 1e7 m long at it would take 1e9 s and more.
+    r.uav.speed = 0.01;
+    let resp = engine::plan(&r, &Limits::default(), engine::Control::none()).unwrap();
+    assert!(resp.path.iter().all(|p| p.t.is_finite()));
+    r.global_path = vec![
+        veer_core::model::PointMsg { x: -6.0e6, y: 0.0 },
+        veer_core::model::PointMsg { x: 6.0e6, y: 0.0 },
+    ];
+    r.obstacles.clear();
+    let m = message(&r);
+    assert!(m.contains("1.200e9 s") && m.contains("1e9 s"), "{m}");
+}
+
 #[test]
 fn huge_arrays_are_refused_by_count() {
     let (mut r, _) = load_scenario("paper-5.1-small-static.json");

@@ -51,8 +51,8 @@ pub const REPORT_M: f64 = 100.0;
 const RETIMINGS: usize = 8;
 /// Largest `max_delay_s`, seconds: an hour's ground hold.
 pub const MAX_DELAY_S: f64 = 3600.0;
-/// Smallest `min_speed`, m/s.
-pub const MIN_SPEED: f64 = 0.01;
+/// Smallest `min_speed`, m/s: the slowest airspeed any UAV is planned at.
+pub use crate::validate::MIN_SPEED;
 
 /// One UAV as the fleet planner sees it: its id, its place in the order, and its own plan
 /// request with the obstacles it avoids (the UAVs planned before it are added to them).

@@ -41,6 +41,10 @@ pub struct FieldObstacle {
 }
 
 #[derive(Debug, Clone)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one per obstacle of a plan, read in the hottest loop: no box to follow"
+)]
 enum FieldMotion {
     Static {
         margin: Metres,
@@ -62,6 +66,10 @@ enum FieldMotion {
         radius: Metres,
         /// The largest σ of each knot's covariance (∞ where it is not finite).
         sigmas: Vec<Metres>,
+        /// The largest of `sigmas` up to each knot: a bound on the largest over any
+        /// stretch ending there, to skip hours of a long mission far from the obstacle in
+        /// a few steps.
+        sigmas_so_far: Vec<Metres>,
         /// The reference point's highest speed between knots.
         top_speed: Real,
         /// The error beyond the hard horizon, when the horizon ends within the prediction.
@@ -484,6 +492,7 @@ impl FieldObstacle {
             angles,
             covariances,
             sigmas,
+            sigmas_so_far,
             top_speed,
             frozen,
             ..
@@ -527,13 +536,34 @@ impl FieldObstacle {
             if !widest.is_finite() {
                 return (1.0, t);
             }
-            let gap = (uav_at(t) - center_at(t)).norm() - self.outline.radius - FAR_Z * widest;
+            let far = |widest: Metres| {
+                (uav_at(t) - center_at(t)).norm() - self.outline.radius - FAR_Z * widest
+            };
+            let gap = far(widest);
             if gap > 0.0 {
-                let skip = if closing > 0.0 {
+                let mut skip = if closing > 0.0 {
                     (gap / closing).min(ahead - t)
                 } else {
                     ahead - t
                 };
+                // Far enough to skip the whole look-ahead: look twice as far, with the
+                // largest σ so far standing for the largest over the longer stretch, while
+                // the gap still covers it.
+                let mut window = ahead - t;
+                while skip >= window && t + window < tb {
+                    window *= 2.0;
+                    let until = (t + window).min(tb);
+                    let gap = far(sigmas_so_far[knot(until) + 1].min(Real::MAX));
+                    let longer = if closing > 0.0 {
+                        (gap / closing).min(until - t)
+                    } else {
+                        until - t
+                    };
+                    if longer <= skip {
+                        break;
+                    }
+                    skip = longer;
+                }
                 if t + skip >= tb {
                     break;
                 }
@@ -1093,6 +1123,17 @@ fn prepare(
             }
         })
         .collect();
+    let sigmas_so_far: Vec<Metres> = sigmas
+        .iter()
+        .scan(0.0, |most: &mut Real, &s| {
+            *most = if s.is_nan() {
+                Real::INFINITY
+            } else {
+                most.max(s)
+            };
+            Some(*most)
+        })
+        .collect();
     let top_speed = centers
         .windows(2)
         .map(|w| (w[1] - w[0]).norm() / step)
@@ -1119,6 +1160,7 @@ fn prepare(
             covariances,
             radius,
             sigmas,
+            sigmas_so_far,
             top_speed,
             frozen,
             blocks,

@@ -12,8 +12,13 @@ pub struct Flight {
     pub wind: Vec2,
 }
 
+/// Slowest ground speed a segment is flown at, as a fraction of the airspeed: a headwind
+/// that leaves less makes the segment unflyable, so that no time runs to an astronomical
+/// (or infinite) value on a wind a hair below the airspeed.
+pub const MIN_GROUND_SPEED_RATIO: Real = 1.0e-3;
+
 /// A segment that cannot be flown: the crosswind is at least the airspeed, or the headwind
-/// leaves no forward ground speed.
+/// leaves less than [`MIN_GROUND_SPEED_RATIO`] of it as forward ground speed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("segment {0} cannot be flown against the wind")]
 pub struct Unflyable(pub usize);
@@ -29,7 +34,7 @@ impl Flight {
             return None;
         }
         let g = self.wind.dot(&u) + disc.sqrt();
-        (g > 0.0).then_some(g)
+        (g >= self.speed * MIN_GROUND_SPEED_RATIO).then_some(g)
     }
 
     /// Time to fly from `a` to `b`; 0 for a zero-length segment.
