@@ -614,6 +614,11 @@ components:
           minimum: 1
           maximum: 180
           description: Heading change per waypoint allowed without penalty (default 120)
+        min_waypoint_spacing_m:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: Closest two consecutive waypoints of a replanned answer may be, metres (default 1, 0 for no bound); closer ones are merged where every margin still holds, and a warning names any pair that could not be
     Tracking:
       type: object
       additionalProperties: false
@@ -1517,6 +1522,11 @@ components:
           type: number
           minimum: 0
           description: Required vertical clearance, metres (default `safety_distance`)
+        min_waypoint_spacing_m:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: Closest two consecutive waypoints of a replanned answer may be, metres (default 1, 0 for no bound); closer ones are merged where every margin still holds, and a warning names any pair that could not be
     GeoObstacleResult:
       type: object
       additionalProperties: false

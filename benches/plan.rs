@@ -122,6 +122,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
             safety_distance: 2.0,
             start_time: None,
             max_turn_deg: None,
+            min_waypoint_spacing_m: None,
         },
         tracking: None,
         previous_plan: None,

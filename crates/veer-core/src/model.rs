@@ -105,6 +105,9 @@ pub struct UavMsg {
     pub start_time: Option<f64>,
     /// Heading change per waypoint allowed without penalty, degrees (default 120).
     pub max_turn_deg: Option<f64>,
+    /// Closest two consecutive waypoints of a replanned answer may be, metres (default 1,
+    /// 0 for no bound; DESIGN §5.3).
+    pub min_waypoint_spacing_m: Option<f64>,
 }
 
 /// Filter tuning (DESIGN §3).

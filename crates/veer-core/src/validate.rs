@@ -12,9 +12,9 @@ use crate::model::{
 };
 use crate::planning::{
     DEFAULT_COMMIT_HORIZON_S, DEFAULT_HARD_HORIZON_S, DEFAULT_HOLD_AFTER_ARRIVAL_S,
-    DEFAULT_MAX_RISK, DEFAULT_MAX_TURN_DEG, DEFAULT_SWITCH_MARGIN, DEFAULT_TIME_BUDGET_MS,
-    DEFAULT_WAYPOINTS, Encoding, Flight, GaParams, MAX_COMMIT_HORIZON_S, MAX_HARD_HORIZON_S,
-    OnDeadline, PlanInput, PlannerParams, Source,
+    DEFAULT_MAX_RISK, DEFAULT_MAX_TURN_DEG, DEFAULT_MIN_WAYPOINT_SPACING_M, DEFAULT_SWITCH_MARGIN,
+    DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS, Encoding, Flight, GaParams, MAX_COMMIT_HORIZON_S,
+    MAX_HARD_HORIZON_S, MAX_WAYPOINT_SPACING_M, OnDeadline, PlanInput, PlannerParams, Source,
 };
 use crate::prediction::{Intent, Motion, Observation, ObstacleInput, Track, TrackingParams};
 
@@ -563,6 +563,12 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
     let max_turn_deg = req.uav.max_turn_deg.map_or(DEFAULT_MAX_TURN_DEG, |v| {
         c.number("uav.max_turn_deg", v, 1.0, 180.0)
     });
+    let min_waypoint_spacing = req
+        .uav
+        .min_waypoint_spacing_m
+        .map_or(DEFAULT_MIN_WAYPOINT_SPACING_M, |v| {
+            c.number("uav.min_waypoint_spacing_m", v, 0.0, MAX_WAYPOINT_SPACING_M)
+        });
     if speed.is_finite() && wind.norm() >= MAX_SPEED {
         c.fail("wind", format!("must be slower than {MAX_SPEED} m/s"));
     }
@@ -612,6 +618,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
         safety_distance,
         start_time,
         max_turn_deg,
+        min_waypoint_spacing,
         tracking,
         planner,
         previous,

@@ -65,6 +65,7 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
             max_turn_deg: req.uav.max_turn_deg,
             altitude_m: None,
             vertical_safety_m: None,
+            min_waypoint_spacing_m: None,
         },
         tracking: req.tracking,
         planner: req.planner,

@@ -88,6 +88,7 @@ fn random_static_obstacles_are_near_optimal() {
                 safety_distance: 0.1,
                 start_time: None,
                 max_turn_deg: None,
+                min_waypoint_spacing_m: None,
             },
             previous_plan: None,
             tracking: None,
@@ -134,6 +135,7 @@ fn one_leg(
             start_time: None,
             // The optimum below knows no turn limit.
             max_turn_deg: Some(180.0),
+            min_waypoint_spacing_m: None,
         },
         previous_plan: None,
         tracking: None,

@@ -67,6 +67,7 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                     safety_distance: safety,
                     start_time: None,
                     max_turn_deg: None,
+                    min_waypoint_spacing_m: None,
                 },
                 previous_plan: None,
                 tracking: None,

@@ -110,6 +110,7 @@ fn encounter(seed: u64) -> Encounter {
             safety_distance: SAFETY,
             start_time: None,
             max_turn_deg: None,
+            min_waypoint_spacing_m: None,
         },
         tracking: None,
         // The error growing to the horizon, as the Monte Carlo samples it.

@@ -174,6 +174,7 @@ fn request() -> impl Strategy<Value = PlanRequest> {
                         safety_distance: safety,
                         start_time: None,
                         max_turn_deg: turn,
+                        min_waypoint_spacing_m: None,
                     },
                     tracking,
                     previous_plan: None,
@@ -278,6 +279,11 @@ proptest! {
                 prop_assert_eq!((first.x, first.y), (g[0].x, g[0].y));
                 prop_assert_eq!((last.x, last.y), (g[g.len() - 1].x, g[g.len() - 1].y));
                 prop_assert!(resp.path.windows(2).all(|w| w[1].t >= w[0].t));
+                // Waypoints an autopilot keeps: 1 m apart by default, or said why not.
+                let spacing = req.uav.min_waypoint_spacing_m.unwrap_or(1.0);
+                let close = resp.path.windows(2).skip(1).filter(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y) < spacing).count();
+                let told = resp.warnings.iter().filter(|w| w.contains("closer than")).count();
+                prop_assert_eq!(close, told, "{:?}", resp.warnings);
                 let path: Vec<P> = resp.path.iter().map(|p| (p.x, p.y)).collect();
                 prop_assert!(
                     windows_in_path_order(&path, &resp.windows),

@@ -52,6 +52,7 @@ fn crossing(planner: PlannerMsg) -> PlanRequest {
             safety_distance: 10.0,
             start_time: None,
             max_turn_deg: None,
+            min_waypoint_spacing_m: None,
         },
         tracking: None,
         planner: Some(PlannerMsg {

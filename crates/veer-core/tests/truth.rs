@@ -188,6 +188,7 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
                 safety_distance: 2.0,
                 start_time: None,
                 max_turn_deg: None,
+                min_waypoint_spacing_m: None,
             },
             wind: None,
             previous_plan: None,

@@ -462,6 +462,7 @@ pub fn static_case(rng: &mut ChaCha8Rng, seed: u64, bent: bool) -> PlanRequest {
             start_time: None,
             // The exact optimum it is compared with knows no turn limit.
             max_turn_deg: Some(180.0),
+            min_waypoint_spacing_m: None,
         },
         tracking: None,
         previous_plan: None,

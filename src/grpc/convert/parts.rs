@@ -296,12 +296,14 @@ pub(crate) fn uav_in(v: &mut Violations, uav: Option<pb::Uav>) -> UavMsg {
                 safety_distance,
                 start_time,
                 max_turn_deg,
+                min_waypoint_spacing_m,
             } = u;
             UavMsg {
                 speed,
                 safety_distance,
                 start_time,
                 max_turn_deg,
+                min_waypoint_spacing_m,
             }
         }
         None => {
@@ -311,6 +313,7 @@ pub(crate) fn uav_in(v: &mut Violations, uav: Option<pb::Uav>) -> UavMsg {
                 safety_distance: 0.0,
                 start_time: None,
                 max_turn_deg: None,
+                min_waypoint_spacing_m: None,
             }
         }
     }
@@ -323,12 +326,14 @@ pub(crate) fn uav_out(u: UavMsg) -> pb::Uav {
         safety_distance,
         start_time,
         max_turn_deg,
+        min_waypoint_spacing_m,
     } = u;
     pb::Uav {
         speed,
         safety_distance,
         start_time,
         max_turn_deg,
+        min_waypoint_spacing_m,
     }
 }
 

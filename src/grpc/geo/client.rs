@@ -234,6 +234,7 @@ pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
             max_turn_deg: None,
             altitude_m: None,
             vertical_safety_m: None,
+            min_waypoint_spacing_m: None,
         },
         tracking,
         planner,

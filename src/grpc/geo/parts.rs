@@ -55,6 +55,7 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
             max_turn_deg: None,
             altitude_m: None,
             vertical_safety_m: None,
+            min_waypoint_spacing_m: None,
         };
     };
     let pb::GeoUav {
@@ -64,6 +65,7 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
         max_turn_deg,
         altitude_m,
         vertical_safety_m,
+        min_waypoint_spacing_m,
     } = u;
     GeoUavMsg {
         speed,
@@ -72,6 +74,7 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
         max_turn_deg,
         altitude_m,
         vertical_safety_m,
+        min_waypoint_spacing_m,
     }
 }
 
@@ -83,6 +86,7 @@ pub(super) fn uav_out(u: GeoUavMsg) -> pb::GeoUav {
         max_turn_deg,
         altitude_m,
         vertical_safety_m,
+        min_waypoint_spacing_m,
     } = u;
     pb::GeoUav {
         speed,
@@ -91,6 +95,7 @@ pub(super) fn uav_out(u: GeoUavMsg) -> pb::GeoUav {
         max_turn_deg,
         altitude_m,
         vertical_safety_m,
+        min_waypoint_spacing_m,
     }
 }
 

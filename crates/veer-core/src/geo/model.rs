@@ -145,6 +145,9 @@ pub struct GeoUavMsg {
     pub altitude_m: Option<f64>,
     /// Required vertical clearance, metres (default: `safety_distance`).
     pub vertical_safety_m: Option<f64>,
+    /// Closest two consecutive waypoints of a replanned answer may be, metres (default 1,
+    /// 0 for no bound).
+    pub min_waypoint_spacing_m: Option<f64>,
 }
 
 /// Whether an obstacle was planned against, and why not.

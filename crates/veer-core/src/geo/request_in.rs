@@ -358,6 +358,7 @@ pub(super) fn plan_to_local(
             safety_distance: req.uav.safety_distance,
             start_time: req.uav.start_time,
             max_turn_deg: req.uav.max_turn_deg,
+            min_waypoint_spacing_m: req.uav.min_waypoint_spacing_m,
         },
         tracking: req.tracking,
         planner: req.planner,

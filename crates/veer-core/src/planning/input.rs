@@ -100,6 +100,8 @@ pub struct PlanInput {
     pub start_time: Seconds,
     /// Heading change per waypoint allowed without penalty, degrees.
     pub max_turn_deg: Real,
+    /// Closest two consecutive waypoints of a replanned answer may be (0: no bound).
+    pub min_waypoint_spacing: Metres,
     /// Filter tuning.
     pub tracking: TrackingParams,
     /// Planner settings.

@@ -22,6 +22,7 @@ mod previous;
 mod report;
 mod risk;
 mod rule;
+mod spacing;
 mod splice;
 #[cfg(test)]
 mod testing;
@@ -47,5 +48,6 @@ pub use rule::{
     DEFAULT_HARD_HORIZON_S, DEFAULT_HOLD_AFTER_ARRIVAL_S, DEFAULT_MAX_RISK, MAX_HARD_HORIZON_S,
     RISK_WEIGHT_S, SafetyRule,
 };
+pub use spacing::{DEFAULT_MIN_WAYPOINT_SPACING_M, MAX_WAYPOINT_SPACING_M};
 pub use splice::Source;
 pub use timing::Flight;

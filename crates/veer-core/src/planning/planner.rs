@@ -17,6 +17,7 @@ use super::path_risk::{PathRisk, path_risk};
 use super::previous::{Previous, ahead};
 use super::report::{Refusal, Report, Spliced};
 use super::rule::SafetyRule;
+use super::spacing::space_out;
 use super::splice::{
     LabeledPoint, caller_path, legs_of, positions_of, simplify, splice, waypoints_between,
 };
@@ -93,7 +94,7 @@ pub fn plan(input: &PlanInput, seed: u64, control: &Control<'_>) -> Result<PlanO
         )?,
     };
     let out = match outcome {
-        Ok(spliced) => report.planned(&global_decision, spliced, &field),
+        Ok(spliced) => report.planned(&global_decision, space_out(spliced, input, &field), &field),
         Err(why) => PlanOutput {
             escape: escape(input, &field),
             ..report.infeasible(Some(&global_decision), why, Some(&field))

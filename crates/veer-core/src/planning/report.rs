@@ -11,6 +11,7 @@ use super::input::PlanInput;
 use super::path_risk::{PathRisk, path_risk};
 use super::planner::obstacle_field_for;
 use super::rule::SafetyRule;
+use super::spacing::too_close;
 use super::splice::Source;
 use crate::math::{Metres, Real, Seconds, Vec2};
 use crate::prediction::Prediction;
@@ -81,6 +82,15 @@ impl Report<'_> {
                 w.x, w.y
             )
         }));
+        if !windows.is_empty() {
+            let spacing = self.input.min_waypoint_spacing;
+            warnings.extend(too_close(&path, spacing).into_iter().map(|(i, d)| {
+                format!(
+                    "waypoints {i} and {} are {d:.3} m apart, closer than {spacing} m: no merge of them keeps every margin",
+                    i + 1
+                )
+            }));
+        }
         let t0 = self.input.start_time;
         let flight_time = path.last().map_or(t0, |w| w.t) - t0;
         let positions: Vec<Vec2> = path.iter().map(|p| p.position).collect();

@@ -404,6 +404,7 @@ pub fn plan_case(seed: u64) -> PlanCase {
             safety_distance: safety,
             start_time: None,
             max_turn_deg: None,
+            min_waypoint_spacing_m: None,
         },
         tracking: tracking(told, sigma),
         previous_plan: None,

@@ -137,6 +137,16 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             elapsed_ms,
             sides: sides(&resp),
             min_true_clearance_m: step_min,
+            closest_waypoints_m: (resp.status == StatusMsg::Replanned)
+                .then(|| {
+                    // From the first waypoint on: the start is where the vehicle is.
+                    resp.path
+                        .windows(2)
+                        .skip(1)
+                        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .filter(|d| d.is_finite()),
             continuity: resp.continuity.as_ref().map(|c| c.kind),
             continuity_cause: resp.continuity.as_ref().map(|c| c.cause),
             continuity_reason: resp.continuity.as_ref().map(|c| c.reason.clone()),
@@ -168,6 +178,9 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             escape_clearance,
             global_length,
         },
+        s.uav
+            .min_waypoint_spacing_m
+            .unwrap_or(veer_core::planning::DEFAULT_MIN_WAYPOINT_SPACING_M),
     );
     Ok(Run {
         summary,
@@ -270,6 +283,7 @@ pub(super) fn request(
             safety_distance: s.uav.safety_distance,
             start_time: Some(t),
             max_turn_deg: None,
+            min_waypoint_spacing_m: s.uav.min_waypoint_spacing_m,
         },
         tracking: s.tracking,
         planner: Some(planner),
@@ -323,7 +337,7 @@ pub(super) struct Outcome {
     global_length: f64,
 }
 
-pub(super) fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome) -> Summary {
+pub(super) fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome, spacing: f64) -> Summary {
     let mut statuses = BTreeMap::new();
     for r in log {
         let name = serde_json::to_value(r.status)
@@ -374,6 +388,10 @@ pub(super) fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome) -> Summ
         statuses,
         escapes_flown: log.iter().filter(|r| r.flew == "escape").count(),
         escape_min_true_clearance_m: o.escape_clearance,
+        waypoints_too_close: log
+            .iter()
+            .filter(|r| r.closest_waypoints_m.is_some_and(|d| d < spacing))
+            .count(),
         encounters: last.len(),
         side_switches: switches,
         forced_switches: forced,

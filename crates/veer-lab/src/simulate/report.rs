@@ -30,6 +30,10 @@ pub struct Replan {
     pub sides: BTreeMap<String, i8>,
     /// The smallest true clearance until the next replan, metres.
     pub min_true_clearance_m: f64,
+    /// The closest two consecutive waypoints of a `replanned` answer are, metres, from its
+    /// first waypoint on (its start is the vehicle).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closest_waypoints_m: Option<f64>,
     /// With a previous plan: `kept`, `switched` or `new`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub continuity: Option<veer_core::model::ContinuityKindMsg>,
@@ -63,6 +67,9 @@ pub struct Summary {
     /// The smallest true clearance while flying escapes, metres.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub escape_min_true_clearance_m: Option<f64>,
+    /// `replanned` answers with two consecutive waypoints closer than the UAV's
+    /// `min_waypoint_spacing_m` (1 m by default).
+    pub waypoints_too_close: usize,
     /// Obstacles that some answer detoured around.
     pub encounters: usize,
     /// Changes of the side of passing between consecutive answers, over all encounters.

@@ -58,6 +58,9 @@ pub struct SimUav {
     pub speed: f64,
     /// Required clearance, metres.
     pub safety_distance: f64,
+    /// Closest consecutive waypoints of an answer, metres (default veer's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_waypoint_spacing_m: Option<f64>,
 }
 
 /// An obstacle's truth and its sensor.
