@@ -72,7 +72,7 @@ fn row(what: &str, spacing: f64, t: &Tally, base: &Tally) {
 
 fn main() {
     println!(
-        "| cases | spacing (m) | replanned | with waypoints < 1 m apart | closest pair (m) | length vs spacing 0 | unsafe |"
+        "| cases | spacing (m) | replanned | with waypoints < 1 m apart | closest pair (m) | length vs spacing 0 | inside the safety distance |"
     );
     println!("|---|---|---|---|---|---|---|");
     let mut article = [Tally::default(); 2];
@@ -110,7 +110,7 @@ fn main() {
 
     println!();
     println!(
-        "| sim | replans | replanned answers with waypoints < 1 m apart | collided | min true clearance (m) |"
+        "| sim | replans | replanned answers with waypoints closer than its spacing | collided | min true clearance (m) |"
     );
     println!("|---|---|---|---|---|");
     let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));

@@ -22,7 +22,8 @@ pub const MAX_WAYPOINT_SPACING_M: Metres = 1000.0;
 /// `spliced` with every pair of consecutive waypoints closer than the input's spacing
 /// merged where the merged path is still safe: the later one dropped, else the earlier,
 /// else both replaced by their midpoint. The start, the goal and the caller's waypoints
-/// stay, and so do the windows' entry and exit points. A pair no merge keeps safe stays as it is (the answer then says so in a warning).
+/// stay, and so do the windows' entry and exit points, except one a step from a waypoint
+/// that stays: the detour then leaves (or rejoins) from that waypoint. A pair no merge keeps safe stays as it is (the answer then says so in a warning).
 pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleField) -> Spliced {
     let spacing = input.min_waypoint_spacing;
     // A clear answer is the caller's own path, vertex for vertex; an answer that is not
@@ -37,9 +38,9 @@ pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleFie
             .any(|m| (m - p).norm() <= SAME_POINT_M)
     };
     // Where a window's detour leaves and rejoins the path: the answer reports them.
-    let ends = |p: Vec2| {
-        spliced
-            .windows
+    let mut windows = spliced.windows.clone();
+    let ends = |windows: &[super::answer::WindowReport], p: Vec2| {
+        windows
             .iter()
             .any(|w| (w.entry - p).norm() <= SAME_POINT_M || (w.exit - p).norm() <= SAME_POINT_M)
     };
@@ -52,25 +53,37 @@ pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleFie
             continue;
         }
         let last = path.len() - 1;
-        let fixed =
-            |j: usize| j == 0 || j == last || caller(path[j].position) || ends(path[j].position);
-        let mut candidates = Vec::new();
+        let kept = |j: usize| j == 0 || j == last || caller(path[j].position);
+        let end = |j: usize| ends(&windows, path[j].position);
+        let fixed = |j: usize| kept(j) || end(j);
+        // Each try with the window end it moves onto the waypoint kept beside it.
+        let mut candidates: Vec<(Vec<TimedWaypoint>, Option<MovedEnd>)> = Vec::new();
         if !fixed(i + 1) {
-            candidates.push(without(&path, i + 1, None));
+            candidates.push((without(&path, i + 1, None), None));
         }
         if !fixed(i) {
-            candidates.push(without(&path, i, None));
+            candidates.push((without(&path, i, None), None));
+        }
+        // A detour that leaves (or rejoins) the path a step from a waypoint that stays
+        // leaves from the waypoint itself, which is on the path too.
+        if end(i + 1) && !kept(i + 1) && kept(i) {
+            let moved = (path[i + 1].position, path[i].position);
+            candidates.push((without(&path, i + 1, None), Some(moved)));
+        }
+        if end(i) && !kept(i) && kept(i + 1) {
+            let moved = (path[i].position, path[i + 1].position);
+            candidates.push((without(&path, i, None), Some(moved)));
         }
         if !fixed(i) && !fixed(i + 1) {
             // Where the legs into and out of the pair meet: round a corner, the pair sits
             // on the inside of that point, so it keeps at least the pair's clearance.
             if let Some(corner) = corner(&path, i, spacing) {
-                candidates.push(without(&path, i + 1, Some((i, corner))));
+                candidates.push((without(&path, i + 1, Some((i, corner))), None));
             }
             let mid = 0.5 * (path[i].position + path[i + 1].position);
-            candidates.push(without(&path, i + 1, Some((i, mid))));
+            candidates.push((without(&path, i + 1, Some((i, mid))), None));
         }
-        let merged = candidates.into_iter().find_map(|positions| {
+        let merged = candidates.into_iter().find_map(|(positions, moved)| {
             let times = input
                 .flight
                 .arrival_times(
@@ -94,14 +107,23 @@ pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleFie
                     .zip(&times)
                     .map(|(p, &t)| TimedWaypoint { t, ..*p })
                     .collect();
-                (timed, d)
+                (timed, d, moved)
             })
         });
         match merged {
             // The pair is one waypoint now: look at it again with the next.
-            Some((p, d)) => {
+            Some((p, d, moved)) => {
                 path = p;
                 decision = d;
+                if let Some((from, to)) = moved {
+                    for w in &mut windows {
+                        for e in [&mut w.entry, &mut w.exit] {
+                            if (*e - from).norm() <= SAME_POINT_M {
+                                *e = to;
+                            }
+                        }
+                    }
+                }
                 i = i.saturating_sub(1);
             }
             None => i += 1,
@@ -110,9 +132,13 @@ pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleFie
     Spliced {
         path,
         decision,
+        windows,
         ..spliced
     }
 }
+
+/// A window's entry or exit moved from the first point to the second.
+type MovedEnd = (Vec2, Vec2);
 
 /// `path` without waypoint `drop`, and with waypoint `moved.0` moved to `moved.1`. A
 /// moved waypoint is the detour's own.
@@ -170,6 +196,8 @@ pub(super) fn too_close(path: &[TimedWaypoint], spacing: Metres) -> Vec<(usize, 
 mod tests {
     use super::*;
     use crate::planning::Control;
+    use crate::planning::answer::WindowReport;
+    use crate::planning::ga::StopReason;
     use crate::planning::planner::plan;
     use crate::planning::testing;
 
@@ -222,5 +250,73 @@ mod tests {
             merged_any,
             "no detour had waypoints to merge: the test tests nothing"
         );
+    }
+
+    #[test]
+    fn a_detour_that_leaves_a_step_from_a_waypoint_leaves_from_the_waypoint() {
+        // The box of `boxed` (x 9-11, y ±1, 0.5 m margin) and a caller's waypoint at
+        // (7.6, 0), 0.3 m before where the detour leaves the path: over the box's corners at
+        // y = 1.6 (0.6 m above it, 0.68 m and more from its corners on the slanted legs).
+        let mut input = testing::boxed(0.0, 1);
+        input.global_path.insert(1, Vec2::new(7.6, 0.0));
+        let field = testing::field(&input, 120.0);
+        let (entry, exit) = (Vec2::new(7.9, 0.0), Vec2::new(12.5, 0.0));
+        let points = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(7.6, 0.0),
+            entry,
+            Vec2::new(8.5, 1.6),
+            Vec2::new(11.5, 1.6),
+            exit,
+            Vec2::new(20.0, 0.0),
+        ];
+        let labeled: Vec<LabeledPoint> = points
+            .iter()
+            .map(|&p| LabeledPoint {
+                position: p,
+                source: if p.y == 0.0 {
+                    Source::Global
+                } else {
+                    Source::Local
+                },
+                waypoint: input.global_path.contains(&p),
+            })
+            .collect();
+        let times = input.flight.arrival_times(&points, 0.0).expect("flyable");
+        let decision = decide(&points, &times, &field, &legs_of(&labeled));
+        assert!(decision.windows.is_empty(), "the hand-made detour is safe");
+        let spliced = Spliced {
+            path: labeled
+                .iter()
+                .zip(&times)
+                .map(|(p, &t)| TimedWaypoint {
+                    position: p.position,
+                    t,
+                    source: p.source,
+                })
+                .collect(),
+            decision,
+            windows: vec![WindowReport {
+                obstacle_ids: vec!["box".into()],
+                entry,
+                exit,
+                initial_detour: Vec::new(),
+                generations: 0,
+                converged_at: 0,
+                stop_reason: StopReason::Generations,
+                evaluations: 0,
+                convergence: Vec::new(),
+            }],
+            skipped: Vec::new(),
+        };
+        let out = space_out(spliced, &input, &field);
+        let kept: Vec<Vec2> = out.path.iter().map(|w| w.position).collect();
+        assert_eq!(kept, [&points[..2], &points[3..]].concat());
+        assert_eq!(
+            (out.windows[0].entry, out.windows[0].exit),
+            (points[1], exit)
+        );
+        assert!(out.decision.windows.is_empty());
+        assert_eq!(too_close(&out.path, 1.0), Vec::new());
     }
 }
