@@ -365,22 +365,34 @@ function pointPolygonDistance(p, poly) {
 
 // ---------------------------------------------------------------- drawing
 
+// The mission: the global path and the answer's path (and a replay's flight). Obstacles
+// and traffic far from it do not shrink the view; the ones outside it are marked at its
+// edge (`edgeMarks`).
 function bounds() {
   const pts = [...state.globalPath];
   if (state.local) {
     for (const p of state.local.path) pts.push([p.x, p.y]);
-    for (const o of state.obstacles) {
-      if (o.world) pts.push(...o.world);
-      pts.push(...o.track);
-    }
+    if (state.local.escape) for (const p of state.local.escape.path) pts.push([p.x, p.y]);
   }
   if (state.replay) {
     pts.push(...state.replay.global_path);
     for (const f of state.replay.flown) pts.push([f[1], f[2]]);
   }
   if (!pts.length) return null;
-  const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
-  return [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)];
+  const box = (ps) => {
+    const xs = ps.map((p) => p[0]), ys = ps.map((p) => p[1]);
+    return [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)];
+  };
+  // And what lies near it: within half the mission's size around it.
+  const m = box(pts);
+  const near = 0.5 * Math.max(m[2] - m[0], m[3] - m[1], 1);
+  const close = ([x, y]) => x >= m[0] - near && x <= m[2] + near && y >= m[1] - near && y <= m[3] + near;
+  if (state.local) {
+    for (const o of state.obstacles) {
+      for (const p of [...(o.world || []), ...o.track]) if (close(p)) pts.push(p);
+    }
+  }
+  return box(pts);
 }
 
 function fit() {
@@ -462,11 +474,59 @@ function draw() {
   for (const p of path) {
     const [sx, sy] = toScreen([p.x, p.y]);
     el('circle', { cx: sx, cy: sy, r: 3, fill: p.source === 'local' ? COLORS.local : COLORS.global }, overlay);
-    const label = el('text', { x: sx + 5, y: sy - 5, 'font-size': 10, fill: '#334' }, overlay);
-    label.textContent = `${fmt(p.t)} s`;
   }
+  placeLabels(path, overlay);
+  edgeMarks(overlay);
   drawDynamic(dyn, overlay);
   scaleBar(svg);
+}
+
+// Each waypoint's time beside it, where it overlaps no label placed before it: tried to
+// the upper right, lower right, upper left and lower left of the point, else left out (the
+// count is in `data-dropped` of `#labels`).
+function placeLabels(path, overlay) {
+  const layer = el('g', { id: 'labels' }, overlay);
+  const placed = [];
+  let dropped = 0;
+  const overlaps = (a, b) => a.x < b.x + b.width && b.x < a.x + a.width && a.y < b.y + b.height && b.y < a.y + a.height;
+  for (const p of path) {
+    const [sx, sy] = toScreen([p.x, p.y]);
+    const label = el('text', { class: 'waypoint-label', 'font-size': 10, fill: '#334' }, layer);
+    label.textContent = `${fmt(p.t)} s`;
+    const w = label.getBBox().width;
+    const spot = [[sx + 5, sy - 5], [sx + 5, sy + 13], [sx - 5 - w, sy - 5], [sx - 5 - w, sy + 13]].find(([x, y]) => {
+      label.setAttribute('x', x);
+      label.setAttribute('y', y);
+      const box = label.getBBox();
+      return !placed.some((b) => overlaps(box, b));
+    });
+    if (spot) {
+      placed.push(label.getBBox());
+    } else {
+      label.remove();
+      dropped += 1;
+    }
+  }
+  layer.setAttribute('data-dropped', dropped);
+}
+
+// An obstacle or track outside the view: a mark at the edge, toward it, with its id.
+function edgeMarks(overlay) {
+  const svg = $('map');
+  const w = svg.clientWidth || 800, h = svg.clientHeight || 600;
+  const pad = 10;
+  for (const o of state.obstacles) {
+    const pts = o.world && o.world.length ? o.world : o.track;
+    if (!pts || !pts.length) continue;
+    const screen = pts.map(toScreen);
+    if (screen.some(([x, y]) => x >= 0 && x <= w && y >= 0 && y <= h)) continue;
+    const [cx, cy] = screen[screen.length - 1];
+    const mx = Math.max(pad, Math.min(w - pad, cx)), my = Math.max(pad, Math.min(h - pad, cy));
+    const angle = Math.atan2(cy - my, cx - mx);
+    const tip = (r, a) => `${mx + r * Math.cos(a)},${my + r * Math.sin(a)}`;
+    const mark = el('polygon', { class: 'edge-mark', points: [tip(8, angle), tip(6, angle + 2.4), tip(6, angle - 2.4)].join(' '), fill: COLORS.threat, 'data-id': o.id }, overlay);
+    el('title', {}, mark).textContent = `${o.id} (outside the view)`;
+  }
 }
 
 // What moves with the slider: each obstacle at the time, its margin, the UAV and the

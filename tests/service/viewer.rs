@@ -255,6 +255,39 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
             !want["path"].as_array().unwrap().is_empty(),
             "{name}: a path"
         );
+        // Every waypoint's time label placed clear of the others (or left out).
+        let overlapping = eval(
+            &page,
+            "(() => { const b = Array.from(document.querySelectorAll('#labels text')).map((t) => t.getBBox());
+                let n = 0;
+                for (let i = 0; i < b.length; i += 1) for (let j = i + 1; j < b.length; j += 1)
+                    if (b[i].x < b[j].x + b[j].width && b[j].x < b[i].x + b[i].width
+                        && b[i].y < b[j].y + b[j].height && b[j].y < b[i].y + b[i].height) n += 1;
+                return [n, b.length]; })()",
+        )
+        .await;
+        assert_eq!(
+            overlapping[0], 0,
+            "{name}: overlapping labels {overlapping}"
+        );
+        assert!(overlapping[1].as_u64() > Some(0), "{name}: no label at all");
+        // "Fit" fits the mission: its path spans most of the view, whatever traffic is
+        // far away (which is marked at the edge instead).
+        let fill = eval(
+            &page,
+            "(() => { const p = document.getElementById('plan-path').getBoundingClientRect();
+                const m = document.getElementById('map').getBoundingClientRect();
+                return Math.max(p.width / m.width, p.height / m.height); })()",
+        )
+        .await;
+        assert!(
+            fill.as_f64() > Some(0.5),
+            "{name}: the path fills {fill} of the view"
+        );
+        if name == "geo-qgc-mission-with-adsb-traffic" {
+            let marks = eval(&page, "document.querySelectorAll('.edge-mark').length").await;
+            assert!(marks.as_u64() > Some(0), "{name}: far traffic not marked");
+        }
         // The drawn stretches join the same vertices.
         let stretches = eval(
             &page,
