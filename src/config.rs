@@ -113,6 +113,11 @@ pub struct ServeConfig {
     /// token when access control is on.
     #[arg(long, env = "VEER_VIEWER", default_value_t = true, action = ArgAction::Set)]
     pub viewer: bool,
+    /// A tile server's URL template (`https://host/{z}/{x}/{y}.png`, OpenStreetMap's
+    /// scheme) for the viewer to draw geographic plans on; unset = no map. The viewer's
+    /// Content-Security-Policy then allows images from that origin, nothing else.
+    #[arg(long, env = "VEER_VIEWER_TILES")]
+    pub viewer_tiles: Option<crate::viewer::TileLayer>,
     /// Whether `/metrics` answers without a token.
     #[arg(long, env = "VEER_AUTH_OPEN_METRICS", default_value_t = false, action = ArgAction::Set)]
     pub auth_open_metrics: bool,
@@ -157,6 +162,7 @@ impl Default for ServeConfig {
             api_tokens: Vec::new(),
             auth_open_health: true,
             viewer: true,
+            viewer_tiles: None,
             auth_open_metrics: false,
             tls_cert: None,
             tls_key: None,

@@ -91,6 +91,7 @@ pub async fn start(
             cors_origins: config.cors_origins.clone(),
             auth,
             viewer: config.viewer,
+            viewer_tiles: config.viewer_tiles.clone(),
         },
     );
 

@@ -62,6 +62,8 @@ pub struct RestOptions {
     pub auth: AuthPolicy,
     /// Serve the web viewer at `/` (DESIGN §6.4).
     pub viewer: bool,
+    /// The map tiles it draws geographic plans on.
+    pub viewer_tiles: Option<crate::viewer::TileLayer>,
 }
 
 #[derive(Clone)]
@@ -93,7 +95,7 @@ pub fn router(service: Service, options: &RestOptions) -> Router {
         .route_layer(middleware::from_fn_with_state(state.clone(), count));
     // The viewer's static files answer without a token (its API calls carry one).
     if options.viewer {
-        app = app.merge(crate::viewer::router());
+        app = app.merge(crate::viewer::router(options.viewer_tiles.as_ref()));
     }
     let mut app = app
         .method_not_allowed_fallback(method_not_allowed)

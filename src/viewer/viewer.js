@@ -427,6 +427,7 @@ function draw() {
   el('rect', { x: 0, y: 0, width: '100%', height: '100%', fill: '#fcfcfd' }, svg);
   if (state.replay) return drawReplay(svg);
   if (!state.local) return;
+  drawTiles(svg);
   const g = world(svg);
   const local = state.local;
   el('polyline', { id: 'global-path', points: pointsAttr(state.globalPath), stroke: COLORS.global, 'stroke-width': 2, 'stroke-dasharray': '6 4', ...thin }, g);
@@ -479,6 +480,50 @@ function draw() {
   edgeMarks(overlay);
   drawDynamic(dyn, overlay);
   scaleBar(svg);
+}
+
+// The map under a geographic plan: the operator's tiles (`--viewer-tiles`, in the page's
+// `veer-tiles` meta), Web Mercator, at the zoom whose pixels are nearest the view's, each
+// tile placed by projecting its corners into the plan's frame.
+function drawTiles(svg) {
+  const meta = document.querySelector('meta[name="veer-tiles"]');
+  if (!meta || !state.origin) return;
+  const template = meta.getAttribute('content');
+  const o = state.origin;
+  const to = projector(o);
+  const w = svg.clientWidth || 800, h = svg.clientHeight || 600;
+  const lat0 = o.latitude_deg * Math.PI / 180;
+  const metresPerPixel = 1 / state.view.scale;
+  const z = Math.max(0, Math.min(19, Math.round(Math.log2(156543.03392 * Math.cos(lat0) / metresPerPixel))));
+  const n = 2 ** z;
+  const tileX = (lon) => (lon + 180) / 360 * n;
+  const tileY = (lat) => (1 - Math.asinh(Math.tan(lat * Math.PI / 180)) / Math.PI) / 2 * n;
+  const lonOf = (x) => x / n * 360 - 180;
+  const latOf = (y) => Math.atan(Math.sinh(Math.PI * (1 - 2 * y / n))) * 180 / Math.PI;
+  // The view's corners in degrees, through the tangent plane's inverse (linear about o).
+  const [ex] = to(o.latitude_deg, o.longitude_deg + 1);
+  const [, ny] = to(o.latitude_deg + 1, o.longitude_deg);
+  const corner = (sx, sy) => {
+    const x = state.view.cx + (sx - w / 2) / state.view.scale;
+    const y = state.view.cy - (sy - h / 2) / state.view.scale;
+    return [o.latitude_deg + y / ny, o.longitude_deg + x / ex];
+  };
+  const [north, west] = corner(0, 0), [south, east] = corner(w, h);
+  const layer = el('g', { id: 'tiles', 'data-z': z }, svg);
+  const [x0, x1] = [Math.floor(tileX(west)), Math.floor(tileX(east))];
+  const [y0, y1] = [Math.floor(tileY(Math.min(85.05, north))), Math.floor(tileY(Math.max(-85.05, south)))];
+  if ((x1 - x0 + 1) * (y1 - y0 + 1) > 400) return;
+  for (let ty = Math.max(0, y0); ty <= Math.min(n - 1, y1); ty += 1) {
+    for (let tx = x0; tx <= x1; tx += 1) {
+      const wrapped = ((tx % n) + n) % n;
+      const [ax, ay] = toScreen(to(latOf(ty), lonOf(tx)));
+      const [bx, by] = toScreen(to(latOf(ty + 1), lonOf(tx + 1)));
+      const href = template.replace('{z}', z).replace('{x}', wrapped).replace('{y}', ty);
+      el('image', { class: 'tile', href, x: ax, y: ay, width: bx - ax, height: by - ay, preserveAspectRatio: 'none', 'data-tile': `${z}/${wrapped}/${ty}` }, layer);
+    }
+  }
+  // The map is the background: a veil keeps the plan readable on it.
+  el('rect', { x: 0, y: 0, width: '100%', height: '100%', fill: '#fcfcfd', 'fill-opacity': 0.35 }, layer);
 }
 
 // Each waypoint's time beside it, where it overlaps no label placed before it: tried to
@@ -849,7 +894,7 @@ function wire() {
 }
 
 // For tests and scripts: the viewer's state and its two entry points.
-window.veer = { state, loadText, plan, setTime, exportSvg, pngBlob };
+window.veer = { state, loadText, plan, setTime, exportSvg, pngBlob, toScreen };
 
 wire();
 loadScenarioList();

@@ -43,7 +43,10 @@ struct Seen {
 }
 
 async fn launch() -> (Browser, tokio::task::JoinHandle<()>) {
-    let profile = std::env::temp_dir().join(format!("veer-chromium-{}", std::process::id()));
+    // One profile per browser: two tests' browsers may run at once.
+    static LAUNCHED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = LAUNCHED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let profile = std::env::temp_dir().join(format!("veer-chromium-{}-{n}", std::process::id()));
     let config = BrowserConfig::builder()
         .chrome_executable(chromium())
         .no_sandbox()
@@ -691,4 +694,143 @@ async fn the_viewer_is_static_same_origin_and_can_be_turned_off() {
             .unwrap();
         assert_eq!(resp.status(), 404, "{path} with the viewer off");
     }
+}
+
+/// A tile server on loopback: every `/{z}/{x}/{y}.svg` is a generated SVG tile naming itself;
+/// the paths asked for are kept.
+async fn tile_server() -> (String, Arc<Mutex<Vec<String>>>, tokio::task::JoinHandle<()>) {
+    use axum::extract::Path as UrlPath;
+    let asked = Arc::new(Mutex::new(Vec::new()));
+    let log = asked.clone();
+    let app = axum::Router::new().route(
+        "/{z}/{x}/{y}",
+        axum::routing::get(move |UrlPath((z, x, y)): UrlPath<(u32, u32, String)>| {
+            let log = log.clone();
+            async move {
+                let y = y.trim_end_matches(".svg").to_owned();
+                log.lock().unwrap().push(format!("{z}/{x}/{y}"));
+                let body = format!(
+                    "<svg xmlns='http://www.w3.org/2000/svg' width='256' height='256'>\
+                     <rect width='256' height='256' fill='#d8e8d0' stroke='#889'/>\
+                     <text x='8' y='20' font-size='14'>{z}/{x}/{y}</text></svg>"
+                );
+                ([("content-type", "image/svg+xml")], body)
+            }
+        }),
+    );
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let base = format!("http://{}", listener.local_addr().unwrap());
+    let task = tokio::spawn(async move {
+        axum::serve(listener, app).await.ok();
+    });
+    (base, asked, task)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_geographic_plan_is_drawn_on_the_configured_tiles_under_its_policy() {
+    let (tiles, asked, tile_task) = tile_server().await;
+    let server = Binary::spawn(&[(
+        "VEER_VIEWER_TILES",
+        &format!("{tiles}/{{z}}/{{x}}/{{y}}.svg"),
+    )]);
+    let base = format!("http://{}", server.http_addr);
+    // The policy grows by exactly the tile server's origin, for images only.
+    let resp = http().get(format!("{base}/")).send().await.unwrap();
+    let csp = resp.headers()["content-security-policy"]
+        .to_str()
+        .unwrap()
+        .to_owned();
+    assert_eq!(
+        csp,
+        veer::viewer::CONTENT_SECURITY_POLICY.replace(
+            "img-src 'self' data: blob:;",
+            &format!("img-src 'self' data: blob: {tiles};")
+        )
+    );
+    let (mut browser, driver) = launch().await;
+    let seen = Arc::new(Mutex::new(Seen::default()));
+    let page = watched_page(&browser, &seen).await;
+    page.goto(format!("{base}/")).await.expect("the page loads");
+    until(
+        &page,
+        "document.querySelectorAll('#scenario option').length > 1",
+    )
+    .await;
+    plan_from_page(&page, "geo-mast-and-survey-drone").await;
+    until(
+        &page,
+        "document.querySelectorAll('#tiles image').length > 0",
+    )
+    .await;
+    // The tile holding the plan's origin, at the page's zoom, is asked for and drawn.
+    let z = eval(&page, "Number(document.getElementById('tiles').dataset.z)")
+        .await
+        .as_u64()
+        .expect("a zoom");
+    let origin = eval(&page, "window.veer.state.origin").await;
+    let (lat, lon) = (
+        origin["latitude_deg"].as_f64().unwrap(),
+        origin["longitude_deg"].as_f64().unwrap(),
+    );
+    let n = 2f64.powi(z as i32);
+    let x = ((lon + 180.0) / 360.0 * n).floor();
+    let y = ((1.0 - lat.to_radians().tan().asinh() / std::f64::consts::PI) / 2.0 * n).floor();
+    let home = format!("{z}/{x}/{y}");
+    // The plan's scale (a 700 m mission on a ~1000 px view) needs street-level tiles.
+    assert!((14..=18).contains(&z), "zoom {z}");
+    let drawn: Vec<String> = serde_json::from_value(
+        eval(
+            &page,
+            "Array.from(document.querySelectorAll('#tiles image')).map((i) => i.dataset.tile)",
+        )
+        .await,
+    )
+    .unwrap();
+    assert!(drawn.contains(&home), "{home} not in {drawn:?}");
+    for _ in 0..100 {
+        if asked.lock().unwrap().contains(&home) {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    assert!(
+        asked.lock().unwrap().contains(&home),
+        "{home} never asked for"
+    );
+    // Under the plan: the tile layer is painted first, the plan's world after it.
+    let under = eval(
+        &page,
+        "(() => { const t = document.getElementById('tiles'), w = document.getElementById('world');
+            return Boolean(t.compareDocumentPosition(w) & Node.DOCUMENT_POSITION_FOLLOWING); })()",
+    )
+    .await;
+    assert_eq!(under, Value::Bool(true));
+    // The tile under the origin covers the origin's place on the screen.
+    let covers = eval(
+        &page,
+        &format!(
+            "(() => {{ const i = Array.from(document.querySelectorAll('#tiles image')).find((i) => i.dataset.tile === {home:?});
+                const [sx, sy] = window.veer.toScreen([0, 0]);
+                const x = Number(i.getAttribute('x')), y = Number(i.getAttribute('y'));
+                return sx >= x && sx <= x + Number(i.getAttribute('width')) && sy >= y && sy <= y + Number(i.getAttribute('height')); }})()"
+        ),
+    )
+    .await;
+    assert_eq!(covers, Value::Bool(true), "the origin's tile is elsewhere");
+    page.save_screenshot(
+        ScreenshotParams::builder().build(),
+        shots().join("geo-on-tiles.png"),
+    )
+    .await
+    .expect("a screenshot");
+    // Nothing refused by the policy, no console error.
+    let errors = seen.lock().unwrap().errors.clone();
+    assert!(errors.is_empty(), "{errors:?}");
+    // A local plan draws no tiles.
+    plan_from_page(&page, "paper-5.1-small-static").await;
+    let count = eval(&page, "document.querySelectorAll('#tiles image').length").await;
+    assert_eq!(count.as_u64(), Some(0));
+    browser.close().await.expect("the browser closes");
+    driver.abort();
+    tile_task.abort();
 }
