@@ -9,8 +9,7 @@ use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRu
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
-use veer_core::geo::model::{GeoFleetPlanRequest, GeoPlanRequest};
-use veer_core::model::{FleetPlanRequest, PlanRequest};
+use veer::grpc::{convert, geo};
 
 use crate::common::{TestServer, config, post_json};
 use crate::contracts::response_validator;
@@ -380,62 +379,32 @@ fn every_answer_to_a_valid_request_validates_against_its_schema() {
             let (path, req, twin) = match kind {
                 0 => {
                     let req = plan_request(&mut rng);
-                    let typed: PlanRequest = serde_json::from_value(req.clone()).expect("typed");
-                    let twin = grpc
-                        .plan(veer::grpc::convert::plan_request_out(typed))
-                        .await
-                        .map(|r| {
-                            let r = veer::grpc::convert::plan_response_in(r.into_inner());
-                            serde_json::to_value(r.expect("well-formed")).expect("json")
-                        });
+                    let answer = grpc.plan(convert::plan_request_out(typed(&req))).await;
+                    let twin = as_json(answer, convert::plan_response_in);
                     ("/v1/plan", req, twin)
                 }
                 1 => {
                     let req = fleet_request(&mut rng);
-                    let typed: FleetPlanRequest = serde_json::from_value(req.clone()).expect("typed");
-                    let twin = grpc
-                        .plan_fleet(veer::grpc::convert::fleet_request_out(typed))
-                        .await
-                        .map(|r| {
-                            let r = veer::grpc::convert::fleet_response_in(r.into_inner());
-                            serde_json::to_value(r.expect("well-formed")).expect("json")
-                        });
+                    let answer = grpc.plan_fleet(convert::fleet_request_out(typed(&req))).await;
+                    let twin = as_json(answer, convert::fleet_response_in);
                     ("/v1/fleet/plan", req, twin)
                 }
+                _ if rng.random_bool(0.5) => {
+                    let req = geo_request(&mut rng);
+                    let answer = grpc.plan_geo(geo::plan_request_out(typed(&req))).await;
+                    let twin = as_json(answer, geo::plan_response_in);
+                    ("/v1/geo/plan", req, twin)
+                }
                 _ => {
-                    let req = if rng.random_bool(0.5) {
-                        geo_request(&mut rng)
-                    } else {
-                        let one = geo_request(&mut rng);
-                        let mut two = geo_request(&mut rng);
-                        two["global_path"] = one["global_path"].clone();
-                        json!({"epoch": one["epoch"], "obstacles": one["obstacles"],
-                            "uavs": [{"id": "a", "global_path": one["global_path"], "uav": one["uav"]},
-                                {"id": "b", "global_path": reversed(&one["global_path"]), "uav": one["uav"]}],
-                            "planner": one["planner"]})
-                    };
-                    if req.get("uavs").is_some() {
-                        let typed: GeoFleetPlanRequest =
-                            serde_json::from_value(req.clone()).expect("typed");
-                        let twin = grpc
-                            .plan_geo_fleet(veer::grpc::geo::fleet_request_out(typed))
-                            .await
-                            .map(|r| {
-                                let r = veer::grpc::geo::fleet_response_in(r.into_inner());
-                                serde_json::to_value(r.expect("well-formed")).expect("json")
-                            });
-                        ("/v1/geo/fleet/plan", req, twin)
-                    } else {
-                        let typed: GeoPlanRequest = serde_json::from_value(req.clone()).expect("typed");
-                        let twin = grpc
-                            .plan_geo(veer::grpc::geo::plan_request_out(typed))
-                            .await
-                            .map(|r| {
-                                let r = veer::grpc::geo::plan_response_in(r.into_inner());
-                                serde_json::to_value(r.expect("well-formed")).expect("json")
-                            });
-                        ("/v1/geo/plan", req, twin)
-                    }
+                    // Two UAVs flying one geographic mission in opposite directions.
+                    let one = geo_request(&mut rng);
+                    let req = json!({"epoch": one["epoch"], "obstacles": one["obstacles"],
+                        "uavs": [{"id": "a", "global_path": one["global_path"], "uav": one["uav"]},
+                            {"id": "b", "global_path": reversed(&one["global_path"]), "uav": one["uav"]}],
+                        "planner": one["planner"]});
+                    let answer = grpc.plan_geo_fleet(geo::fleet_request_out(typed(&req))).await;
+                    let twin = as_json(answer, geo::fleet_response_in);
+                    ("/v1/geo/fleet/plan", req, twin)
                 }
             };
             let rest = over_rest(&server, path, &req).await?;
@@ -454,6 +423,22 @@ fn every_answer_to_a_valid_request_validates_against_its_schema() {
         answered.get()
     );
     rt.block_on(server.shutdown());
+}
+
+/// `req` as the typed request a gRPC client converts.
+fn typed<T: serde::de::DeserializeOwned>(req: &Value) -> T {
+    serde_json::from_value(req.clone()).expect("a typed request")
+}
+
+/// A gRPC answer as the JSON document REST would give, or its status.
+fn as_json<P, T: serde::Serialize, E: std::fmt::Debug>(
+    answer: Result<tonic::Response<P>, tonic::Status>,
+    convert: impl FnOnce(P) -> Result<T, E>,
+) -> Result<Value, tonic::Status> {
+    answer.map(|r| {
+        let typed = convert(r.into_inner()).expect("a well-formed answer");
+        serde_json::to_value(typed).expect("JSON")
+    })
 }
 
 fn reversed(path: &Value) -> Value {

@@ -69,6 +69,18 @@ async fn launch() -> (Browser, tokio::task::JoinHandle<()>) {
     (browser, driver)
 }
 
+/// The viewer of the server at `base` in a watched page, its scenario list loaded.
+async fn open_viewer(browser: &Browser, seen: &Arc<Mutex<Seen>>, base: &str) -> Page {
+    let page = watched_page(browser, seen).await;
+    page.goto(format!("{base}/")).await.expect("the page loads");
+    until(
+        &page,
+        "document.querySelectorAll('#scenario option').length > 1",
+    )
+    .await;
+    page
+}
+
 /// A page whose console errors, exceptions and requests are recorded in `seen`.
 async fn watched_page(browser: &Browser, seen: &Arc<Mutex<Seen>>) -> Page {
     let page = browser.new_page("about:blank").await.expect("a page");
@@ -231,13 +243,7 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
     let base = format!("http://{}", server.http_addr);
     let (mut browser, driver) = launch().await;
     let seen = Arc::new(Mutex::new(Seen::default()));
-    let page = watched_page(&browser, &seen).await;
-    page.goto(format!("{base}/")).await.expect("the page loads");
-    until(
-        &page,
-        "document.querySelectorAll('#scenario option').length > 1",
-    )
-    .await;
+    let page = open_viewer(&browser, &seen, &base).await;
     let names: Vec<String> = serde_json::from_value(
         eval(
             &page,
@@ -749,13 +755,7 @@ async fn a_geographic_plan_is_drawn_on_the_configured_tiles_under_its_policy() {
     );
     let (mut browser, driver) = launch().await;
     let seen = Arc::new(Mutex::new(Seen::default()));
-    let page = watched_page(&browser, &seen).await;
-    page.goto(format!("{base}/")).await.expect("the page loads");
-    until(
-        &page,
-        "document.querySelectorAll('#scenario option').length > 1",
-    )
-    .await;
+    let page = open_viewer(&browser, &seen, &base).await;
     plan_from_page(&page, "geo-mast-and-survey-drone").await;
     until(
         &page,

@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use crate::geometry::Polygon;
+use crate::geometry::{Polygon, polyline_length};
 use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, Vec2};
 use crate::model::{
     EncodingMsg, MotionMsg, ObstacleMsg, OnDeadlineMsg, PlanRequest, PlannerMsg, PointMsg,
@@ -573,11 +573,7 @@ pub fn plan_input(req: &PlanRequest, limits: &Limits) -> Result<PlanInput, Valid
         c.fail("wind", format!("must be slower than {MAX_SPEED} m/s"));
     }
     // Every time of the answer follows from the mission's: it has to stay in range.
-    let mission_s = global_path
-        .windows(2)
-        .map(|w| (w[1] - w[0]).norm())
-        .sum::<Real>()
-        / speed;
+    let mission_s = polyline_length(&global_path) / speed;
     let in_range = |v: &Vec2| v.x.abs() <= COORD_LIMIT && v.y.abs() <= COORD_LIMIT;
     if (MIN_SPEED..=MAX_SPEED).contains(&speed)
         && global_path.iter().all(in_range)

@@ -84,13 +84,8 @@ pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleFie
             candidates.push((without(&path, i + 1, Some((i, mid))), None));
         }
         let merged = candidates.into_iter().find_map(|(positions, moved)| {
-            let times = input
-                .flight
-                .arrival_times(
-                    &positions.iter().map(|p| p.position).collect::<Vec<_>>(),
-                    path[0].t,
-                )
-                .ok()?;
+            let points: Vec<Vec2> = positions.iter().map(|p| p.position).collect();
+            let times = input.flight.arrival_times(&points, path[0].t).ok()?;
             let labeled: Vec<LabeledPoint> = positions
                 .iter()
                 .map(|p| LabeledPoint {
@@ -99,7 +94,6 @@ pub(super) fn space_out(spliced: Spliced, input: &PlanInput, field: &ObstacleFie
                     waypoint: caller(p.position),
                 })
                 .collect();
-            let points: Vec<Vec2> = labeled.iter().map(|p| p.position).collect();
             let d = decide(&points, &times, field, &legs_of(&labeled));
             d.windows.is_empty().then(|| {
                 let timed = positions
