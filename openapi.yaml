@@ -575,6 +575,24 @@ components:
           description: >-
             With `intent`, how fast that σ grows after the intent's first point, m/s
             (default 0)
+        time_window:
+          $ref: '#/components/schemas/TimeWindow'
+    TimeWindow:
+      type: object
+      additionalProperties: false
+      required: [start, end]
+      description: >-
+        When a static polygon exists (DESIGN §3.10): from `start` to `end`, seconds, both
+        within ±1e9 and `end` not before `start`. Not with `track`, `intent` or `motion`.
+      properties:
+        start:
+          type: number
+          minimum: -1000000000
+          maximum: 1000000000
+        end:
+          type: number
+          minimum: -1000000000
+          maximum: 1000000000
     IntentPoint:
       type: object
       additionalProperties: false

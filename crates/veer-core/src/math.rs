@@ -25,6 +25,45 @@ pub const SAFETY_SLACK: Metres = 1.0e-6;
 /// Lengths below this are treated as zero (duplicate points, degenerate segments).
 pub const LENGTH_EPS: Metres = 1.0e-9;
 
+/// When something exists: from `start` to `end` on the caller's clock (DESIGN §3.10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeWindow {
+    /// From, seconds.
+    pub start: Seconds,
+    /// Until, seconds (not before `start`).
+    pub end: Seconds,
+}
+
+impl TimeWindow {
+    /// Whether `t` falls within the window, its ends included.
+    #[must_use]
+    pub fn contains(&self, t: Seconds) -> bool {
+        (self.start..=self.end).contains(&t)
+    }
+
+    /// The part of the segment flown from `a` at `ta` to `b` at `tb` (at a constant speed)
+    /// that falls within the window, `None` when none does.
+    #[must_use]
+    pub fn clip(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+    ) -> Option<(Vec2, Seconds, Vec2, Seconds)> {
+        let (from, to) = (ta.max(self.start), tb.min(self.end));
+        // Also `None` for a time that is not a number.
+        if from.partial_cmp(&to).is_none_or(std::cmp::Ordering::is_gt) {
+            return None;
+        }
+        if tb <= ta {
+            return Some((a, ta, b, tb));
+        }
+        let at = |t: Seconds| a + (b - a) * ((t - ta) / (tb - ta));
+        Some((at(from), from, at(to), to))
+    }
+}
+
 /// Converts a domain vector into parry's vector type.
 #[inline]
 #[must_use]

@@ -90,6 +90,20 @@ pub struct ObstacleMsg {
     pub intent_sigma_m: Option<f64>,
     /// With `intent`: how fast that σ grows after the intent's first point, m/s (default 0).
     pub intent_sigma_growth_m_s: Option<f64>,
+    /// When the obstacle is there (DESIGN §3.10): a static polygon that exists only from
+    /// `start` to `end`, as an airspace reservation does (default: always).
+    pub time_window: Option<TimeWindowMsg>,
+}
+
+/// A span of time, seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[serde(rename = "TimeWindow")]
+pub struct TimeWindowMsg {
+    /// From, seconds.
+    pub start: f64,
+    /// Until, seconds (after `start`).
+    pub end: f64,
 }
 
 /// The UAV.

@@ -5,7 +5,7 @@
 use std::time::Duration;
 
 use crate::geometry::{Polygon, polyline_length};
-use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, Vec2};
+use crate::math::{COORD_LIMIT, LENGTH_EPS, Real, TimeWindow, Vec2};
 use crate::model::{
     EncodingMsg, MotionMsg, ObstacleMsg, OnDeadlineMsg, PlanRequest, PlannerMsg, PointMsg,
     PredictRequest, PresetMsg, SourceMsg, TrackingMsg,
@@ -343,6 +343,21 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                 "a moving model needs a track of at least 2 observations",
             );
         }
+        let window = o.time_window.map(|w| {
+            let f = format!("{field}.time_window");
+            if !o.track.is_empty() || intent.is_some() || motion != Motion::Auto {
+                c.fail(
+                    &f,
+                    "only a static polygon comes and goes: leave out `track`, `intent` and `motion`",
+                );
+            }
+            let start = c.number(&format!("{f}.start"), w.start, -TIME_LIMIT, TIME_LIMIT);
+            let end = c.number(&format!("{f}.end"), w.end, -TIME_LIMIT, TIME_LIMIT);
+            if end < start {
+                c.fail(format!("{f}.end"), format!("must not be before `start` ({start})"));
+            }
+            TimeWindow { start, end }
+        });
         if let Some(polygon) = polygon {
             out.push(ObstacleInput {
                 id,
@@ -350,6 +365,7 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                 track,
                 motion,
                 intent,
+                window,
             });
         }
     }

@@ -3,7 +3,7 @@
 
 use veer_core::model::{
     EncodingMsg, IntentPointMsg, MotionMsg, ObservationMsg, ObstacleMsg, OnDeadlineMsg,
-    PathPointMsg, PlannerMsg, PointMsg, PresetMsg, SourceMsg, TrackingMsg, UavMsg,
+    PathPointMsg, PlannerMsg, PointMsg, PresetMsg, SourceMsg, TimeWindowMsg, TrackingMsg, UavMsg,
 };
 
 use crate::grpc::pb;
@@ -48,6 +48,7 @@ pub(crate) fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> Obst
         intent,
         intent_sigma_m,
         intent_sigma_growth_m_s,
+        time_window,
     } = o;
     let motion = motion_in(v, || format!("obstacles[{i}].motion"), motion);
     ObstacleMsg {
@@ -70,6 +71,10 @@ pub(crate) fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> Obst
             .collect(),
         intent_sigma_m,
         intent_sigma_growth_m_s,
+        time_window: time_window.map(|w| {
+            let pb::TimeWindow { start, end } = w;
+            TimeWindowMsg { start, end }
+        }),
     }
 }
 
@@ -82,6 +87,7 @@ pub(crate) fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
         intent,
         intent_sigma_m,
         intent_sigma_growth_m_s,
+        time_window,
     } = o;
     pb::Obstacle {
         id,
@@ -103,6 +109,10 @@ pub(crate) fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
             .collect(),
         intent_sigma_m,
         intent_sigma_growth_m_s,
+        time_window: time_window.map(|w| {
+            let TimeWindowMsg { start, end } = w;
+            pb::TimeWindow { start, end }
+        }),
     }
 }
 

@@ -120,6 +120,7 @@ pub(super) fn obstacle(
         intent,
         intent_sigma_m: o.intent_sigma_m,
         intent_sigma_growth_m_s: o.intent_sigma_growth_m_s,
+        time_window: None,
     }
 }
 

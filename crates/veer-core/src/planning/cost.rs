@@ -503,12 +503,14 @@ mod tests {
                 polygon: &placed,
                 prediction: &fixed,
                 relative: false,
+                window: None,
             }];
             if with_mover {
                 inputs.push(FieldInput {
                     polygon: &square,
                     prediction: &moving,
                     relative: true,
+                    window: None,
                 });
             }
             let field =

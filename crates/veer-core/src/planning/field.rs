@@ -18,7 +18,7 @@ use nalgebra::Matrix2;
 use super::risk::{CERTAIN_SIGMA, FAR_Z, Outline};
 use super::rule::SafetyRule;
 use crate::geometry::{Aabb, Polygon, point_segment_distance2};
-use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, Vec2, to_parry_box};
+use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, TimeWindow, Vec2, to_parry_box};
 use crate::prediction::{MotionClass, Prediction, largest_sigma, smallest_sigma};
 
 /// One obstacle ready for collision queries.
@@ -38,6 +38,18 @@ pub struct FieldObstacle {
     /// When this obstacle's hard tier ends: the field's, or the horizon for one whose
     /// motion is known exactly.
     hard_until: Seconds,
+    /// When a static obstacle exists (DESIGN §3.10); `None`: always.
+    window: Option<TimeWindow>,
+}
+
+/// Whether a check honours the obstacles' time windows, or takes every obstacle as always
+/// there (what a test that knows no time, as the visibility graph's, needs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Windows {
+    /// A windowed obstacle is there only within its window.
+    Honoured,
+    /// Every obstacle is there at all times.
+    Ignored,
 }
 
 #[derive(Debug, Clone)]
@@ -161,6 +173,8 @@ pub struct FieldInput<'a> {
     pub prediction: &'a Prediction,
     /// Whether `polygon` is relative to the track's reference point.
     pub relative: bool,
+    /// When a static obstacle exists (DESIGN §3.10); `None`: always.
+    pub window: Option<TimeWindow>,
 }
 
 impl ObstacleField {
@@ -230,21 +244,24 @@ impl ObstacleField {
     #[inline]
     #[must_use]
     pub fn check(&self, i: usize, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> SegmentCheck {
-        self.obstacles[i].check(a, ta, b, tb, self.t_end)
+        self.obstacles[i].check(a, ta, b, tb, self.t_end, Windows::Honoured)
     }
 
-    /// Whether no obstacle moves: then a segment's penetration does not depend on when it is
-    /// flown.
+    /// Whether no obstacle moves or comes and goes: then a segment's penetration does not
+    /// depend on when it is flown.
     #[must_use]
     pub fn is_static(&self) -> bool {
-        self.obstacles.iter().all(|o| !o.is_moving())
+        self.obstacles.iter().all(|o| !o.is_timed())
     }
 
     /// Sum over obstacles of the clearance shortfall of one segment (0 when it is safe).
     #[inline]
     #[must_use]
     pub fn penetration(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
-        let check = |o: &FieldObstacle| o.check(a, ta, b, tb, self.t_end).penetration;
+        let check = |o: &FieldObstacle| {
+            o.check(a, ta, b, tb, self.t_end, Windows::Honoured)
+                .penetration
+        };
         match &self.broad_phase {
             None => self.obstacles.iter().map(check).sum(),
             Some(tree) => {
@@ -261,7 +278,21 @@ impl ObstacleField {
     /// 0, found without measuring past the first obstacle it violates.
     #[must_use]
     pub fn is_clear(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> bool {
-        let clear = |o: &FieldObstacle| o.check(a, ta, b, tb, self.t_end).penetration <= 0.0;
+        self.is_clear_with(a, ta, b, tb, Windows::Honoured)
+    }
+
+    /// [`ObstacleField::is_clear`], with the time windows honoured or not.
+    #[must_use]
+    pub fn is_clear_with(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+        windows: Windows,
+    ) -> bool {
+        let clear =
+            |o: &FieldObstacle| o.check(a, ta, b, tb, self.t_end, windows).penetration <= 0.0;
         match &self.broad_phase {
             None => self.obstacles.iter().all(clear),
             Some(tree) => {
@@ -373,6 +404,12 @@ impl FieldObstacle {
         matches!(self.motion, FieldMotion::Moving { .. })
     }
 
+    /// Whether where the obstacle is depends on the time: it moves, or it comes and goes.
+    #[must_use]
+    pub fn is_timed(&self) -> bool {
+        self.is_moving() || self.window.is_some()
+    }
+
     /// The largest margin this obstacle ever requires.
     #[must_use]
     pub fn max_margin(&self) -> Metres {
@@ -382,7 +419,15 @@ impl FieldObstacle {
         }
     }
 
-    fn check(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds, t_end: Seconds) -> SegmentCheck {
+    fn check(
+        &self,
+        a: Vec2,
+        ta: Seconds,
+        b: Vec2,
+        tb: Seconds,
+        t_end: Seconds,
+        windows: Windows,
+    ) -> SegmentCheck {
         if Aabb::of_segment(a, b).distance_to(&self.reach) > 0.0 {
             return SegmentCheck { penetration: 0.0 };
         }
@@ -394,7 +439,7 @@ impl FieldObstacle {
             };
         }
         let mut worst: Metres = 0.0;
-        self.for_each_piece(a, ta, b, tb, true, |piece| {
+        self.for_each_piece(a, ta, b, tb, true, windows, |piece| {
             let need = piece.margin + SAFETY_SLACK;
             let d = self
                 .polygon
@@ -429,7 +474,13 @@ impl FieldObstacle {
         };
         match &self.motion {
             FieldMotion::Moving { .. } => self.moving_risk(a, ta, b, tb),
-            FieldMotion::Static { covariance, .. } => self.frozen_risk(a, ta, b, tb, covariance),
+            FieldMotion::Static { covariance, .. } => match self.window {
+                None => self.frozen_risk(a, ta, b, tb, covariance),
+                Some(w) => match w.clip(a, ta, b, tb) {
+                    Some((a, ta, b, tb)) => self.frozen_risk(a, ta, b, tb, covariance),
+                    None => (0.0, ta),
+                },
+            },
         }
     }
 
@@ -447,7 +498,7 @@ impl FieldObstacle {
     pub fn inside_chance(&self, p: Vec2, t: Seconds, t_end: Seconds) -> Real {
         match &self.motion {
             FieldMotion::Static { covariance, .. } => {
-                if !self.within_risk_reach(p, p) {
+                if !self.within_risk_reach(p, p) || self.window.is_some_and(|w| !w.contains(t)) {
                     return 0.0;
                 }
                 self.outline.inside_bound(p, covariance)
@@ -719,7 +770,7 @@ impl FieldObstacle {
     #[must_use]
     pub fn clearance(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Metres {
         let mut best = Real::INFINITY;
-        self.for_each_piece(a, ta, b, tb, false, |piece| {
+        self.for_each_piece(a, ta, b, tb, false, Windows::Honoured, |piece| {
             let (r0, r1) = (piece.r0, piece.r1);
             let d = self.polygon.distance_to_segment(r0, r1);
             if d > 0.0 {
@@ -755,7 +806,7 @@ impl FieldObstacle {
         let mut near = false;
         // The pieces' margins are at least the safety distance, so skipping by them skips
         // nothing within `distance`.
-        self.for_each_piece(a, ta, b, tb, true, |piece| {
+        self.for_each_piece(a, ta, b, tb, true, Windows::Honoured, |piece| {
             near = near
                 || self
                     .polygon
@@ -768,7 +819,13 @@ impl FieldObstacle {
     /// Calls `f` for each [`Piece`] of the segment between prediction knots. With `only_near`,
     /// stretches that stay farther from the reference point than the polygon's radius plus
     /// the clearance (and the slack) are left out: they keep the clearance, however the
-    /// polygon is turned, and most stretches of most segments are such.
+    /// polygon is turned, and most stretches of most segments are such. A windowed static
+    /// obstacle hands out the part flown within its window (DESIGN §3.10), unless `windows`
+    /// says to ignore it.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "a segment in time, and how to walk it"
+    )]
     fn for_each_piece(
         &self,
         a: Vec2,
@@ -776,14 +833,24 @@ impl FieldObstacle {
         b: Vec2,
         tb: Seconds,
         only_near: bool,
+        windows: Windows,
         mut f: impl FnMut(&Piece),
     ) {
         match &self.motion {
-            FieldMotion::Static { margin, .. } => f(&Piece {
-                r0: a,
-                r1: b,
-                margin: *margin,
-            }),
+            FieldMotion::Static { margin, .. } => {
+                let (r0, r1) = match (self.window, windows) {
+                    (Some(w), Windows::Honoured) => match w.clip(a, ta, b, tb) {
+                        Some((r0, _, r1, _)) => (r0, r1),
+                        None => return,
+                    },
+                    _ => (a, b),
+                };
+                f(&Piece {
+                    r0,
+                    r1,
+                    margin: *margin,
+                });
+            }
             FieldMotion::Moving {
                 t0,
                 step,
@@ -982,6 +1049,7 @@ fn prepare(
             reach,
             risk_reach,
             hard_until: t_end,
+            window: input.window,
         };
     }
     // A motion known exactly (an intent without error) leaves nothing for a budget to weigh:
@@ -1168,6 +1236,8 @@ fn prepare(
         reach,
         risk_reach,
         hard_until,
+        // Only a static polygon comes and goes (validation says so).
+        window: None,
     }
 }
 
@@ -1219,6 +1289,7 @@ mod tests {
                 polygon,
                 prediction,
                 relative: *relative,
+                window: None,
             })
             .collect();
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(1.5, 2.0), 0.0, 120.0);
@@ -1235,7 +1306,10 @@ mod tests {
             let linear: Metres = field
                 .obstacles
                 .iter()
-                .map(|o| o.check(a, ta, b, tb, field.t_end).penetration)
+                .map(|o| {
+                    o.check(a, ta, b, tb, field.t_end, Windows::Honoured)
+                        .penetration
+                })
                 .sum();
             let tree = field.penetration(a, ta, b, tb);
             assert!(
@@ -1294,6 +1368,7 @@ mod tests {
                 polygon: &shape,
                 prediction,
                 relative: true,
+                window: None,
             })
             .collect();
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(1.0, 2.0), 0.0, 40.0);
@@ -1304,9 +1379,11 @@ mod tests {
             let ta: Real = rng.random_range(0.0..30.0);
             let tb = (ta + rng.random_range(0.0..15.0)).min(field.t_end);
             for o in &field.obstacles {
-                let fast = o.check(a, ta, b, tb, field.t_end).penetration;
+                let fast = o
+                    .check(a, ta, b, tb, field.t_end, Windows::Honoured)
+                    .penetration;
                 let mut every: Metres = 0.0;
-                o.for_each_piece(a, ta, b, tb, false, |p| {
+                o.for_each_piece(a, ta, b, tb, false, Windows::Honoured, |p| {
                     let need = p.margin + SAFETY_SLACK;
                     every =
                         every.max(need - o.polygon.distance_to_segment_within(p.r0, p.r1, need));
@@ -1347,6 +1424,7 @@ mod tests {
             polygon: &square,
             prediction: &prediction,
             relative: true,
+            window: None,
         };
         let rule = |hard: Seconds| SafetyRule {
             hard_horizon: hard,
@@ -1424,6 +1502,7 @@ mod tests {
                 polygon: &square,
                 prediction: &prediction,
                 relative: true,
+                window: None,
             };
             let field = ObstacleField::new(&[input], rule, 0.0, 60.0);
             let closed = &field.obstacles[0];

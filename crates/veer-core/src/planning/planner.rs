@@ -145,6 +145,7 @@ pub(super) fn obstacle_field_for(
             polygon: &o.polygon,
             prediction: p,
             relative: o.is_relative(),
+            window: o.window,
         })
         .collect();
     ObstacleField::new(&inputs, rule, input.start_time, t_end)

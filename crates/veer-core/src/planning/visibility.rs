@@ -8,7 +8,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::cost::LocalProblem;
-use super::field::ObstacleField;
+use super::field::{FieldObstacle, ObstacleField, Windows};
 use crate::geometry::Aabb;
 use crate::math::{Metres, Real, Vec2};
 
@@ -70,8 +70,8 @@ impl<'f> Visibility<'f> {
             );
         }
         let n = corners.len();
-        let memo =
-            (field.is_static() && n <= MEMO_MAX_CORNERS).then(|| RefCell::new(vec![0; n * n]));
+        let moves = field.obstacles.iter().any(FieldObstacle::is_moving);
+        let memo = (!moves && n <= MEMO_MAX_CORNERS).then(|| RefCell::new(vec![0; n * n]));
         Visibility {
             field,
             extent: Aabb::from_points(&corners),
@@ -105,7 +105,9 @@ impl<'f> Visibility<'f> {
             return None;
         }
         let (p, q, t) = (problem.p, problem.q, problem.t_p);
-        let clear = |a: Vec2, b: Vec2| field.is_clear(a, t, b, t);
+        // An obstacle that comes and goes is taken as always there: the graph knows no
+        // time, and the search that starts from its path times it (DESIGN §3.10).
+        let clear = |a: Vec2, b: Vec2| field.is_clear_with(a, t, b, t, Windows::Ignored);
         let mut memo = self.memo.as_ref().map(RefCell::borrow_mut);
         let width = self.corners.len();
         // The test between two corners (by corner index) goes through the table.
@@ -257,6 +259,7 @@ mod tests {
             polygon: &square,
             prediction: &prediction,
             relative: false,
+            window: None,
         }];
         let m = 0.5;
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(m, 2.0), 0.0, 100.0);
@@ -306,6 +309,7 @@ mod tests {
                 polygon,
                 prediction: &prediction,
                 relative: false,
+                window: None,
             })
             .collect();
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.4, 2.0), 0.0, 100.0);
@@ -350,6 +354,7 @@ mod tests {
             polygon: &square,
             prediction: &prediction,
             relative: true,
+            window: None,
         }];
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.5, 2.0), 0.0, 100.0);
         let problem = across(&field);

@@ -7,6 +7,7 @@ use super::predictor::Prediction;
 use super::track::Track;
 use super::tuning::TrackingParams;
 use crate::geometry::Polygon;
+use crate::math::TimeWindow;
 
 /// One obstacle of a validated request.
 #[derive(Debug, Clone)]
@@ -21,6 +22,9 @@ pub struct ObstacleInput {
     pub motion: Motion,
     /// The timed path it declared, if any (DESIGN §3.7).
     pub intent: Option<Intent>,
+    /// When it exists, for a static polygon that comes and goes (DESIGN §3.10); `None`:
+    /// always.
+    pub window: Option<TimeWindow>,
 }
 
 impl ObstacleInput {

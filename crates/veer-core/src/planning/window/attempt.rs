@@ -453,7 +453,7 @@ impl WindowPlanner<'_> {
         self.field
             .obstacles
             .iter()
-            .filter(|o| !o.is_moving())
+            .filter(|o| !o.is_timed())
             .any(|o| o.polygon.distance_to_point(w) < o.max_margin())
     }
 
