@@ -577,6 +577,13 @@ components:
             (default 0)
         time_window:
           $ref: '#/components/schemas/TimeWindow'
+        clearance_m:
+          type: number
+          minimum: 0
+          maximum: 10000
+          description: >-
+            More clearance than the UAV's safety distance this static polygon needs, metres
+            (default 0; not with `track`, `intent` or `motion`)
     TimeWindow:
       type: object
       additionalProperties: false

@@ -337,7 +337,7 @@ async fn plan_geo(
         .map_err(|_| {
             Error::Invalid(ValidationError::single(
                 "format",
-                "must be `qgc_plan` or `geojson`",
+                "must be `qgc_plan`, `geojson` or `f3548_volumes`",
             ))
         })?
         .0
@@ -375,6 +375,10 @@ async fn plan_geo(
                 .into_response()),
             _ => Err(no_path(&resp)),
         },
+        Some(OutputMsg::F3548Volumes) if !resp.path.is_empty() => {
+            Ok(Json(resp.f3548_volumes).into_response())
+        }
+        Some(OutputMsg::F3548Volumes) => Err(no_path(&resp)),
     }
 }
 

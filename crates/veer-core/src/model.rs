@@ -93,6 +93,9 @@ pub struct ObstacleMsg {
     /// When the obstacle is there (DESIGN §3.10): a static polygon that exists only from
     /// `start` to `end`, as an airspace reservation does (default: always).
     pub time_window: Option<TimeWindowMsg>,
+    /// More clearance than the UAV's safety distance this static polygon needs, metres
+    /// (default 0; DESIGN §3.10).
+    pub clearance_m: Option<f64>,
 }
 
 /// A span of time, seconds.

@@ -358,6 +358,16 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
             }
             TimeWindow { start, end }
         });
+        let clearance = o.clearance_m.map_or(0.0, |m| {
+            let f = format!("{field}.clearance_m");
+            if !o.track.is_empty() || intent.is_some() || motion != Motion::Auto {
+                c.fail(
+                    &f,
+                    "only a static polygon asks for more clearance: leave out `track`, `intent` and `motion`",
+                );
+            }
+            c.number(&f, m, 0.0, MAX_SIGMA)
+        });
         if let Some(polygon) = polygon {
             out.push(ObstacleInput {
                 id,
@@ -366,6 +376,7 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                 motion,
                 intent,
                 window,
+                clearance,
             });
         }
     }

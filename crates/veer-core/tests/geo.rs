@@ -66,9 +66,14 @@ fn geo_of(req: &PlanRequest) -> GeoPlanRequest {
             altitude_m: None,
             vertical_safety_m: None,
             min_waypoint_spacing_m: None,
+            lateral_error_m: None,
+            vertical_error_m: None,
+            time_error_s: None,
         },
         tracking: req.tracking,
         planner: req.planner,
+        operational_intents: Vec::new(),
+        priority: None,
     }
 }
 

@@ -144,3 +144,16 @@ fn a_window_only_on_a_static_polygon_with_its_end_after_its_start() {
         .collect();
     assert_eq!(fields(&tracked), ["obstacles[0].time_window"]);
 }
+
+#[test]
+fn a_polygon_that_asks_for_more_clearance_gets_it_on_top_of_the_safety_distance() {
+    let mut req = through_square(window(20.0, 40.0));
+    req.obstacles[0].clearance_m = Some(15.0);
+    let answer = plan(&req);
+    assert_eq!(answer.status, StatusMsg::Replanned, "{:?}", answer.reason);
+    let closest = closest_while_there(&answer.path, 20.0, 40.0);
+    assert!(
+        closest >= SAFETY + 15.0 - 1e-6,
+        "{closest} m from the square while it is there"
+    );
+}

@@ -49,6 +49,7 @@ pub(crate) fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> Obst
         intent_sigma_m,
         intent_sigma_growth_m_s,
         time_window,
+        clearance_m,
     } = o;
     let motion = motion_in(v, || format!("obstacles[{i}].motion"), motion);
     ObstacleMsg {
@@ -75,6 +76,7 @@ pub(crate) fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> Obst
             let pb::TimeWindow { start, end } = w;
             TimeWindowMsg { start, end }
         }),
+        clearance_m,
     }
 }
 
@@ -88,6 +90,7 @@ pub(crate) fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
         intent_sigma_m,
         intent_sigma_growth_m_s,
         time_window,
+        clearance_m,
     } = o;
     pb::Obstacle {
         id,
@@ -113,6 +116,7 @@ pub(crate) fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
             let TimeWindowMsg { start, end } = w;
             pb::TimeWindow { start, end }
         }),
+        clearance_m,
     }
 }
 

@@ -7,6 +7,7 @@ use veer_core::geo::model::{
     GeoWindMsg,
 };
 
+use super::f3548::{intents_out, volume4d_back};
 use super::parts::{
     band_in, geo_path_point_out, obstacle_out, output_out, position_in, position_out, uav_out,
 };
@@ -29,8 +30,12 @@ pub fn plan_request_out(r: GeoPlanRequest) -> pb::GeoPlanRequest {
         planner,
         outputs,
         previous_plan,
+        operational_intents,
+        priority,
     } = r;
     pb::GeoPlanRequest {
+        operational_intents: intents_out(operational_intents),
+        priority,
         previous_plan: previous_plan.map(|p| pb::GeoPreviousPlan {
             path: p.path.into_iter().map(geo_path_point_out).collect(),
         }),
@@ -119,6 +124,7 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         qgc_plan,
         geojson,
         escape,
+        f3548_volumes,
     } = r;
     let qgc_plan = qgc_plan
         .map(|text| serde_json::from_str(&text))
@@ -136,12 +142,14 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
                 threat,
                 reason,
                 altitude_m,
+                priority,
             } = o;
             GeoObstacleResultMsg {
                 id,
                 threat,
                 reason,
                 altitude_m: altitude_m.map(band_in),
+                priority,
             }
         })
         .collect();
@@ -158,6 +166,7 @@ pub fn plan_response_in(r: pb::GeoPlanResponse) -> Result<GeoPlanResponse, Respo
         qgc_plan,
         geojson,
         escape,
+        f3548_volumes: f3548_volumes.into_iter().map(volume4d_back).collect(),
     })
 }
 
@@ -218,6 +227,7 @@ pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
         wind,
         tracking,
         planner,
+        operational_intents,
     } = r;
     let shared = plan_request_out(GeoPlanRequest {
         origin,
@@ -235,11 +245,16 @@ pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
             altitude_m: None,
             vertical_safety_m: None,
             min_waypoint_spacing_m: None,
+            lateral_error_m: None,
+            vertical_error_m: None,
+            time_error_s: None,
         },
         tracking,
         planner,
         outputs: Vec::new(),
         previous_plan: None,
+        operational_intents,
+        priority: None,
     });
     pb::GeoFleetPlanRequest {
         uavs: uavs
@@ -280,6 +295,7 @@ pub fn fleet_request_out(r: GeoFleetPlanRequest) -> pb::GeoFleetPlanRequest {
         wind: shared.wind,
         tracking: shared.tracking,
         planner: shared.planner,
+        operational_intents: shared.operational_intents,
     }
 }
 

@@ -3,6 +3,7 @@
 //! message destructured without `..`.
 
 mod client;
+mod f3548;
 mod parts;
 mod server;
 

@@ -56,6 +56,9 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
             altitude_m: None,
             vertical_safety_m: None,
             min_waypoint_spacing_m: None,
+            lateral_error_m: None,
+            vertical_error_m: None,
+            time_error_s: None,
         };
     };
     let pb::GeoUav {
@@ -66,6 +69,9 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
         altitude_m,
         vertical_safety_m,
         min_waypoint_spacing_m,
+        lateral_error_m,
+        vertical_error_m,
+        time_error_s,
     } = u;
     GeoUavMsg {
         speed,
@@ -75,6 +81,9 @@ pub(super) fn uav_in(v: &mut Violations, uav: Option<pb::GeoUav>) -> GeoUavMsg {
         altitude_m,
         vertical_safety_m,
         min_waypoint_spacing_m,
+        lateral_error_m,
+        vertical_error_m,
+        time_error_s,
     }
 }
 
@@ -87,6 +96,9 @@ pub(super) fn uav_out(u: GeoUavMsg) -> pb::GeoUav {
         altitude_m,
         vertical_safety_m,
         min_waypoint_spacing_m,
+        lateral_error_m,
+        vertical_error_m,
+        time_error_s,
     } = u;
     pb::GeoUav {
         speed,
@@ -96,6 +108,9 @@ pub(super) fn uav_out(u: GeoUavMsg) -> pb::GeoUav {
         altitude_m,
         vertical_safety_m,
         min_waypoint_spacing_m,
+        lateral_error_m,
+        vertical_error_m,
+        time_error_s,
     }
 }
 
@@ -268,6 +283,7 @@ pub(super) fn output_in(raw: i32) -> Option<OutputMsg> {
     match pb::GeoOutput::try_from(raw) {
         Ok(pb::GeoOutput::QgcPlan) => Some(OutputMsg::QgcPlan),
         Ok(pb::GeoOutput::Geojson) => Some(OutputMsg::Geojson),
+        Ok(pb::GeoOutput::F3548Volumes) => Some(OutputMsg::F3548Volumes),
         Ok(pb::GeoOutput::Unspecified) | Err(_) => None,
     }
 }
@@ -276,6 +292,7 @@ pub(super) fn output_out(o: OutputMsg) -> i32 {
     match o {
         OutputMsg::QgcPlan => pb::GeoOutput::QgcPlan.into(),
         OutputMsg::Geojson => pb::GeoOutput::Geojson.into(),
+        OutputMsg::F3548Volumes => pb::GeoOutput::F3548Volumes.into(),
     }
 }
 

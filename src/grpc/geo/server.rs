@@ -8,6 +8,7 @@ use veer_core::geo::model::{
 };
 use veer_core::validate::ValidationError;
 
+use super::f3548::{intents_in, volume4d_out};
 use super::parts::{
     band_out, geo_path_point_out, obstacles_in, output_in, position_in, position_out, uav_in,
 };
@@ -29,8 +30,11 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         qgc_plan,
         outputs,
         previous_plan,
+        operational_intents,
+        priority,
     } = r;
     let mut v = Violations::default();
+    let operational_intents = intents_in(&mut v, operational_intents);
     let previous_plan = previous_plan.map(|p| GeoPreviousPlanMsg {
         path: p
             .path
@@ -107,6 +111,8 @@ pub fn plan_request_in(r: pb::GeoPlanRequest) -> Result<GeoPlanRequest, Validati
         planner,
         outputs,
         previous_plan,
+        operational_intents,
+        priority,
     })
 }
 
@@ -144,8 +150,10 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
         qgc_plan,
         geojson,
         escape,
+        f3548_volumes,
     } = r;
     pb::GeoPlanResponse {
+        f3548_volumes: f3548_volumes.into_iter().map(volume4d_out).collect(),
         escape: escape.into_iter().map(geo_path_point_out).collect(),
         qgc_plan: qgc_plan.map(|doc| doc.to_string()),
         geojson: geojson.map(|fc| fc.to_string()),
@@ -157,12 +165,14 @@ pub fn plan_response_out(r: GeoPlanResponse) -> pb::GeoPlanResponse {
                     threat,
                     reason,
                     altitude_m,
+                    priority,
                 } = o;
                 pb::GeoObstacleResult {
                     id,
                     threat,
                     reason,
                     altitude_m: altitude_m.map(band_out),
+                    priority,
                 }
             })
             .collect(),
@@ -236,11 +246,13 @@ pub fn fleet_request_in(
         wind,
         tracking,
         planner,
+        operational_intents,
     } = r;
     let mut violations = Violations::default();
     let shared = plan_request_in(pb::GeoPlanRequest {
         origin,
         epoch,
+        operational_intents,
         obstacles,
         obstacles_geojson,
         wind,
@@ -309,6 +321,7 @@ pub fn fleet_request_in(
             wind: s.wind,
             tracking: s.tracking,
             planner: s.planner,
+            operational_intents: s.operational_intents,
         }),
         _ => Err(violations.into_error()),
     }

@@ -2,6 +2,7 @@
 //! 3339, field paths as the request spelled them, and the documents asked for.
 
 use super::context::Context;
+use super::f3548::{AltitudeMsg, LatLngPointMsg, PolygonMsg, TimeMsg, Volume3DMsg, Volume4DMsg};
 use super::geojson_out::{self, Drawing};
 use super::model::{
     AltitudeBandMsg, GeoObstaclePredictionMsg, GeoObstacleResultMsg, GeoPathPointMsg,
@@ -9,6 +10,7 @@ use super::model::{
 };
 use super::qgc_out::{self, FlownPoint};
 use super::time;
+use super::volumes_out::{self, LocalVolume, VolumeSpec};
 use crate::error::Error;
 use crate::math::{Real, Vec2};
 use crate::model::{PlanResponse, PredictResponse, StatusMsg};
@@ -139,6 +141,11 @@ impl Context {
             .altitudes
             .iter()
             .map(|(id, band, cleared)| {
+                let priority = self
+                    .priorities
+                    .iter()
+                    .find(|(p, _)| p == id)
+                    .map(|(_, p)| *p);
                 let (threat, reason) = match cleared {
                     Some(why) => (false, why.clone()),
                     None => match local.obstacles.iter().find(|o| &o.id == id) {
@@ -146,6 +153,9 @@ impl Context {
                             true,
                             "within the safety distance of the path: planned against".into(),
                         ),
+                        Some(_) if priority.is_some() => {
+                            (false, "the path stays clear of it while it is there".into())
+                        }
                         Some(_) => (false, "clear of the path horizontally".into()),
                         None => (false, "not in the local answer".into()),
                     },
@@ -155,6 +165,7 @@ impl Context {
                     threat,
                     reason,
                     altitude_m: *band,
+                    priority,
                 }
             })
             .collect();
@@ -215,7 +226,26 @@ impl Context {
                 &local,
             )
         });
+        let f3548_volumes = match &self.outputs.f3548 {
+            Some(_) if local.path.is_empty() => {
+                warnings.push("no `f3548_volumes` in the answer: it has no path to fly".into());
+                Vec::new()
+            }
+            Some(spec) => {
+                let timed: Vec<(Vec2, Real)> = local
+                    .path
+                    .iter()
+                    .map(|q| (Vec2::new(q.x, q.y), q.t))
+                    .collect();
+                volumes_out::volumes(&timed, spec)
+                    .iter()
+                    .map(|v| self.volume4d(v, spec))
+                    .collect()
+            }
+            None => Vec::new(),
+        };
         Ok(GeoPlanResponse {
+            f3548_volumes,
             origin: self.origin(),
             epoch: self.time(0.0),
             path,
@@ -227,6 +257,41 @@ impl Context {
             geojson,
             escape,
         })
+    }
+
+    /// A local volume as F3548 spells it.
+    fn volume4d(&self, v: &LocalVolume, spec: &VolumeSpec) -> Volume4DMsg {
+        let band = spec.volume_band();
+        let altitude = |value: Real| AltitudeMsg {
+            value,
+            reference: "W84".into(),
+            units: "M".into(),
+        };
+        let time = |t: Real| {
+            self.time(t).map(|value| TimeMsg {
+                value,
+                format: "RFC3339".into(),
+            })
+        };
+        Volume4DMsg {
+            volume: Volume3DMsg {
+                outline_circle: None,
+                outline_polygon: Some(PolygonMsg {
+                    vertices: v
+                        .outline
+                        .iter()
+                        .map(|q| {
+                            let (lat, lng) = self.position(q.x, q.y);
+                            LatLngPointMsg { lat, lng }
+                        })
+                        .collect(),
+                }),
+                altitude_lower: Some(altitude(band.min)),
+                altitude_upper: Some(altitude(band.max)),
+            },
+            time_start: time(v.window.start),
+            time_end: time(v.window.end),
+        }
     }
 
     pub(super) fn predict_response(self, local: PredictResponse) -> GeoPredictResponse {

@@ -6,6 +6,7 @@ use jiff::Timestamp;
 use super::frame::Frame;
 use super::model::AltitudeBandMsg;
 use super::qgc_out::MissionWaypoint;
+use super::volumes_out::VolumeSpec;
 use crate::math::{Metres, Real, Vec2};
 use crate::model::ObstacleMsg;
 
@@ -19,8 +20,11 @@ pub struct Context {
     /// local problem (`None`: planned against).
     pub(super) altitudes: Vec<(String, Option<AltitudeBandMsg>, Option<String>)>,
     pub(super) uav_band: Option<AltitudeBandMsg>,
-    /// Per request obstacle: its field path and whether its outline is a footprint.
+    /// Per request obstacle (then per intent volume): its field path and whether its
+    /// outline is a footprint.
     pub(super) names: Vec<(String, bool)>,
+    /// Per intent volume: its id and its intent's priority.
+    pub(super) priorities: Vec<(String, i64)>,
     /// Per local waypoint: its field path (`global_path[i]` or a `.plan` item).
     pub(super) path_names: Vec<String>,
     /// The inclusion fences the detours were kept inside.
@@ -42,4 +46,6 @@ pub(super) struct Outputs {
     pub(super) geojson: bool,
     pub(super) safety_distance: Metres,
     pub(super) confidence: Real,
+    /// What to draw the F3548 volumes with, when asked for.
+    pub(super) f3548: Option<VolumeSpec>,
 }

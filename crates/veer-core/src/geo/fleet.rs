@@ -82,6 +82,7 @@ pub fn plan(
                     threat,
                     reason,
                     altitude_m: bands[j].0,
+                    priority: None,
                 }
             })
             .collect();
@@ -153,6 +154,8 @@ fn own_request(
         planner: Some(planner),
         outputs: u.outputs.clone(),
         previous_plan: u.previous_plan.clone(),
+        operational_intents: req.operational_intents.clone(),
+        priority: u.priority,
     }
 }
 

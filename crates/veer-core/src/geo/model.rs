@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::f3548::{OperationalIntentMsg, Volume4DMsg};
 use crate::model::{
     MotionMsg, PlanResponse, PlannerMsg, PointMsg, PredictResponse, SeparationMsg, SourceMsg,
     TrackingMsg, present,
@@ -148,6 +149,13 @@ pub struct GeoUavMsg {
     /// Closest two consecutive waypoints of a replanned answer may be, metres (default 1,
     /// 0 for no bound).
     pub min_waypoint_spacing_m: Option<f64>,
+    /// How far it may stray from its path sideways (navigation and flight-technical error),
+    /// metres (default 10; DESIGN §9.7): its F3548 volumes are that wide.
+    pub lateral_error_m: Option<f64>,
+    /// How far it may stray from its altitude, metres (default 10).
+    pub vertical_error_m: Option<f64>,
+    /// How far ahead of or behind its plan's times it may run, seconds (default 5).
+    pub time_error_s: Option<f64>,
 }
 
 /// Whether an obstacle was planned against, and why not.
@@ -163,6 +171,9 @@ pub struct GeoObstacleResultMsg {
     /// The altitudes it occupies over the plan, when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub altitude_m: Option<AltitudeBandMsg>,
+    /// An operational intent's priority (for its volumes only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub priority: Option<i64>,
 }
 
 /// Wind, by its north and east components (the direction it blows towards).
@@ -211,6 +222,12 @@ pub struct GeoPlanRequest {
     pub outputs: Vec<OutputMsg>,
     /// The path the vehicle is flying now, as the last answer's `path` (DESIGN §5.6).
     pub previous_plan: Option<GeoPreviousPlanMsg>,
+    /// Other operators' ASTM F3548 operational intents (DESIGN §9.7).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub operational_intents: Vec<OperationalIntentMsg>,
+    /// This flight's F3548 priority (default 0): it keeps clear of the intents of its own
+    /// priority and higher.
+    pub priority: Option<i64>,
 }
 
 /// The path the vehicle is flying now, in degrees.
@@ -229,6 +246,8 @@ pub enum OutputMsg {
     QgcPlan,
     /// The answer as a GeoJSON FeatureCollection.
     Geojson,
+    /// The answer's path as ASTM F3548 `Volume4D`s (DESIGN §9.7).
+    F3548Volumes,
 }
 
 /// A waypoint of the answer.
@@ -278,6 +297,9 @@ pub struct GeoPlanResponse {
     /// When infeasible: the escape move of `local.escape` in degrees (not a safe path).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub escape: Vec<GeoPathPointMsg>,
+    /// The path as F3548 volumes (when asked for in `outputs` and the answer has a path).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub f3548_volumes: Vec<Volume4DMsg>,
 }
 
 /// `POST /v1/geo/predict` body.
@@ -394,6 +416,10 @@ pub struct GeoFleetPlanRequest {
     pub tracking: Option<TrackingMsg>,
     /// Planner options, the same for every UAV (one seed for all).
     pub planner: Option<PlannerMsg>,
+    /// Other operators' F3548 operational intents: each UAV keeps clear of those of its
+    /// `priority` and higher.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub operational_intents: Vec<OperationalIntentMsg>,
 }
 
 /// One UAV's answer in a geographic fleet.

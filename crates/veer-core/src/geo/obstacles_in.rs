@@ -121,6 +121,7 @@ pub(super) fn obstacle(
         intent_sigma_m: o.intent_sigma_m,
         intent_sigma_growth_m_s: o.intent_sigma_growth_m_s,
         time_window: None,
+        clearance_m: None,
     }
 }
 

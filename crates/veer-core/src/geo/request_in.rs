@@ -5,13 +5,18 @@ use jiff::Timestamp;
 
 use super::context::{Context, Outputs};
 use super::frame::{Frame, LatLon};
+use super::intents_in;
+use super::model::AltitudeBandMsg;
 use super::model::{GeoObstacleMsg, GeoPlanRequest, GeoPositionMsg, GeoPredictRequest, OutputMsg};
 use super::obstacles_in::{fence_walls, obstacle, obstacle_band, uav_band};
 use super::projector::{GeoChecker, Projector};
 use super::qgc_out::{self, MissionWaypoint};
+use super::volumes_out::{CUT_SLACK_S, VolumeSpec};
 use super::{geojson_in, qgc_in, time};
-use crate::math::{Metres, Real, Vec2};
-use crate::model::{ObstacleMsg, PlanRequest, PointMsg, PredictRequest, PreviousPlanMsg, UavMsg};
+use crate::math::{Metres, Real, Seconds, Vec2};
+use crate::model::{
+    ObstacleMsg, PlanRequest, PointMsg, PredictRequest, PreviousPlanMsg, TimeWindowMsg, UavMsg,
+};
 use crate::validate::{Limits, ValidationError};
 
 /// Checks the obstacles' counts against the limits (the local validator's, applied before
@@ -107,6 +112,59 @@ pub(super) fn frame_of(
     }
 }
 
+/// How much farther than its own volumes reach the flight keeps from another operator's
+/// intent, metres: what keeps them apart through the round-off of two projections.
+pub(super) const INTENT_CLEARANCE_SLACK_M: Metres = 0.01;
+/// Default `uav.lateral_error_m`, metres: GNSS (a few metres, 95 %) and a small multirotor's
+/// flight-technical error together.
+pub const DEFAULT_LATERAL_ERROR_M: Metres = 10.0;
+/// Default `uav.vertical_error_m`, metres.
+pub const DEFAULT_VERTICAL_ERROR_M: Metres = 10.0;
+/// Default `uav.time_error_s`, seconds: how far a vehicle that replans every second may run
+/// from its plan's times.
+pub const DEFAULT_TIME_ERROR_S: Seconds = 5.0;
+/// The largest lateral and vertical error taken, metres.
+const MAX_ERROR_M: Metres = 1000.0;
+/// The largest time error taken, seconds.
+const MAX_TIME_ERROR_S: Seconds = 3600.0;
+
+/// The UAV's lateral error, vertical error and time error, checked.
+fn uav_errors(v: &mut GeoChecker, req: &GeoPlanRequest) -> (Metres, Metres, Seconds) {
+    let mut take = |field: &str, given: Option<Real>, default: Real, lo_open: bool, hi: Real| {
+        let x = given.unwrap_or(default);
+        let low = if lo_open { x > 0.0 } else { x >= 0.0 };
+        if !(x.is_finite() && low && x <= hi) {
+            let bound = if lo_open { "> 0" } else { "≥ 0" };
+            v.fail(field, format!("must be {bound} and ≤ {hi}, got {x}"));
+            return default;
+        }
+        x
+    };
+    (
+        take(
+            "uav.lateral_error_m",
+            req.uav.lateral_error_m,
+            DEFAULT_LATERAL_ERROR_M,
+            true,
+            MAX_ERROR_M,
+        ),
+        take(
+            "uav.vertical_error_m",
+            req.uav.vertical_error_m,
+            DEFAULT_VERTICAL_ERROR_M,
+            false,
+            MAX_ERROR_M,
+        ),
+        take(
+            "uav.time_error_s",
+            req.uav.time_error_s,
+            DEFAULT_TIME_ERROR_S,
+            false,
+            MAX_TIME_ERROR_S,
+        ),
+    )
+}
+
 /// The local plan request and the context to convert its answer.
 pub(super) fn plan_to_local(
     req: &GeoPlanRequest,
@@ -170,6 +228,26 @@ pub(super) fn plan_to_local(
             warnings.extend(converted.warnings);
             all.extend(converted.obstacles);
         }
+    }
+    let intent_volumes: usize = req
+        .operational_intents
+        .iter()
+        .map(|i| {
+            i.details
+                .volumes
+                .len()
+                .max(i.details.off_nominal_volumes.len())
+        })
+        .sum();
+    if all.len() + intent_volumes > limits.max_obstacles && intent_volumes > 0 {
+        v.fail(
+            "operational_intents",
+            format!(
+                "with the other obstacles, at most {} obstacles and intent volumes, got {}",
+                limits.max_obstacles,
+                all.len() + intent_volumes
+            ),
+        );
     }
     if all.len() > limits.max_obstacles {
         v.fail(
@@ -281,6 +359,100 @@ pub(super) fn plan_to_local(
         }
         altitudes.push((id, band, cleared));
     }
+    let mut names: Vec<(String, bool)> = all
+        .iter()
+        .map(|(f, o)| (f.clone(), o.footprint.is_some()))
+        .collect();
+    // Other operators' intents: each volume an outline there only in its window, kept clear
+    // by the lateral error on top of the safety distance (DESIGN §9.7).
+    let errors = uav_errors(&mut v, req);
+    let own_priority = req.priority.unwrap_or(0);
+    let spec_band = uav_band.unwrap_or(AltitudeBandMsg { min: 0.0, max: 0.0 });
+    let mut spec = VolumeSpec {
+        lateral: errors.0,
+        vertical: errors.1,
+        time: errors.2,
+        band: spec_band,
+        avoided: Vec::new(),
+    };
+    let intent_volumes = intents_in::volumes(
+        &mut v,
+        &mut p,
+        epoch,
+        req.epoch.is_some(),
+        &req.operational_intents,
+        limits.max_vertices,
+    );
+    let mut priorities = Vec::new();
+    for iv in intent_volumes {
+        let vertical = vertical_safety.max(spec.vertical);
+        let cleared = if iv.priority < own_priority {
+            Some(format!(
+                "priority {} is below this flight's {own_priority}: not kept clear of",
+                iv.priority
+            ))
+        } else {
+            match uav_band {
+                Some(u) if iv.band.gap(u) > vertical => Some(format!(
+                    "altitude {:.0}-{:.0} m stays {:.0} m clear of the UAV's {:.0}-{:.0} m \
+                     (vertical safety {vertical} m)",
+                    iv.band.min,
+                    iv.band.max,
+                    iv.band.gap(u),
+                    u.min,
+                    u.max
+                )),
+                Some(_) => None,
+                None => {
+                    unused_bands = true;
+                    None
+                }
+            }
+        };
+        let widen = spec.time + CUT_SLACK_S;
+        let local = ObstacleMsg {
+            id: Some(iv.id.clone()),
+            polygon: iv
+                .outline
+                .iter()
+                .map(|q| PointMsg { x: q.x, y: q.y })
+                .collect(),
+            time_window: Some(TimeWindowMsg {
+                start: iv.window.start - widen,
+                end: iv.window.end + widen,
+            }),
+            clearance_m: Some(
+                (spec.outer_radius() + INTENT_CLEARANCE_SLACK_M - req.uav.safety_distance).max(0.0),
+            ),
+            ..ObstacleMsg::default()
+        };
+        if want_geojson {
+            drawn.push((local.clone(), cleared.is_none()));
+        }
+        if cleared.is_none() {
+            obstacles.push(local);
+            spec.avoided.push(iv.clone());
+        }
+        priorities.push((iv.id.clone(), iv.priority));
+        altitudes.push((iv.id, Some(iv.band), cleared));
+        names.push((iv.field, false));
+    }
+    let want_volumes = req.outputs.contains(&OutputMsg::F3548Volumes);
+    if want_volumes && uav_band.is_none() {
+        v.fail(
+            "outputs",
+            "f3548_volumes need the UAV's altitude: give the waypoints' `altitude_m` or \
+             `uav.altitude_m`",
+        );
+    }
+    // Without an epoch the intents have already said so.
+    if want_volumes && epoch.is_none() && req.epoch.is_none() && req.operational_intents.is_empty()
+    {
+        v.fail(
+            "epoch",
+            "f3548_volumes are timed in UTC: give the request's `epoch` (the instant of t = 0)",
+        );
+    }
     if unused_bands {
         warnings.push(
             "obstacles have altitudes but the UAV has none (waypoint `altitude_m` or \
@@ -330,6 +502,7 @@ pub(super) fn plan_to_local(
             .tracking
             .and_then(|t| t.confidence)
             .unwrap_or(crate::prediction::DEFAULT_CONFIDENCE),
+        f3548: want_volumes.then_some(spec),
     };
     let previous_plan = req.previous_plan.as_ref().map(|prev| PreviousPlanMsg {
         path: prev
@@ -372,10 +545,8 @@ pub(super) fn plan_to_local(
             warnings,
             altitudes,
             uav_band,
-            names: all
-                .iter()
-                .map(|(f, o)| (f.clone(), o.footprint.is_some()))
-                .collect(),
+            names,
+            priorities,
             path_names: path.into_iter().map(|(f, _)| f).collect(),
             inclusions: mission
                 .iter()
@@ -435,6 +606,7 @@ pub(super) fn predict_to_local(
                 .enumerate()
                 .map(|(i, o)| (format!("obstacles[{i}]"), o.footprint.is_some()))
                 .collect(),
+            priorities: Vec::new(),
             path_names: Vec::new(),
             inclusions: Vec::new(),
             outputs: Outputs::default(),

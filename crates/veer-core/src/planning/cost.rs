@@ -504,6 +504,7 @@ mod tests {
                 prediction: &fixed,
                 relative: false,
                 window: None,
+                clearance: 0.0,
             }];
             if with_mover {
                 inputs.push(FieldInput {
@@ -511,6 +512,7 @@ mod tests {
                     prediction: &moving,
                     relative: true,
                     window: None,
+                    clearance: 0.0,
                 });
             }
             let field =

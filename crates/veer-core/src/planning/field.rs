@@ -175,6 +175,8 @@ pub struct FieldInput<'a> {
     pub relative: bool,
     /// When a static obstacle exists (DESIGN §3.10); `None`: always.
     pub window: Option<TimeWindow>,
+    /// What a static obstacle needs beyond the safety distance (DESIGN §3.10).
+    pub clearance: Metres,
 }
 
 impl ObstacleField {
@@ -1031,7 +1033,7 @@ fn prepare(
         } else {
             Vec2::zeros()
         };
-        let margin = safety + k * now.sigma;
+        let margin = safety + input.clearance + k * now.sigma;
         let polygon = input.polygon.translated(offset);
         let reach = polygon.aabb().expanded(margin + SAFETY_SLACK);
         let covariance = if input.relative && now.covariance.iter().all(|c| c.is_finite()) {
@@ -1290,6 +1292,7 @@ mod tests {
                 prediction,
                 relative: *relative,
                 window: None,
+                clearance: 0.0,
             })
             .collect();
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(1.5, 2.0), 0.0, 120.0);
@@ -1369,6 +1372,7 @@ mod tests {
                 prediction,
                 relative: true,
                 window: None,
+                clearance: 0.0,
             })
             .collect();
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(1.0, 2.0), 0.0, 40.0);
@@ -1425,6 +1429,7 @@ mod tests {
             prediction: &prediction,
             relative: true,
             window: None,
+            clearance: 0.0,
         };
         let rule = |hard: Seconds| SafetyRule {
             hard_horizon: hard,
@@ -1503,6 +1508,7 @@ mod tests {
                 prediction: &prediction,
                 relative: true,
                 window: None,
+                clearance: 0.0,
             };
             let field = ObstacleField::new(&[input], rule, 0.0, 60.0);
             let closed = &field.obstacles[0];

@@ -146,6 +146,7 @@ pub(super) fn obstacle_field_for(
             prediction: p,
             relative: o.is_relative(),
             window: o.window,
+            clearance: o.clearance,
         })
         .collect();
     ObstacleField::new(&inputs, rule, input.start_time, t_end)

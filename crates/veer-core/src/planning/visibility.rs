@@ -260,6 +260,7 @@ mod tests {
             prediction: &prediction,
             relative: false,
             window: None,
+            clearance: 0.0,
         }];
         let m = 0.5;
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(m, 2.0), 0.0, 100.0);
@@ -310,6 +311,7 @@ mod tests {
                 prediction: &prediction,
                 relative: false,
                 window: None,
+                clearance: 0.0,
             })
             .collect();
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.4, 2.0), 0.0, 100.0);
@@ -355,6 +357,7 @@ mod tests {
             prediction: &prediction,
             relative: true,
             window: None,
+            clearance: 0.0,
         }];
         let field = ObstacleField::new(&inputs, SafetyRule::hard_throughout(0.5, 2.0), 0.0, 100.0);
         let problem = across(&field);

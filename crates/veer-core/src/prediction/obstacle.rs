@@ -7,7 +7,7 @@ use super::predictor::Prediction;
 use super::track::Track;
 use super::tuning::TrackingParams;
 use crate::geometry::Polygon;
-use crate::math::TimeWindow;
+use crate::math::{Metres, TimeWindow};
 
 /// One obstacle of a validated request.
 #[derive(Debug, Clone)]
@@ -25,6 +25,9 @@ pub struct ObstacleInput {
     /// When it exists, for a static polygon that comes and goes (DESIGN §3.10); `None`:
     /// always.
     pub window: Option<TimeWindow>,
+    /// Clearance it needs beyond the safety distance (0 but for a static polygon that asks
+    /// for more).
+    pub clearance: Metres,
 }
 
 impl ObstacleInput {
