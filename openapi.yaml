@@ -181,10 +181,11 @@ paths:
           required: false
           description: >-
             Answer with just one document: `qgc_plan` (the replanned `.plan`, as
-            application/json) or `geojson` (application/geo+json)
+            application/json), `geojson` (application/geo+json) or `f3548_volumes` (the
+            path's F3548 volumes, a JSON array of `Volume4D`)
           schema:
             type: string
-            enum: [qgc_plan, geojson]
+            enum: [qgc_plan, geojson, f3548_volumes]
       requestBody:
         required: true
         content:
@@ -201,6 +202,9 @@ paths:
                 oneOf:
                   - $ref: '#/components/schemas/GeoPlanResponse'
                   - $ref: '#/components/schemas/QgcPlan'
+                  - type: array
+                    items:
+                      $ref: '#/components/schemas/Volume4D'
             application/geo+json:
               schema:
                 $ref: '#/components/schemas/GeoJsonAnswer'
@@ -1552,6 +1556,21 @@ components:
           minimum: 0
           maximum: 1000
           description: Closest two consecutive waypoints of a replanned answer may be, metres (default 1, 0 for no bound); closer ones are merged where every margin still holds, and a warning names any pair that could not be
+        lateral_error_m:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 1000
+          description: How far it may stray sideways from its path (navigation and flight-technical error), metres (default 10); its `f3548_volumes` are that wide
+        vertical_error_m:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: How far it may stray from its altitude, metres (default 10)
+        time_error_s:
+          type: number
+          minimum: 0
+          maximum: 3600
+          description: How far ahead of or behind its plan's times it may run, seconds (default 5); widens its volumes' times and the intents it keeps clear of
     GeoObstacleResult:
       type: object
       additionalProperties: false
@@ -1566,6 +1585,10 @@ components:
           type: string
         altitude_m:
           $ref: '#/components/schemas/AltitudeBand'
+        priority:
+          type: integer
+          format: int64
+          description: An operational intent's priority (its volumes only)
     GeoJsonFeatureCollection:
       type: object
       description: >-
@@ -1653,12 +1676,29 @@ components:
           description: >-
             Documents to add to the answer: `qgc_plan`, the mission (the request's `.plan`,
             or one made from `global_path`) with the detours spliced in as NAV_WAYPOINT items;
-            `geojson`, the answer as a FeatureCollection
+            `geojson`, the answer as a FeatureCollection; `f3548_volumes`, the path as F3548
+            `Volume4D`s (needs `epoch` and the UAV's altitude)
           items:
             type: string
-            enum: [qgc_plan, geojson]
+            enum: [qgc_plan, geojson, f3548_volumes]
         previous_plan:
           $ref: '#/components/schemas/GeoPreviousPlan'
+        operational_intents:
+          type: array
+          description: >-
+            Other operators' ASTM F3548 operational intents (DESIGN §9.7), as the UTM API
+            spells them; `reference` may be left out. Each volume is an obstacle there
+            only from its `time_start` to its `time_end` (widened by `uav.time_error_s`) and
+            between its altitudes (W84 metres, compared with the UAV's as given): Accepted
+            and Activated intents fly `volumes`, Nonconforming and Contingent ones
+            `off_nominal_volumes`. Intents of a lower `priority` than this flight's are
+            reported, not avoided. Needs `epoch`
+          items:
+            $ref: '#/components/schemas/OperationalIntent'
+        priority:
+          type: integer
+          format: int64
+          description: This flight's F3548 priority (default 0)
     GeoFleetUav:
       type: object
       description: One UAV of a geographic fleet, its own part of a `GeoPlanRequest`
@@ -1705,7 +1745,7 @@ components:
           description: Documents to add to its answer, as in `GeoPlanRequest`
           items:
             type: string
-            enum: [qgc_plan, geojson]
+            enum: [qgc_plan, geojson, f3548_volumes]
     GeoFleetPlanRequest:
       type: object
       additionalProperties: false
@@ -1734,6 +1774,13 @@ components:
           $ref: '#/components/schemas/Tracking'
         planner:
           $ref: '#/components/schemas/Planner'
+        operational_intents:
+          type: array
+          description: >-
+            Other operators' F3548 operational intents, as in `GeoPlanRequest`: each UAV
+            keeps clear of those of its `priority` and higher
+          items:
+            $ref: '#/components/schemas/OperationalIntent'
     GeoFleetUavResult:
       type: object
       additionalProperties: false
@@ -1849,6 +1896,189 @@ components:
           description: When infeasible, `local.escape` in degrees (not a safe path)
           items:
             $ref: '#/components/schemas/GeoPathPoint'
+        f3548_volumes:
+          type: array
+          description: >-
+            When asked for in `outputs` and the answer has a path: the path as F3548
+            volumes (DESIGN §9.7), each a stretch buffered by `uav.lateral_error_m` (a
+            convex polygon), its times widened by `uav.time_error_s`, between the UAV's
+            altitudes widened by `uav.vertical_error_m`; none meets an intent of this
+            flight's priority or higher
+          items:
+            $ref: '#/components/schemas/Volume4D'
+    LatLngPoint:
+      type: object
+      description: F3548 `LatLngPoint`
+      additionalProperties: false
+      required: [lat, lng]
+      properties:
+        lat:
+          type: number
+          format: double
+          minimum: -90
+          maximum: 90
+        lng:
+          type: number
+          format: double
+          minimum: -180
+          maximum: 180
+    Altitude:
+      type: object
+      description: F3548 `Altitude`
+      additionalProperties: false
+      required: [value, reference, units]
+      properties:
+        value:
+          type: number
+          format: double
+          minimum: -8000
+          maximum: 100000
+        reference:
+          type: string
+          enum: [W84]
+        units:
+          type: string
+          enum: [M]
+    Radius:
+      type: object
+      description: F3548 `Radius`
+      additionalProperties: false
+      required: [value, units]
+      properties:
+        value:
+          type: number
+          format: float
+          exclusiveMinimum: 0
+        units:
+          type: string
+          enum: [M]
+    Time:
+      type: object
+      description: F3548 `Time`
+      additionalProperties: false
+      required: [value, format]
+      properties:
+        value:
+          type: string
+          format: date-time
+          description: RFC 3339; the time zone must be `Z`
+        format:
+          type: string
+          enum: [RFC3339]
+    Circle:
+      type: object
+      description: F3548 `Circle`
+      additionalProperties: false
+      properties:
+        center:
+          $ref: '#/components/schemas/LatLngPoint'
+        radius:
+          $ref: '#/components/schemas/Radius'
+    Polygon:
+      type: object
+      description: >-
+        F3548 `Polygon`: edges are the shortest paths between vertices, which may not be
+        duplicated (the last is not the first again)
+      additionalProperties: false
+      required: [vertices]
+      properties:
+        vertices:
+          type: array
+          minItems: 3
+          items:
+            $ref: '#/components/schemas/LatLngPoint'
+    Volume3D:
+      type: object
+      description: F3548 `Volume3D`; exactly one outline
+      additionalProperties: false
+      properties:
+        outline_circle:
+          $ref: '#/components/schemas/Circle'
+        outline_polygon:
+          $ref: '#/components/schemas/Polygon'
+        altitude_lower:
+          $ref: '#/components/schemas/Altitude'
+        altitude_upper:
+          $ref: '#/components/schemas/Altitude'
+    Volume4D:
+      type: object
+      description: F3548 `Volume4D`
+      additionalProperties: false
+      required: [volume]
+      properties:
+        volume:
+          $ref: '#/components/schemas/Volume3D'
+        time_start:
+          $ref: '#/components/schemas/Time'
+        time_end:
+          $ref: '#/components/schemas/Time'
+    OperationalIntentReference:
+      type: object
+      description: >-
+        F3548 `OperationalIntentReference`. The API also requires `manager`,
+        `uss_availability`, `version`, `time_start`, `time_end`, `uss_base_url` and
+        `subscription_id`; veer plans with `id` (1 to 100 bytes) and `state` and checks the
+        others it is given
+      additionalProperties: false
+      required: [id, state]
+      properties:
+        id:
+          type: string
+          minLength: 1
+          maxLength: 100
+        manager:
+          type: string
+        uss_availability:
+          type: string
+          enum: [Unknown, Normal, Down]
+        version:
+          type: integer
+          format: int32
+        state:
+          type: string
+          enum: [Accepted, Activated, Nonconforming, Contingent]
+        ovn:
+          type: string
+          minLength: 16
+          maxLength: 128
+        time_start:
+          $ref: '#/components/schemas/Time'
+        time_end:
+          $ref: '#/components/schemas/Time'
+        uss_base_url:
+          type: string
+        subscription_id:
+          type: string
+    OperationalIntentDetails:
+      type: object
+      description: F3548 `OperationalIntentDetails`
+      additionalProperties: false
+      properties:
+        volumes:
+          type: array
+          default: []
+          items:
+            $ref: '#/components/schemas/Volume4D'
+        off_nominal_volumes:
+          type: array
+          default: []
+          items:
+            $ref: '#/components/schemas/Volume4D'
+        priority:
+          type: integer
+          default: 0
+    OperationalIntent:
+      type: object
+      description: >-
+        F3548 `OperationalIntent`. veer also takes one without `reference` (its `volumes`
+        are flown, its id is `intent-<index>`)
+      required: [details]
+      additionalProperties: false
+      properties:
+        reference:
+          $ref: '#/components/schemas/OperationalIntentReference'
+        details:
+          $ref: '#/components/schemas/OperationalIntentDetails'
     QgcPlan:
       type: object
       description: >-

@@ -431,6 +431,18 @@ const MIRRORS: &[(&str, &str)] = &[
     ("GeoFleetPlanRequest", "GeoFleetPlanRequest"),
     ("GeoFleetUavResult", "GeoFleetUavResult"),
     ("GeoFleetPlanResponse", "GeoFleetPlanResponse"),
+    ("TimeWindow", "TimeWindow"),
+    ("LatLngPoint", "LatLngPoint"),
+    ("Altitude", "Altitude"),
+    ("Radius", "Radius"),
+    ("Time", "Time"),
+    ("Circle", "Circle"),
+    ("Polygon", "Polygon"),
+    ("Volume3D", "Volume3D"),
+    ("Volume4D", "Volume4D"),
+    ("OperationalIntentReference", "OperationalIntentReference"),
+    ("OperationalIntentDetails", "OperationalIntentDetails"),
+    ("OperationalIntent", "OperationalIntent"),
 ];
 
 #[test]

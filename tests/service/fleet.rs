@@ -25,7 +25,7 @@ fn request() -> FleetPlanRequest {
 }
 
 /// The fields a 422 problem names, in order.
-async fn problem_fields(resp: reqwest::Response) -> Vec<String> {
+pub async fn problem_fields(resp: reqwest::Response) -> Vec<String> {
     let problem: serde_json::Value = resp.json().await.expect("a problem");
     problem["errors"]
         .as_array()
@@ -36,7 +36,7 @@ async fn problem_fields(resp: reqwest::Response) -> Vec<String> {
 }
 
 /// The fields an INVALID_ARGUMENT status names, in order.
-fn violation_fields(status: &tonic::Status) -> Vec<String> {
+pub fn violation_fields(status: &tonic::Status) -> Vec<String> {
     status
         .get_details_bad_request()
         .expect("BadRequest details")

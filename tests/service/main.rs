@@ -17,4 +17,5 @@ mod process;
 mod rest;
 mod schemathesis;
 mod security;
+mod utm;
 mod viewer;

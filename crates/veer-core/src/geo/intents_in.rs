@@ -68,6 +68,30 @@ pub(super) fn volumes(
                         format!("must be 1 to {MAX_ID_BYTES} bytes"),
                     );
                 }
+                if let Some(a) = r.uss_availability.as_deref()
+                    && !matches!(a, "Unknown" | "Normal" | "Down")
+                {
+                    v.fail(
+                        format!("{field}.reference.uss_availability"),
+                        format!("must be Unknown, Normal or Down, got {a:?}"),
+                    );
+                }
+                if let Some(n) = r.version
+                    && i32::try_from(n).is_err()
+                {
+                    v.fail(
+                        format!("{field}.reference.version"),
+                        format!("must be a 32-bit integer, got {n}"),
+                    );
+                }
+                if let Some(ovn) = r.ovn.as_deref()
+                    && !(16..=128).contains(&ovn.chars().count())
+                {
+                    v.fail(
+                        format!("{field}.reference.ovn"),
+                        "must be 16 to 128 characters",
+                    );
+                }
                 for (name, t) in [("time_start", &r.time_start), ("time_end", &r.time_end)] {
                     if let Some(t) = t {
                         instant(v, &format!("{field}.reference.{name}"), t);
