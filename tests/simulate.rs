@@ -104,6 +104,12 @@ fn veer_simulate_writes_its_summary_log_and_figures() {
         log.lines().count() as u64,
         summary["replans"].as_u64().expect("replans")
     );
+    // Each answer's F3548 volumes hold every point flown on it.
+    assert_eq!(summary["volumes_hold_flown"], 1.0);
+    let first = summary["first_volumes_vs_extent"]
+        .as_f64()
+        .expect("a ratio");
+    assert!(first > 0.0 && first < 1.0, "{first}");
     for line in log.lines() {
         let r: serde_json::Value = serde_json::from_str(line).expect("one JSON object per line");
         assert!(r["status"].is_string() && r["flew"].is_string());

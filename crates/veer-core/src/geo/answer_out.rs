@@ -10,7 +10,7 @@ use super::model::{
 };
 use super::qgc_out::{self, FlownPoint};
 use super::time;
-use super::volumes_out::{self, LocalVolume, VolumeSpec};
+use super::volumes_out::{self, PathVolume, VolumeSpec};
 use crate::error::Error;
 use crate::math::{Real, Vec2};
 use crate::model::{PlanResponse, PredictResponse, StatusMsg};
@@ -260,7 +260,7 @@ impl Context {
     }
 
     /// A local volume as F3548 spells it.
-    fn volume4d(&self, v: &LocalVolume, spec: &VolumeSpec) -> Volume4DMsg {
+    fn volume4d(&self, v: &PathVolume, spec: &VolumeSpec) -> Volume4DMsg {
         let band = spec.volume_band();
         let altitude = |value: Real| AltitudeMsg {
             value,

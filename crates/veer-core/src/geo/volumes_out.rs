@@ -52,10 +52,25 @@ impl VolumeSpec {
 
 /// One volume in the local frame.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct LocalVolume {
+pub struct PathVolume {
     /// Counter-clockwise, convex.
-    pub(super) outline: Vec<Vec2>,
-    pub(super) window: TimeWindow,
+    pub outline: Vec<Vec2>,
+    /// When.
+    pub window: TimeWindow,
+}
+
+/// The volumes of a timed path in the local frame, with no intent to keep clear of: what
+/// `f3548_volumes` draws for it (DESIGN §9.7), for the closed loop's measure.
+#[must_use]
+pub fn path_volumes(path: &[(Vec2, Seconds)], lateral: Metres, time: Seconds) -> Vec<PathVolume> {
+    let spec = VolumeSpec {
+        lateral,
+        vertical: 0.0,
+        time,
+        band: AltitudeBandMsg { min: 0.0, max: 0.0 },
+        avoided: Vec::new(),
+    };
+    volumes(path, &spec)
 }
 
 /// A stretch of the path: flown from `a` at `ta` to `b` at `tb`.
@@ -68,7 +83,7 @@ struct Stretch {
 }
 
 /// The volumes of the timed path `path` (waypoints and arrival times, in order).
-pub(super) fn volumes(path: &[(Vec2, Seconds)], spec: &VolumeSpec) -> Vec<LocalVolume> {
+pub(super) fn volumes(path: &[(Vec2, Seconds)], spec: &VolumeSpec) -> Vec<PathVolume> {
     let stretches = stretches(path, spec);
     let mut out = Vec::new();
     let mut k = 0;
@@ -137,7 +152,7 @@ fn stretches(path: &[(Vec2, Seconds)], spec: &VolumeSpec) -> Vec<Stretch> {
 
 /// The one volume holding `stretches`: the hull of the lateral error's polygons around
 /// their ends, from the first start to the last end, widened by the time error.
-fn volume_of(stretches: &[Stretch], spec: &VolumeSpec) -> LocalVolume {
+fn volume_of(stretches: &[Stretch], spec: &VolumeSpec) -> PathVolume {
     let r = spec.outer_radius();
     let corners: Vec<_> = stretches
         .iter()
@@ -154,7 +169,7 @@ fn volume_of(stretches: &[Stretch], spec: &VolumeSpec) -> LocalVolume {
         .map(|p| Vec2::new(p.x, p.y))
         .collect();
     let (first, last) = (stretches[0], stretches[stretches.len() - 1]);
-    LocalVolume {
+    PathVolume {
         outline,
         window: TimeWindow {
             start: first.ta - spec.time,
@@ -164,12 +179,12 @@ fn volume_of(stretches: &[Stretch], spec: &VolumeSpec) -> LocalVolume {
 }
 
 /// Area × time, m²·s.
-fn cost(v: &LocalVolume) -> Real {
+fn cost(v: &PathVolume) -> Real {
     area(&v.outline) * (v.window.end - v.window.start)
 }
 
 /// Whether `v` meets an intent the flight keeps clear of, in time, altitude and outline.
-fn meets_any(v: &LocalVolume, spec: &VolumeSpec) -> bool {
+fn meets_any(v: &PathVolume, spec: &VolumeSpec) -> bool {
     let band = spec.volume_band();
     spec.avoided
         .iter()
@@ -179,7 +194,7 @@ fn meets_any(v: &LocalVolume, spec: &VolumeSpec) -> bool {
 /// Whether two volumes share a point: their times overlap for more than an instant, their
 /// bands overlap, and their outlines meet.
 pub(super) fn meets(
-    v: &LocalVolume,
+    v: &PathVolume,
     band: AltitudeBandMsg,
     outline: &[Vec2],
     other_band: AltitudeBandMsg,
@@ -192,7 +207,7 @@ pub(super) fn meets(
 }
 
 /// The area of a simple polygon, m².
-pub(super) fn area(ring: &[Vec2]) -> Real {
+pub fn area(ring: &[Vec2]) -> Real {
     let n = ring.len();
     0.5 * (0..n)
         .map(|i| {

@@ -7,6 +7,10 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use veer_core::engine::{self, Control};
+use veer_core::geo::{
+    DEFAULT_LATERAL_ERROR_M, DEFAULT_TIME_ERROR_S, PathVolume, area, path_volumes,
+};
+use veer_core::math::Vec2;
 use veer_core::model::{
     ContinuityCauseMsg, ContinuityKindMsg, ObservationMsg, ObstacleMsg, PathPointMsg, PlanRequest,
     PlanResponse, PlannerMsg, PointMsg, PreviousPlanMsg, StatusMsg, UavMsg,
@@ -60,6 +64,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
     let mut arrived = false;
     let (mut collided, mut inside, mut min_clearance) = (false, 0.0, f64::INFINITY);
     let mut escape_clearance: Option<f64> = None;
+    let mut volumes = VolumeTally::default();
     while t < max_duration {
         let mut req = request(
             s,
@@ -86,6 +91,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             }
         };
         let until = t + s.replan_period_s;
+        let own = (flew == "plan").then(|| volumes.plan(&path));
         // Fly it, checking the truth densely.
         let mut step_min = f64::INFINITY;
         let end_t = path.last().map_or(t, |p| p.t);
@@ -110,7 +116,11 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
                 inside += next - tau;
             }
             tau = next;
-            flown.push((tau, at_time(&path, tau)));
+            let here = at_time(&path, tau);
+            if let Some(own) = &own {
+                volumes.flown(own, tau, here);
+            }
+            flown.push((tau, here));
         }
         min_clearance = min_clearance.min(step_min);
         if flew == "escape" {
@@ -177,6 +187,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
             inside,
             escape_clearance,
             global_length,
+            volumes,
         },
         s.uav
             .min_waypoint_spacing_m
@@ -335,6 +346,75 @@ pub(super) struct Outcome {
     inside: f64,
     escape_clearance: Option<f64>,
     global_length: f64,
+    volumes: VolumeTally,
+}
+
+/// How the F3548 volumes of the answers hold what the vehicle flies (DESIGN §9.7): each
+/// answer's volumes (with the default lateral and time errors) against the points flown on
+/// it, the first answer's against every point flown on a plan, and the first answer's
+/// area × time against one box in space and time around its path.
+#[derive(Debug, Default)]
+pub(super) struct VolumeTally {
+    first: Option<Vec<PathVolume>>,
+    first_vs_extent: Option<f64>,
+    /// Points flown on a plan, and of those, inside its own volumes and the first's.
+    points: usize,
+    in_own: usize,
+    in_first: usize,
+}
+
+impl VolumeTally {
+    /// The volumes of a plan about to be flown (the first one kept).
+    fn plan(&mut self, path: &[PathPointMsg]) -> Vec<PathVolume> {
+        let timed: Vec<(Vec2, f64)> = path.iter().map(|p| (Vec2::new(p.x, p.y), p.t)).collect();
+        let own = path_volumes(&timed, DEFAULT_LATERAL_ERROR_M, DEFAULT_TIME_ERROR_S);
+        if self.first.is_none() && !own.is_empty() {
+            let cost: f64 = own
+                .iter()
+                .map(|v| area(&v.outline) * (v.window.end - v.window.start))
+                .sum();
+            // The smallest box in space and time that holds them all.
+            let (lo, hi) = own.iter().flat_map(|v| &v.outline).fold(
+                (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY)),
+                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+            );
+            let (t0, t1) = own
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v.window.start), b.max(v.window.end))
+                });
+            let side = hi - lo;
+            self.first_vs_extent = Some(cost / (side.x * side.y * (t1 - t0)));
+            self.first = Some(own.clone());
+        }
+        own
+    }
+
+    /// A point flown on the plan whose volumes are `own`.
+    fn flown(&mut self, own: &[PathVolume], t: f64, at: Xy) {
+        let held = |vs: &[PathVolume]| {
+            vs.iter().any(|v| {
+                v.window.start <= t
+                    && t <= v.window.end
+                    && inside(&v.outline, Vec2::new(at.0, at.1))
+            })
+        };
+        self.points += 1;
+        self.in_own += usize::from(held(own));
+        self.in_first += usize::from(self.first.as_deref().is_some_and(held));
+    }
+}
+
+/// Even-odd point in polygon (the simulator's own).
+fn inside(ring: &[Vec2], p: Vec2) -> bool {
+    let mut odd = false;
+    for i in 0..ring.len() {
+        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            odd = !odd;
+        }
+    }
+    odd
 }
 
 pub(super) fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome, spacing: f64) -> Summary {
@@ -400,5 +480,12 @@ pub(super) fn summarise(log: &[Replan], flown: &[(f64, Xy)], o: Outcome, spacing
         plan_ms_p50: pct(0.5),
         plan_ms_p99: pct(0.99),
         plan_ms_max: ms.last().copied().unwrap_or(0.0),
+        volumes_hold_flown: fraction(o.volumes.in_own, o.volumes.points),
+        first_volumes_hold_flown: fraction(o.volumes.in_first, o.volumes.points),
+        first_volumes_vs_extent: o.volumes.first_vs_extent,
     }
+}
+
+fn fraction(part: usize, whole: usize) -> Option<f64> {
+    (whole > 0).then(|| part as f64 / whole as f64)
 }

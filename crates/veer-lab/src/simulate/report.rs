@@ -87,6 +87,17 @@ pub struct Summary {
     pub plan_ms_p99: f64,
     /// The slowest plan, milliseconds.
     pub plan_ms_max: f64,
+    /// Of the points flown on a plan (every 50 ms), the fraction inside that plan's own F3548
+    /// volumes (default lateral and time errors; DESIGN §9.7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub volumes_hold_flown: Option<f64>,
+    /// The same inside the first plan's volumes: how long one published intent would do.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_volumes_hold_flown: Option<f64>,
+    /// The first plan's volumes' area × time over that of the one box in space and time that
+    /// holds them all.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_volumes_vs_extent: Option<f64>,
 }
 
 /// A finished run: its summary, its replans, and what the figures draw.
