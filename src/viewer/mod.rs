@@ -47,6 +47,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         "geo-qgc-mission-with-adsb-traffic",
         include_str!("../../scenarios/geo-qgc-mission-with-adsb-traffic.json"),
     ),
+    (
+        "geo-utm-intents",
+        include_str!("../../scenarios/geo-utm-intents.json"),
+    ),
 ];
 
 /// Only veer itself: no inline script or style, no remote origin, no framing. `blob:` and

@@ -7,7 +7,7 @@ const SVG = 'http://www.w3.org/2000/svg';
 const COLORS = {
   global: '#8a8f99', local: '#1f5fbf', initial: '#d98c00', window: '#9b59b6',
   obstacle: '#444', threat: '#b3261e', margin: '#e06666', predicted: '#c0392b',
-  track: '#2c3e50', uav: '#1f5fbf', trail: '#27ae60',
+  track: '#2c3e50', uav: '#1f5fbf', trail: '#27ae60', volume: '#7a3db8',
 };
 
 const state = {
@@ -18,7 +18,8 @@ const state = {
   origin: null,     // a geographic answer's origin
   confidence: 2,    // k of the k·σ margin
   safety: 0,        // the UAV's safety distance
-  obstacles: [],    // what is drawn per obstacle: {id, world, relative, track, result}
+  obstacles: [],    // what is drawn per obstacle: {id, world, relative, track, result, window}
+  volumes: [],      // the answer's own F3548 volumes: {outline, window}
   globalPath: [],   // [[x, y]]
   replay: null,     // a simulation replay
   t: 0, tMin: 0, tMax: 0,
@@ -250,7 +251,41 @@ function geoObstacles(req, resp) {
     const ring = f.geometry.coordinates[0].map(([lon, lat]) => to(lat, lon));
     out.push({ id: pr.id, world: ring, relative: null, track: [], result: local.obstacles.find((r) => r.id === pr.id) });
   }
+  // Other operators' intent volumes are there only in their windows.
+  const windows = intentWindows(req, resp);
+  for (const o of out) if (windows.has(o.id)) o.window = windows.get(o.id);
   return out;
+}
+
+// Seconds from a geographic answer's epoch to an F3548 `Time`.
+function f3548Seconds(resp, time) {
+  return (Date.parse(time.value) - Date.parse(resp.epoch)) / 1000;
+}
+
+// When each volume of the request's F3548 intents is there, by its obstacle id (DESIGN
+// §9.7): Accepted and Activated intents fly `volumes`, the others `off_nominal_volumes`.
+function intentWindows(req, resp) {
+  const out = new Map();
+  if (!resp.epoch) return out;
+  (req.operational_intents || []).forEach((intent, i) => {
+    const ref = intent.reference;
+    const list = !ref || ref.state === 'Accepted' || ref.state === 'Activated' ? 'volumes' : 'off_nominal_volumes';
+    ((intent.details || {})[list] || []).forEach((v, j) => {
+      out.set(`${ref ? ref.id : `intent-${i}`}/${list}[${j}]`,
+        [f3548Seconds(resp, v.time_start), f3548Seconds(resp, v.time_end)]);
+    });
+  });
+  return out;
+}
+
+// The answer's own F3548 volumes in the plan's frame.
+function ownVolumes(resp) {
+  if (!resp.epoch) return [];
+  const to = projector(resp.origin);
+  return (resp.f3548_volumes || []).map((v) => ({
+    outline: v.volume.outline_polygon.vertices.map((p) => to(p.lat, p.lng)),
+    window: [f3548Seconds(resp, v.time_start), f3548Seconds(resp, v.time_end)],
+  }));
 }
 
 function geoGlobalPath(req, resp) {
@@ -273,6 +308,7 @@ function show(req, geo, resp) {
   state.confidence = rule.confidence ?? ((req.tracking && req.tracking.confidence) || 2);
   state.safety = rule.safety_distance_m ?? (req.uav ? req.uav.safety_distance : 0);
   state.obstacles = geo ? geoObstacles(req, resp) : localObstacles(req, state.local);
+  state.volumes = geo ? ownVolumes(resp) : [];
   state.globalPath = geo ? geoGlobalPath(req, resp) : (req.global_path || []).map((p) => [p.x, p.y]);
   const local = state.local;
   const path = local.path.length ? local.path : ((local.escape && local.escape.path) || []);
@@ -435,6 +471,9 @@ function draw() {
     el('line', { class: 'window', 'data-window': i, x1: w.entry.x, y1: w.entry.y, x2: w.exit.x, y2: w.exit.y, stroke: COLORS.window, 'stroke-width': 6, 'stroke-opacity': 0.35, ...thin }, g);
     el('polyline', { class: 'initial-detour', points: pointsAttr(w.initial_detour.map((p) => [p.x, p.y])), stroke: COLORS.initial, 'stroke-width': 2, 'stroke-dasharray': '2 3', ...thin }, g);
   }
+  for (const [i, v] of state.volumes.entries()) {
+    el('polygon', { class: 'own-volume', 'data-volume': i, points: pointsAttr(v.outline), fill: 'none', stroke: COLORS.volume, 'stroke-width': 1, 'stroke-dasharray': '4 3', 'vector-effect': 'non-scaling-stroke' }, g);
+  }
   const dyn = el('g', { id: 'dynamic' }, g);
   for (const o of state.obstacles) {
     if (o.relative && o.track.length) {
@@ -583,8 +622,20 @@ function drawDynamic(dyn, overlay) {
   $('time-label').textContent = `t = ${fmt(t, 2)} s`;
   const uav = uavAt(t);
   const rows = [];
+  // The answer's own volumes that hold the vehicle now.
+  for (const [i, v] of state.volumes.entries()) {
+    if (t < v.window[0] || t > v.window[1]) continue;
+    el('polygon', { class: 'own-volume current', 'data-volume': i, points: pointsAttr(v.outline), fill: COLORS.volume, 'fill-opacity': 0.12, stroke: COLORS.volume, 'stroke-width': 1.5, 'vector-effect': 'non-scaling-stroke' }, dyn);
+  }
   for (const o of state.obstacles) {
     const when = $('margin-mode').value === 'closest' && o.relative ? closestTime(o) : t;
+    // An intent's volume outside its window: only its outline, dashed.
+    if (o.window && (when < o.window[0] || when > o.window[1])) {
+      const group = el('g', { class: 'obstacle absent', 'data-id': o.id, 'data-t': when }, dyn);
+      el('polygon', { class: 'outline', points: pointsAttr(o.world || []), fill: 'none', stroke: COLORS.obstacle, 'stroke-width': 1, 'stroke-dasharray': '3 3', 'vector-effect': 'non-scaling-stroke' }, group);
+      rows.push([o, null, null]);
+      continue;
+    }
     const at = obstacleAt(o, when);
     const hard = !(when > state.hardUntil);
     const margin = state.safety + (hard ? state.confidence * at.sigma : 0);

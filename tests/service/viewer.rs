@@ -363,6 +363,32 @@ async fn the_viewer_plans_and_draws_every_bundled_scenario_in_a_real_browser() {
     assert_eq!(png[0], "image/png");
     assert!(png[1].as_u64().unwrap() > 10_000, "{png}");
 
+    // Other operators' intent volumes are drawn only while they are there (dashed outlines
+    // otherwise), and the answer's own F3548 volumes with the ones holding the UAV filled.
+    plan_from_page(&page, "geo-utm-intents").await;
+    let count = |t: f64| {
+        format!(
+            "(() => {{ const s = document.getElementById('time'); s.value = '{t}';
+                s.dispatchEvent(new Event('input'));
+                const crossing = document.querySelector('#dynamic g.obstacle[data-id^=\"1e4b9cfd\"]');
+                return [crossing.classList.contains('absent'),
+                        document.querySelectorAll('#dynamic g.obstacle.absent').length,
+                        document.querySelectorAll('#world polygon.own-volume:not(.current)').length,
+                        document.querySelectorAll('#dynamic polygon.own-volume.current').length]; }})()"
+        )
+    };
+    let volumes = eval(&page, "window.veer.state.response.f3548_volumes.length").await;
+    assert!(volumes.as_u64() > Some(1), "{volumes}");
+    // At 30 s the crossing volume is there (the later survey's is not); at 5 s it is not.
+    let at30 = eval(&page, &count(30.0)).await;
+    assert_eq!(at30[0], false, "{at30}");
+    assert_eq!(at30[1], 1, "{at30}");
+    assert_eq!(at30[2], volumes, "{at30}");
+    assert!(at30[3].as_u64() > Some(0), "{at30}");
+    let at5 = eval(&page, &count(5.0)).await;
+    assert_eq!(at5[0], true, "{at5}");
+    assert_eq!(at5[1], 2, "{at5}");
+
     // The slider puts each moving obstacle at its predicted position for that time, and the
     // UAV on the path.
     plan_from_page(&page, "paper-5.2-uniform-moving").await;
