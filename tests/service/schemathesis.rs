@@ -54,21 +54,20 @@ fn schemathesis_finds_no_contract_violation() {
     ]);
     let report = Path::new(env!("CARGO_TARGET_TMPDIR")).join("schemathesis-report");
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("openapi.yaml");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/contract/schemathesis.toml");
     let out = Command::new(&st)
         // schemathesis keeps a cache in its working directory: keep it out of the repo.
         .current_dir(env!("CARGO_TARGET_TMPDIR"))
+        .arg("--config-file")
+        .arg(&config)
         .arg("run")
         .arg(&spec)
         .arg("--url")
         .arg(format!("http://{}", veer.http_addr))
         .args([
+            // Every check, valid data accepted as `schemathesis.toml` says.
             "--checks",
             "all",
-            // The schema cannot say "distinct vertices", "a simple polygon" or "increasing
-            // times": such requests are valid JSON Schema instances that veer rightly
-            // refuses with 422, which this check would call a failure.
-            "--exclude-checks",
-            "positive_data_acceptance",
             "--max-examples",
             "40",
             "--seed",
