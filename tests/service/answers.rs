@@ -261,18 +261,78 @@ fn geo_request(rng: &mut ChaCha8Rng) -> Value {
         rng.random_range(-179.0..179.0),
     );
     let (path, obstacles) = geo_scene(rng, &s, lat0, lon0);
+    let altitude = rng.random_range(0.0..500.0);
     let mut req = json!({
-        "epoch": "2026-05-04T12:00:00Z",
+        "epoch": EPOCH,
         "global_path": path,
         "obstacles": obstacles,
-        "uav": {"speed": s.speed, "safety_distance": s.safety},
+        "uav": {"speed": s.speed, "safety_distance": s.safety, "altitude_m": altitude},
         "planner": planner(rng),
-        "outputs": ["qgc_plan", "geojson"],
+        "outputs": ["qgc_plan", "geojson", "f3548_volumes"],
     });
+    if rng.random_bool(0.5) {
+        req["operational_intents"] = json!(intents(rng, &s, lat0, lon0, altitude));
+    }
     if let Some(w) = s.wind {
         req["wind"] = json!({"north_m_s": w[1], "east_m_s": w[0]});
     }
     req
+}
+
+const EPOCH: &str = "2026-05-04T12:00:00Z";
+
+/// An F3548 time `t` seconds after [`EPOCH`].
+fn f3548_time(t: f64) -> Value {
+    let epoch: jiff::Timestamp = EPOCH.parse().expect("the epoch");
+    let at = epoch
+        .checked_add(jiff::SignedDuration::from_secs_f64(t))
+        .expect("within the years 0001-9999");
+    json!({"value": format!("{at:.3}"), "format": "RFC3339"})
+}
+
+/// Other operators' intents about the mission: each a box or a circle about a point of it,
+/// there for a stretch of the flight, in its altitude band or above it, of a priority
+/// below, at or above the flight's.
+fn intents(rng: &mut ChaCha8Rng, s: &Scene, lat0: f64, lon0: f64, altitude: f64) -> Vec<Value> {
+    let length: f64 = s
+        .path
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    let duration = length / s.speed;
+    (0..rng.random_range(1..=3))
+        .map(|_| {
+            let k = rng.random_range(0..s.path.len() - 1);
+            let f = rng.random_range(0.0..1.0);
+            let (a, b) = (s.path[k], s.path[k + 1]);
+            let centre = [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f];
+            let half = length * rng.random_range(0.02..0.1);
+            let outline = if rng.random_bool(0.5) {
+                let c = geo_at(lat0, lon0, centre);
+                json!({"outline_circle": {
+                    "center": {"lat": c["latitude_deg"], "lng": c["longitude_deg"]},
+                    "radius": {"value": half, "units": "M"}}})
+            } else {
+                let corner = |dx: f64, dy: f64| {
+                    let q = geo_at(lat0, lon0, [centre[0] + dx, centre[1] + dy]);
+                    json!({"lat": q["latitude_deg"], "lng": q["longitude_deg"]})
+                };
+                json!({"outline_polygon": {"vertices": [corner(-half, -half), corner(half, -half),
+                    corner(half, half), corner(-half, half)]}})
+            };
+            let floor = altitude + if rng.random_bool(0.7) { -50.0 } else { 300.0 };
+            let mut volume = outline;
+            volume["altitude_lower"] = json!({"value": floor, "reference": "W84", "units": "M"});
+            volume["altitude_upper"] =
+                json!({"value": floor + 100.0, "reference": "W84", "units": "M"});
+            let from = s.start_time + duration * rng.random_range(-0.2..1.0);
+            let to = from + duration * rng.random_range(0.05..0.5);
+            json!({"details": {
+                "volumes": [{"volume": volume, "time_start": f3548_time(from), "time_end": f3548_time(to)}],
+                "priority": rng.random_range(-1..=1),
+            }})
+        })
+        .collect()
 }
 
 /// What one request came to: 200 with its answer, or refused.
@@ -398,10 +458,14 @@ fn every_answer_to_a_valid_request_validates_against_its_schema() {
                 _ => {
                     // Two UAVs flying one geographic mission in opposite directions.
                     let one = geo_request(&mut rng);
-                    let req = json!({"epoch": one["epoch"], "obstacles": one["obstacles"],
-                        "uavs": [{"id": "a", "global_path": one["global_path"], "uav": one["uav"]},
+                    let mut req = json!({"epoch": one["epoch"], "obstacles": one["obstacles"],
+                        "uavs": [{"id": "a", "global_path": one["global_path"], "uav": one["uav"],
+                                  "outputs": ["f3548_volumes"], "priority": 1},
                             {"id": "b", "global_path": reversed(&one["global_path"]), "uav": one["uav"]}],
                         "planner": one["planner"]});
+                    if one.get("operational_intents").is_some() {
+                        req["operational_intents"] = one["operational_intents"].clone();
+                    }
                     let answer = grpc.plan_geo_fleet(geo::fleet_request_out(typed(&req))).await;
                     let twin = as_json(answer, geo::fleet_response_in);
                     ("/v1/geo/fleet/plan", req, twin)
