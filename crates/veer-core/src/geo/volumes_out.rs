@@ -8,6 +8,7 @@ use parry2d_f64::transformation::convex_hull;
 use super::intents_in::IntentVolume;
 use super::model::AltitudeBandMsg;
 use super::obstacles_in::CIRCLE_SIDES;
+use crate::geometry::Aabb;
 use crate::math::{Metres, Real, Seconds, TimeWindow, Vec2, to_parry};
 
 /// How much earlier (and later) than the time error an intent's window is kept clear of,
@@ -107,21 +108,29 @@ pub(super) fn volumes(path: &[(Vec2, Seconds)], spec: &VolumeSpec) -> Vec<PathVo
     out
 }
 
-/// The path's segments, cut at the times a kept-clear intent's window (widened as
-/// planning widened it, less half the slack) opens and closes.
+/// The path's segments, each cut at the times a kept-clear intent near it opens and closes
+/// (its window widened as planning widened it, less half the slack).
 fn stretches(path: &[(Vec2, Seconds)], spec: &VolumeSpec) -> Vec<Stretch> {
-    let mut cuts: Vec<Seconds> = spec
+    let widen = spec.time + 0.5 * CUT_SLACK_S;
+    let reach = spec.outer_radius();
+    let boxes: Vec<Aabb> = spec
         .avoided
         .iter()
-        .flat_map(|iv| {
-            let widen = spec.time + 0.5 * CUT_SLACK_S;
-            [iv.window.start - widen, iv.window.end + widen]
-        })
+        .map(|iv| Aabb::from_points(&iv.outline))
         .collect();
-    cuts.sort_by(Real::total_cmp);
     let mut out = Vec::new();
     for w in path.windows(2) {
         let ((a, ta), (b, tb)) = (w[0], w[1]);
+        // Only an intent this segment's volume could reach cuts it.
+        let near = Aabb::of_segment(a, b).expanded(reach);
+        let mut cuts: Vec<Seconds> = spec
+            .avoided
+            .iter()
+            .zip(&boxes)
+            .filter(|(_, b)| near.distance_to(b) <= 0.0)
+            .flat_map(|(iv, _)| [iv.window.start - widen, iv.window.end + widen])
+            .collect();
+        cuts.sort_by(Real::total_cmp);
         let at = |t: Seconds| {
             if tb > ta {
                 a + (b - a) * ((t - ta) / (tb - ta))
@@ -203,6 +212,7 @@ pub(super) fn meets(
     v.window.start < window.end
         && window.start < v.window.end
         && band.gap(other_band) <= 0.0
+        && Aabb::from_points(&v.outline).distance_to(&Aabb::from_points(outline)) <= 0.0
         && outlines_meet(&v.outline, outline)
 }
 
