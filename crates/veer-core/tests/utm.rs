@@ -459,6 +459,16 @@ fn a_bad_volume_is_named_as_the_api_spells_it() {
         with(&|v| v["volume"]["outline_polygon"]["vertices"][1]["lat"] = json!(91.0)),
         [format!("{v0}.volume.outline_polygon.vertices[1].lat")]
     );
+    // A bow tie: the core's polygon check, named where the outline was given.
+    assert_eq!(
+        with(&|v| {
+            let vs = &mut v["volume"]["outline_polygon"]["vertices"];
+            let (a, b) = (vs[1].clone(), vs[2].clone());
+            vs[1] = b;
+            vs[2] = a;
+        }),
+        [format!("{v0}.volume.outline_polygon")]
+    );
     let (mut i, ()) = base();
     i["reference"]["state"] = json!("Ended");
     assert_eq!(

@@ -18,12 +18,12 @@ use crate::validate::ValidationError;
 
 /// Where a local field path points in the geographic request: the request's obstacle
 /// (obstacles left out by altitude shift the local indices, GeoJSON features have their own
-/// paths), the position itself for a local `.x` or `.y`, a footprint for a tracked
-/// obstacle's polygon.
+/// paths), the position itself for a local `.x` or `.y`, the field the outline was given in
+/// (a tracked obstacle's footprint, an intent volume's outline) for its polygon.
 pub(super) fn geo_field(
     local: &str,
     kept: &[usize],
-    names: &[(String, bool)],
+    names: &[(String, Option<String>)],
     path_names: &[String],
 ) -> String {
     let field = local
@@ -43,7 +43,7 @@ pub(super) fn geo_field(
     let Some((j, tail)) = rest.split_once(']') else {
         return field.to_string();
     };
-    let Some((name, footprint)) = j
+    let Some((name, outline)) = j
         .parse::<usize>()
         .ok()
         .and_then(|j| kept.get(j))
@@ -51,10 +51,9 @@ pub(super) fn geo_field(
     else {
         return field.to_string();
     };
-    if *footprint && tail.starts_with(".polygon") {
-        format!("{name}.footprint")
-    } else {
-        format!("{name}{tail}")
+    match outline {
+        Some(outline) if tail.starts_with(".polygon") => outline.clone(),
+        _ => format!("{name}{tail}"),
     }
 }
 

@@ -20,9 +20,9 @@ pub struct Context {
     /// local problem (`None`: planned against).
     pub(super) altitudes: Vec<(String, Option<AltitudeBandMsg>, Option<String>)>,
     pub(super) uav_band: Option<AltitudeBandMsg>,
-    /// Per request obstacle (then per intent volume): its field path and whether its
-    /// outline is a footprint.
-    pub(super) names: Vec<(String, bool)>,
+    /// Per request obstacle (then per intent volume): its field path, and the field its
+    /// outline was given in when that is not its `polygon` (a footprint, an intent's outline).
+    pub(super) names: Vec<(String, Option<String>)>,
     /// Per intent volume: its id and its intent's priority.
     pub(super) priorities: Vec<(String, i64)>,
     /// Per local waypoint: its field path (`global_path[i]` or a `.plan` item).

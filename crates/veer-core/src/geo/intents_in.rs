@@ -30,6 +30,8 @@ pub(super) struct IntentVolume {
     pub(super) priority: i64,
     /// The outline in the local frame (a circle's is the polygon that contains it).
     pub(super) outline: Vec<Vec2>,
+    /// `outline_polygon` or `outline_circle`.
+    pub(super) outline_field: &'static str,
     /// Its floor and ceiling, metres.
     pub(super) band: AltitudeBandMsg,
     /// When it is there, seconds after the epoch.
@@ -129,11 +131,17 @@ pub(super) fn volumes(
             let vf = format!("{field}.details.{name}[{j}]");
             if let Some((outline, band, window)) = volume4d(v, p, epoch, &vf, volume, max_vertices)
             {
+                let outline_field = if volume.volume.outline_circle.is_some() {
+                    "outline_circle"
+                } else {
+                    "outline_polygon"
+                };
                 out.push(IntentVolume {
                     field: vf,
                     id: format!("{id}/{name}[{j}]"),
                     priority,
                     outline,
+                    outline_field,
                     band,
                     window,
                 });

@@ -359,9 +359,14 @@ pub(super) fn plan_to_local(
         }
         altitudes.push((id, band, cleared));
     }
-    let mut names: Vec<(String, bool)> = all
+    let mut names: Vec<(String, Option<String>)> = all
         .iter()
-        .map(|(f, o)| (f.clone(), o.footprint.is_some()))
+        .map(|(f, o)| {
+            (
+                f.clone(),
+                o.footprint.is_some().then(|| format!("{f}.footprint")),
+            )
+        })
         .collect();
     // Other operators' intents: each volume an outline there only in its window, kept clear
     // by the lateral error on top of the safety distance (DESIGN §9.7).
@@ -435,7 +440,8 @@ pub(super) fn plan_to_local(
         }
         priorities.push((iv.id.clone(), iv.priority));
         altitudes.push((iv.id, Some(iv.band), cleared));
-        names.push((iv.field, false));
+        let outline = format!("{}.volume.{}", iv.field, iv.outline_field);
+        names.push((iv.field, Some(outline)));
     }
     let want_volumes = req.outputs.contains(&OutputMsg::F3548Volumes);
     if want_volumes && uav_band.is_none() {
@@ -604,7 +610,11 @@ pub(super) fn predict_to_local(
                 .obstacles
                 .iter()
                 .enumerate()
-                .map(|(i, o)| (format!("obstacles[{i}]"), o.footprint.is_some()))
+                .map(|(i, o)| {
+                    let f = format!("obstacles[{i}]");
+                    let outline = o.footprint.is_some().then(|| format!("{f}.footprint"));
+                    (f, outline)
+                })
                 .collect(),
             priorities: Vec::new(),
             path_names: Vec::new(),

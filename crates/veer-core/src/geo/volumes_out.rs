@@ -331,6 +331,7 @@ mod tests {
             field: "operational_intents[0].details.volumes[0]".into(),
             id: "other/volumes[0]".into(),
             priority: 0,
+            outline_field: "outline_polygon",
             outline: vec![
                 Vec2::new(450.0, -50.0),
                 Vec2::new(550.0, -50.0),
