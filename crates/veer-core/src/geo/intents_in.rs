@@ -10,7 +10,9 @@ use super::model::AltitudeBandMsg;
 use super::obstacles_in::CIRCLE_SIDES;
 use super::projector::{GeoChecker, Projector};
 use super::time;
+use super::volumes_out::{CUT_SLACK_S, IntentVolume, VolumeSpec};
 use crate::math::{Metres, Real, TimeWindow, Vec2};
+use crate::model::{ObstacleMsg, PointMsg, TimeWindowMsg};
 
 /// The F3548 altitude range, metres (`Altitude.value`).
 pub(super) const ALTITUDE_RANGE_M: (Real, Real) = (-8000.0, 100_000.0);
@@ -19,23 +21,60 @@ pub(super) const MAX_RADIUS_M: Metres = 100_000.0;
 /// The longest intent id kept, bytes (an obstacle id is at most 128).
 const MAX_ID_BYTES: usize = 100;
 
-/// One volume of another operator's intent, converted.
-#[derive(Debug, Clone)]
-pub(super) struct IntentVolume {
-    /// Its field path, `operational_intents[i].details.volumes[j]`.
-    pub(super) field: String,
-    /// `<intent id>/volumes[j]` (or `off_nominal_volumes[j]`).
-    pub(super) id: String,
-    /// The intent's priority.
-    pub(super) priority: i64,
-    /// The outline in the local frame (a circle's is the polygon that contains it).
-    pub(super) outline: Vec<Vec2>,
-    /// `outline_polygon` or `outline_circle`.
-    pub(super) outline_field: &'static str,
-    /// Its floor and ceiling, metres.
-    pub(super) band: AltitudeBandMsg,
-    /// When it is there, seconds after the epoch.
-    pub(super) window: TimeWindow,
+/// How much farther than its own volumes reach the flight keeps from another operator's
+/// intent, metres: what keeps them apart through the round-off of two projections.
+const INTENT_CLEARANCE_SLACK_M: Metres = 0.01;
+
+/// One volume as the local problem's obstacle: there in its window widened by the time
+/// error and the cut's slack, kept clear by the larger of the safety distance and the reach
+/// of the flight's own volumes (DESIGN §9.7); with why it is left out, if it is (a lower
+/// priority than the flight's, or altitudes apart by the vertical safety distance or the
+/// vertical error, whichever is more).
+pub(super) fn as_obstacle(
+    iv: &IntentVolume,
+    spec: &VolumeSpec,
+    own_priority: i64,
+    uav_band: Option<AltitudeBandMsg>,
+    vertical_safety: Metres,
+    safety_distance: Metres,
+) -> (ObstacleMsg, Option<String>) {
+    let vertical = vertical_safety.max(spec.vertical);
+    let cleared = if iv.priority < own_priority {
+        Some(format!(
+            "priority {} is below this flight's {own_priority}: not kept clear of",
+            iv.priority
+        ))
+    } else {
+        uav_band.filter(|u| iv.band.gap(*u) > vertical).map(|u| {
+            format!(
+                "altitude {:.0}-{:.0} m stays {:.0} m clear of the UAV's {:.0}-{:.0} m \
+                 (vertical safety {vertical} m)",
+                iv.band.min,
+                iv.band.max,
+                iv.band.gap(u),
+                u.min,
+                u.max
+            )
+        })
+    };
+    let widen = spec.time + CUT_SLACK_S;
+    let local = ObstacleMsg {
+        id: Some(iv.id.clone()),
+        polygon: iv
+            .outline
+            .iter()
+            .map(|q| PointMsg { x: q.x, y: q.y })
+            .collect(),
+        time_window: Some(TimeWindowMsg {
+            start: iv.window.start - widen,
+            end: iv.window.end + widen,
+        }),
+        clearance_m: Some(
+            (spec.outer_radius() + INTENT_CLEARANCE_SLACK_M - safety_distance).max(0.0),
+        ),
+        ..ObstacleMsg::default()
+    };
+    (local, cleared)
 }
 
 /// Every volume the intents fly: `volumes` for an Accepted or Activated intent (and for one

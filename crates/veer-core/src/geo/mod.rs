@@ -24,5 +24,7 @@ mod volumes_out;
 pub mod wpl;
 
 pub use convert::{local_plan_request, plan, predict};
-pub use request_in::{DEFAULT_LATERAL_ERROR_M, DEFAULT_TIME_ERROR_S, DEFAULT_VERTICAL_ERROR_M};
-pub use volumes_out::{PathVolume, area, path_volumes};
+pub use volumes_out::{
+    DEFAULT_LATERAL_ERROR_M, DEFAULT_TIME_ERROR_S, DEFAULT_VERTICAL_ERROR_M, PathVolume, area,
+    path_volumes,
+};

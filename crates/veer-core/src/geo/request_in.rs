@@ -11,12 +11,10 @@ use super::model::{GeoObstacleMsg, GeoPlanRequest, GeoPositionMsg, GeoPredictReq
 use super::obstacles_in::{fence_walls, obstacle, obstacle_band, uav_band};
 use super::projector::{GeoChecker, Projector};
 use super::qgc_out::{self, MissionWaypoint};
-use super::volumes_out::{CUT_SLACK_S, VolumeSpec};
+use super::volumes_out::{self, VolumeSpec};
 use super::{geojson_in, qgc_in, time};
-use crate::math::{Metres, Real, Seconds, Vec2};
-use crate::model::{
-    ObstacleMsg, PlanRequest, PointMsg, PredictRequest, PreviousPlanMsg, TimeWindowMsg, UavMsg,
-};
+use crate::math::{Metres, Real, Vec2};
+use crate::model::{ObstacleMsg, PlanRequest, PointMsg, PredictRequest, PreviousPlanMsg, UavMsg};
 use crate::validate::{Limits, ValidationError};
 
 /// Checks the obstacles' counts against the limits (the local validator's, applied before
@@ -110,59 +108,6 @@ pub(super) fn frame_of(
             None
         }
     }
-}
-
-/// How much farther than its own volumes reach the flight keeps from another operator's
-/// intent, metres: what keeps them apart through the round-off of two projections.
-pub(super) const INTENT_CLEARANCE_SLACK_M: Metres = 0.01;
-/// Default `uav.lateral_error_m`, metres: GNSS (a few metres, 95 %) and a small multirotor's
-/// flight-technical error together.
-pub const DEFAULT_LATERAL_ERROR_M: Metres = 10.0;
-/// Default `uav.vertical_error_m`, metres.
-pub const DEFAULT_VERTICAL_ERROR_M: Metres = 10.0;
-/// Default `uav.time_error_s`, seconds: how far a vehicle that replans every second may run
-/// from its plan's times.
-pub const DEFAULT_TIME_ERROR_S: Seconds = 5.0;
-/// The largest lateral and vertical error taken, metres.
-const MAX_ERROR_M: Metres = 1000.0;
-/// The largest time error taken, seconds.
-const MAX_TIME_ERROR_S: Seconds = 3600.0;
-
-/// The UAV's lateral error, vertical error and time error, checked.
-fn uav_errors(v: &mut GeoChecker, req: &GeoPlanRequest) -> (Metres, Metres, Seconds) {
-    let mut take = |field: &str, given: Option<Real>, default: Real, lo_open: bool, hi: Real| {
-        let x = given.unwrap_or(default);
-        let low = if lo_open { x > 0.0 } else { x >= 0.0 };
-        if !(x.is_finite() && low && x <= hi) {
-            let bound = if lo_open { "> 0" } else { "≥ 0" };
-            v.fail(field, format!("must be {bound} and ≤ {hi}, got {x}"));
-            return default;
-        }
-        x
-    };
-    (
-        take(
-            "uav.lateral_error_m",
-            req.uav.lateral_error_m,
-            DEFAULT_LATERAL_ERROR_M,
-            true,
-            MAX_ERROR_M,
-        ),
-        take(
-            "uav.vertical_error_m",
-            req.uav.vertical_error_m,
-            DEFAULT_VERTICAL_ERROR_M,
-            false,
-            MAX_ERROR_M,
-        ),
-        take(
-            "uav.time_error_s",
-            req.uav.time_error_s,
-            DEFAULT_TIME_ERROR_S,
-            false,
-            MAX_TIME_ERROR_S,
-        ),
-    )
 }
 
 /// The local plan request and the context to convert its answer.
@@ -370,7 +315,7 @@ pub(super) fn plan_to_local(
         .collect();
     // Other operators' intents: each volume an outline there only in its window, kept clear
     // by the lateral error on top of the safety distance (DESIGN §9.7).
-    let errors = uav_errors(&mut v, req);
+    let errors = volumes_out::uav_errors(&mut v, &req.uav);
     let own_priority = req.priority.unwrap_or(0);
     let spec_band = uav_band.unwrap_or(AltitudeBandMsg { min: 0.0, max: 0.0 });
     let mut spec = VolumeSpec {
@@ -390,47 +335,15 @@ pub(super) fn plan_to_local(
     );
     let mut priorities = Vec::new();
     for iv in intent_volumes {
-        let vertical = vertical_safety.max(spec.vertical);
-        let cleared = if iv.priority < own_priority {
-            Some(format!(
-                "priority {} is below this flight's {own_priority}: not kept clear of",
-                iv.priority
-            ))
-        } else {
-            match uav_band {
-                Some(u) if iv.band.gap(u) > vertical => Some(format!(
-                    "altitude {:.0}-{:.0} m stays {:.0} m clear of the UAV's {:.0}-{:.0} m \
-                     (vertical safety {vertical} m)",
-                    iv.band.min,
-                    iv.band.max,
-                    iv.band.gap(u),
-                    u.min,
-                    u.max
-                )),
-                Some(_) => None,
-                None => {
-                    unused_bands = true;
-                    None
-                }
-            }
-        };
-        let widen = spec.time + CUT_SLACK_S;
-        let local = ObstacleMsg {
-            id: Some(iv.id.clone()),
-            polygon: iv
-                .outline
-                .iter()
-                .map(|q| PointMsg { x: q.x, y: q.y })
-                .collect(),
-            time_window: Some(TimeWindowMsg {
-                start: iv.window.start - widen,
-                end: iv.window.end + widen,
-            }),
-            clearance_m: Some(
-                (spec.outer_radius() + INTENT_CLEARANCE_SLACK_M - req.uav.safety_distance).max(0.0),
-            ),
-            ..ObstacleMsg::default()
-        };
+        let (local, cleared) = intents_in::as_obstacle(
+            &iv,
+            &spec,
+            own_priority,
+            uav_band,
+            vertical_safety,
+            req.uav.safety_distance,
+        );
+        unused_bands |= uav_band.is_none() && cleared.is_none();
         if want_geojson {
             drawn.push((local.clone(), cleared.is_none()));
         }

@@ -5,9 +5,9 @@
 
 use parry2d_f64::transformation::convex_hull;
 
-use super::intents_in::IntentVolume;
-use super::model::AltitudeBandMsg;
+use super::model::{AltitudeBandMsg, GeoUavMsg};
 use super::obstacles_in::CIRCLE_SIDES;
+use super::projector::GeoChecker;
 use crate::geometry::Aabb;
 use crate::math::{Metres, Real, Seconds, TimeWindow, Vec2, to_parry};
 
@@ -20,6 +20,75 @@ const MERGE_RATIO: Real = 1.5;
 /// The most stretches one volume is merged from (its outline has at most this many + 1
 /// circles' vertices).
 const MERGE_MAX: usize = 16;
+
+/// Default `uav.lateral_error_m`, metres: GNSS (a few metres, 95 %) and a small multirotor's
+/// flight-technical error together.
+pub const DEFAULT_LATERAL_ERROR_M: Metres = 10.0;
+/// Default `uav.vertical_error_m`, metres.
+pub const DEFAULT_VERTICAL_ERROR_M: Metres = 10.0;
+/// Default `uav.time_error_s`, seconds: how far a vehicle that replans every second may run
+/// from its plan's times.
+pub const DEFAULT_TIME_ERROR_S: Seconds = 5.0;
+/// The largest lateral and vertical error taken, metres.
+const MAX_ERROR_M: Metres = 1000.0;
+/// The largest time error taken, seconds.
+const MAX_TIME_ERROR_S: Seconds = 3600.0;
+
+/// The UAV's lateral error, vertical error and time error, checked.
+pub(super) fn uav_errors(v: &mut GeoChecker, uav: &GeoUavMsg) -> (Metres, Metres, Seconds) {
+    let mut take = |field: &str, given: Option<Real>, default: Real, lo_open: bool, hi: Real| {
+        let x = given.unwrap_or(default);
+        let low = if lo_open { x > 0.0 } else { x >= 0.0 };
+        if !(x.is_finite() && low && x <= hi) {
+            let bound = if lo_open { "> 0" } else { "≥ 0" };
+            v.fail(field, format!("must be {bound} and ≤ {hi}, got {x}"));
+            return default;
+        }
+        x
+    };
+    (
+        take(
+            "uav.lateral_error_m",
+            uav.lateral_error_m,
+            DEFAULT_LATERAL_ERROR_M,
+            true,
+            MAX_ERROR_M,
+        ),
+        take(
+            "uav.vertical_error_m",
+            uav.vertical_error_m,
+            DEFAULT_VERTICAL_ERROR_M,
+            false,
+            MAX_ERROR_M,
+        ),
+        take(
+            "uav.time_error_s",
+            uav.time_error_s,
+            DEFAULT_TIME_ERROR_S,
+            false,
+            MAX_TIME_ERROR_S,
+        ),
+    )
+}
+
+/// One volume of another operator's intent, converted.
+#[derive(Debug, Clone)]
+pub(super) struct IntentVolume {
+    /// Its field path, `operational_intents[i].details.volumes[j]`.
+    pub(super) field: String,
+    /// `<intent id>/volumes[j]` (or `off_nominal_volumes[j]`).
+    pub(super) id: String,
+    /// The intent's priority.
+    pub(super) priority: i64,
+    /// The outline in the local frame (a circle's is the polygon that contains it).
+    pub(super) outline: Vec<Vec2>,
+    /// `outline_polygon` or `outline_circle`.
+    pub(super) outline_field: &'static str,
+    /// Its floor and ceiling, metres.
+    pub(super) band: AltitudeBandMsg,
+    /// When it is there, seconds after the epoch.
+    pub(super) window: TimeWindow,
+}
 
 /// What the volumes are drawn with.
 #[derive(Debug, Clone)]
