@@ -153,6 +153,8 @@ async fn plan_from_page(page: &Page, name: &str) {
         page,
         &format!(
             "(() => {{ window.veer.state.response = null; document.getElementById('problem').hidden = true;
+                 // What the editor held came from elsewhere until this scenario has loaded.
+                 document.getElementById('request').dataset.from = '';
                  const s = document.getElementById('scenario'); s.value = {name:?};
                  s.dispatchEvent(new Event('change')); return true; }})()"
         ),
