@@ -5,7 +5,6 @@
 use jiff::Timestamp;
 
 use super::f3548::{AltitudeMsg, LatLngPointMsg, OperationalIntentMsg, TimeMsg, Volume4DMsg};
-use super::frame::{FrameError, LatLon};
 use super::model::AltitudeBandMsg;
 use super::obstacles_in::CIRCLE_SIDES;
 use super::projector::{GeoChecker, Projector};
@@ -331,18 +330,8 @@ fn point(
     field: &str,
     q: &LatLngPointMsg,
 ) -> Option<Vec2> {
-    match LatLon::new(q.lat, q.lng) {
-        Ok(at) => Some(p.local(v, field, at)),
-        Err(e) => {
-            let which = if matches!(e, FrameError::Latitude(_)) {
-                "lat"
-            } else {
-                "lng"
-            };
-            v.fail(format!("{field}.{which}"), e.to_string());
-            None
-        }
-    }
+    let at = v.coordinates(field, q.lat, q.lng, ["lat", "lng"])?;
+    Some(p.local(v, field, at))
 }
 
 /// An F3548 altitude: W84 metres within the API's range.

@@ -20,13 +20,25 @@ impl GeoChecker {
     }
 
     pub(super) fn lat_lon(&mut self, field: &str, lat: Real, lon: Real) -> Option<LatLon> {
+        self.coordinates(field, lat, lon, ["latitude_deg", "longitude_deg"])
+    }
+
+    /// A position whose bad coordinate is named by `names` (latitude's, longitude's): F3548
+    /// spells them `lat` and `lng`.
+    pub(super) fn coordinates(
+        &mut self,
+        field: &str,
+        lat: Real,
+        lon: Real,
+        [lat_name, lon_name]: [&str; 2],
+    ) -> Option<LatLon> {
         match LatLon::new(lat, lon) {
             Ok(p) => Some(p),
             Err(e) => {
                 let which = if matches!(e, super::frame::FrameError::Latitude(_)) {
-                    "latitude_deg"
+                    lat_name
                 } else {
-                    "longitude_deg"
+                    lon_name
                 };
                 self.fail(format!("{field}.{which}"), e.to_string());
                 None

@@ -8,7 +8,7 @@ use parry2d_f64::transformation::convex_hull;
 use super::model::{AltitudeBandMsg, GeoUavMsg};
 use super::obstacles_in::CIRCLE_SIDES;
 use super::projector::GeoChecker;
-use crate::geometry::Aabb;
+use crate::geometry::{Aabb, segments_intersect};
 use crate::math::{Metres, Real, Seconds, TimeWindow, Vec2, to_parry};
 
 /// How much earlier (and later) than the time error an intent's window is kept clear of,
@@ -321,23 +321,9 @@ fn outlines_meet(a: &[Vec2], b: &[Vec2]) -> bool {
     };
     let (ea, eb) = (edges(a), edges(b));
     ea.iter()
-        .any(|&(p, q)| eb.iter().any(|&(r, s)| segments_meet(p, q, r, s)))
+        .any(|&(p, q)| eb.iter().any(|&(r, s)| segments_intersect(p, q, r, s)))
         || a.first().is_some_and(|&p| inside(b, p))
         || b.first().is_some_and(|&p| inside(a, p))
-}
-
-fn segments_meet(p: Vec2, q: Vec2, r: Vec2, s: Vec2) -> bool {
-    let cross = |o: Vec2, a: Vec2, b: Vec2| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-    let (d1, d2) = (cross(r, s, p), cross(r, s, q));
-    let (d3, d4) = (cross(p, q, r), cross(p, q, s));
-    let on = |a: Vec2, b: Vec2, c: Vec2| {
-        c.x >= a.x.min(b.x) && c.x <= a.x.max(b.x) && c.y >= a.y.min(b.y) && c.y <= a.y.max(b.y)
-    };
-    ((d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0)
-        || (d1 == 0.0 && on(r, s, p))
-        || (d2 == 0.0 && on(r, s, q))
-        || (d3 == 0.0 && on(p, q, r))
-        || (d4 == 0.0 && on(p, q, s))
 }
 
 #[cfg(test)]
