@@ -618,6 +618,14 @@ components:
           minimum: -1000000000
           maximum: 1000000000
           description: Time, seconds
+        sigma_m:
+          type: number
+          minimum: 0
+          maximum: 10000
+          description: >-
+            1-σ of the position here, metres, interpolated in time between points: a
+            prediction that carries its own uncertainty. On every point or on none, and then
+            without `intent_sigma_m` and `intent_sigma_growth_m_s` (422 otherwise)
     Uav:
       type: object
       additionalProperties: false
@@ -1514,6 +1522,11 @@ components:
           $ref: '#/components/schemas/Latitude'
         longitude_deg:
           $ref: '#/components/schemas/Longitude'
+        sigma_m:
+          type: number
+          minimum: 0
+          maximum: 10000
+          description: 1-σ of the position here, metres, as `IntentPoint.sigma_m`
     GeoUav:
       type: object
       description: >-

@@ -227,7 +227,12 @@ fn cases() -> Vec<Case> {
         polygon: tracked_pb.polygon.clone(),
         intent: [(0.0, 3.0), (2.0, 4.0), (1.0, 5.0)]
             .iter()
-            .map(|&(t, x)| pb::IntentPoint { x, y: 3.0, t })
+            .map(|&(t, x)| pb::IntentPoint {
+                x,
+                y: 3.0,
+                t,
+                sigma_m: None,
+            })
             .collect(),
         ..Default::default()
     };

@@ -58,6 +58,7 @@ pub enum MotionMsg {
 }
 
 /// One point of an intent: where the obstacle will be, and when.
+#[serde_with::apply(Option => #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "present")])]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IntentPointMsg {
@@ -67,6 +68,9 @@ pub struct IntentPointMsg {
     pub y: f64,
     /// Time, seconds.
     pub t: f64,
+    /// 1-σ of the position here, metres: a prediction that carries its own uncertainty
+    /// (DESIGN §3.7). Given on every point or on none; not with `intent_sigma_m`.
+    pub sigma_m: Option<f64>,
 }
 
 /// An obstacle: polygon and observation history, or the timed path it declared.

@@ -16,7 +16,9 @@ use crate::planning::{
     DEFAULT_TIME_BUDGET_MS, DEFAULT_WAYPOINTS, Encoding, Flight, GaParams, MAX_COMMIT_HORIZON_S,
     MAX_HARD_HORIZON_S, MAX_WAYPOINT_SPACING_M, OnDeadline, PlanInput, PlannerParams, Source,
 };
-use crate::prediction::{Intent, Motion, Observation, ObstacleInput, Track, TrackingParams};
+use crate::prediction::{
+    Intent, IntentSigma, Motion, Observation, ObstacleInput, Track, TrackingParams,
+};
 
 /// Bounds on request sizes; the service may configure them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -418,22 +420,62 @@ fn intent(c: &mut Checker, field: &str, o: &ObstacleMsg, limits: &Limits) -> Opt
         }
         points.push((p.t, at));
     }
-    let sigma = o.intent_sigma_m.map_or(0.0, |v| {
-        c.number(&format!("{field}.intent_sigma_m"), v, 0.0, MAX_SIGMA)
-    });
-    let growth = o.intent_sigma_growth_m_s.map_or(0.0, |v| {
-        c.number(&format!("{field}.intent_sigma_growth_m_s"), v, 0.0, 1e3)
-    });
+    let sigma = intent_sigma(c, field, o);
     if c.found.failures() > before {
         return None;
     }
-    match Intent::new(points, sigma, growth) {
+    match Intent::with_sigma(points, sigma) {
         Ok(i) => Some(i),
         Err(e) => {
             c.fail(format!("{field}.intent"), e.to_string());
             None
         }
     }
+}
+
+/// An intent's σ: per point when its points give it (every one, and then no obstacle-wide
+/// σ), else the obstacle's `intent_sigma_m` growing by `intent_sigma_growth_m_s`.
+fn intent_sigma(c: &mut Checker, field: &str, o: &ObstacleMsg) -> IntentSigma {
+    let given = o.intent.iter().filter(|p| p.sigma_m.is_some()).count();
+    if given == 0 {
+        let sigma = o.intent_sigma_m.map_or(0.0, |v| {
+            c.number(&format!("{field}.intent_sigma_m"), v, 0.0, MAX_SIGMA)
+        });
+        let growth = o.intent_sigma_growth_m_s.map_or(0.0, |v| {
+            c.number(&format!("{field}.intent_sigma_growth_m_s"), v, 0.0, 1e3)
+        });
+        return IntentSigma::Growing { sigma, growth };
+    }
+    for (name, also) in [
+        ("intent_sigma_m", o.intent_sigma_m.is_some()),
+        (
+            "intent_sigma_growth_m_s",
+            o.intent_sigma_growth_m_s.is_some(),
+        ),
+    ] {
+        if also {
+            c.fail(
+                format!("{field}.{name}"),
+                "the intent's points give their own sigma_m: leave this out",
+            );
+        }
+    }
+    let values = o
+        .intent
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            let f = format!("{field}.intent[{j}].sigma_m");
+            match p.sigma_m {
+                Some(v) => c.number(&f, v, 0.0, MAX_SIGMA),
+                None => {
+                    c.fail(f, "give sigma_m on every intent point or on none");
+                    0.0
+                }
+            }
+        })
+        .collect();
+    IntentSigma::PerPoint(values)
 }
 
 fn planner(c: &mut Checker, p: Option<&PlannerMsg>, limits: &Limits) -> PlannerParams {

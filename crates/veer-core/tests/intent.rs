@@ -238,4 +238,72 @@ fn a_bad_intent_is_refused_naming_the_field() {
         fields(json!({"polygon": square(), "intent": l_intent(), "motion": "linear"})),
         ["obstacles[0].motion"]
     );
+    // A per-point σ on some points only, beside an obstacle-wide one, or negative.
+    let partly = json!([{"x": 0, "y": 0, "t": 0, "sigma_m": 1}, {"x": 10, "y": 0, "t": 5}]);
+    assert_eq!(
+        fields(json!({"polygon": square(), "intent": partly})),
+        ["obstacles[0].intent[1].sigma_m"]
+    );
+    let both =
+        json!([{"x": 0, "y": 0, "t": 0, "sigma_m": 1}, {"x": 10, "y": 0, "t": 5, "sigma_m": 2}]);
+    assert_eq!(
+        fields(json!({"polygon": square(), "intent": both, "intent_sigma_m": 1})),
+        ["obstacles[0].intent_sigma_m"]
+    );
+    let negative =
+        json!([{"x": 0, "y": 0, "t": 0, "sigma_m": 1}, {"x": 10, "y": 0, "t": 5, "sigma_m": -2}]);
+    assert_eq!(
+        fields(json!({"polygon": square(), "intent": negative})),
+        ["obstacles[0].intent[1].sigma_m"]
+    );
+}
+
+/// A still obstacle at (50, 0) whose own prediction says how uncertain it is: σ 0 up to
+/// t = 5 and from t = 5.5 on, 20 m at t = 5.25, between the field's knots at 5.0 and 5.5.
+fn bulging_intent() -> serde_json::Value {
+    json!([{"x": 50, "y": 0, "t": 0, "sigma_m": 0}, {"x": 50, "y": 0, "t": 5, "sigma_m": 0},
+        {"x": 50, "y": 0, "t": 5.25, "sigma_m": 20}, {"x": 50, "y": 0, "t": 5.5, "sigma_m": 0},
+        {"x": 50, "y": 0, "t": 10, "sigma_m": 0}])
+}
+
+#[test]
+fn an_intent_may_give_its_sigma_point_by_point() {
+    let resp = predict(json!({
+        "obstacles": [{"id": "a", "polygon": square(), "intent": bulging_intent()}],
+        "times": [-1, 0, 5, 5.125, 5.25, 5.375, 5.5, 20]
+    }));
+    let o = &resp.obstacles[0];
+    assert_eq!(o.motion, MotionClassMsg::Intent);
+    let sigmas: Vec<f64> = o.predicted.iter().map(|p| p.sigma).collect();
+    let expected = [0.0, 0.0, 0.0, 10.0, 20.0, 10.0, 0.0, 0.0];
+    for (got, want) in sigmas.iter().zip(expected) {
+        assert!((got - want).abs() < 1e-9, "{sigmas:?}");
+    }
+}
+
+#[test]
+fn a_per_point_sigma_between_knots_keeps_its_margin() {
+    // The UAV flies along y = 30 at 10 m/s and is beside the obstacle at t = 5, under one
+    // tier (margins to the horizon). σ is 0 at every knot, so 30 m would clear the 5 m
+    // safety distance; between the knots at 5.0 and 5.5 the margin peaks at 5 + 2·20 = 45 m.
+    let req = |intent: serde_json::Value| {
+        json!({
+            "global_path": [{"x": 0, "y": 30}, {"x": 100, "y": 30}],
+            "obstacles": [{"id": "a", "polygon": square(), "intent": intent}],
+            "uav": {"speed": 10, "safety_distance": 5},
+            "planner": {"seed": 1, "hard_horizon_s": 1000, "hold_after_arrival_s": 0}
+        })
+    };
+    let flat =
+        json!([{"x": 50, "y": 0, "t": 0, "sigma_m": 0}, {"x": 50, "y": 0, "t": 10, "sigma_m": 0}]);
+    let resp = plan(&req(flat)).expect("valid");
+    assert_eq!(resp.status, StatusMsg::Clear, "{:?}", resp.reason);
+    let resp = plan(&req(bulging_intent())).expect("valid");
+    assert_eq!(resp.status, StatusMsg::Replanned, "{:?}", resp.reason);
+    // At t = 5.25 the path keeps the 45 m from the square's outline the margin asks for
+    // (the grown polygon's distance), checked by the test's own geometry.
+    let square: Vec<P> = vec![(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)];
+    let u = on_path(&resp, 5.25);
+    let d = point_polygon((u.0 - 50.0, u.1), &square);
+    assert!(d >= 45.0 - 1e-3, "{d} m from the square at t = 5.25");
 }

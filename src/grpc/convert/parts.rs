@@ -66,8 +66,8 @@ pub(crate) fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> Obst
         intent: intent
             .into_iter()
             .map(|p| {
-                let pb::IntentPoint { x, y, t } = p;
-                IntentPointMsg { x, y, t }
+                let pb::IntentPoint { x, y, t, sigma_m } = p;
+                IntentPointMsg { x, y, t, sigma_m }
             })
             .collect(),
         intent_sigma_m,
@@ -106,8 +106,8 @@ pub(crate) fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
         intent: intent
             .into_iter()
             .map(|p| {
-                let IntentPointMsg { x, y, t } = p;
-                pb::IntentPoint { x, y, t }
+                let IntentPointMsg { x, y, t, sigma_m } = p;
+                pb::IntentPoint { x, y, t, sigma_m }
             })
             .collect(),
         intent_sigma_m,

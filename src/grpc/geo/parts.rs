@@ -135,12 +135,14 @@ pub(super) fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> G
                     t,
                     latitude_deg,
                     longitude_deg,
+                    sigma_m,
                 } = q;
                 GeoIntentPointMsg {
                     time,
                     t,
                     latitude_deg,
                     longitude_deg,
+                    sigma_m,
                 }
             })
             .collect(),
@@ -214,12 +216,14 @@ pub(super) fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     t,
                     latitude_deg,
                     longitude_deg,
+                    sigma_m,
                 } = q;
                 pb::GeoIntentPoint {
                     time,
                     t,
                     latitude_deg,
                     longitude_deg,
+                    sigma_m,
                 }
             })
             .collect(),

@@ -17,6 +17,7 @@ pub fn timed_path(resp: &PlanResponse, u: &PlanRequest) -> Vec<IntentPointMsg> {
                 x: p.x,
                 y: p.y,
                 t: p.t,
+                sigma_m: None,
             })
             .collect()
     };
@@ -35,7 +36,12 @@ pub fn timed_path(resp: &PlanResponse, u: &PlanRequest) -> Vec<IntentPointMsg> {
                     t += (here - q).norm() / u.uav.speed;
                 }
                 prev = Some(here);
-                IntentPointMsg { x: p.x, y: p.y, t }
+                IntentPointMsg {
+                    x: p.x,
+                    y: p.y,
+                    t,
+                    sigma_m: None,
+                }
             })
             .collect()
     };
@@ -134,7 +140,12 @@ mod tests {
     use super::*;
 
     fn p(x: f64, y: f64, t: f64) -> IntentPointMsg {
-        IntentPointMsg { x, y, t }
+        IntentPointMsg {
+            x,
+            y,
+            t,
+            sigma_m: None,
+        }
     }
 
     #[test]

@@ -110,7 +110,12 @@ mod tests {
     use super::*;
 
     fn p(x: f64, y: f64, t: f64) -> IntentPointMsg {
-        IntentPointMsg { x, y, t }
+        IntentPointMsg {
+            x,
+            y,
+            t,
+            sigma_m: None,
+        }
     }
 
     #[test]

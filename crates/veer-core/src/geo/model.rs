@@ -127,6 +127,8 @@ pub struct GeoIntentPointMsg {
     pub latitude_deg: f64,
     /// Longitude, degrees east.
     pub longitude_deg: f64,
+    /// 1-σ of the position here, metres (DESIGN §3.7): on every point or on none.
+    pub sigma_m: Option<f64>,
 }
 
 /// The UAV: the local API's, with its altitude.

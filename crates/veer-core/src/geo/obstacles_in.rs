@@ -185,6 +185,7 @@ pub(super) fn intent(
                 x: at.x,
                 y: at.y,
                 t: t?,
+                sigma_m: q.sigma_m,
             })
         })
         .collect();

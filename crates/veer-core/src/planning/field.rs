@@ -1057,10 +1057,13 @@ fn prepare(
     // A motion known exactly (an intent without error) leaves nothing for a budget to weigh:
     // its margin is kept over the whole horizon, and its risk only says whether that margin
     // is broken, from an error of [`EXACT_SIGMA`] (DESIGN §3.9).
-    let exact = [t_start, t_end].into_iter().all(|t| {
-        let p = prediction.at(t);
-        p.sigma == 0.0 && p.rotation_sigma == 0.0
-    });
+    let exact = match prediction.intent() {
+        Some(intent) => intent.is_exact(),
+        None => [t_start, t_end].into_iter().all(|t| {
+            let p = prediction.at(t);
+            p.sigma == 0.0 && p.rotation_sigma == 0.0
+        }),
+    };
     let hard_until = if exact { t_end } else { hard_until };
     let horizon = (t_end - t_start).max(1e-3);
     let nonlinear = prediction.class == MotionClass::Maneuvering;
@@ -1122,10 +1125,16 @@ fn prepare(
         .enumerate()
         .map(|(i, w)| {
             let base = w[0].1.max(w[1].1);
-            if prediction.class == MotionClass::Intent {
-                // Between knots the intent's corners leave the chord (DESIGN §3.7).
+            if let Some(intent) = prediction.intent() {
+                // Between knots the intent's corners leave the chord (DESIGN §3.7), and a
+                // per-point σ may peak at a point in between.
                 let t0 = t_start + i as Real * step;
-                base + prediction.chord_error(t0, t0 + step)
+                let peak = if t0 <= hard_until + 1e-9 {
+                    safety + k * intent.sigma_peak(t0, t0 + step)
+                } else {
+                    safety
+                };
+                base.max(peak) + prediction.chord_error(t0, t0 + step)
             } else if nonlinear {
                 // The midpoint's deviation from the chord bounds a near-quadratic arc's
                 // deviation anywhere on the stretch; σ is not convex here, so include it.

@@ -23,7 +23,7 @@ pub mod ukf;
 
 pub use class::{Motion, MotionClass};
 pub use classify::Classification;
-pub use intent::{Intent, IntentError};
+pub use intent::{Intent, IntentError, IntentSigma};
 pub use motion_model::{largest_sigma, smallest_sigma};
 pub use noise::{MeasurementNoise, NoiseSource};
 pub use obstacle::{ObstacleInput, ObstaclePredictions, predict_obstacles};

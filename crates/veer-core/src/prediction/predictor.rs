@@ -113,6 +113,15 @@ impl Prediction {
         }
     }
 
+    /// The intent this prediction follows, if it is one.
+    #[must_use]
+    pub fn intent(&self) -> Option<&Intent> {
+        match &self.model {
+            Model::Intent(intent) => Some(intent),
+            _ => None,
+        }
+    }
+
     /// Fits the model the caller asked for (or the one `auto` picks) to the track.
     #[must_use]
     pub fn from_track(track: &Track, motion: Motion, params: &TrackingParams) -> Self {
