@@ -133,3 +133,41 @@ fn veer_simulate_writes_its_summary_log_and_figures() {
     assert!(String::from_utf8_lossy(&done.stderr).contains("global_path"));
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_client_may_send_its_own_prediction_in_place_of_the_track() {
+    // The client knows the aircraft's true future and sends it as an intent with a σ of
+    // 0.5 m per point: the vehicle then passes just behind it, instead of the 1.1x loop
+    // that ten 10 m fixes buy (BENCHMARKS §7, the frontier).
+    use veer_core::model::IntentPointMsg;
+    use veer_lab::simulate::truth::Truth;
+    let s = scenario("sim-adsb-crossing.json");
+    let truth = Truth::new(&s.obstacles[0], -20.0, 1000.0);
+    let run = veer_lab::simulate::run_with(&s, |req| {
+        let now = req.uav.start_time.unwrap_or(0.0);
+        for o in &mut req.obstacles {
+            o.intent = (0..600)
+                .map(|i| {
+                    let t = now + f64::from(i) * 0.5;
+                    let ((x, y), _) = truth.state(t);
+                    IntentPointMsg {
+                        x,
+                        y,
+                        t,
+                        sigma_m: Some(0.5),
+                    }
+                })
+                .collect();
+            o.track.clear();
+        }
+    })
+    .expect("a run");
+    let s = &run.summary;
+    assert!(s.arrived && !s.collided, "{s:?}");
+    assert!(s.min_true_clearance_m >= 10.0 - 0.05, "{s:?}");
+    let ratio = s.flown_length_m / s.global_length_m;
+    assert!(ratio < 1.05, "flew {ratio} of the mission");
+    // The requests are recorded as sent.
+    let sent = &run.requests[0].obstacles[0];
+    assert!(sent.track.is_empty() && sent.intent.len() == 600);
+}

@@ -14,6 +14,6 @@ pub use battery::{
 pub use oracles::{
     ORACLE_ACCELERATION_PRIOR, ORACLE_TURN_RATE_PRIOR, OracleRule, detour_clearance,
     mixture_aware_detour, mixture_prediction, model_aware_detour, oracle_aware_detour,
-    oracle_prediction, truth_aware_detour,
+    oracle_prediction, straight_prediction, truth_aware_detour,
 };
 pub use verdict::{Outcome, judge, prediction_errors, reported};

@@ -218,6 +218,14 @@ pub fn oracle_prediction(
     times.iter().map(|&t| fit.at(t)).collect()
 }
 
+/// The prediction of an oracle told that the target flies straight at constant speed and
+/// told the noise `sigma`: the least-squares line through `track`, mean and σ per axis at
+/// each of `times` (the closed-loop oracle of DESIGN §10).
+pub fn straight_prediction(track: &[ObservationMsg], sigma: f64, times: &[f64]) -> Vec<(P, f64)> {
+    let fit = PolyFit::new(track, 1, sigma);
+    times.iter().map(|&t| fit.at(t)).collect()
+}
+
 /// The same search against an oracle told the sensor's true noise but not the kind of
 /// motion: the Bayesian mixture over the battery's own kinds at their own odds (static,
 /// straight, constant acceleration along or off the heading, constant turn at 3-15 °/s

@@ -28,6 +28,13 @@ pub(super) const REACHED_M: f64 = 1e-6;
 
 /// Runs `s` in closed loop.
 pub fn run(s: &SimScenario) -> Result<Run, String> {
+    run_with(s, |_| {})
+}
+
+/// Runs `s` in closed loop with a client that edits each request before it is sent: the
+/// benches' oracles replace the tracks with their own predictions (DESIGN §10). The run
+/// records the requests as sent.
+pub fn run_with(s: &SimScenario, client: impl Fn(&mut PlanRequest)) -> Result<Run, String> {
     s.check()?;
     let mission: Vec<Xy> = s.global_path.iter().map(|p| (p.x, p.y)).collect();
     let global_length: f64 = mission.windows(2).map(|w| dist(w[0], w[1])).sum();
@@ -78,6 +85,7 @@ pub fn run(s: &SimScenario) -> Result<Run, String> {
         if s.send_previous_plan {
             req.previous_plan = previous.clone().map(|path| PreviousPlanMsg { path });
         }
+        client(&mut req);
         let started = Instant::now();
         let resp = engine::plan(&req, &limits, Control::none())
             .map_err(|e| format!("replan at t = {t:.1} s: {e}"))?;

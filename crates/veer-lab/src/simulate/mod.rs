@@ -10,6 +10,6 @@ mod report;
 pub mod scenario;
 pub mod truth;
 
-pub use fly::run;
+pub use fly::{run, run_with};
 pub use output::write;
 pub use report::{Replan, Run, Summary};
