@@ -532,6 +532,32 @@ components:
             The sensor's 1-σ position error of this fix, metres per axis. Overrides
             tracking.measurement_noise for this fix. Below 1e-4 m it is taken as 1e-4 m,
             with a warning.
+        velocity:
+          $ref: '#/components/schemas/Velocity'
+    Velocity:
+      type: object
+      description: >-
+        The velocity the source reported with the fix, as ADS-B does. The constant-velocity
+        filter and its acceleration allowance use it; the maneuvering filters use the
+        positions only
+      additionalProperties: false
+      required: [x, y, sigma]
+      properties:
+        x:
+          type: number
+          minimum: -10000
+          maximum: 10000
+          description: East, m/s
+        y:
+          type: number
+          minimum: -10000
+          maximum: 10000
+          description: North, m/s
+        sigma:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 10000
+          description: 1-σ of its error, m/s per axis (below 1e-4 taken as 1e-4)
     Motion:
       type: string
       enum: [auto, static, linear, maneuvering]
@@ -1422,7 +1448,8 @@ components:
           description: >-
             Course over ground, degrees clockwise from true north (MAVSDK AdsbVehicle), given
             with horizontal_velocity_m_s. A track of one fix with a velocity is flown on at
-            that velocity; longer tracks are predicted from their positions.
+            that velocity; a longer track uses its fixes' velocities when their accuracy is
+            given (accuracy_velocity_m_s, nacv or accuracy_speed), else its positions only.
         horizontal_velocity_m_s:
           type: number
           minimum: 0
@@ -1435,6 +1462,23 @@ components:
           description: >-
             Time since last communication (ADS-B), seconds: the position is this much older
             than the fix's time
+        accuracy_velocity_m_s:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 400
+          description: >-
+            The velocity's accuracy, m/s: the radius holding the true horizontal velocity
+            with 95 % probability (σ per axis = r95 / 2.448). Needs heading_deg and
+            horizontal_velocity_m_s; at most one of this, nacv and accuracy_speed
+        nacv:
+          type: integer
+          minimum: 1
+          maximum: 4
+          description: ADS-B NACv (1 10 m/s, 2 3 m/s, 3 1 m/s, 4 0.3 m/s at 95 %), instead of accuracy_velocity_m_s
+        accuracy_speed:
+          type: string
+          enum: [SA10mps, SA3mps, SA1mps, SA03mps]
+          description: Remote ID (ASTM F3411) speed accuracy, instead of accuracy_velocity_m_s
     AltitudeBand:
       type: object
       description: An altitude band, metres, in the request's one vertical reference

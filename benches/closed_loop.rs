@@ -6,7 +6,8 @@
 //! sent with every plan, `VEER_CLOSED_LOOP_RULE=HARD_S,HOLD_S,MAX_RISK` the two-tier rule
 //! (`planner.hard_horizon_s`, `hold_after_arrival_s`, `max_risk`, DESIGN §3.9), and
 //! `VEER_CLOSED_LOOP_DUMP=DIR` writes each encounter to `DIR/encounter-SEED.json` for
-//! `veer simulate` to replay.
+//! `veer simulate` to replay, and `VEER_CLOSED_LOOP_VELOCITY=SIGMA` has every sensor report
+//! the velocity too, with that 1-σ error per axis (m/s), as ADS-B does.
 use veer_judge as support;
 
 use std::collections::BTreeMap;
@@ -28,10 +29,13 @@ struct Pair {
 /// The two-tier rule's options: hard horizon, hold, risk budget.
 type Rule = Option<(f64, f64, f64)>;
 
-/// Encounter `seed` flown with and without `previous_plan`, every plan at confidence `k`
-/// and with the two-tier rule when given.
-fn fly(seed: u64, k: Option<f64>, rule: Rule) -> Pair {
+/// Encounter `seed` flown with and without `previous_plan`, every plan at confidence `k`,
+/// with the two-tier rule and the sensors' velocity σ when given.
+fn fly(seed: u64, k: Option<f64>, rule: Rule, velocity: Option<f64>) -> Pair {
     let (kind, sigma, mut s) = encounter(seed);
+    for sensor in s.obstacles.iter_mut().filter_map(|o| o.sensor.as_mut()) {
+        sensor.velocity_sigma_m_s = velocity;
+    }
     if k.is_some() {
         s.tracking.get_or_insert_with(Default::default).confidence = k;
     }
@@ -76,12 +80,20 @@ fn main() {
         assert_eq!(x.len(), 3, "VEER_CLOSED_LOOP_RULE: HARD_S,HOLD_S,MAX_RISK");
         (x[0], x[1], x[2])
     });
+    let velocity: Option<f64> = std::env::var("VEER_CLOSED_LOOP_VELOCITY")
+        .ok()
+        .map(|v| v.parse().expect("VEER_CLOSED_LOOP_VELOCITY: a number"));
     let seeds: Vec<u64> = (first..first + runs).collect();
     let pairs: Vec<Pair> = std::thread::scope(|scope| {
         let halves: Vec<_> = seeds
             .chunks(seeds.len().div_ceil(2).max(1))
             .map(|chunk| {
-                scope.spawn(move || chunk.iter().map(|&s| fly(s, k, rule)).collect::<Vec<_>>())
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|&s| fly(s, k, rule, velocity))
+                        .collect::<Vec<_>>()
+                })
             })
             .collect();
         halves

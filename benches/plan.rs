@@ -96,6 +96,7 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
                             x: cx + vx * t,
                             y: cy + vy * t,
                             sigma: None,
+                            velocity: None,
                         }
                     })
                     .collect(),

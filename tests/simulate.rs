@@ -19,7 +19,7 @@ fn the_bundled_closed_loops_arrive_without_touching_the_truth() {
         .filter(|n| n.starts_with("sim-"))
         .collect();
     names.sort();
-    assert!(names.len() >= 11, "{names:?}");
+    assert!(names.len() >= 12, "{names:?}");
     for name in names {
         let run = veer_lab::simulate::run(&scenario(&name)).expect("a run");
         let s = &run.summary;
@@ -170,4 +170,27 @@ fn a_client_may_send_its_own_prediction_in_place_of_the_track() {
     // The requests are recorded as sent.
     let sent = &run.requests[0].obstacles[0];
     assert!(sent.track.is_empty() && sent.intent.len() == 600);
+}
+
+#[test]
+fn the_velocity_ads_b_reports_lets_the_crossing_pass_close_behind() {
+    // The same crossing seen with and without the velocity ADS-B reports (NACv 2): with it
+    // the vehicle passes behind the aircraft at a few percent of the mission, without it
+    // it loops once (BENCHMARKS §7).
+    let flown = |name: &str| {
+        let run = veer_lab::simulate::run(&scenario(name)).expect("a run");
+        let s = run.summary;
+        assert!(
+            s.arrived && !s.collided && s.time_inside_safety_s == 0.0,
+            "{name}: {s:?}"
+        );
+        (s.flown_length_m / s.global_length_m, s.escapes_flown)
+    };
+    let (with, escapes) = flown("sim-adsb-crossing-with-velocity.json");
+    let (without, _) = flown("sim-adsb-crossing.json");
+    assert!(
+        with <= 1.05 && escapes == 0,
+        "{with} of the mission, {escapes} escapes"
+    );
+    assert!(without > 1.08, "{without}");
 }

@@ -208,6 +208,7 @@ fn cases() -> Vec<Case> {
                 x,
                 y: 3.0,
                 sigma: None,
+                velocity: None,
             })
             .collect(),
         motion: 0,
@@ -372,6 +373,9 @@ fn cases() -> Vec<Case> {
         heading_deg: None,
         horizontal_velocity_m_s: None,
         tslc_s: None,
+        accuracy_velocity_m_s: None,
+        nacv: None,
+        accuracy_speed: None,
     };
     add(
         "geo: latitude 91°",

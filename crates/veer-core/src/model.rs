@@ -40,6 +40,21 @@ pub struct ObservationMsg {
     /// The sensor's 1-σ position error of this fix, metres per axis (overrides
     /// `tracking.measurement_noise` for it).
     pub sigma: Option<f64>,
+    /// The velocity the source reported with this fix, as ADS-B does (DESIGN §3.1).
+    pub velocity: Option<VelocityMsg>,
+}
+
+/// A reported velocity with its accuracy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[serde(rename = "Velocity")]
+pub struct VelocityMsg {
+    /// East, m/s.
+    pub x: f64,
+    /// North, m/s.
+    pub y: f64,
+    /// 1-σ of the error, m/s per axis.
+    pub sigma: f64,
 }
 
 /// Requested motion model.

@@ -74,6 +74,9 @@ pub const MIN_SPEED: Real = 0.01;
 pub const MAX_SPEED: Real = 1.0e4;
 /// Largest per-observation sigma (m): a fix worse than 10 km says nothing about an obstacle.
 pub const MAX_SIGMA: Real = 1.0e4;
+/// Smallest σ of a reported velocity (m/s): a smaller one is taken as this, so that its
+/// inverse stays finite.
+pub const MIN_VELOCITY_SIGMA: Real = 1.0e-4;
 
 /// One invalid field.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -314,10 +317,17 @@ fn obstacles(c: &mut Checker, list: &[ObstacleMsg], limits: &Limits) -> Vec<Obst
                 let sigma = ob
                     .sigma
                     .map(|v| c.positive(&format!("{f}.sigma"), v, MAX_SIGMA));
+                let velocity = ob.velocity.map(|v| {
+                    c.number(&format!("{f}.velocity.x"), v.x, -MAX_SPEED, MAX_SPEED);
+                    c.number(&format!("{f}.velocity.y"), v.y, -MAX_SPEED, MAX_SPEED);
+                    let s = c.positive(&format!("{f}.velocity.sigma"), v.sigma, MAX_SPEED);
+                    (Vec2::new(v.x, v.y), s.max(MIN_VELOCITY_SIGMA))
+                });
                 obs.push(Observation {
                     t: ob.t,
                     position: Vec2::new(ob.x, ob.y),
                     sigma,
+                    velocity,
                 });
             }
             if c.found.failures() == before {

@@ -108,6 +108,9 @@ fn geo_obstacle(f: &Frame, o: &ObstacleMsg) -> GeoObstacleMsg {
                     heading_deg: None,
                     horizontal_velocity_m_s: None,
                     tslc_s: None,
+                    accuracy_velocity_m_s: None,
+                    nacv: None,
+                    accuracy_speed: None,
                 }
             })
             .collect(),
@@ -1080,6 +1083,80 @@ fn a_lone_ads_b_report_flies_on_along_its_velocity_from_its_last_contact() {
             Err(Error::Invalid(e)) => {
                 let got: Vec<String> = e.violations.into_iter().map(|f| f.field).collect();
                 assert_eq!(got, fields);
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_track_of_ads_b_reports_with_their_nacv_uses_their_velocities() {
+    let g = Geodesic::wgs84();
+    // Ten reports a second apart of an aircraft flying 090° at 15 m/s, NACp 9 (30 m) and
+    // no noise: with NACv 2 the velocities narrow the prediction, and the class and the
+    // local fix carry them.
+    let track = |velocity_accuracy: Option<(&str, serde_json::Value)>| -> serde_json::Value {
+        let fixes: Vec<serde_json::Value> = (-9..=0)
+            .map(|k| {
+                let (lat, lon): (f64, f64) =
+                    g.direct(HOME.0, HOME.1, 90.0, 500.0 + 15.0 * f64::from(k));
+                let mut fix = json!({"t": f64::from(k), "latitude_deg": lat, "longitude_deg": lon,
+                    "nacp": 9, "heading_deg": 90.0, "horizontal_velocity_m_s": 15.0});
+                if let Some((name, value)) = &velocity_accuracy {
+                    fix[*name] = value.clone();
+                }
+                fix
+            })
+            .collect();
+        json!({"obstacles": [{"id": "n1", "footprint": {"radius_m": 10.0}, "track": fixes}],
+            "origin": {"latitude_deg": HOME.0, "longitude_deg": HOME.1},
+            "times": [3.0, 10.0]})
+    };
+    let predict = |v: serde_json::Value| {
+        let req: GeoPredictRequest = serde_json::from_value(v).expect("a request");
+        veer_core::geo::predict(&req, &Limits::default(), Control::none())
+    };
+    let without = predict(track(None)).expect("valid");
+    let with = predict(track(Some(("nacv", json!(2))))).expect("valid");
+    let same = predict(track(Some(("accuracy_velocity_m_s", json!(3.0))))).expect("valid");
+    let (a, b) = (
+        &without.obstacles[0].predicted,
+        &with.obstacles[0].predicted,
+    );
+    for (a, b) in a.iter().zip(b) {
+        assert!(
+            b.sigma_m < 0.5 * a.sigma_m,
+            "{} vs {}",
+            b.sigma_m,
+            a.sigma_m
+        );
+    }
+    // NACv 2 is 3 m/s at 95 %: the same as saying so.
+    assert_eq!(with.obstacles[0].predicted, same.obstacles[0].predicted);
+    // An accuracy without a velocity, two accuracies, or a code that bounds nothing.
+    let mut bare = track(Some(("nacv", json!(2))));
+    bare["obstacles"][0]["track"][3]
+        .as_object_mut()
+        .expect("a fix")
+        .remove("heading_deg");
+    let mut both = track(Some(("nacv", json!(2))));
+    both["obstacles"][0]["track"][4]["accuracy_speed"] = json!("SA3mps");
+    for (v, field) in [
+        (bare, "obstacles[0].track[3]"),
+        (both, "obstacles[0].track[4]"),
+        (
+            track(Some(("nacv", json!(0)))),
+            "obstacles[0].track[0].nacv",
+        ),
+        (
+            track(Some(("accuracy_speed", json!("SAUnknown")))),
+            "obstacles[0].track[0].accuracy_speed",
+        ),
+    ] {
+        match predict(v) {
+            Err(Error::Invalid(e)) => {
+                let got: Vec<String> = e.violations.into_iter().map(|f| f.field).collect();
+                assert!(got.contains(&field.to_string()), "{got:?}");
             }
             other => panic!("expected a refusal, got {other:?}"),
         }

@@ -49,6 +49,7 @@ fn encounter(seed: u64) -> Encounter {
                 x: v.0 * t + jitter.sample(&mut rng),
                 y: v.1 * t + jitter.sample(&mut rng),
                 sigma: Some(noise),
+                velocity: None,
             }
         })
         .collect();

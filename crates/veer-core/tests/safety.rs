@@ -63,6 +63,7 @@ fn track(kind: Kind, at: P) -> Vec<ObservationMsg> {
                 x: p.0,
                 y: p.1,
                 sigma: None,
+                velocity: None,
             }
         })
         .collect()

@@ -35,6 +35,7 @@ fn crossing(planner: PlannerMsg) -> PlanRequest {
                 x: 330.0 + noise.sample(&mut rng),
                 y: 480.0 - 15.0 * t + noise.sample(&mut rng),
                 sigma: Some(1.0),
+                velocity: None,
             }
         })
         .collect();

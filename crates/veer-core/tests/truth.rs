@@ -171,6 +171,7 @@ fn a_goal_the_track_cannot_clear_is_infeasible_with_the_reason() {
                     x: 60.0 + e,
                     y: -10.0 + 5.0 * t - e,
                     sigma: Some(sigma),
+                    velocity: None,
                 }
             })
             .collect();
@@ -340,6 +341,7 @@ fn exact_track(
                 x: p.0,
                 y: p.1,
                 sigma: None,
+                velocity: None,
             }
         })
         .collect()

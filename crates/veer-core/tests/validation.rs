@@ -77,6 +77,7 @@ fn violations_name_their_fields() {
         x: 0.0,
         y: 0.0,
         sigma: None,
+        velocity: None,
     });
     assert_eq!(fields(&r), ["obstacles[0].track[6].t"]);
 }

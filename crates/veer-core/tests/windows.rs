@@ -140,6 +140,7 @@ fn a_window_only_on_a_static_polygon_with_its_end_after_its_start() {
             x: 300.0,
             y: 0.0,
             sigma: None,
+            velocity: None,
         })
         .collect();
     assert_eq!(fields(&tracked), ["obstacles[0].time_window"]);

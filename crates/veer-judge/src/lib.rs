@@ -169,6 +169,7 @@ pub fn check_obstacles(req: &PlanRequest) -> Vec<CheckObstacle> {
                             t: t.t,
                             position: veer_core::math::Vec2::new(t.x, t.y),
                             sigma: t.sigma,
+                            velocity: None,
                         })
                         .collect(),
                 )
@@ -378,6 +379,7 @@ pub fn moving_obstacle(id: &str, shape: &[P], at_zero: P, v: P) -> ObstacleMsg {
                 x: at_zero.0 + v.0 * t,
                 y: at_zero.1 + v.1 * t,
                 sigma: None,
+                velocity: None,
             }
         })
         .collect();

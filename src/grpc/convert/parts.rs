@@ -4,6 +4,7 @@
 use veer_core::model::{
     EncodingMsg, IntentPointMsg, MotionMsg, ObservationMsg, ObstacleMsg, OnDeadlineMsg,
     PathPointMsg, PlannerMsg, PointMsg, PresetMsg, SourceMsg, TimeWindowMsg, TrackingMsg, UavMsg,
+    VelocityMsg,
 };
 
 use crate::grpc::pb;
@@ -58,8 +59,23 @@ pub(crate) fn obstacle_in(v: &mut Violations, i: usize, o: pb::Obstacle) -> Obst
         track: track
             .into_iter()
             .map(|o| {
-                let pb::Observation { t, x, y, sigma } = o;
-                ObservationMsg { t, x, y, sigma }
+                let pb::Observation {
+                    t,
+                    x,
+                    y,
+                    sigma,
+                    velocity,
+                } = o;
+                ObservationMsg {
+                    t,
+                    x,
+                    y,
+                    sigma,
+                    velocity: velocity.map(|v| {
+                        let pb::Velocity { x, y, sigma } = v;
+                        VelocityMsg { x, y, sigma }
+                    }),
+                }
             })
             .collect(),
         motion,
@@ -98,8 +114,23 @@ pub(crate) fn obstacle_out(o: ObstacleMsg) -> pb::Obstacle {
         track: track
             .into_iter()
             .map(|o| {
-                let ObservationMsg { t, x, y, sigma } = o;
-                pb::Observation { t, x, y, sigma }
+                let ObservationMsg {
+                    t,
+                    x,
+                    y,
+                    sigma,
+                    velocity,
+                } = o;
+                pb::Observation {
+                    t,
+                    x,
+                    y,
+                    sigma,
+                    velocity: velocity.map(|v| {
+                        let VelocityMsg { x, y, sigma } = v;
+                        pb::Velocity { x, y, sigma }
+                    }),
+                }
             })
             .collect(),
         motion: motion_out(motion),

@@ -174,6 +174,9 @@ pub(super) fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> G
                     heading_deg,
                     horizontal_velocity_m_s,
                     tslc_s,
+                    accuracy_velocity_m_s,
+                    nacv,
+                    accuracy_speed,
                 } = f;
                 GeoFixMsg {
                     time,
@@ -188,6 +191,9 @@ pub(super) fn obstacle_in(v: &mut Violations, i: usize, o: pb::GeoObstacle) -> G
                     heading_deg,
                     horizontal_velocity_m_s,
                     tslc_s,
+                    accuracy_velocity_m_s,
+                    nacv,
+                    accuracy_speed,
                 }
             })
             .collect(),
@@ -255,6 +261,9 @@ pub(super) fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     heading_deg,
                     horizontal_velocity_m_s,
                     tslc_s,
+                    accuracy_velocity_m_s,
+                    nacv,
+                    accuracy_speed,
                 } = f;
                 pb::GeoFix {
                     time,
@@ -269,6 +278,9 @@ pub(super) fn obstacle_out(o: GeoObstacleMsg) -> pb::GeoObstacle {
                     heading_deg,
                     horizontal_velocity_m_s,
                     tslc_s,
+                    accuracy_velocity_m_s,
+                    nacv,
+                    accuracy_speed,
                 }
             })
             .collect(),

@@ -3,7 +3,7 @@
 //! Remote ID's horizontal accuracy (ASTM F3411). A code bounds the error from above, so
 //! its bound is the (pessimistic) radius used.
 
-use crate::math::Metres;
+use crate::math::{Metres, Real};
 
 /// One nautical mile, metres.
 const NM: Metres = 1852.0;
@@ -49,6 +49,32 @@ pub fn remote_id_r95(code: &str) -> Option<Metres> {
     })
 }
 
+/// The bound of an ADS-B NACv (RTCA DO-260B: the horizontal velocity error), m/s; `None`
+/// for 0 (unknown) and values past 4.
+#[must_use]
+pub fn nacv_r95(nacv: u32) -> Option<Real> {
+    Some(match nacv {
+        1 => 10.0,
+        2 => 3.0,
+        3 => 1.0,
+        4 => 0.3,
+        _ => return None,
+    })
+}
+
+/// The bound of an ASTM F3411 speed accuracy category, m/s; `None` for `SAUnknown` and
+/// anything else.
+#[must_use]
+pub fn remote_id_speed_r95(code: &str) -> Option<Real> {
+    Some(match code {
+        "SA10mps" => 10.0,
+        "SA3mps" => 3.0,
+        "SA1mps" => 1.0,
+        "SA03mps" => 0.3,
+        _ => return None,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,6 +84,10 @@ mod tests {
         assert_eq!(nacp_r95(11), Some(3.0));
         assert_eq!(nacp_r95(8), Some(0.05 * 1852.0));
         assert_eq!(nacp_r95(0), None);
+        assert_eq!(nacv_r95(2), Some(3.0));
+        assert_eq!(nacv_r95(0), None);
+        assert_eq!(remote_id_speed_r95("SA03mps"), Some(0.3));
+        assert_eq!(remote_id_speed_r95("SAUnknown"), None);
         assert_eq!(nacp_r95(12), None);
         assert_eq!(remote_id_r95("HA10m"), Some(10.0));
         assert_eq!(remote_id_r95("HA05NM"), Some(926.0));

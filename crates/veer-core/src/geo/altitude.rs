@@ -71,6 +71,9 @@ mod tests {
             heading_deg: None,
             horizontal_velocity_m_s: None,
             tslc_s: None,
+            accuracy_velocity_m_s: None,
+            nacv: None,
+            accuracy_speed: None,
         }
     }
 

@@ -56,6 +56,16 @@ pub struct GeoFixMsg {
     pub heading_deg: Option<f64>,
     /// Ground speed, m/s, with `heading_deg`.
     pub horizontal_velocity_m_s: Option<f64>,
+    /// The velocity's accuracy: the radius that holds the true horizontal velocity with 95 %
+    /// probability, m/s (σ per axis = r95 / 2.448). With it, every fix's velocity is used,
+    /// not only a lone report's (DESIGN §9.3).
+    pub accuracy_velocity_m_s: Option<f64>,
+    /// ADS-B Navigation Accuracy Category for Velocity, 1-4 (instead of
+    /// `accuracy_velocity_m_s`).
+    pub nacv: Option<u32>,
+    /// Remote ID (ASTM F3411) speed accuracy, `SA10mps` … `SA03mps` (instead of
+    /// `accuracy_velocity_m_s`).
+    pub accuracy_speed: Option<String>,
     /// Time since last communication, seconds: the position is this much older than `time`
     /// (or `t`).
     pub tslc_s: Option<f64>,

@@ -9,7 +9,7 @@ use super::model::{AltitudeBandMsg, GeoFixMsg, GeoObstacleMsg, GeoPlanRequest, G
 use super::projector::{GeoChecker, Projector};
 use super::{accuracy, time};
 use crate::math::{Metres, Real, Seconds, Vec2};
-use crate::model::{IntentPointMsg, ObservationMsg, ObstacleMsg, PointMsg};
+use crate::model::{IntentPointMsg, ObservationMsg, ObstacleMsg, PointMsg, VelocityMsg};
 
 /// σ per axis of a 2-D Gaussian whose 95 % circle has radius 1: r95 = σ·√(−2 ln 0.05).
 pub(super) const R95_PER_SIGMA: Real = 2.447_746_830_680_816;
@@ -44,13 +44,21 @@ pub(super) fn obstacle(
         .enumerate()
         .map(|(i, f)| fix_velocity(v, p.frame, &format!("{field}.track[{i}]"), f))
         .collect();
+    let accuracies: Vec<Option<Real>> = o
+        .track
+        .iter()
+        .enumerate()
+        .map(|(i, f)| velocity_r95(v, &format!("{field}.track[{i}]"), f))
+        .map(|r95| r95.map(|r| r / R95_PER_SIGMA))
+        .collect();
     // A lone report with its velocity (a single ADS-B message) is a constant-velocity
     // track: a pseudo-fix back along the velocity carries it (DESIGN §9.3).
     if let ([only], [Some(velocity)]) = (track.as_slice(), velocities.as_slice()) {
+        let velocity_sigma = accuracies[0].unwrap_or(VELOCITY_SIGMA_M_S);
         let sigma = only
             .sigma
             .unwrap_or(0.0)
-            .hypot(VELOCITY_SIGMA_M_S * PSEUDO_FIX_S);
+            .hypot(velocity_sigma * PSEUDO_FIX_S);
         let back = Vec2::new(only.x, only.y) - velocity * PSEUDO_FIX_S;
         track.insert(
             0,
@@ -59,8 +67,20 @@ pub(super) fn obstacle(
                 x: back.x,
                 y: back.y,
                 sigma: Some(sigma),
+                velocity: None,
             },
         );
+    } else if track.len() == o.track.len() {
+        // With its accuracy, every fix's velocity goes to the filter (DESIGN §9.3).
+        for ((obs, velocity), sigma) in track.iter_mut().zip(&velocities).zip(&accuracies) {
+            if let (Some(u), Some(sigma)) = (velocity, sigma) {
+                obs.velocity = Some(VelocityMsg {
+                    x: u.x,
+                    y: u.y,
+                    sigma: *sigma,
+                });
+            }
+        }
     }
     let outline = |v: &mut GeoChecker, p: &mut Projector<'_>| -> Vec<Vec2> {
         o.polygon
@@ -224,6 +244,7 @@ pub(super) fn fix(
         x: q.x,
         y: q.y,
         sigma,
+        velocity: None,
     })
 }
 
@@ -316,6 +337,66 @@ pub(super) fn horizontal_r95(v: &mut GeoChecker, field: &str, f: &GeoFixMsg) -> 
             None
         }
     }
+}
+
+/// The 95 % bound of a fix's velocity error, m/s, from whichever of `accuracy_velocity_m_s`,
+/// `nacv` and `accuracy_speed` it gives (at most one, and only with a velocity).
+pub(super) fn velocity_r95(v: &mut GeoChecker, field: &str, f: &GeoFixMsg) -> Option<Real> {
+    let given = [
+        f.accuracy_velocity_m_s.is_some(),
+        f.nacv.is_some(),
+        f.accuracy_speed.is_some(),
+    ];
+    match given.iter().filter(|g| **g).count() {
+        0 => return None,
+        1 => {}
+        _ => {
+            v.fail(
+                field,
+                "give at most one of `accuracy_velocity_m_s`, `nacv` and `accuracy_speed`",
+            );
+            return None;
+        }
+    }
+    if f.heading_deg.is_none() || f.horizontal_velocity_m_s.is_none() {
+        v.fail(
+            field,
+            "a velocity accuracy needs the velocity: `heading_deg` and `horizontal_velocity_m_s`",
+        );
+        return None;
+    }
+    if let Some(r95) = f.accuracy_velocity_m_s {
+        if r95.is_finite() && r95 > 0.0 && r95 <= MAX_GROUND_SPEED_M_S {
+            return Some(r95);
+        }
+        v.fail(
+            format!("{field}.accuracy_velocity_m_s"),
+            format!("must be a finite number in (0, {MAX_GROUND_SPEED_M_S}], got {r95}"),
+        );
+        return None;
+    }
+    if let Some(nacv) = f.nacv {
+        let r = accuracy::nacv_r95(nacv);
+        if r.is_none() {
+            v.fail(
+                format!("{field}.nacv"),
+                format!("must be an ADS-B NACv from 1 to 4 (0 is \"unknown\"), got {nacv}"),
+            );
+        }
+        return r;
+    }
+    let code = f.accuracy_speed.as_deref()?;
+    let r = accuracy::remote_id_speed_r95(code);
+    if r.is_none() {
+        v.fail(
+            format!("{field}.accuracy_speed"),
+            format!(
+                "must be an ASTM F3411 speed accuracy from SA10mps to SA03mps (SAUnknown bounds \
+                 nothing), got {code:?}"
+            ),
+        );
+    }
+    r
 }
 
 pub(super) fn footprint(

@@ -15,8 +15,8 @@ use statrs::distribution::{ContinuousCDF, FisherSnedecor};
 use super::class::MotionClass;
 use super::fit::PolyFit;
 use super::noise::{self, MeasurementNoise};
-use super::track::Track;
-use crate::math::{Real, chi2_quantile};
+use super::track::{Observation, Track};
+use crate::math::{Real, Vec2, chi2_quantile};
 
 /// Confidence of "it moves".
 const MOVING_LEVEL: Real = 0.95;
@@ -35,6 +35,19 @@ pub struct Classification {
 
 fn quantile_f(d1: Real, d2: Real, p: Real) -> Real {
     FisherSnedecor::new(d1, d2).map_or(Real::INFINITY, |d| d.inverse_cdf(p))
+}
+
+/// The weighted mean of the velocities `recent` reports and its variance per axis; `None`
+/// without any.
+fn reported_velocity(recent: &[Observation]) -> Option<(Vec2, Real)> {
+    let (sum, weight) = recent.iter().filter_map(|o| o.velocity).fold(
+        (Vec2::zeros(), 0.0),
+        |(sum, weight), (v, sigma)| {
+            let w = 1.0 / (sigma * sigma);
+            (sum + v * w, weight + w)
+        },
+    );
+    (weight > 0.0).then(|| (sum / weight, 1.0 / weight))
 }
 
 /// Classifies a track whose noise has been resolved (DESIGN §3.3).
@@ -60,6 +73,15 @@ pub fn classify(track: &Track, noise: &MeasurementNoise) -> Classification {
     };
     let Some((v, v_var)) = line.derivative(1) else {
         return static_because("the constant-velocity fit is singular");
+    };
+    // Reported velocities (DESIGN §3.1) measure it independently: their weighted mean joins
+    // the line's by inverse variance.
+    let (v, v_var) = match reported_velocity(recent) {
+        Some((r, r_var)) => (
+            (v * r_var + r * v_var) / (v_var + r_var),
+            v_var * r_var / (v_var + r_var),
+        ),
+        None => (v, v_var),
     };
     let speed_test = v.norm_squared() / v_var;
     // An estimated noise carries its own uncertainty: then |v|²/(2 var) is F(2, dof).

@@ -153,6 +153,22 @@ impl ConstantVelocityKf {
         })
     }
 
+    /// Measurement update with a reported velocity `v` of per-axis variance `rv` (H = [0 I₂]),
+    /// as ADS-B sends with each position; `None` (the filter unchanged) when the innovation
+    /// covariance is singular.
+    pub fn update_velocity(&mut self, v: Vector2<Real>, rv: Real) -> Option<()> {
+        let h = Matrix2x4::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        let r = Matrix2::identity() * rv;
+        let residual = v - h * self.x;
+        let s = h * self.p * h.transpose() + r;
+        let k = self.p * h.transpose() * s.try_inverse()?;
+        let i_kh = Matrix4::identity() - k * h;
+        let p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
+        self.x += k * residual;
+        self.p = p * 0.5 + p.transpose() * 0.5;
+        Some(())
+    }
+
     /// The Kalman gain the next update would use after predicting `dt` (for analysis/tests).
     #[must_use]
     pub fn gain_after(&self, dt: Seconds) -> Option<nalgebra::Matrix4x2<Real>> {
@@ -160,5 +176,35 @@ impl ConstantVelocityKf {
         let h = h();
         let s = h * p * h.transpose() + Matrix2::identity() * self.r;
         Some(p * h.transpose() * s.try_inverse()?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_velocity_update_moves_the_velocity_and_through_the_cross_covariance_the_position() {
+        // Per axis P = [[4, 1], [1, 2]] (position, velocity), a reported velocity of 3 m/s
+        // with variance 2: the innovation covariance is 2 + 2 = 4, the gain (1/4, 2/4).
+        let mut p = Matrix4::zeros();
+        for i in 0..2 {
+            p[(i, i)] = 4.0;
+            p[(i, i + 2)] = 1.0;
+            p[(i + 2, i)] = 1.0;
+            p[(i + 2, i + 2)] = 2.0;
+        }
+        let mut kf = ConstantVelocityKf::new(Vector4::zeros(), p, 0.0, 1.0);
+        assert!(kf.update_velocity(Vector2::new(3.0, 0.0), 2.0).is_some());
+        let close = |a: Real, b: Real| (a - b).abs() < 1e-12;
+        assert!(close(kf.x[0], 0.75) && close(kf.x[2], 1.5), "{:?}", kf.x);
+        assert!(close(kf.x[1], 0.0) && close(kf.x[3], 0.0));
+        // P − K S Kᵀ: position 4 − 1/4, cross 1 − 2/4, velocity 2 − 1.
+        assert!(close(kf.p[(0, 0)], 3.75), "{}", kf.p);
+        assert!(
+            close(kf.p[(0, 2)], 0.5) && close(kf.p[(2, 2)], 1.0),
+            "{}",
+            kf.p
+        );
     }
 }

@@ -53,14 +53,47 @@ pub(super) fn unresolved_acceleration(
     weights: &[Real],
     t_ref: Seconds,
 ) -> Real {
-    fit::PolyFit::new(recent, weights, 2, t_ref)
-        .and_then(|f| f.derivative(2))
-        .map_or(0.0, |(a, var)| {
-            let prior = LINEAR_ACCELERATION_PRIOR * LINEAR_ACCELERATION_PRIOR;
-            let post_var = 1.0 / (1.0 / var + 1.0 / prior);
-            let shrink = prior / (prior + var);
-            UNRESOLVED_ACCELERATION * (0.5 * a.norm_squared() * shrink * shrink + post_var)
-        })
+    let from_positions = fit::PolyFit::new(recent, weights, 2, t_ref).and_then(|f| f.derivative(2));
+    // Reported velocities measure the acceleration independently of the positions: their
+    // slope's estimate joins the quadratic's by inverse variance (DESIGN §3.1).
+    let estimate = match (from_positions, velocity_slope(recent)) {
+        (Some((a, var)), Some((b, var_b))) => {
+            let w = var_b / (var + var_b);
+            Some((a * w + b * (1.0 - w), var * var_b / (var + var_b)))
+        }
+        (one, other) => one.or(other),
+    };
+    estimate.map_or(0.0, |(a, var)| {
+        let prior = LINEAR_ACCELERATION_PRIOR * LINEAR_ACCELERATION_PRIOR;
+        let post_var = 1.0 / (1.0 / var + 1.0 / prior);
+        let shrink = prior / (prior + var);
+        UNRESOLVED_ACCELERATION * (0.5 * a.norm_squared() * shrink * shrink + post_var)
+    })
+}
+
+/// The acceleration the reported velocities of `recent` show: the weighted least-squares
+/// slope of velocity against time and its variance per axis. `None` below two reports or
+/// when they share one time.
+pub(super) fn velocity_slope(recent: &[Observation]) -> Option<(Vec2, Real)> {
+    let reports: Vec<(Seconds, Vec2, Real)> = recent
+        .iter()
+        .filter_map(|o| o.velocity.map(|(v, s)| (o.t, v, 1.0 / (s * s))))
+        .collect();
+    if reports.len() < 2 {
+        return None;
+    }
+    let w_sum: Real = reports.iter().map(|r| r.2).sum();
+    let t_mean = reports.iter().map(|r| r.0 * r.2).sum::<Real>() / w_sum;
+    let v_mean = reports.iter().map(|r| r.1 * r.2).sum::<Vec2>() / w_sum;
+    let stt: Real = reports.iter().map(|r| r.2 * (r.0 - t_mean).powi(2)).sum();
+    if !(stt > 0.0 && stt.is_finite()) {
+        return None;
+    }
+    let stv: Vec2 = reports
+        .iter()
+        .map(|r| (r.1 - v_mean) * (r.2 * (r.0 - t_mean)))
+        .sum();
+    Some((stv / stt, 1.0 / stt))
 }
 
 /// The constant-velocity filter from two-point differencing over the rest of the track,
@@ -73,14 +106,24 @@ pub(super) fn model(
     let last = obs.last()?;
     let r = &noise.variances;
     let q = params.process_noise.unwrap_or(LINEAR_PROCESS_NOISE);
-    let kf = cv_filter(obs, r, q, |o| o.position)?;
+    let kf = cv_filter(obs, r, q, |o| o.position, |o| o.velocity)?;
     // The same filter fed the positions of a unit acceleration from rest at the last fix:
     // it is linear in its inputs, so its shortfall is exactly how far it falls behind any
     // acceleration.
-    let twin = cv_filter(obs, r, q, |o| {
-        let s = o.t - last.t;
-        Vec2::new(0.5 * s * s, 0.0)
-    })?;
+    let twin = cv_filter(
+        obs,
+        r,
+        q,
+        |o| {
+            let s = o.t - last.t;
+            Vec2::new(0.5 * s * s, 0.0)
+        },
+        // A reported velocity of that acceleration, with the report's own accuracy.
+        |o| {
+            o.velocity
+                .map(|(_, sigma)| (Vec2::new(o.t - last.t, 0.0), sigma))
+        },
+    )?;
     let recent = noise::window(obs);
     let start = obs.len() - recent.len();
     let weights: Vec<Real> = r[start..].iter().map(|v| 1.0 / v).collect();
@@ -100,12 +143,14 @@ pub(super) fn model(
 }
 
 /// A constant-velocity filter from two-point differencing over the rest of the track, fed
-/// `z` of each observation. `None` for one fix.
+/// `z` of each observation and `zv`, the velocity it reports with its 1-σ, from the second
+/// on. `None` for one fix.
 pub(super) fn cv_filter(
     obs: &[Observation],
     r: &[Real],
     q: Real,
     z: impl Fn(&Observation) -> Vec2,
+    zv: impl Fn(&Observation) -> Option<(Vec2, Real)>,
 ) -> Option<ConstantVelocityKf> {
     let (first, second) = (obs.first()?, obs.get(1)?);
     let mut kf = ConstantVelocityKf::from_two_observations(
@@ -116,9 +161,16 @@ pub(super) fn cv_filter(
         second.t - first.t,
         q,
     );
+    let velocity = |kf: &mut ConstantVelocityKf, o: &Observation| {
+        if let Some((v, sigma)) = zv(o) {
+            let _ = kf.update_velocity(v, sigma * sigma);
+        }
+    };
+    velocity(&mut kf, second);
     for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
         kf.predict(w[1].t - w[0].t);
         let _ = kf.update_with(z(&w[1]), *rv);
+        velocity(&mut kf, &w[1]);
     }
     Some(kf)
 }

@@ -142,23 +142,40 @@ pub(super) fn fit_ctra(
         p0[(state, state)] += 0.25 * dt * dt * prior;
     }
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA).with_angles(ctra::ANGLES, [false, false]);
-    let log_likelihood = filter_track(&mut ukf, obs, r, ctra::transition, |s, dt| {
-        ctra::process_noise(s, dt, q_jerk, q_yaw)
-    })?;
+    let log_likelihood = filter_track(
+        &mut ukf,
+        obs,
+        r,
+        ctra::transition,
+        |s, dt| ctra::process_noise(s, dt, q_jerk, q_yaw),
+        |s| Vector2::new(s[3] * s[2].cos(), s[3] * s[2].sin()),
+    )?;
     Ok((ukf, log_likelihood))
 }
 
 /// Runs `ukf` (initialised at the second fix) over the rest of the track, each fix with its
-/// own variance, and returns the track's log-likelihood Σ ln N(ν; 0, S) without the
-/// constant (the model comparison of DESIGN §3.2).
+/// own variance and, where the fix reports one, its velocity (`velocity`: the state's,
+/// DESIGN §3.1) from the second fix on, and returns the track's log-likelihood
+/// Σ ln N(ν; 0, S) without the constant (the model comparison of DESIGN §3.2).
 pub(super) fn filter_track<const N: usize>(
     ukf: &mut Ukf<N, 2>,
     obs: &[Observation],
     r: &[Real],
     transition: impl Fn(&SVector<Real, N>, Seconds) -> SVector<Real, N>,
     noise: impl Fn(&SVector<Real, N>, Seconds) -> SMatrix<Real, N, N>,
+    velocity: impl Fn(&SVector<Real, N>) -> Vector2<Real>,
 ) -> Result<Real, ukf::UkfError> {
     let mut log_likelihood = 0.0;
+    let reported = |ukf: &mut Ukf<N, 2>, o: &Observation| -> Result<Real, ukf::UkfError> {
+        let Some((v, sigma)) = o.velocity else {
+            return Ok(0.0);
+        };
+        let i = ukf.update_at_same_time(&v, &velocity, &(Matrix2::identity() * (sigma * sigma)))?;
+        Ok(-0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln()))
+    };
+    if let Some(second) = obs.get(1) {
+        log_likelihood += reported(ukf, second)?;
+    }
     for (w, rv) in obs.windows(2).zip(&r[1..]).skip(1) {
         let dt = w[1].t - w[0].t;
         let q = noise(&ukf.x, dt);
@@ -166,6 +183,7 @@ pub(super) fn filter_track<const N: usize>(
         let measure = |s: &SVector<Real, N>| Vector2::new(s[0], s[1]);
         let i = ukf.update(&w[1].position, measure, &(Matrix2::identity() * *rv))?;
         log_likelihood += -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln());
+        log_likelihood += reported(ukf, &w[1])?;
     }
     Ok(log_likelihood)
 }
@@ -218,9 +236,14 @@ pub(super) fn fit_ca(
     let v_block = p0.fixed_view::<2, 2>(2, 2).into_owned() + a_prior * (0.25 * dt * dt);
     p0.fixed_view_mut::<2, 2>(2, 2).copy_from(&v_block);
     let mut ukf = Ukf::new(x0, p0, TRACKING_SIGMA);
-    let log_likelihood = filter_track(&mut ukf, obs, r, ca::transition, |s, dt| {
-        ca_noise(s, dt, q_jerk, q_yaw)
-    })?;
+    let log_likelihood = filter_track(
+        &mut ukf,
+        obs,
+        r,
+        ca::transition,
+        |s, dt| ca_noise(s, dt, q_jerk, q_yaw),
+        |s| Vector2::new(s[2], s[3]),
+    )?;
     Ok((ukf, log_likelihood))
 }
 

@@ -1,6 +1,6 @@
 //! Observation histories.
 
-use crate::math::{Metres, Seconds, Vec2};
+use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// One observation of an obstacle's reference point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -11,6 +11,8 @@ pub struct Observation {
     pub position: Vec2,
     /// The sensor's 1-σ position error of this fix, per axis, when the caller knows it.
     pub sigma: Option<Metres>,
+    /// The velocity the source reported with the fix, and its 1-σ per axis (m/s).
+    pub velocity: Option<(Vec2, Real)>,
 }
 
 impl Observation {
@@ -21,6 +23,7 @@ impl Observation {
             t,
             position,
             sigma: None,
+            velocity: None,
         }
     }
 }
@@ -34,6 +37,9 @@ pub enum TrackError {
     /// A per-observation sigma is not a positive finite number.
     #[error("observation {0} has a sigma that is not a positive finite number")]
     BadSigma(usize),
+    /// A reported velocity or its σ is not finite, or the σ is not positive.
+    #[error("observation {0} has a velocity that is not finite or a sigma that is not positive")]
+    BadVelocity(usize),
     /// Times must strictly increase.
     #[error("observation {0} is not later than the one before it")]
     NotIncreasing(usize),
@@ -54,6 +60,11 @@ impl Track {
             }
             if o.sigma.is_some_and(|s| !(s.is_finite() && s > 0.0)) {
                 return Err(TrackError::BadSigma(i));
+            }
+            if o.velocity.is_some_and(|(v, s)| {
+                !(v.x.is_finite() && v.y.is_finite() && s.is_finite() && s > 0.0)
+            }) {
+                return Err(TrackError::BadVelocity(i));
             }
             if i > 0 && o.t <= observations[i - 1].t {
                 return Err(TrackError::NotIncreasing(i));

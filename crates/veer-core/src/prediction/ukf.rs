@@ -270,6 +270,22 @@ impl<const N: usize, const M: usize> Ukf<N, M> {
         Ok(repair)
     }
 
+    /// Another measurement of the moment the filter is at (a second quantity of the same
+    /// report, such as its velocity), updating from the state the last update left: the
+    /// sigma points are redrawn from it as [`Ukf::update`] does.
+    ///
+    /// # Errors
+    /// As [`Ukf::update`].
+    pub fn update_at_same_time(
+        &mut self,
+        y: &SVector<Real, M>,
+        g: impl Fn(&SVector<Real, N>) -> SVector<Real, M>,
+        r: &SMatrix<Real, M, M>,
+    ) -> Result<UkfInnovation<M>, UkfError> {
+        self.has_prediction = true;
+        self.update(y, g, r)
+    }
+
     /// Measurement update with model `g` and noise `r` (eq. 25–31) after a `predict`.
     ///
     /// The sigma points are redrawn from the predicted mean and covariance (x̄⁻, P⁻) first

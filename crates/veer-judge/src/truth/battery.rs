@@ -209,6 +209,7 @@ pub fn observe(
                 x: p.0 + sigma * gauss(rng),
                 y: p.1 + sigma * gauss(rng),
                 sigma: (told == Told::PerFix).then_some(sigma),
+                velocity: None,
             }
         })
         .collect()

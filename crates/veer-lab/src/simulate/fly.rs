@@ -13,7 +13,7 @@ use veer_core::geo::{
 use veer_core::math::Vec2;
 use veer_core::model::{
     ContinuityCauseMsg, ContinuityKindMsg, ObservationMsg, ObstacleMsg, PathPointMsg, PlanRequest,
-    PlanResponse, PlannerMsg, PointMsg, PreviousPlanMsg, StatusMsg, UavMsg,
+    PlanResponse, PlannerMsg, PointMsg, PreviousPlanMsg, StatusMsg, UavMsg, VelocityMsg,
 };
 use veer_core::validate::Limits;
 
@@ -276,6 +276,10 @@ pub(super) fn request(
                         x: f.at.0,
                         y: f.at.1,
                         sigma: Some(sensor.sigma_m),
+                        velocity: f
+                            .velocity
+                            .zip(sensor.velocity_sigma_m_s)
+                            .map(|((x, y), sigma)| VelocityMsg { x, y, sigma }),
                     })
                     .collect();
                 if track.is_empty() {

@@ -119,6 +119,10 @@ pub struct Sensor {
     /// How much history the track keeps, seconds (default 10).
     #[serde(default = "default_window")]
     pub window_s: f64,
+    /// With each fix the sensor reports the velocity, with this 1-σ error per axis, m/s (as
+    /// ADS-B does; none: positions only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_sigma_m_s: Option<f64>,
 }
 
 fn default_window() -> f64 {
@@ -162,10 +166,11 @@ impl SimScenario {
                     && finite(s.sigma_m)
                     && s.latency_s >= 0.0
                     && (0.0..1.0).contains(&s.dropout)
-                    && s.window_s > 0.0)
+                    && s.window_s > 0.0
+                    && s.velocity_sigma_m_s.is_none_or(|v| v > 0.0 && finite(v)))
             {
                 return Err(format!(
-                    "obstacles[{i}].sensor: rate 0-100 Hz, σ > 0, latency ≥ 0, dropout in [0, 1), window > 0"
+                    "obstacles[{i}].sensor: rate 0-100 Hz, σ > 0, latency ≥ 0, dropout in [0, 1), window > 0, velocity σ > 0"
                 ));
             }
         }

@@ -95,6 +95,17 @@ impl Truth {
         )
     }
 
+    /// The velocity at `t`: that of the 10 ms step it falls in (held past the ends: 0).
+    #[must_use]
+    pub fn velocity(&self, t: f64) -> Xy {
+        let x = ((t - self.t_first) / STEP).max(0.0);
+        let k = x.floor() as usize;
+        match (self.samples.get(k), self.samples.get(k + 1)) {
+            (Some(&(a, _)), Some(&(b, _))) => ((b.0 - a.0) / STEP, (b.1 - a.1) / STEP),
+            _ => (0.0, 0.0),
+        }
+    }
+
     /// The true outline at `t`.
     #[must_use]
     pub fn polygon(&self, t: f64) -> Vec<Xy> {
@@ -139,6 +150,8 @@ pub struct Fix {
     pub arrives: f64,
     /// Measured position.
     pub at: Xy,
+    /// Measured velocity, when the sensor reports one.
+    pub velocity: Option<Xy>,
 }
 
 /// Every fix `sensor` takes of `truth` from `t_first` to `t_last`, noise and losses drawn
@@ -151,6 +164,10 @@ pub fn fixes(
     rng: &mut ChaCha8Rng,
 ) -> Result<Vec<Fix>, String> {
     let noise = Normal::new(0.0, sensor.sigma_m).map_err(|e| format!("sensor σ: {e}"))?;
+    let velocity_noise = sensor
+        .velocity_sigma_m_s
+        .map(|s| Normal::new(0.0, s).map_err(|e| format!("sensor velocity σ: {e}")))
+        .transpose()?;
     let period = 1.0 / sensor.rate_hz;
     let n = ((t_last - t_first) / period).floor().max(0.0) as usize;
     let mut out = Vec::with_capacity(n + 1);
@@ -164,10 +181,20 @@ pub fn fixes(
             continue;
         }
         let (p, _) = truth.state(t);
+        // Drawn only for a sensor that reports velocity, so that the others' fixes stay
+        // what they were.
+        let velocity = match velocity_noise {
+            Some(n) => {
+                let v = truth.velocity(t);
+                Some((v.0 + n.sample(rng), v.1 + n.sample(rng)))
+            }
+            None => None,
+        };
         out.push(Fix {
             t,
             arrives: t + sensor.latency_s,
             at: (p.0 + e.0, p.1 + e.1),
+            velocity,
         });
     }
     Ok(out)
