@@ -537,9 +537,8 @@ components:
     Velocity:
       type: object
       description: >-
-        The velocity the source reported with the fix, as ADS-B does. The constant-velocity
-        filter and its acceleration allowance use it; the maneuvering filters use the
-        positions only
+        The velocity the source reported with the fix, as ADS-B does. The filters update
+        with it, and the acceleration a straight track cannot rule out is measured by it
       additionalProperties: false
       required: [x, y, sigma]
       properties:

@@ -303,6 +303,22 @@ fn predict_request() -> PredictRequest {
     for name in support::SCENARIOS {
         obstacles.extend(scenario(name).obstacles);
     }
+    // A track whose fixes report their velocity, and an intent with a σ per point.
+    obstacles.extend(
+        serde_json::from_value::<Vec<veer_core::model::ObstacleMsg>>(serde_json::json!([
+            {"id": "adsb", "polygon": [{"x": -5, "y": -5}, {"x": 5, "y": -5}, {"x": 0, "y": 5}],
+             "track": [{"t": -2, "x": 0, "y": 0, "sigma": 10,
+                        "velocity": {"x": 15, "y": 0, "sigma": 1.2}},
+                       {"t": -1, "x": 15, "y": 2, "sigma": 10,
+                        "velocity": {"x": 14.5, "y": 0.3, "sigma": 1.2}},
+                       {"t": 0, "x": 31, "y": -1, "sigma": 10,
+                        "velocity": {"x": 15.2, "y": -0.2, "sigma": 1.2}}]},
+            {"id": "tracker", "polygon": [{"x": -5, "y": -5}, {"x": 5, "y": -5}, {"x": 0, "y": 5}],
+             "intent": [{"x": 0, "y": 50, "t": 0, "sigma_m": 2},
+                        {"x": 50, "y": 50, "t": 5, "sigma_m": 4}]}
+        ]))
+        .expect("obstacles"),
+    );
     PredictRequest {
         obstacles,
         tracking: None,
@@ -383,6 +399,7 @@ fn json_and_protobuf_conversions_round_trip() {
 const MIRRORS: &[(&str, &str)] = &[
     ("Point", "Point"),
     ("Observation", "Observation"),
+    ("Velocity", "Velocity"),
     ("Obstacle", "Obstacle"),
     ("IntentPoint", "IntentPoint"),
     ("Uav", "Uav"),
