@@ -2,7 +2,7 @@
 //! its last point included.
 
 use super::field::ObstacleField;
-use crate::geometry::polyline::locate_arc_length;
+use crate::geometry::polyline::{locate_arc_length, polyline_length};
 use crate::math::{Metres, Real, Seconds, Vec2};
 
 /// The risk a path runs against one obstacle.
@@ -73,11 +73,50 @@ pub(super) fn path_risk(
     }
 }
 
-/// The risk beyond the hard horizon (DESIGN §3.9) that the timed path `positions`, `times`
-/// runs outside the stretch between arc lengths `s_from` and `s_to`, the hold at its end
-/// included when the stretch does not reach it: what a window's detour cannot change.
-#[must_use]
+/// The soft risk (beyond the hard horizon) of the path flown at `times` outside the window
+/// `window` (arc lengths from P to Q) and outside the spans `pending` of the conflicts still
+/// to be planned after it, and the wait at the end as the path now flies it: what a
+/// window's detour must leave room for (DESIGN §3.9).
 pub(super) fn soft_risk_outside(
+    field: &ObstacleField,
+    positions: &[Vec2],
+    times: &[Seconds],
+    window: (Metres, Metres),
+    pending: &[(Metres, Metres)],
+) -> Real {
+    let total = polyline_length(positions);
+    let mut covered: Vec<(Metres, Metres)> = std::iter::once(window)
+        .chain(pending.iter().copied())
+        .map(|(a, b)| (a.max(0.0), b.min(total)))
+        .filter(|(a, b)| b >= a)
+        .collect();
+    covered.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut risk = 0.0;
+    let mut from = 0.0;
+    for (a, b) in covered {
+        if a > from {
+            risk += soft_risk_between(field, positions, times, from, a);
+        }
+        from = from.max(b);
+    }
+    if from < total {
+        risk += soft_risk_between(field, positions, times, from, total);
+    }
+    {
+        let last = positions.len() - 1;
+        let until = (times[last] + field.rule.hold).min(field.t_end);
+        risk += field.soft_risk(
+            positions[last],
+            times[last],
+            positions[last],
+            until.max(times[last]),
+        );
+    }
+    risk
+}
+
+/// The soft risk of the path flown at `times` between arc lengths `s_from` and `s_to`.
+fn soft_risk_between(
     field: &ObstacleField,
     positions: &[Vec2],
     times: &[Seconds],
@@ -86,36 +125,18 @@ pub(super) fn soft_risk_outside(
 ) -> Real {
     let entry = locate_arc_length(positions, s_from);
     let exit = locate_arc_length(positions, s_to);
-    let (p, t_p) = (entry.point, entry.interpolate(times));
-    let (q, t_q) = (exit.point, exit.interpolate(times));
-    let mut risk = 0.0;
-    let mut segment = |a: Vec2, ta: Seconds, b: Vec2, tb: Seconds| {
-        if tb > ta || (b - a).norm() > 0.0 {
-            risk += field.soft_risk(a, ta, b, tb);
-        }
-    };
-    for i in 0..entry.segment {
-        segment(positions[i], times[i], positions[i + 1], times[i + 1]);
+    let mut points = vec![(entry.point, entry.interpolate(times))];
+    // The vertices between the two ends: those that end the entry's segment up to the one
+    // that starts the exit's.
+    for i in entry.segment + 1..=exit.segment {
+        points.push((positions[i], times[i]));
     }
-    if entry.segment < positions.len() - 1 {
-        segment(positions[entry.segment], times[entry.segment], p, t_p);
-    }
-    let after = exit.segment + 1;
-    if after < positions.len() {
-        segment(q, t_q, positions[after], times[after]);
-        for i in after..positions.len() - 1 {
-            segment(positions[i], times[i], positions[i + 1], times[i + 1]);
-        }
-        let last = positions.len() - 1;
-        let until = (times[last] + field.rule.hold).min(field.t_end);
-        segment(
-            positions[last],
-            times[last],
-            positions[last],
-            until.max(times[last]),
-        );
-    }
-    risk
+    points.push((exit.point, exit.interpolate(times)));
+    points
+        .windows(2)
+        .filter(|w| w[1].1 > w[0].1 || (w[1].0 - w[0].0).norm() > 0.0)
+        .map(|w| field.soft_risk(w[0].0, w[0].1, w[1].0, w[1].1))
+        .sum()
 }
 
 /// Whether the timed path keeps the rule (DESIGN §3.9): every margin along it and while
@@ -140,4 +161,47 @@ pub(super) fn keeps_rule(field: &ObstacleField, positions: &[Vec2], times: &[Sec
         .collect();
     path_risk(field, &timed, field.rule.hold, field.hard_until).beyond_hard_horizon
         <= field.rule.max_risk
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planning::testing::{field, input};
+    use serde_json::json;
+
+    #[test]
+    fn a_pending_conflict_s_risk_is_left_to_it_and_the_rest_is_counted_once() {
+        // A 300 m path at 10 m/s along y = 25; a target tracked at 3 m of noise flies north
+        // along x = 200 and crosses it 5 s after the UAV passes there: its risk beyond the
+        // 3 s hard horizon is there.
+        let track: Vec<serde_json::Value> = (-9..=0)
+            .map(|k| {
+                let t = f64::from(k);
+                json!({"t": t, "x": 200.0, "y": -225.0 + 10.0 * t, "sigma": 3.0})
+            })
+            .collect();
+        let input = input(json!({
+            "global_path": [{"x": 0, "y": 25}, {"x": 300, "y": 25}],
+            "obstacles": [{"id": "t", "polygon": [{"x": -3, "y": -3}, {"x": 3, "y": -3},
+                {"x": 3, "y": 3}, {"x": -3, "y": 3}], "track": track}],
+            "uav": {"speed": 10, "safety_distance": 5},
+            "planner": {"hold_after_arrival_s": 0}
+        }));
+        let field = field(&input, 120.0);
+        let positions = [Vec2::new(0.0, 25.0), Vec2::new(300.0, 25.0)];
+        let times = [0.0, 30.0];
+        let whole = soft_risk_outside(&field, &positions, &times, (0.0, 0.0), &[]);
+        assert!(whole > 1e-6, "{whole}");
+        // A window at the start pays nothing for a pass a later conflict covers.
+        let left = soft_risk_outside(&field, &positions, &times, (0.0, 50.0), &[(150.0, 250.0)]);
+        assert!(left < 1e-3 * whole, "{left} of {whole}");
+        // Pieces add up: outside [0, 120] and outside [120, 300] make the whole once (to
+        // the closed form's splitting of a stretch).
+        let a = soft_risk_outside(&field, &positions, &times, (0.0, 120.0), &[]);
+        let b = soft_risk_outside(&field, &positions, &times, (120.0, 300.0), &[]);
+        assert!(
+            (a + b - whole).abs() <= 1e-5 * whole,
+            "{a} + {b} vs {whole}"
+        );
+    }
 }

@@ -254,9 +254,12 @@ fn replan(
                 return Ok(Err(fail(reason, &window, reports(&done))));
             }
             let positions = positions_of(&working);
+            let pending: Vec<(Metres, Metres)> =
+                later.iter().map(|n| (n.s_entry, n.s_exit)).collect();
             let path = TimedPath {
                 positions: &positions,
                 times: &times,
+                pending: &pending,
             };
             match planner.plan(path, &window, later, rng)? {
                 WindowOutcome::Planned(planned) => {

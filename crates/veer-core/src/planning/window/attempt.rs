@@ -138,7 +138,13 @@ impl WindowPlanner<'_> {
             bounds: self.bounds(obstacles, p, q, t_p, (s_exit - s_entry).max(1e-3)),
             turn_weight: (q - p).norm() / input.flight.speed,
             risk_budget: self.field.rule.max_risk
-                - soft_risk_outside(self.field, path.positions, path.times, s_entry, s_exit),
+                - soft_risk_outside(
+                    self.field,
+                    path.positions,
+                    path.times,
+                    (s_entry, s_exit),
+                    path.pending,
+                ),
             hold_at_q: if s_exit >= total - 1e-9 {
                 self.field.rule.hold
             } else {

@@ -51,6 +51,9 @@ pub(in crate::planning) struct TimedPath<'a> {
     pub positions: &'a [Vec2],
     /// Arrival times, one per vertex.
     pub times: &'a [Seconds],
+    /// The arc-length spans of the conflicts on it still to be planned after this window:
+    /// the risk they run is theirs to bring down, not this window's to pay for (DESIGN §3.9).
+    pub pending: &'a [(Metres, Metres)],
 }
 
 /// What every window of one plan shares.
