@@ -137,20 +137,33 @@ impl WindowPlanner<'_> {
             field: self.field,
             bounds: self.bounds(obstacles, p, q, t_p, (s_exit - s_entry).max(1e-3)),
             turn_weight: (q - p).norm() / input.flight.speed,
-            risk_budget: self.field.rule.max_risk
-                - soft_risk_outside(
-                    self.field,
-                    path.positions,
-                    path.times,
-                    (s_entry, s_exit),
-                    path.pending,
-                ),
+            risk_budget: self.risk_budget(path, s_entry, s_exit),
             hold_at_q: if s_exit >= total - 1e-9 {
                 self.field.rule.hold
             } else {
                 0.0
             },
         }
+    }
+
+    /// What a window from `s_entry` to `s_exit` may run beyond the hard horizon (DESIGN
+    /// §3.9): the budget less what the path runs outside it and outside the conflicts still
+    /// to be planned, and less what those run now up to half the budget, which is kept for
+    /// them.
+    fn risk_budget(&self, path: TimedPath<'_>, s_entry: Metres, s_exit: Metres) -> Real {
+        let max_risk = self.field.rule.max_risk;
+        let outside = |pending: &[(Metres, Metres)]| {
+            soft_risk_outside(
+                self.field,
+                path.positions,
+                path.times,
+                (s_entry, s_exit),
+                pending,
+            )
+        };
+        let rest = outside(path.pending);
+        let pending_now = (outside(&[]) - rest).max(0.0);
+        max_risk - rest - pending_now.min(0.5 * max_risk)
     }
 
     /// Seeds with the operator, runs the GA and polishes its best, over P and Q at arc
