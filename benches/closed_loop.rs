@@ -12,7 +12,7 @@ use veer_judge as support;
 
 use std::collections::BTreeMap;
 
-use support::{env_or, percentile};
+use support::{env_or, on_two_threads, percentile};
 use veer_lab::encounters::encounter;
 use veer_lab::simulate::{Summary, run};
 
@@ -84,23 +84,7 @@ fn main() {
         .ok()
         .map(|v| v.parse().expect("VEER_CLOSED_LOOP_VELOCITY: a number"));
     let seeds: Vec<u64> = (first..first + runs).collect();
-    let pairs: Vec<Pair> = std::thread::scope(|scope| {
-        let halves: Vec<_> = seeds
-            .chunks(seeds.len().div_ceil(2).max(1))
-            .map(|chunk| {
-                scope.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|&s| fly(s, k, rule, velocity))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        halves
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    });
+    let pairs: Vec<Pair> = on_two_threads(&seeds, |&s| fly(s, k, rule, velocity));
     println!(
         "closed-loop battery: {} encounters, seeds {first}..{}",
         pairs.len(),

@@ -20,7 +20,7 @@ use veer_judge as support;
 use std::collections::BTreeMap;
 
 use support::truth::{mixture_prediction, straight_prediction};
-use support::{env_or, percentile};
+use support::{env_or, on_two_threads, percentile};
 use veer_core::model::{IntentPointMsg, PlanRequest};
 use veer_lab::encounters::encounter;
 use veer_lab::simulate::scenario::SimScenario;
@@ -152,31 +152,20 @@ fn main() {
     let first = env_or("VEER_ORACLE_SEED", 0);
     let seeds: Vec<u64> = (first..first + runs).collect();
     type Flown = (u64, &'static str, f64, Predictor, Flight);
-    let flown: Vec<Flown> = std::thread::scope(|scope| {
-        let halves: Vec<_> = seeds
-            .chunks(seeds.len().div_ceil(2).max(1))
-            .map(|chunk| {
-                scope.spawn(move || {
-                    let mut out = Vec::new();
-                    for &seed in chunk {
-                        let (kind, sigma, s) = encounter(seed);
-                        let mut predictors = vec![Predictor::Veer, Predictor::Mixture];
-                        if all_straight(&s) {
-                            predictors.push(Predictor::Straight);
-                        }
-                        for p in predictors {
-                            out.push((seed, kind, sigma, p, fly(&s, p)));
-                        }
-                    }
-                    out
-                })
-            })
-            .collect();
-        halves
+    let flown: Vec<Flown> = on_two_threads(&seeds, |&seed| {
+        let (kind, sigma, s) = encounter(seed);
+        let mut predictors = vec![Predictor::Veer, Predictor::Mixture];
+        if all_straight(&s) {
+            predictors.push(Predictor::Straight);
+        }
+        predictors
             .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    });
+            .map(|p| (seed, kind, sigma, p, fly(&s, p)))
+            .collect::<Vec<_>>()
+    })
+    .into_iter()
+    .flatten()
+    .collect();
     println!(
         "closed-loop frontier: encounters {first}..{}, with previous_plan",
         first + runs

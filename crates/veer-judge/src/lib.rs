@@ -490,6 +490,22 @@ pub fn with_preset(mut req: PlanRequest, preset: veer_core::model::PresetMsg) ->
 
 pub use veer_core::math::percentile;
 
+/// `work` over `items` on two threads, a half each (the benches' two cores), the results
+/// in the items' order. A worker that panics loses only its half.
+pub fn on_two_threads<T: Sync, R: Send>(items: &[T], work: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let work = &work;
+    std::thread::scope(|scope| {
+        let halves: Vec<_> = items
+            .chunks(items.len().div_ceil(2).max(1))
+            .map(|chunk| scope.spawn(move || chunk.iter().map(work).collect::<Vec<R>>()))
+            .collect();
+        halves
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    })
+}
+
 /// The benches' size knobs: the environment variable `name` as a number, else `default`.
 pub fn env_or(name: &str, default: u64) -> u64 {
     std::env::var(name)

@@ -135,7 +135,11 @@ impl ConstantVelocityKf {
     /// [`ConstantVelocityKf::update`] with this observation's own variance `r`.
     #[must_use = "the innovation carries the consistency statistic"]
     pub fn update_with(&mut self, z: Vector2<Real>, r: Real) -> Option<Innovation> {
-        let h = h();
+        self.update_by(h(), z, r)
+    }
+
+    /// The measurement update (Joseph form) of `z = h x + v`, v ~ N(0, r·I₂).
+    fn update_by(&mut self, h: Matrix2x4<Real>, z: Vector2<Real>, r: Real) -> Option<Innovation> {
         let r = Matrix2::identity() * r;
         let residual = z - h * self.x;
         let s = h * self.p * h.transpose() + r;
@@ -156,17 +160,10 @@ impl ConstantVelocityKf {
     /// Measurement update with a reported velocity `v` of per-axis variance `rv` (H = [0 I₂]),
     /// as ADS-B sends with each position; `None` (the filter unchanged) when the innovation
     /// covariance is singular.
-    pub fn update_velocity(&mut self, v: Vector2<Real>, rv: Real) -> Option<()> {
+    #[must_use = "the innovation carries the consistency statistic"]
+    pub fn update_velocity(&mut self, v: Vector2<Real>, rv: Real) -> Option<Innovation> {
         let h = Matrix2x4::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-        let r = Matrix2::identity() * rv;
-        let residual = v - h * self.x;
-        let s = h * self.p * h.transpose() + r;
-        let k = self.p * h.transpose() * s.try_inverse()?;
-        let i_kh = Matrix4::identity() - k * h;
-        let p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
-        self.x += k * residual;
-        self.p = p * 0.5 + p.transpose() * 0.5;
-        Some(())
+        self.update_by(h, v, rv)
     }
 
     /// The Kalman gain the next update would use after predicting `dt` (for analysis/tests).

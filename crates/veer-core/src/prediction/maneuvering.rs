@@ -171,7 +171,7 @@ pub(super) fn filter_track<const N: usize>(
             return Ok(0.0);
         };
         let i = ukf.update_at_same_time(&v, &velocity, &(Matrix2::identity() * (sigma * sigma)))?;
-        Ok(-0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln()))
+        Ok(log_likelihood_of(&i))
     };
     if let Some(second) = obs.get(1) {
         log_likelihood += reported(ukf, second)?;
@@ -182,10 +182,15 @@ pub(super) fn filter_track<const N: usize>(
         ukf.predict(|s| transition(s, dt), &q)?;
         let measure = |s: &SVector<Real, N>| Vector2::new(s[0], s[1]);
         let i = ukf.update(&w[1].position, measure, &(Matrix2::identity() * *rv))?;
-        log_likelihood += -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln());
+        log_likelihood += log_likelihood_of(&i);
         log_likelihood += reported(ukf, &w[1])?;
     }
     Ok(log_likelihood)
+}
+
+/// ln N(ν; 0, S) of one innovation, without the constant.
+fn log_likelihood_of(i: &ukf::UkfInnovation<2>) -> Real {
+    -0.5 * (i.nis + i.covariance.determinant().max(Real::MIN_POSITIVE).ln())
 }
 
 /// Runs the constant-acceleration UKF over a track of ≥ 3 observations with the turn-rate

@@ -162,6 +162,9 @@ impl WindowPlanner<'_> {
             )
         };
         let rest = outside(path.pending);
+        if path.pending.is_empty() {
+            return max_risk - rest;
+        }
         let pending_now = (outside(&[]) - rest).max(0.0);
         max_risk - rest - pending_now.min(0.5 * max_risk)
     }
