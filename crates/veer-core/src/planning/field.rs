@@ -15,6 +15,7 @@ use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 
 use nalgebra::Matrix2;
 
+use super::knots::KnotTimes;
 use super::risk::{CERTAIN_SIGMA, FAR_Z, Outline};
 use super::rule::SafetyRule;
 use crate::geometry::{Aabb, Polygon, point_segment_distance2};
@@ -64,8 +65,7 @@ enum FieldMotion {
         covariance: Matrix2<Real>,
     },
     Moving {
-        t0: Seconds,
-        step: Seconds,
+        knots: KnotTimes,
         centers: Vec<Vec2>,
         /// Polygon rotation at each knot (empty: the polygon only translates).
         angles: Vec<Real>,
@@ -323,10 +323,8 @@ impl FieldObstacle {
     /// The polygon's rotation at `t` (0 unless it turns with a maneuvering target).
     fn angle_at(&self, t: Seconds) -> Real {
         match &self.motion {
-            FieldMotion::Moving {
-                t0, step, angles, ..
-            } if !angles.is_empty() => {
-                let (i, f) = knot_at(*t0, *step, angles.len(), t);
+            FieldMotion::Moving { knots, angles, .. } if !angles.is_empty() => {
+                let (i, f) = knots.locate(t);
                 angles[i] + (angles[i + 1] - angles[i]) * f
             }
             _ => 0.0,
@@ -373,13 +371,12 @@ impl FieldObstacle {
         match &self.motion {
             FieldMotion::Static { margin, .. } => (Vec2::zeros(), *margin),
             FieldMotion::Moving {
-                t0,
-                step,
+                knots,
                 centers,
                 margins,
                 ..
             } => {
-                let (c, i) = interpolate(*t0, *step, centers, t);
+                let (c, i) = interpolate(knots, centers, t);
                 (c, margins[i])
             }
         }
@@ -391,10 +388,8 @@ impl FieldObstacle {
     pub fn sigma_at(&self, t: Seconds) -> Metres {
         match &self.motion {
             FieldMotion::Static { covariance, .. } => largest_sigma(covariance),
-            FieldMotion::Moving {
-                t0, step, sigmas, ..
-            } => {
-                let (i, f) = knot_at(*t0, *step, sigmas.len(), t);
+            FieldMotion::Moving { knots, sigmas, .. } => {
+                let (i, f) = knots.locate(t);
                 sigmas[i] + (sigmas[i + 1] - sigmas[i]) * f
             }
         }
@@ -506,8 +501,7 @@ impl FieldObstacle {
                 self.outline.inside_bound(p, covariance)
             }
             FieldMotion::Moving {
-                t0,
-                step,
+                knots,
                 centers,
                 covariances,
                 ..
@@ -515,8 +509,8 @@ impl FieldObstacle {
                 if t > t_end {
                     return 1.0;
                 }
-                let (c, k) = interpolate(*t0, *step, centers, t);
-                let u = ((t - t0) / step - k as Real).clamp(0.0, 1.0);
+                let (k, u) = knots.locate(t);
+                let c = centers[k] + (centers[k + 1] - centers[k]) * u;
                 let cov = covariances[k] + (covariances[k + 1] - covariances[k]) * u;
                 let r = p - c;
                 if r.norm() > self.outline.radius + FAR_Z * largest_sigma(&cov) {
@@ -539,8 +533,7 @@ impl FieldObstacle {
     /// Gauss–Legendre nodes each.
     fn moving_risk(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> (Real, Seconds) {
         let FieldMotion::Moving {
-            t0,
-            step,
+            knots,
             centers,
             angles,
             covariances,
@@ -553,17 +546,16 @@ impl FieldObstacle {
         else {
             return (0.0, ta);
         };
-        let last = centers.len() - 1;
         let duration = tb - ta;
         let v_uav = if duration > 0.0 {
             (b - a) / duration
         } else {
             Vec2::zeros()
         };
-        let knot = |t: Seconds| (((t - t0) / step).floor().max(0.0) as usize).min(last - 1);
+        let knot = |t: Seconds| knots.stretch(t);
         let (mut total, mut peak) = (0.0, (0.0, ta));
         let uav_at = |t: Seconds| a + v_uav * (t - ta);
-        let center_at = |t: Seconds| interpolate(*t0, *step, centers, t).0;
+        let center_at = |t: Seconds| interpolate(knots, centers, t).0;
         // The vehicle in the polygon's own frame.
         let relative = |t: Seconds| {
             let r = uav_at(t) - center_at(t);
@@ -625,13 +617,13 @@ impl FieldObstacle {
                     continue;
                 }
             }
-            let v_obstacle = (centers[k + 1] - centers[k]) / *step;
+            let v_obstacle = (centers[k + 1] - centers[k]) / knots.duration(k);
             let v_rel = v_uav - v_obstacle;
             let frozen_here = frozen.as_ref().filter(|f| k >= f.from);
             let (sigma_lo, sigma_hi) = (sigmas[k].min(sigmas[k + 1]), sigmas[k].max(sigmas[k + 1]));
             let h = (RISK_STEP_SIGMAS * sigma_lo.max(CERTAIN_SIGMA) / v_rel.norm().max(1e-9))
                 .min(RISK_STEP_MAX)
-                .min(0.1 * (t - t0).max(10.0 * RISK_STEP_MIN))
+                .min(0.1 * (t - knots.first()).max(10.0 * RISK_STEP_MIN))
                 .max(RISK_STEP_MIN)
                 .min(tb - t);
             if sigma_hi < CERTAIN_SIGMA {
@@ -701,23 +693,22 @@ impl FieldObstacle {
                 }
             }
             let mid = t + 0.5 * h;
-            let r_mid = a + v_uav * (mid - ta) - interpolate(*t0, *step, centers, mid).0;
+            let r_mid = a + v_uav * (mid - ta) - interpolate(knots, centers, mid).0;
             let reach = self.outline.radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
             if r_mid.norm() <= reach {
-                let (rate, curvature) = covariance_rates(covariances, k, *step);
+                let (rate, curvature) = knots.rates(covariances, k);
                 let spin = if angles.is_empty() {
                     0.0
                 } else {
-                    (angles[k + 1] - angles[k]) / *step
+                    (angles[k + 1] - angles[k]) / knots.duration(k)
                 };
                 let mut here = 0.0;
                 for (x, w) in RISK_NODES {
                     let s = t + h * x;
-                    let kk = knot(s);
-                    let (c, _) = interpolate(*t0, *step, centers, s);
+                    let (kk, u) = knots.locate(s);
+                    let c = centers[kk] + (centers[kk + 1] - centers[kk]) * u;
                     let turn = -self.angle_at(s);
-                    let cov = covariances[kk]
-                        + (covariances[kk + 1] - covariances[kk]) * ((s - t0) / step - kk as Real);
+                    let cov = covariances[kk] + (covariances[kk + 1] - covariances[kk]) * u;
                     let r = rotate(a + v_uav * (s - ta) - c, turn);
                     // In the polygon's turning frame the vehicle also moves by −ω × r.
                     let v = rotate(v_rel, turn) - Vec2::new(-r.y, r.x) * spin;
@@ -854,8 +845,7 @@ impl FieldObstacle {
                 });
             }
             FieldMotion::Moving {
-                t0,
-                step,
+                knots,
                 centers,
                 angles,
                 margins,
@@ -867,9 +857,9 @@ impl FieldObstacle {
                 let last = centers.len() - 1;
                 let per_second = if duration > 0.0 { 1.0 / duration } else { 0.0 };
                 let uav_at = |t: Seconds| a + (b - a) * ((t - ta) * per_second);
-                let center_at = |t: Seconds| interpolate(*t0, *step, centers, t).0;
+                let center_at = |t: Seconds| interpolate(knots, centers, t).0;
                 let mut s0 = ta;
-                let mut k = (((ta - t0) / step).floor().max(0.0) as usize).min(last - 1);
+                let mut k = knots.stretch(ta);
                 let mut block_checked = usize::MAX;
                 // The UAV relative to the reference point at s0, when the last stretch ended
                 // there.
@@ -886,7 +876,7 @@ impl FieldObstacle {
                         let s_end = if k_end >= last {
                             tb
                         } else {
-                            (t0 + k_end as Real * step).min(tb)
+                            knots.time(k_end).min(tb)
                         };
                         let (box_, margin) = &blocks[block];
                         let uav = Aabb::of_segment(uav_at(s0), uav_at(s_end));
@@ -900,7 +890,7 @@ impl FieldObstacle {
                             continue;
                         }
                     }
-                    let knot_end = t0 + (k + 1) as Real * step;
+                    let knot_end = knots.time(k + 1);
                     let at_knot = k + 1 < last && knot_end < tb;
                     let s1 = if at_knot { knot_end } else { tb };
                     let u0 = at_s0.unwrap_or_else(|| uav_at(s0) - center_at(s0));
@@ -961,26 +951,6 @@ const RISK_STEP_MIN: Seconds = 0.02;
 /// Longest time step of a moving obstacle's risk integral, seconds.
 const RISK_STEP_MAX: Seconds = 4.0;
 
-/// The rate of change of the covariance over the stretch after knot `k` (of knots `step`
-/// apart), and that rate's, the second difference about the stretch from the knots on
-/// either side.
-fn covariance_rates(
-    covariances: &[Matrix2<Real>],
-    k: usize,
-    step: Seconds,
-) -> (Matrix2<Real>, Matrix2<Real>) {
-    let last = covariances.len() - 1;
-    let (c0, c1) = (covariances[k], covariances[(k + 1).min(last)]);
-    let curvature = if k + 2 <= last {
-        (covariances[k + 2] - c1 * 2.0 + c0) / (step * step)
-    } else if k >= 1 {
-        (c1 - c0 * 2.0 + covariances[k - 1]) / (step * step)
-    } else {
-        Matrix2::zeros()
-    };
-    ((c1 - c0) / step, curvature)
-}
-
 /// `m` in the frame turned by `angle`.
 fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
     if angle == 0.0 {
@@ -991,20 +961,11 @@ fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
     r * m * r.transpose()
 }
 
-/// The reference point at `t`, linear between knots spaced `step` from `t0` (clamped to the
-/// first and last knot), and the index of the stretch it lies on. Needs ≥ 2 knots.
-fn interpolate(t0: Seconds, step: Seconds, centers: &[Vec2], t: Seconds) -> (Vec2, usize) {
-    let (i, f) = knot_at(t0, step, centers.len(), t);
+/// The reference point at `t`, linear between knots (clamped to the first and last), and
+/// the index of the stretch it lies on.
+fn interpolate(knots: &KnotTimes, centers: &[Vec2], t: Seconds) -> (Vec2, usize) {
+    let (i, f) = knots.locate(t);
     (centers[i] + (centers[i + 1] - centers[i]) * f, i)
-}
-
-/// Where `t` falls among `knots` knots spaced `step` from `t0` (clamped to the first and
-/// last): the stretch it lies on and how far along it. Needs ≥ 2 knots.
-fn knot_at(t0: Seconds, step: Seconds, knots: usize, t: Seconds) -> (usize, Real) {
-    let last = knots - 1;
-    let u = ((t - t0) / step).clamp(0.0, last as Real);
-    let i = (u.floor() as usize).min(last - 1);
-    (i, u - i as Real)
 }
 
 /// Knot spacing: fine enough for the CTRA chord error to stay small (the linear model is
@@ -1067,8 +1028,15 @@ fn prepare(
     let hard_until = if exact { t_end } else { hard_until };
     let horizon = (t_end - t_start).max(1e-3);
     let nonlinear = prediction.class == MotionClass::Maneuvering;
-    let step = knot_step(horizon, nonlinear);
-    let n = (horizon / step).ceil() as usize + 1;
+    let times = match prediction.intent() {
+        // Exactly linear between its points: those are all the knots it needs.
+        Some(intent) if exact => KnotTimes::at(t_start, t_end, intent.times()),
+        _ => {
+            let step = knot_step(horizon, nonlinear);
+            KnotTimes::even(t_start, step, (horizon / step).ceil() as usize + 1)
+        }
+    };
+    let n = times.count();
     let radius = input.polygon.radius();
     // A rotation by α moves a point at distance ρ from the reference point by 2ρ sin(α/2).
     let turn_reach = |alpha: Real| 2.0 * radius * (0.5 * alpha.min(std::f64::consts::PI)).sin();
@@ -1101,16 +1069,26 @@ fn prepare(
         )
     };
     let knots: Vec<(Vec2, Metres, Real, Matrix2<Real>)> =
-        (0..n).map(|i| sample(t_start + i as Real * step)).collect();
+        (0..n).map(|i| sample(times.time(i))).collect();
     let frozen = reacted.and_then(|_| {
-        let from = (0..n).find(|&i| t_start + i as Real * step > hard_until)?;
+        let from = (0..n).find(|&i| times.time(i) > hard_until)?;
         let covariance = knots[from].3;
         // Straight: the polygon does not turn (only the nonlinear model turns it), and every
         // later knot is where the first and last put it, to a micrometre.
         let (first, end) = (knots[from].0, knots[n - 1].0);
         let straight = !nonlinear
             && (from..n).all(|i| {
-                let u = (i - from) as Real / (n - 1 - from).max(1) as Real;
+                let u = match &times {
+                    KnotTimes::Even { .. } => (i - from) as Real / (n - 1 - from).max(1) as Real,
+                    KnotTimes::At(_) => {
+                        let span = times.time(n - 1) - times.time(from);
+                        if span > 0.0 {
+                            (times.time(i) - times.time(from)) / span
+                        } else {
+                            0.0
+                        }
+                    }
+                };
                 (knots[i].0 - (first + (end - first) * u)).norm() <= 1e-6
             });
         Some(Frozen {
@@ -1128,18 +1106,18 @@ fn prepare(
             if let Some(intent) = prediction.intent() {
                 // Between knots the intent's corners leave the chord (DESIGN §3.7), and a
                 // per-point σ may peak at a point in between.
-                let t0 = t_start + i as Real * step;
+                let (t0, t1) = (times.time(i), times.time(i) + times.duration(i));
                 let peak = if t0 <= hard_until + 1e-9 {
-                    safety + k * intent.sigma_peak(t0, t0 + step)
+                    safety + k * intent.sigma_peak(t0, t1)
                 } else {
                     safety
                 };
-                base.max(peak) + prediction.chord_error(t0, t0 + step)
+                base.max(peak) + prediction.chord_error(t0, t1)
             } else if nonlinear {
                 // The midpoint's deviation from the chord bounds a near-quadratic arc's
                 // deviation anywhere on the stretch; σ is not convex here, so include it.
                 // Checking at the mid heading misses at most half the stretch's turn.
-                let (mid, mid_margin, _, _) = sample(t_start + (i as Real + 0.5) * step);
+                let (mid, mid_margin, _, _) = sample(times.middle(i));
                 let chord = (mid - (w[0].0 + w[1].0) * 0.5).norm();
                 let swing = turn_reach(0.5 * (w[1].2 - w[0].2).abs());
                 base.max(mid_margin) + 2.0 * chord + swing
@@ -1215,7 +1193,8 @@ fn prepare(
         .collect();
     let top_speed = centers
         .windows(2)
-        .map(|w| (w[1] - w[0]).norm() / step)
+        .enumerate()
+        .map(|(i, w)| (w[1] - w[0]).norm() / times.duration(i))
         .fold(0.0, Real::max);
     let widest = covariances
         .iter()
@@ -1231,8 +1210,7 @@ fn prepare(
         outline: Outline::new(input.polygon, safety),
         polygon: input.polygon.clone(),
         motion: FieldMotion::Moving {
-            t0: t_start,
-            step,
+            knots: times,
             centers,
             angles,
             margins,

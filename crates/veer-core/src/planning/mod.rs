@@ -15,6 +15,7 @@ mod escape;
 mod field;
 mod ga;
 mod input;
+mod knots;
 mod operator;
 mod path_risk;
 mod planner;

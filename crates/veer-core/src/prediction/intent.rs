@@ -101,6 +101,11 @@ impl Intent {
         self.points[0].0
     }
 
+    /// The times of its points, in order.
+    pub fn times(&self) -> impl Iterator<Item = Seconds> + '_ {
+        self.points.iter().map(|(t, _)| *t)
+    }
+
     /// The position at `t`: the path interpolated linearly in time, held at its ends.
     #[must_use]
     pub fn position(&self, t: Seconds) -> Vec2 {
