@@ -2,8 +2,9 @@
 //! on the small static scenario: `paper` under 20 ms, `default` under 5 ms, one
 //! core). Run with `cargo bench --bench plan`.
 //!
-//! `crowded/N` plans a 1 km leg among N obstacles (a fifth of them moving), the sizes where a
-//! broad phase over the obstacles could pay.
+//! `crowded/N` plans a 1 km leg among N obstacles (a fifth of them moving), `intents/N` across
+//! the timed paths of N other aircraft: the sizes where a broad phase over the obstacles could
+//! pay.
 
 use std::hint::black_box;
 
@@ -13,7 +14,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use veer_core::engine::{self, Control};
 use veer_core::model::{
-    ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, PresetMsg, UavMsg,
+    IntentPointMsg, ObservationMsg, ObstacleMsg, PlanRequest, PlannerMsg, PointMsg, PresetMsg,
+    UavMsg,
 };
 use veer_core::validate::Limits;
 
@@ -134,11 +136,70 @@ fn crowded(n: usize, seed: u64) -> PlanRequest {
     }
 }
 
+/// The same 1 km leg across `n` other aircraft, each a 6 m square flying straight at
+/// 8-15 m/s through the circle of 700 m about the leg's middle, from a point of its rim to the
+/// far side of a point within 300 m of the middle, setting out 30 s before the UAV to 60 s
+/// after: its timed path, known exactly, as a fleet manager gives it.
+fn across_intents(n: usize, seed: u64) -> PlanRequest {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let middle = (500.0, 0.0);
+    let obstacles = (0..n)
+        .map(|i| {
+            let a: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let from = (middle.0 + 700.0 * a.cos(), middle.1 + 700.0 * a.sin());
+            let (r, b): (f64, f64) = (
+                rng.random_range(0.0..300.0),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            );
+            let through = (middle.0 + r * b.cos(), middle.1 + r * b.sin());
+            let to = (2.0 * through.0 - from.0, 2.0 * through.1 - from.1);
+            let speed: f64 = rng.random_range(8.0..15.0);
+            let t0: f64 = rng.random_range(-30.0..60.0);
+            let t1 = t0 + (to.0 - from.0).hypot(to.1 - from.1) / speed;
+            let h = 3.0;
+            ObstacleMsg {
+                id: Some(format!("aircraft-{i}")),
+                polygon: vec![
+                    PointMsg { x: -h, y: -h },
+                    PointMsg { x: h, y: -h },
+                    PointMsg { x: h, y: h },
+                    PointMsg { x: -h, y: h },
+                ],
+                intent: vec![
+                    IntentPointMsg {
+                        x: from.0,
+                        y: from.1,
+                        t: t0,
+                        sigma_m: None,
+                    },
+                    IntentPointMsg {
+                        x: to.0,
+                        y: to.1,
+                        t: t1,
+                        sigma_m: None,
+                    },
+                ],
+                ..ObstacleMsg::default()
+            }
+        })
+        .collect();
+    PlanRequest {
+        obstacles,
+        ..crowded(0, seed)
+    }
+}
+
 fn crowded_plans(c: &mut Criterion) {
     let mut group = c.benchmark_group("crowded");
     group.sample_size(10);
     for n in [16, 50, 128, 256] {
         bench_plan(&mut group, &n.to_string(), &crowded(n, 7));
+    }
+    group.finish();
+    let mut group = c.benchmark_group("intents");
+    group.sample_size(10);
+    for n in [16, 32, 40, 50, 128, 256] {
+        bench_plan(&mut group, &n.to_string(), &across_intents(n, 7));
     }
     group.finish();
 }

@@ -71,13 +71,6 @@ pub fn to_parry(p: Vec2) -> parry2d_f64::math::Vector {
     parry2d_f64::math::Vector::new(p.x, p.y)
 }
 
-/// Converts a box given by its corners into parry's box type.
-#[inline]
-#[must_use]
-pub fn to_parry_box(min: Vec2, max: Vec2) -> parry2d_f64::bounding_volume::Aabb {
-    parry2d_f64::bounding_volume::Aabb::new(to_parry(min), to_parry(max))
-}
-
 /// The z component of the 2-D cross product `a × b`.
 #[inline]
 #[must_use]

@@ -11,15 +11,15 @@
 //! stretch is checked in the frame turned by its mid-stretch heading, and the margin grows by
 //! what the turn within the stretch and k times the heading's σ can move the polygon.
 
-use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
-
 use nalgebra::Matrix2;
+use smallvec::SmallVec;
 
 use super::knots::KnotTimes;
 use super::risk::{CERTAIN_SIGMA, FAR_Z, Outline};
 use super::rule::SafetyRule;
+use crate::geometry::space_time::{FOREVER_S, SpaceTimeIndex};
 use crate::geometry::{Aabb, Polygon, point_segment_distance2};
-use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, TimeWindow, Vec2, to_parry_box};
+use crate::math::{Metres, Real, SAFETY_SLACK, Seconds, TimeWindow, Vec2};
 use crate::prediction::{MotionClass, Prediction, largest_sigma, smallest_sigma};
 
 /// One obstacle ready for collision queries.
@@ -118,6 +118,13 @@ struct Piece {
     margin: Metres,
 }
 
+/// The longest slice of an exact intent's leg that one box of the field's index bounds,
+/// metres: about a candidate segment's length, so that a box meets few segments that do not
+/// come near.
+const SLICE_M: Metres = 100.0;
+/// The most slices a leg is cut into, however long.
+const MAX_SLICES: Real = 256.0;
+
 /// Stretches per block of [`FieldMotion::Moving::blocks`].
 const BLOCK: usize = 16;
 
@@ -150,16 +157,17 @@ pub struct ObstacleField {
     pub rule: SafetyRule,
     /// When the hard tier ends: k·σ is kept up to here, the risk is counted from here on.
     pub hard_until: Seconds,
-    /// parry's bounding-volume tree over the obstacles' reach boxes, from
-    /// [`BROAD_PHASE_MIN`] obstacles on: a segment then meets only the obstacles whose box it
-    /// touches instead of testing every box.
-    broad_phase: Option<Bvh>,
+    /// The obstacles' boxes in space and time, from [`BROAD_PHASE_MIN`] obstacles on: a
+    /// segment is then checked only against the obstacles that can be near it while it is
+    /// flown, instead of against every one.
+    broad_phase: Option<SpaceTimeIndex>,
 }
 
-/// Obstacle count from which [`ObstacleField::penetration`] goes through the tree. Measured
-/// with `cargo bench --bench plan -- crowded` (BENCHMARKS.md): the tree makes a plan among
-/// 128 obstacles 1.5× and among 256 1.7× faster, and is within noise at 50.
-pub const BROAD_PHASE_MIN: usize = 64;
+/// Obstacle count from which [`ObstacleField::penetration`] goes through the index. Measured
+/// with `cargo bench --bench plan -- 'crowded|intents'` (BENCHMARKS.md): among 16-40 timed
+/// paths or 16-50 boxes a plan takes as long either way, among 128 and 256 timed paths the
+/// index makes it 6-7 times, among 128 and 256 boxes 1.2-1.3 times as fast.
+pub const BROAD_PHASE_MIN: usize = 16;
 
 /// The error a motion known exactly is given for its risk, metres: small enough that the
 /// risk is 0 for a path that keeps the margin and about 1 for each entry into it.
@@ -195,11 +203,11 @@ impl ObstacleField {
             .map(|input| prepare(input, &rule, hard_until, t_start, t_end))
             .collect::<Vec<FieldObstacle>>();
         let broad_phase = (obstacles.len() >= BROAD_PHASE_MIN).then(|| {
-            let boxes: Vec<_> = obstacles
-                .iter()
-                .map(|o| to_parry_box(o.reach.min, o.reach.max))
-                .collect();
-            Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes)
+            SpaceTimeIndex::new(obstacles.iter().enumerate().flat_map(|(i, o)| {
+                o.swept_boxes()
+                    .into_iter()
+                    .map(move |(plane, from, to)| (i, plane, from, to))
+            }))
         });
         ObstacleField {
             obstacles,
@@ -264,16 +272,27 @@ impl ObstacleField {
             o.check(a, ta, b, tb, self.t_end, Windows::Honoured)
                 .penetration
         };
-        match &self.broad_phase {
+        match self.near(a, ta, b, tb) {
             None => self.obstacles.iter().map(check).sum(),
-            Some(tree) => {
-                let segment = Aabb::of_segment(a, b);
-                let query = to_parry_box(segment.min, segment.max);
-                tree.intersect_aabb(&query)
-                    .map(|i| check(&self.obstacles[i as usize]))
-                    .sum()
-            }
+            Some(near) => near.iter().map(|&i| check(&self.obstacles[i])).sum(),
         }
+    }
+
+    /// The obstacles, in order, that the segment flown from `a` at `ta` to `b` at `tb` can
+    /// come near by the index; `None`: every one, without an index or for a segment that ends
+    /// past the horizon (which every moving obstacle answers, wherever it is).
+    fn near(&self, a: Vec2, ta: Seconds, b: Vec2, tb: Seconds) -> Option<SmallVec<[usize; 16]>> {
+        let index = self.broad_phase.as_ref()?;
+        if tb > self.t_end + 1e-9 {
+            return None;
+        }
+        let mut near = SmallVec::new();
+        index.for_each_meeting(&Aabb::of_segment(a, b), ta.min(tb), ta.max(tb), |i| {
+            near.push(i);
+        });
+        near.sort_unstable();
+        near.dedup();
+        Some(near)
     }
 
     /// Whether the segment keeps every obstacle's margin: [`ObstacleField::penetration`] is
@@ -295,14 +314,9 @@ impl ObstacleField {
     ) -> bool {
         let clear =
             |o: &FieldObstacle| o.check(a, ta, b, tb, self.t_end, windows).penetration <= 0.0;
-        match &self.broad_phase {
+        match self.near(a, ta, b, tb) {
             None => self.obstacles.iter().all(clear),
-            Some(tree) => {
-                let segment = Aabb::of_segment(a, b);
-                let query = to_parry_box(segment.min, segment.max);
-                tree.intersect_aabb(&query)
-                    .all(|i| clear(&self.obstacles[i as usize]))
-            }
+            Some(near) => near.iter().all(|&i| clear(&self.obstacles[i])),
         }
     }
 }
@@ -343,6 +357,63 @@ impl FieldObstacle {
             }
             _ => *self.polygon.aabb(),
         }
+    }
+
+    /// Boxes over spans of time that hold every place where this obstacle requires clearance
+    /// then: a static one's reach at all times (its time window is the check's to honour);
+    /// a moving one's per [`BLOCK`] stretches, or for an exact intent per slice of a leg
+    /// at most [`SLICE_M`] long, the first reaching back and the last on for ever, since the
+    /// prediction is held at its ends.
+    fn swept_boxes(&self) -> Vec<(Aabb, Seconds, Seconds)> {
+        let FieldMotion::Moving {
+            knots,
+            centers,
+            margins,
+            blocks,
+            ..
+        } = &self.motion
+        else {
+            return vec![(self.reach, -FOREVER_S, FOREVER_S)];
+        };
+        let local = self.local_box();
+        let grown = |plane: Aabb, margin: Metres| {
+            Aabb {
+                min: plane.min + local.min,
+                max: plane.max + local.max,
+            }
+            .expanded(margin.min(1e12) + SAFETY_SLACK)
+        };
+        let mut boxes: Vec<(Aabb, Seconds, Seconds)> = match knots {
+            KnotTimes::At(_) => margins
+                .iter()
+                .enumerate()
+                .flat_map(|(k, &margin)| {
+                    let (a, b) = (centers[k], centers[k + 1]);
+                    let (t0, dt) = (knots.time(k), knots.duration(k));
+                    let slices = ((b - a).norm() / SLICE_M).ceil().clamp(1.0, MAX_SLICES);
+                    (0..slices as usize).map(move |j| {
+                        let (u0, u1) = (j as Real / slices, (j + 1) as Real / slices);
+                        let plane = Aabb::of_segment(a + (b - a) * u0, a + (b - a) * u1);
+                        (grown(plane, margin), t0 + dt * u0, t0 + dt * u1)
+                    })
+                })
+                .collect(),
+            KnotTimes::Even { .. } => blocks
+                .iter()
+                .enumerate()
+                .map(|(b, &(plane, margin))| {
+                    let end = ((b + 1) * BLOCK).min(margins.len());
+                    (grown(plane, margin), knots.time(b * BLOCK), knots.time(end))
+                })
+                .collect(),
+        };
+        if let Some(first) = boxes.first_mut() {
+            first.1 = -FOREVER_S;
+        }
+        if let Some(last) = boxes.last_mut() {
+            last.2 = FOREVER_S;
+        }
+        boxes
     }
 
     /// The world bounding box at time `t` and the clearance required from it then, without
@@ -1236,10 +1307,11 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     use super::*;
-    use crate::prediction::{Motion, Observation, Track, TrackingParams};
+    use crate::prediction::{Intent, Motion, Observation, Track, TrackingParams};
 
-    /// The tree answers what testing every obstacle answers (up to the order of the sum),
-    /// for static and moving obstacles and segments near, across and far from them.
+    /// The index answers what testing every obstacle answers, for static obstacles, moving
+    /// ones and exact intents whose legs are sliced, and segments near, across and far from
+    /// them, within the horizon and past it.
     #[test]
     fn broad_phase_twin_of_the_linear_sum() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -1257,7 +1329,25 @@ mod tests {
         for i in 0..80 {
             let c = Vec2::new(rng.random_range(0.0..200.0), rng.random_range(-50.0..50.0));
             let h = rng.random_range(1.0..5.0);
-            if i % 4 == 3 {
+            if i % 4 == 2 {
+                // Across the whole area and back within the horizon, in legs of 100-300 m.
+                let ends = [Vec2::new(-50.0, c.y), c, Vec2::new(250.0, -c.y)];
+                let t0 = rng.random_range(-10.0..40.0);
+                let points = ends
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &p)| (t0 + 25.0 * Real::from(k as u8), p))
+                    .collect();
+                let intent = Intent::new(points, 0.0, 0.0).unwrap();
+                let params = TrackingParams::default();
+                predictions.push(Prediction::from_intent(
+                    &intent,
+                    &Track::default(),
+                    Motion::Auto,
+                    &params,
+                ));
+                polygons.push((square(h), true));
+            } else if i % 4 == 3 {
                 let v = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
                 let obs = (0..4)
                     .map(|k| Observation::at(Real::from(k) - 3.0, c + v * (Real::from(k) - 3.0)))
@@ -1291,7 +1381,7 @@ mod tests {
                 rng.random_range(-60.0..60.0),
             );
             let b = a + Vec2::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
-            let ta = rng.random_range(0.0..60.0);
+            let ta = rng.random_range(0.0..110.0);
             let tb = ta + rng.random_range(0.0..20.0);
             let linear: Metres = field
                 .obstacles
@@ -1302,10 +1392,8 @@ mod tests {
                 })
                 .sum();
             let tree = field.penetration(a, ta, b, tb);
-            assert!(
-                (tree - linear).abs() <= 1e-12 * linear.max(1.0),
-                "{a:?}–{b:?}: tree {tree}, linear {linear}"
-            );
+            assert_eq!(tree, linear, "{a:?}–{b:?} over {ta}–{tb}");
+            assert_eq!(field.is_clear(a, ta, b, tb), linear <= 0.0);
             hits += usize::from(linear > 0.0);
         }
         // Both kinds of segment occur, or the twin would prove little.
