@@ -928,7 +928,11 @@ impl FieldObstacle {
                 let last = centers.len() - 1;
                 let per_second = if duration > 0.0 { 1.0 / duration } else { 0.0 };
                 let uav_at = |t: Seconds| a + (b - a) * ((t - ta) * per_second);
-                let center_at = |t: Seconds| interpolate(knots, centers, t).0;
+                // The reference point at `t`, on stretch `k` or a later one.
+                let center_on = |k: usize, t: Seconds| {
+                    let (i, f) = knots.locate_from(k, t);
+                    centers[i] + (centers[i + 1] - centers[i]) * f
+                };
                 let mut s0 = ta;
                 let mut k = knots.stretch(ta);
                 let mut block_checked = usize::MAX;
@@ -964,13 +968,13 @@ impl FieldObstacle {
                     let knot_end = knots.time(k + 1);
                     let at_knot = k + 1 < last && knot_end < tb;
                     let s1 = if at_knot { knot_end } else { tb };
-                    let u0 = at_s0.unwrap_or_else(|| uav_at(s0) - center_at(s0));
+                    let u0 = at_s0.unwrap_or_else(|| uav_at(s0) - center_on(k, s0));
                     // At a knot the reference point is the knot's own.
                     let u1 = uav_at(s1)
                         - if at_knot {
                             centers[k + 1]
                         } else {
-                            center_at(s1)
+                            center_on(k, s1)
                         };
                     at_s0 = Some(u1);
                     let reach = radius + margins[k] + SAFETY_SLACK;

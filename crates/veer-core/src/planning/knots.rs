@@ -80,6 +80,7 @@ impl KnotTimes {
 
     /// Where `t` falls, clamped to the first and last knot: the stretch it lies on and how
     /// far along it (0 to 1).
+    #[inline]
     pub fn locate(&self, t: Seconds) -> (usize, Real) {
         let last = self.count() - 1;
         match self {
@@ -98,6 +99,24 @@ impl KnotTimes {
                 let i = times.partition_point(|&x| x <= t).clamp(1, last) - 1;
                 (i, (t - times[i]) / (times[i + 1] - times[i]))
             }
+        }
+    }
+
+    /// [`KnotTimes::locate`] for a `t` known to lie on stretch `k` or a later one: among a
+    /// given list of times the search steps on from `k` instead of bisecting the list, for
+    /// the segment checks that walk an intent leg by leg.
+    #[inline]
+    pub fn locate_from(&self, k: usize, t: Seconds) -> (usize, Real) {
+        match self {
+            KnotTimes::At(times) if times[k] <= t && t < times[times.len() - 1] => {
+                let last = times.len() - 1;
+                let mut i = k;
+                while i + 1 < last && times[i + 1] <= t {
+                    i += 1;
+                }
+                (i, (t - times[i]) / (times[i + 1] - times[i]))
+            }
+            _ => self.locate(t),
         }
     }
 
@@ -170,6 +189,10 @@ mod tests {
         assert_eq!(k.locate(4.0), (1, 0.75));
         assert_eq!(k.locate(9.0), (1, 1.0));
         assert_eq!(k.duration(1), 4.0);
+        for t in [-1.0, 0.0, 0.5, 1.0, 4.0, 5.0, 9.0] {
+            assert_eq!(k.locate_from(0, t), k.locate(t), "{t}");
+        }
+        assert_eq!(k.locate_from(1, 4.0), (1, 0.75));
         assert_eq!(k.middle(1), 3.0);
     }
 
