@@ -3,10 +3,11 @@
 //! the files behind it are private.
 //!
 //! The files form a chain: `input` is what a plan is asked, `timing` the wind triangle,
-//! `field` the obstacles prepared for one request, `decision` where a path conflicts,
-//! `operator`, `cost` and `ga` one window's search under `window`, `splice` the working
-//! path, `previous` and `continuity` the previous plan, `escape` the move of an
-//! `infeasible` answer, `planner` the pipeline, `report` and `answer` what it answers.
+//! `field` the obstacles prepared for one request (`knots` when each is sampled),
+//! `decision` where a path conflicts, `operator`, `cost` and `ga` one window's search under
+//! `window`, `splice` the working path, `previous` and `continuity` the previous plan,
+//! `escape` the move of an `infeasible` answer, `planner` the pipeline, `report` and
+//! `answer` what it answers.
 mod answer;
 mod continuity;
 mod cost;
