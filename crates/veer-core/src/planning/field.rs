@@ -581,7 +581,7 @@ impl FieldObstacle {
                     return 1.0;
                 }
                 let (k, u) = knots.locate(t);
-                let c = centers[k] + (centers[k + 1] - centers[k]) * u;
+                let c = along(centers, (k, u));
                 let cov = covariances[k] + (covariances[k + 1] - covariances[k]) * u;
                 let r = p - c;
                 if r.norm() > self.outline.radius + FAR_Z * largest_sigma(&cov) {
@@ -777,7 +777,7 @@ impl FieldObstacle {
                 for (x, w) in RISK_NODES {
                     let s = t + h * x;
                     let (kk, u) = knots.locate(s);
-                    let c = centers[kk] + (centers[kk + 1] - centers[kk]) * u;
+                    let c = along(centers, (kk, u));
                     let turn = -self.angle_at(s);
                     let cov = covariances[kk] + (covariances[kk + 1] - covariances[kk]) * u;
                     let r = rotate(a + v_uav * (s - ta) - c, turn);
@@ -929,10 +929,7 @@ impl FieldObstacle {
                 let per_second = if duration > 0.0 { 1.0 / duration } else { 0.0 };
                 let uav_at = |t: Seconds| a + (b - a) * ((t - ta) * per_second);
                 // The reference point at `t`, on stretch `k` or a later one.
-                let center_on = |k: usize, t: Seconds| {
-                    let (i, f) = knots.locate_from(k, t);
-                    centers[i] + (centers[i + 1] - centers[i]) * f
-                };
+                let center_on = |k: usize, t: Seconds| along(centers, knots.locate_from(k, t));
                 let mut s0 = ta;
                 let mut k = knots.stretch(ta);
                 let mut block_checked = usize::MAX;
@@ -1039,8 +1036,13 @@ fn rotated_matrix(m: Matrix2<Real>, angle: Real) -> Matrix2<Real> {
 /// The reference point at `t`, linear between knots (clamped to the first and last), and
 /// the index of the stretch it lies on.
 fn interpolate(knots: &KnotTimes, centers: &[Vec2], t: Seconds) -> (Vec2, usize) {
-    let (i, f) = knots.locate(t);
-    (centers[i] + (centers[i + 1] - centers[i]) * f, i)
+    let at = knots.locate(t);
+    (along(centers, at), at.0)
+}
+
+/// The point fraction `f` of the way along stretch `i` of `centers`.
+fn along(centers: &[Vec2], (i, f): (usize, Real)) -> Vec2 {
+    centers[i] + (centers[i + 1] - centers[i]) * f
 }
 
 /// Knot spacing: fine enough for the CTRA chord error to stay small (the linear model is
