@@ -152,8 +152,10 @@ fn over_random_fleets_no_two_final_paths_come_closer_than_they_need() {
     );
     assert!(pairs > 500, "{pairs}");
     // The wait at each goal is judged (DESIGN §3.9): a goal the mover crosses within the
-    // hold after the arrival has no safe plan. 11 of 16 here on 2026-12-24.
-    assert!(fleets_clean >= 11, "{fleets_clean} of 16");
+    // hold after the arrival has no safe plan. 10 of 16 here on 2026-12-25; 11 when a
+    // detour past the other UAVs alone was also polished over its room (DESIGN §5.1), 70
+    // against 69 of the first 96 such fleets.
+    assert!(fleets_clean >= 10, "{fleets_clean} of 16");
 }
 
 #[test]

@@ -257,6 +257,18 @@ impl ObstacleField {
         self.obstacles[i].check(a, ta, b, tb, self.t_end, Windows::Honoured)
     }
 
+    /// Whether some of `obstacles` (indices into the field) move along paths known exactly
+    /// and none of them moves in a way only predicted: past such obstacles a detour is
+    /// searched for with less effort (DESIGN §5.2).
+    #[must_use]
+    pub fn only_known_motion(&self, obstacles: &[usize]) -> bool {
+        let of = |i: &usize| &self.obstacles[*i];
+        obstacles
+            .iter()
+            .all(|i| !of(i).is_moving() || of(i).is_known_exactly())
+            && obstacles.iter().any(|i| of(i).is_known_exactly())
+    }
+
     /// Whether no obstacle moves or comes and goes: then a segment's penetration does not
     /// depend on when it is flown.
     #[must_use]
@@ -464,6 +476,19 @@ impl FieldObstacle {
                 sigmas[i] + (sigmas[i + 1] - sigmas[i]) * f
             }
         }
+    }
+
+    /// Whether it moves along a path known exactly (an intent without error): then its knots
+    /// are that path's own points (DESIGN §3.5).
+    #[must_use]
+    pub fn is_known_exactly(&self) -> bool {
+        matches!(
+            &self.motion,
+            FieldMotion::Moving {
+                knots: KnotTimes::At(_),
+                ..
+            }
+        )
     }
 
     /// Whether the obstacle moves.

@@ -27,7 +27,7 @@
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
-use super::cost::{Evaluation, LocalProblem};
+use super::cost::{Evaluation, LocalProblem, UNSAFE_OFFSET};
 use crate::math::{Real, Vec2};
 
 /// How a chromosome encodes coordinates.
@@ -58,6 +58,8 @@ pub struct GaParams {
     pub encoding: Encoding,
     /// Stop after this many generations without improvement (`None`: never).
     pub stall_generations: Option<u32>,
+    /// Once the best is safe, stop after this many instead, when fewer.
+    pub safe_stall_generations: Option<u32>,
 }
 
 impl GaParams {
@@ -73,6 +75,7 @@ impl GaParams {
             sa_temperature: 1000.0,
             encoding: Encoding::Binary,
             stall_generations: None,
+            safe_stall_generations: None,
         }
     }
 
@@ -93,6 +96,7 @@ impl GaParams {
             sa_temperature: 1000.0,
             encoding: Encoding::Binary,
             stall_generations: Some(60),
+            safe_stall_generations: None,
         }
     }
 }
@@ -302,7 +306,13 @@ pub fn run<R: Rng>(
         if g + 1 == generations {
             break;
         }
-        if let Some(stall) = params.stall_generations
+        let stall = match params.safe_stall_generations {
+            Some(s) if best < UNSAFE_OFFSET => {
+                Some(params.stall_generations.map_or(s, |t| t.min(s)))
+            }
+            _ => params.stall_generations,
+        };
+        if let Some(stall) = stall
             && g - last_improvement >= stall
         {
             stop_reason = StopReason::Stall;

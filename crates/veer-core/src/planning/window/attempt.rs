@@ -33,6 +33,13 @@ const WARM_STALL: u32 = 20;
 /// median path as it is, for a fifth of the plan time (DESIGN §5.2).
 const MOVING_STALL: u32 = 30;
 
+/// Stall limit (generations), once it has a safe candidate, of a GA past obstacles that move
+/// along paths known exactly (a fleet's other UAVs), with static ones: the operator's
+/// detours round a known path are nearly the answer, and on fleets of 50-200 UAVs the
+/// generations from 10 to 30 without gain changed their total path length by 0.02 % at
+/// most, for 40 % of the plan time (DESIGN §5.2).
+const EXACT_STALL: u32 = 10;
+
 /// A warm seed with more vertices than this many times the operator's is not used: the
 /// chromosome would grow with every replan.
 const WARM_MAX_GROWTH: usize = 2;
@@ -186,7 +193,7 @@ impl WindowPlanner<'_> {
             return Ok(blocked);
         }
         let seeds = self.seeds(&mut problem, &window.obstacles);
-        let outcome = self.search(&problem, &seeds, rng)?;
+        let outcome = self.search(&problem, &seeds, &window.obstacles, rng)?;
         let initial_detour = seeds
             .best_detour()
             .map(|d| d.waypoints.clone())
@@ -329,6 +336,7 @@ impl WindowPlanner<'_> {
         &self,
         problem: &LocalProblem<'_>,
         seeds: &Seeds,
+        obstacles: &[usize],
         rng: &mut ChaCha8Rng,
     ) -> Result<ga::GaOutcome, Interrupt> {
         // Among static obstacles the visibility seed is the answer up to its arc polygons
@@ -340,6 +348,9 @@ impl WindowPlanner<'_> {
         }
         if !self.field.is_static() {
             params.stall_generations = params.stall_generations.map(|s| s.min(MOVING_STALL));
+            if self.field.only_known_motion(obstacles) {
+                params.safe_stall_generations = Some(EXACT_STALL);
+            }
         }
         if seeds.warm.as_ref().is_some_and(|(e, _)| e.is_safe()) {
             params.stall_generations = params.stall_generations.map(|s| s.min(WARM_STALL));

@@ -247,8 +247,11 @@ impl WindowPlanner<'_> {
                 best = (e.cost, w);
             }
         }
-        // The minimum search cannot beat an exact shortest path (see `attempt`).
-        if !exact {
+        // The minimum search cannot beat an exact shortest path (see `attempt`). Past paths
+        // known exactly the detour's own polish is all it needs: on fleets of 50 and 100
+        // UAVs, polishing over the room shortened their paths by 0.11 % in total for 40 %
+        // of the plan time, at 500 UAVs for 80 % (DESIGN §5.1).
+        if !exact && !self.field.only_known_motion(&window.obstacles) {
             let mut polished = as_planned.clone();
             evaluations += refine(&problem, &mut polished) + 1;
             let e = problem.evaluate(&polished);
