@@ -15,6 +15,10 @@ use crate::model::IntentPointMsg;
 /// small.
 pub const SLICE_S: f64 = 2.0;
 
+/// Consecutive slices of a path looked for in one walk of the tree: their union spans
+/// about 16 s of flight.
+const SLICES_PER_QUERY: usize = 8;
+
 /// The most slices one straight stretch is cut into.
 const MAX_SLICES: f64 = 256.0;
 
@@ -48,11 +52,13 @@ impl Traffic {
     #[must_use]
     pub fn near(&self, path: &[IntentPointMsg], reach: f64) -> BTreeSet<usize> {
         let mut found = BTreeSet::new();
-        for (plane, from, to) in slices(path) {
-            self.index
-                .for_each_meeting(&plane.expanded(reach), from, to, |member| {
-                    found.insert(member);
-                });
+        let queries: Vec<(Aabb, Seconds, Seconds)> = slices(path)
+            .map(|(plane, from, to)| (plane.expanded(reach), from, to))
+            .collect();
+        for group in queries.chunks(SLICES_PER_QUERY) {
+            self.index.for_each_meeting_any(group, |member| {
+                found.insert(member);
+            });
         }
         found
     }

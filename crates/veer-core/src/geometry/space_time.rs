@@ -2,7 +2,7 @@
 //! time, so that something moving is looked for only where it can be when it can be there
 //! (the fleet's traffic, DESIGN §5.7).
 
-use rstar::{AABB, RTree, RTreeObject};
+use rstar::{AABB, Envelope, RTree, RTreeObject};
 
 use super::Aabb;
 use crate::math::{Real, Seconds};
@@ -96,6 +96,28 @@ impl SpaceTimeIndex {
             f(e.id);
         }
     }
+
+    /// Calls `f` with the id of every box that meets any of `queries` (each a plane box over
+    /// a span of time, as [`SpaceTimeIndex::for_each_meeting`] takes), once per such box:
+    /// the tree is walked once for all of them, with their union.
+    pub fn for_each_meeting_any(
+        &self,
+        queries: &[(Aabb, Seconds, Seconds)],
+        mut f: impl FnMut(usize),
+    ) {
+        let envelopes: Vec<AABB<[Real; 3]>> = queries
+            .iter()
+            .map(|(plane, from, to)| envelope(plane, *from, *to))
+            .collect();
+        let Some(union) = envelopes.iter().copied().reduce(|a, b| a.merged(&b)) else {
+            return;
+        };
+        for e in self.tree.locate_in_envelope_intersecting(union) {
+            if envelopes.iter().any(|q| e.envelope.intersects(q)) {
+                f(e.id);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -128,6 +150,67 @@ mod tests {
         assert_eq!(
             hits(square(25.0, 0.0, 23.0), 0.0, 100.0),
             Vec::<usize>::new()
+        );
+    }
+
+    #[test]
+    fn one_walk_for_many_queries_finds_what_each_query_finds() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let boxed = |rng: &mut rand_chacha::ChaCha8Rng, h: Real| {
+            let (x, y, t) = (
+                rng.random_range(0.0..200.0),
+                rng.random_range(0.0..200.0),
+                rng.random_range(0.0..100.0),
+            );
+            (
+                square(x, y, rng.random_range(0.5..h)),
+                t,
+                t + rng.random_range(0.0..10.0),
+            )
+        };
+        let index = SpaceTimeIndex::new((0..400).map(|id| {
+            let (plane, from, to) = boxed(&mut rng, 10.0);
+            (id, plane, from, to)
+        }));
+        let (mut found, mut missed) = (0, 0);
+        for _ in 0..200 {
+            let queries: Vec<(Aabb, Seconds, Seconds)> =
+                (0..8).map(|_| boxed(&mut rng, 20.0)).collect();
+            let mut each = Vec::new();
+            for (plane, from, to) in &queries {
+                index.for_each_meeting(plane, *from, *to, |id| each.push(id));
+            }
+            each.sort_unstable();
+            each.dedup();
+            let mut once = Vec::new();
+            index.for_each_meeting_any(&queries, |id| once.push(id));
+            once.sort_unstable();
+            // Once per box: no id twice, since each id has one box here.
+            assert!(once.windows(2).all(|w| w[0] < w[1]));
+            assert_eq!(once, each);
+            found += each.len();
+            // The union of the queries meets boxes that no query does, and those are left out.
+            let (lo, hi) =
+                queries
+                    .iter()
+                    .fold(([Real::MAX; 3], [Real::MIN; 3]), |(lo, hi), (p, a, b)| {
+                        (
+                            [lo[0].min(p.min.x), lo[1].min(p.min.y), lo[2].min(*a)],
+                            [hi[0].max(p.max.x), hi[1].max(p.max.y), hi[2].max(*b)],
+                        )
+                    });
+            let union = Aabb {
+                min: Vec2::new(lo[0], lo[1]),
+                max: Vec2::new(hi[0], hi[1]),
+            };
+            let mut in_union = 0;
+            index.for_each_meeting(&union, lo[2], hi[2], |_| in_union += 1);
+            missed += in_union - each.len();
+        }
+        assert!(
+            found > 200 && missed > 200,
+            "{found} found, {missed} left out"
         );
     }
 

@@ -11,6 +11,8 @@
 //! stretch is checked in the frame turned by its mid-stretch heading, and the margin grows by
 //! what the turn within the stretch and k times the heading's σ can move the polygon.
 
+use std::sync::OnceLock;
+
 use nalgebra::Matrix2;
 use smallvec::SmallVec;
 
@@ -31,8 +33,12 @@ pub struct FieldObstacle {
     motion: FieldMotion,
     /// Everything the inflated obstacle can cover over the horizon.
     reach: Aabb,
-    /// The polygon's hull grown by the safety distance, for the collision risk.
-    outline: Outline,
+    /// The polygon's hull grown by `grow`, for the collision risk: made when first asked
+    /// for, since most obstacles of a crowded field never are (a fleet's other UAVs, whose
+    /// hard tier lasts the whole horizon, only in the answer's risk).
+    outline: OnceLock<Outline>,
+    /// The safety distance, by which `outline` grows the polygon.
+    grow: Metres,
     /// Everything within [`FAR_Z`] σ of the grown polygon over the horizon: where the risk
     /// can be more than nothing.
     risk_reach: Aabb,
@@ -334,6 +340,12 @@ impl ObstacleField {
 }
 
 impl FieldObstacle {
+    /// The polygon's hull grown by the safety distance, for the collision risk.
+    fn outline(&self) -> &Outline {
+        self.outline
+            .get_or_init(|| Outline::new(&self.polygon, self.grow))
+    }
+
     /// The world polygon at time `t` and the clearance required from it then.
     #[must_use]
     pub fn at(&self, t: Seconds) -> (Polygon, Metres) {
@@ -594,7 +606,7 @@ impl FieldObstacle {
                 if !self.within_risk_reach(p, p) || self.window.is_some_and(|w| !w.contains(t)) {
                     return 0.0;
                 }
-                self.outline.inside_bound(p, covariance)
+                self.outline().inside_bound(p, covariance)
             }
             FieldMotion::Moving {
                 knots,
@@ -609,11 +621,11 @@ impl FieldObstacle {
                 let c = along(centers, (k, u));
                 let cov = covariances[k] + (covariances[k + 1] - covariances[k]) * u;
                 let r = p - c;
-                if r.norm() > self.outline.radius + FAR_Z * largest_sigma(&cov) {
+                if r.norm() > self.outline().radius + FAR_Z * largest_sigma(&cov) {
                     return 0.0;
                 }
                 let turn = -self.angle_at(t);
-                self.outline
+                self.outline()
                     .inside_bound(rotate(r, turn), &rotated_matrix(cov, turn))
             }
         }
@@ -678,7 +690,7 @@ impl FieldObstacle {
                 return (1.0, t);
             }
             let far = |widest: Metres| {
-                (uav_at(t) - center_at(t)).norm() - self.outline.radius - FAR_Z * widest
+                (uav_at(t) - center_at(t)).norm() - self.outline().radius - FAR_Z * widest
             };
             let gap = far(widest);
             if gap > 0.0 {
@@ -770,10 +782,10 @@ impl FieldObstacle {
                     }
                 }
                 if let Some((r0, r1)) = chord {
-                    let reach = self.outline.radius + FAR_Z * sigma_hi;
+                    let reach = self.outline().radius + FAR_Z * sigma_hi;
                     if point_segment_distance2(Vec2::zeros(), r0, r1) <= reach * reach {
                         let turn = -self.angle_at(t + 0.5 * span);
-                        let (here, after) = self.outline.straight_pass(
+                        let (here, after) = self.outline().straight_pass(
                             r0,
                             (r1 - r0) / span,
                             span,
@@ -790,7 +802,7 @@ impl FieldObstacle {
             }
             let mid = t + 0.5 * h;
             let r_mid = a + v_uav * (mid - ta) - interpolate(knots, centers, mid).0;
-            let reach = self.outline.radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
+            let reach = self.outline().radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
             if r_mid.norm() <= reach {
                 let (rate, curvature) = knots.rates(covariances, k);
                 let spin = if angles.is_empty() {
@@ -811,7 +823,7 @@ impl FieldObstacle {
                     let turned = |m: Matrix2<Real>| rotated_matrix(m, turn);
                     here += w
                         * h
-                        * self.outline.entry_rate(
+                        * self.outline().entry_rate(
                             r,
                             v,
                             &turned(cov),
@@ -850,7 +862,7 @@ impl FieldObstacle {
         if largest_sigma(cov) < CERTAIN_SIGMA {
             return (0.0, ta);
         }
-        let (risk, after) = self.outline.straight_pass(a, (b - a) / dt, dt, cov);
+        let (risk, after) = self.outline().straight_pass(a, (b - a) / dt, dt, cov);
         (risk, ta + after)
     }
 
@@ -1108,7 +1120,8 @@ fn prepare(
             .aabb()
             .expanded(safety + FAR_Z * now.sigma.min(1e12));
         return FieldObstacle {
-            outline: Outline::new(&polygon, safety),
+            outline: OnceLock::new(),
+            grow: safety,
             polygon,
             motion: FieldMotion::Static { margin, covariance },
             reach,
@@ -1309,7 +1322,8 @@ fn prepare(
     }
     .expanded(safety + FAR_Z * widest);
     FieldObstacle {
-        outline: Outline::new(input.polygon, safety),
+        outline: OnceLock::new(),
+        grow: safety,
         polygon: input.polygon.clone(),
         motion: FieldMotion::Moving {
             knots: times,
