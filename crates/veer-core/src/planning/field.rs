@@ -654,6 +654,7 @@ impl FieldObstacle {
         else {
             return (0.0, ta);
         };
+        let outline = self.outline();
         let duration = tb - ta;
         let v_uav = if duration > 0.0 {
             (b - a) / duration
@@ -690,7 +691,7 @@ impl FieldObstacle {
                 return (1.0, t);
             }
             let far = |widest: Metres| {
-                (uav_at(t) - center_at(t)).norm() - self.outline().radius - FAR_Z * widest
+                (uav_at(t) - center_at(t)).norm() - outline.radius - FAR_Z * widest
             };
             let gap = far(widest);
             if gap > 0.0 {
@@ -782,10 +783,10 @@ impl FieldObstacle {
                     }
                 }
                 if let Some((r0, r1)) = chord {
-                    let reach = self.outline().radius + FAR_Z * sigma_hi;
+                    let reach = outline.radius + FAR_Z * sigma_hi;
                     if point_segment_distance2(Vec2::zeros(), r0, r1) <= reach * reach {
                         let turn = -self.angle_at(t + 0.5 * span);
-                        let (here, after) = self.outline().straight_pass(
+                        let (here, after) = outline.straight_pass(
                             r0,
                             (r1 - r0) / span,
                             span,
@@ -802,7 +803,7 @@ impl FieldObstacle {
             }
             let mid = t + 0.5 * h;
             let r_mid = a + v_uav * (mid - ta) - interpolate(knots, centers, mid).0;
-            let reach = self.outline().radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
+            let reach = outline.radius + FAR_Z * sigma_hi + 0.5 * h * v_rel.norm();
             if r_mid.norm() <= reach {
                 let (rate, curvature) = knots.rates(covariances, k);
                 let spin = if angles.is_empty() {
@@ -823,13 +824,7 @@ impl FieldObstacle {
                     let turned = |m: Matrix2<Real>| rotated_matrix(m, turn);
                     here += w
                         * h
-                        * self.outline().entry_rate(
-                            r,
-                            v,
-                            &turned(cov),
-                            &turned(rate),
-                            &turned(curvature),
-                        );
+                        * outline.entry_rate(r, v, &turned(cov), &turned(rate), &turned(curvature));
                 }
                 total += here;
                 if here > peak.0 {
