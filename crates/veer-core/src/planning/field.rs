@@ -11,6 +11,7 @@
 //! stretch is checked in the frame turned by its mid-stretch heading, and the margin grows by
 //! what the turn within the stretch and k times the heading's σ can move the polygon.
 
+use std::ops::{Add, Mul, Sub};
 use std::sync::OnceLock;
 
 use nalgebra::Matrix2;
@@ -619,7 +620,7 @@ impl FieldObstacle {
                 }
                 let (k, u) = knots.locate(t);
                 let c = along(centers, (k, u));
-                let cov = covariances[k] + (covariances[k + 1] - covariances[k]) * u;
+                let cov = along(covariances, (k, u));
                 let r = p - c;
                 if r.norm() > self.outline().radius + FAR_Z * largest_sigma(&cov) {
                     return 0.0;
@@ -817,7 +818,7 @@ impl FieldObstacle {
                     let (kk, u) = knots.locate(s);
                     let c = along(centers, (kk, u));
                     let turn = -self.angle_at(s);
-                    let cov = covariances[kk] + (covariances[kk + 1] - covariances[kk]) * u;
+                    let cov = along(covariances, (kk, u));
                     let r = rotate(a + v_uav * (s - ta) - c, turn);
                     // In the polygon's turning frame the vehicle also moves by −ω × r.
                     let v = rotate(v_rel, turn) - Vec2::new(-r.y, r.x) * spin;
@@ -1072,9 +1073,13 @@ fn interpolate(knots: &KnotTimes, centers: &[Vec2], t: Seconds) -> (Vec2, usize)
     (along(centers, at), at.0)
 }
 
-/// The point fraction `f` of the way along stretch `i` of `centers`.
-fn along(centers: &[Vec2], (i, f): (usize, Real)) -> Vec2 {
-    centers[i] + (centers[i + 1] - centers[i]) * f
+/// The value fraction `f` of the way along stretch `i` of per-knot `values` (reference
+/// points, covariances), linear between knots.
+fn along<T>(values: &[T], (i, f): (usize, Real)) -> T
+where
+    T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Real, Output = T>,
+{
+    values[i] + (values[i + 1] - values[i]) * f
 }
 
 /// Knot spacing: fine enough for the CTRA chord error to stay small (the linear model is
